@@ -1,0 +1,3 @@
+from grasp_cli.cli import main
+
+main()

@@ -1,0 +1,55 @@
+"""Contacts with Coulomb friction: local frames, inscribed friction pyramids, wrench matrices.
+
+A contact i at point r_i with inward normal n_i and tangents o_i, t_i carries the force
+``f_in n_i + f_io o_i + f_it t_i`` with ``sqrt(f_io² + f_it²) ≤ μ_i f_in``. The cone is replaced by
+the pyramid of l_i edges ``s_ih = f_iU (n_i + μ_i cos(2πh/l_i) o_i + μ_i sin(2πh/l_i) t_i)``,
+h = 1..l_i, scaled so that a unit weight on an edge is a normal force at the contact's limit. The
+edge's wrench on the object, about the origin of O, is ``w_ih = (s_ih, r_i × s_ih)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp_cli.geometry.transforms import FloatArray, tangent_frames
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Friction coefficient, normal-force limit and pyramid edge count of each contact."""
+
+    mu: FloatArray  # (c,)
+    force_limit: FloatArray  # (c,)
+    edges: tuple[int, ...]  # (c,)
+
+
+@dataclass(frozen=True)
+class EdgeWrenches:
+    """The edge wrenches of all contacts of a grasp, side by side."""
+
+    matrix: FloatArray  # (6, Σ l_i)
+    owner: FloatArray  # (Σ l_i,) int: which contact each column belongs to
+    contacts: int
+
+
+def edge_wrenches(
+    points: FloatArray, normals: FloatArray, hints: FloatArray, friction: Friction
+) -> EdgeWrenches:
+    """Edge wrenches of a grasp's friction pyramids.
+
+    points, normals, hints : (c, 3); hints give the direction of each contact's first tangent o_i
+    (projected on the tangent plane) so the pyramid's turn about the normal is reproducible.
+    """
+    o, t = tangent_frames(normals, hints)
+    columns, owner = [], []
+    for i, edges in enumerate(friction.edges):
+        angle = 2.0 * np.pi * np.arange(1, edges + 1) / edges
+        mu, limit = friction.mu[i], friction.force_limit[i]
+        force = limit * (
+            normals[i] + mu * np.cos(angle)[:, None] * o[i] + mu * np.sin(angle)[:, None] * t[i]
+        )  # (l, 3)
+        columns.append(np.hstack([force, np.cross(points[i], force)]))
+        owner.append(np.full(edges, i))
+    return EdgeWrenches(matrix=np.vstack(columns).T, owner=np.concatenate(owner), contacts=len(points))

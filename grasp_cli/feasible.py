@@ -1,0 +1,208 @@
+"""The search for feasible grasps (the paper's Algorithm 1), vectorised over placements.
+
+For every palm placement and finger, all roots of ``β ↦ ρ(β) = sd(c(β), O) − r`` in the finger's
+bounds are bracketed on a grid of β and refined by bisection, all brackets at once. A root counts when
+the fingertip's working side faces the object (approach · outward normal < 0). Every combination of
+one root per finger that meets the coupling is a feasible grasp.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grasp_cli.geometry.transforms import FloatArray
+from grasp_cli.geometry.union import UnionObject
+from grasp_cli.hand import Finger, Hand
+from grasp_cli.placement import Placements
+from grasp_cli.tolerances import tol
+
+Progress = Callable[[int], None]
+
+#: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
+CHUNK = 256
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A feasible grasp: where the palm is, the fingers' β and the contacts (fingers, then palm)."""
+
+    id: int
+    family: int
+    placement: dict[str, float]
+    beta: FloatArray  # (m,)
+    bodies: tuple[str, ...]  # contact -> finger name or "palm"
+    parts: tuple[str, ...]  # contact -> name of the object part touched
+    points: FloatArray  # (c, 3) contact points in O
+    normals: FloatArray  # (c, 3) inward unit normals
+    tangent_hints: FloatArray  # (c, 3) direction the first tangent of each contact follows
+
+
+@dataclass
+class SearchStats:
+    """What the search tried, for the report."""
+
+    placements: int = 0
+    placements_all_fingers_touch: int = 0
+    combinations: int = 0
+    feasible: int = 0
+    roots_rejected_facing: int = 0
+    spreads: list[float] = field(default_factory=list)  # max |coupling residual| of every combination
+
+
+@dataclass(frozen=True)
+class _Roots:
+    """Roots of one finger over a chunk of placements."""
+
+    placement: FloatArray  # (k,) int, index within the chunk
+    beta: FloatArray  # (k,)
+    contact: FloatArray  # (k, 3) contact point
+    normal: FloatArray  # (k, 3) outward normal of the object
+    part: FloatArray  # (k,) int
+
+
+def _tip_distance(
+    obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, beta: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """ρ at given (pose, β) pairs. rotation (n,3,3), position (n,3), beta (n,) -> ρ, c, z, part"""
+    centre_h, _ = finger.tip(beta)
+    centre = position + np.einsum("nij,nj->ni", rotation, centre_h)
+    sd, normal, part = obj.signed_distance(centre)
+    return sd - finger.tip_radius, centre, normal, part
+
+
+def finger_roots(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+) -> tuple[_Roots, int]:
+    """All facing roots of one finger for a batch of hand poses. Returns the roots and the count of
+    roots dropped by the facing test. rotation : (P, 3, 3), position : (P, 3)"""
+    count = len(position)
+    grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
+    centre_h, _ = finger.tip(grid)  # (G, 3)
+    centres = position[:, None, :] + np.einsum("pij,gj->pgi", rotation, centre_h)
+    rho = obj.signed_distance(centres.reshape(-1, 3))[0].reshape(count, samples) - finger.tip_radius
+    sign = np.sign(rho)
+    # A sign change between neighbours, or an exact zero on the grid (counted once).
+    p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
+    z_p, z_g = np.nonzero(sign == 0)
+    lo, hi = grid[g_idx], grid[g_idx + 1]
+    f_lo = rho[p_idx, g_idx]
+    for _ in range(200):
+        if np.all(hi - lo <= tol.root):
+            break
+        mid = 0.5 * (lo + hi)
+        f_mid = _tip_distance(obj, finger, rotation[p_idx], position[p_idx], mid)[0]
+        left = np.sign(f_mid) == np.sign(f_lo)
+        lo, f_lo = np.where(left, mid, lo), np.where(left, f_mid, f_lo)
+        hi = np.where(left, hi, mid)
+    placement = np.concatenate([p_idx, z_p])
+    beta = np.concatenate([0.5 * (lo + hi), grid[z_g]])
+    order = np.lexsort((beta, placement))
+    placement, beta = placement[order], beta[order]
+    rho_root, centre, normal, part = _tip_distance(
+        obj, finger, rotation[placement], position[placement], beta
+    )
+    _, approach_h = finger.tip(beta)
+    approach = np.einsum("nij,nj->ni", rotation[placement], approach_h)
+    facing = np.sum(approach * normal, axis=1) < -tol.facing
+    contact = centre - finger.tip_radius * normal
+    keep = facing
+    roots = _Roots(placement[keep], beta[keep], contact[keep], normal[keep], part[keep])
+    return roots, int(np.count_nonzero(~facing))
+
+
+def search(
+    obj: UnionObject,
+    hand: Hand,
+    families: list[Placements],
+    samples: int,
+    progress: Progress | None = None,
+) -> tuple[list[Grasp], SearchStats]:
+    """Every feasible grasp over all placement families, in placement order.
+
+    samples : joint-grid size used to bracket the roots of each finger
+    progress : called with the number of placements just finished
+    """
+    grasps: list[Grasp] = []
+    stats = SearchStats()
+    part_names = [p.name for p in obj.parts]
+    for family_index, family in enumerate(families):
+        rotation, position = family.hand_poses(hand.palm_offset)
+        for start in range(0, len(family), CHUNK):
+            stop = min(start + CHUNK, len(family))
+            rot, pos = rotation[start:stop], position[start:stop]
+            per_finger = []
+            for finger in hand.fingers:
+                roots, rejected = finger_roots(obj, finger, rot, pos, samples)
+                per_finger.append(roots)
+                stats.roots_rejected_facing += rejected
+            for local in range(stop - start):
+                index = start + local
+                options = [np.nonzero(r.placement == local)[0] for r in per_finger]
+                stats.placements += 1
+                if any(len(o) == 0 for o in options):
+                    continue
+                stats.placements_all_fingers_touch += 1
+                for combo in itertools.product(*options):
+                    beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
+                    stats.combinations += 1
+                    coupling = hand.coupling
+                    spread = (
+                        float(np.max(np.abs(coupling.matrix @ beta - coupling.rhs)))
+                        if len(coupling.rhs)
+                        else 0.0
+                    )
+                    stats.spreads.append(spread)
+                    if not coupling.satisfied(beta[None, :])[0]:
+                        continue
+                    grasps.append(
+                        _make_grasp(len(grasps) + 1, family_index, family, index, rot[local],
+                                    hand, per_finger, combo, beta, part_names)
+                    )
+            if progress is not None:
+                progress(stop - start)
+    stats.feasible = len(grasps)
+    return grasps, stats
+
+
+def _make_grasp(
+    grasp_id: int,
+    family_index: int,
+    family: Placements,
+    index: int,
+    rotation: FloatArray,
+    hand: Hand,
+    per_finger: list[_Roots],
+    combo: tuple[int, ...],
+    beta: FloatArray,
+    part_names: list[str],
+) -> Grasp:
+    points = [r.contact[j] for r, j in zip(per_finger, combo, strict=True)]
+    normals = [-r.normal[j] for r, j in zip(per_finger, combo, strict=True)]
+    parts = [part_names[int(r.part[j])] for r, j in zip(per_finger, combo, strict=True)]
+    bodies = list(hand.finger_names)
+    hints = [rotation[:, 2]] * len(hand.fingers)  # the hand's axis, projected on each tangent plane
+    if hand.palm_contact:
+        points.append(family.point[index])
+        normals.append(family.normal[index])
+        parts.append(family.part)
+        bodies.append("palm")
+        hints.append(family.o[index])
+    return Grasp(
+        id=grasp_id,
+        family=family_index,
+        placement={n: float(v) for n, v in zip(family.names, family.values[index], strict=True)},
+        beta=beta,
+        bodies=tuple(bodies),
+        parts=tuple(parts),
+        points=np.array(points),
+        normals=np.array(normals),
+        tangent_hints=np.array(hints),
+    )

@@ -1,0 +1,65 @@
+"""Rotations and rigid transforms, batch-first (a leading axis of n poses)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def matrix_from_rpy(rpy: FloatArray) -> FloatArray:
+    """URDF roll-pitch-yaw (fixed axes x, y, z) to a rotation: ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``.
+
+    rpy : (3,) float -> (3, 3) float
+    """
+    roll, pitch, yaw = (float(v) for v in rpy)
+    return matrix_about_z(np.array([yaw]))[0] @ _about_y(pitch) @ _about_x(roll)
+
+
+def _about_x(a: float) -> FloatArray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _about_y(a: float) -> FloatArray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def matrix_about_z(angles: FloatArray) -> FloatArray:
+    """Rotations about z. angles : (n,) float -> (n, 3, 3) float"""
+    c, s = np.cos(angles), np.sin(angles)
+    out = np.zeros((len(angles), 3, 3))
+    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1] = c, -s, s, c
+    out[:, 2, 2] = 1.0
+    return out
+
+
+def matrices_from_axis_angles(axis: FloatArray, angles: FloatArray) -> FloatArray:
+    """Rodrigues' formula for one unit axis and many angles. axis : (3,), angles : (n,) -> (n, 3, 3)"""
+    x, y, z = axis
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+
+
+def unit(v: FloatArray) -> FloatArray:
+    """Normalise along the last axis. v : (..., 3) -> (..., 3)"""
+    return np.asarray(v / np.linalg.norm(v, axis=-1, keepdims=True), dtype=np.float64)
+
+
+def tangent_frames(normals: FloatArray, hints: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Tangents ``o, t`` with ``o × t = n``; ``o`` is ``hint`` projected on the tangent plane.
+
+    Where the hint is (nearly) parallel to the normal, the least aligned coordinate axis is used.
+    normals, hints : (n, 3) unit -> o, t : (n, 3)
+    """
+    proj = hints - np.sum(hints * normals, axis=1, keepdims=True) * normals
+    norm = np.linalg.norm(proj, axis=1)
+    weak = norm < 1e-6
+    if np.any(weak):
+        axes = np.eye(3)[np.argmin(np.abs(normals[weak]), axis=1)]
+        proj[weak] = axes - np.sum(axes * normals[weak], axis=1, keepdims=True) * normals[weak]
+    o = unit(proj)
+    return o, np.cross(normals, o)

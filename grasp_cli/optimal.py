@@ -1,0 +1,84 @@
+"""Choosing the task-optimal grasp (the paper's Algorithm 3), exhaustively or with pruning.
+
+The optimum is the grasp with the smallest non-negative quality (−1 means the task cannot be
+balanced); ties go to the grasp found first. The pruned search evaluates a candidate in full only
+when the σ_min values at the peak samples of the incumbents found so far, each a lower bound on its
+quality, are all still below the incumbent's quality.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grasp_cli.quality import INFEASIBLE, SigmaProgram, TaskQuality, task_quality
+from grasp_cli.geometry.transforms import FloatArray
+
+
+@dataclass
+class Selection:
+    """The outcome for one task: the optimum, full qualities, and bounds of pruned grasps."""
+
+    optimal: int | None = None  # index into the grasp list
+    qualities: dict[int, TaskQuality] = field(default_factory=dict)
+    lower_bounds: dict[int, float] = field(default_factory=dict)
+
+    @property
+    def quality(self) -> float | None:
+        return None if self.optimal is None else self.qualities[self.optimal].quality
+
+
+def best_of(qualities: Sequence[float]) -> int | None:
+    """Index of the smallest non-negative quality, the first one on ties; None if there is none."""
+    q = np.asarray(qualities, dtype=np.float64)
+    valid = np.nonzero(q >= 0)[0]
+    return None if len(valid) == 0 else int(valid[np.argmin(q[valid])])
+
+
+def evaluate_all(
+    programs: Sequence[SigmaProgram], wrenches: FloatArray, advance: Callable[[], None] | None = None
+) -> Selection:
+    """Every grasp's full quality, then the optimum."""
+    selection = Selection()
+    for i, program in enumerate(programs):
+        selection.qualities[i] = task_quality(program, wrenches)
+        if advance is not None:
+            advance()
+    selection.optimal = best_of([selection.qualities[i].quality for i in range(len(programs))])
+    return selection
+
+
+def select_pruned(
+    programs: Sequence[SigmaProgram], wrenches: FloatArray, advance: Callable[[], None] | None = None
+) -> Selection:
+    """The optimum with pruning; equal to :func:`evaluate_all`'s optimum."""
+    selection = Selection()
+    best_q = np.inf
+    peaks: list[int] = []  # peak samples of the incumbents, newest last
+    for i, program in enumerate(programs):
+        bound, infeasible_at = 0.0, -1
+        for k in reversed(peaks):  # the newest peak prunes best
+            sigma = program.sigmas(wrenches[k : k + 1])[0]
+            if sigma == INFEASIBLE:
+                infeasible_at = k
+                break
+            bound = max(bound, float(sigma))
+            if bound >= best_q:
+                break
+        if infeasible_at >= 0:
+            sigma_all = np.full(len(wrenches), np.nan)
+            sigma_all[infeasible_at] = INFEASIBLE
+            selection.qualities[i] = TaskQuality(INFEASIBLE, infeasible_at, sigma_all)
+        elif bound >= best_q:
+            selection.lower_bounds[i] = bound
+        else:
+            result = task_quality(program, wrenches)
+            selection.qualities[i] = result
+            if result.balanced and result.quality < best_q:
+                selection.optimal, best_q = i, result.quality
+                peaks.append(result.peak)
+        if advance is not None:
+            advance()
+    return selection

@@ -1,0 +1,114 @@
+"""Palm placements: where the palm touches the object and how the hand is turned about the normal.
+
+A placement gives the palm contact point ``r_p``, the inward normal ``n_p`` and two unit tangents
+``o_p, t_p`` with ``o_p × t_p = n_p``; then the hand pose in O is
+
+    R_OH = [o_p  t_p  n_p] · Rz(θ),     p_OH = r_p − h · n_p
+
+with h the palm offset. Each placement family is a grid over named parameters (the last is θ).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp_cli.geometry.transforms import FloatArray, matrix_about_z, unit
+
+
+@dataclass(frozen=True)
+class Placements:
+    """A batch of P palm placements and the named parameters that produced them."""
+
+    names: tuple[str, ...]
+    values: FloatArray  # (P, len(names))
+    point: FloatArray  # (P, 3) palm contact r_p
+    normal: FloatArray  # (P, 3) inward normal n_p
+    o: FloatArray  # (P, 3)
+    t: FloatArray  # (P, 3)
+    theta: FloatArray  # (P,)
+    family: str = ""
+    part: str = ""  # the object part the palm rests on
+
+    def __len__(self) -> int:
+        return len(self.theta)
+
+    def hand_poses(self, palm_offset: float) -> tuple[FloatArray, FloatArray]:
+        """Hand poses in O. returns : R_OH (P, 3, 3), p_OH (P, 3)"""
+        frame = np.stack([self.o, self.t, self.normal], axis=2)  # columns o, t, n
+        rotation = frame @ matrix_about_z(self.theta)
+        return rotation, self.point - palm_offset * self.normal
+
+
+def _grid(*axes: FloatArray) -> list[FloatArray]:
+    """All combinations, the first axis outermost. returns : one (P,) array per axis"""
+    return [g.ravel() for g in np.meshgrid(*axes, indexing="ij")]
+
+
+def sphere_latlong(
+    center: FloatArray,
+    rotation: FloatArray,
+    radius: float,
+    latitudes: FloatArray,
+    longitudes: FloatArray,
+    thetas: FloatArray,
+    names: tuple[str, str, str],
+    part: str = "",
+) -> Placements:
+    """Palm on a sphere at latitude φ and longitude ψ (in the sphere part's frame).
+
+    ``r_p = c + R (cos φ cos ψ, cos φ sin ψ, sin φ)``, ``n_p`` toward the centre,
+    ``o_p = (−sin φ cos ψ, −sin φ sin ψ, cos φ)`` (north), ``t_p = (−sin ψ, cos ψ, 0)`` (east).
+    """
+    phi, psi, theta = _grid(latitudes, longitudes, thetas)
+    cp, sp, cs, ss = np.cos(phi), np.sin(phi), np.cos(psi), np.sin(psi)
+    radial = np.stack([cp * cs, cp * ss, sp], axis=1)
+    north = np.stack([-sp * cs, -sp * ss, cp], axis=1)
+    east = np.stack([-ss, cs, np.zeros_like(psi)], axis=1)
+    return Placements(
+        names=names,
+        values=np.stack([phi, psi, theta], axis=1),
+        point=center + radius * radial @ rotation.T,
+        normal=-radial @ rotation.T,
+        o=north @ rotation.T,
+        t=east @ rotation.T,
+        theta=theta,
+        family="sphere",
+        part=part,
+    )
+
+
+def plane_polar(
+    origin: FloatArray,
+    outward: FloatArray,
+    x_axis: FloatArray,
+    radii: FloatArray,
+    angles: FloatArray,
+    thetas: FloatArray,
+    names: tuple[str, str, str],
+    part: str = "",
+) -> Placements:
+    """Palm on a plane at polar radius ϱ and angle ψ about ``origin``.
+
+    With u the outward normal, x the in-plane axis of ψ = 0 and y = u × x:
+    ``r_p = origin + ϱ (cos ψ x + sin ψ y)``, ``n_p = −u``, ``o_p = y``, ``t_p = x``.
+    """
+    u = unit(np.asarray(outward, dtype=np.float64))
+    x = unit(x_axis - (x_axis @ u) * u)
+    y = np.cross(u, x)
+    rho, psi, theta = _grid(radii, angles, thetas)
+    point = origin + rho[:, None] * (np.cos(psi)[:, None] * x + np.sin(psi)[:, None] * y)
+    p = len(theta)
+    return Placements(
+        names=names,
+        values=np.stack([rho, psi, theta], axis=1),
+        point=point,
+        normal=np.tile(-u, (p, 1)),
+        o=np.tile(y, (p, 1)),
+        t=np.tile(x, (p, 1)),
+        theta=theta,
+        family="plane",
+        part=part,
+    )
+

@@ -1,0 +1,183 @@
+"""From a validated scenario to the plain arrays and dataclasses the planner works on."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp_cli import expr
+from grasp_cli.contact import Friction
+from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
+from grasp_cli.geometry.transforms import FloatArray, matrix_from_rpy, unit
+from grasp_cli.geometry.union import UnionObject
+from grasp_cli.hand import Coupling, Finger, Hand, Joint
+from grasp_cli.placement import Placements, plane_polar, sphere_latlong
+from grasp_cli.scenario import (
+    Axis,
+    BoxTask,
+    FrustumPart,
+    Part,
+    PlanePlacement,
+    PolytopePart,
+    Scenario,
+    SpherePart,
+    SpherePlacement,
+)
+
+
+@dataclass(frozen=True)
+class TaskSamples:
+    """A task as the wrenches that must all be balanced: time samples or polytope vertices."""
+
+    name: str
+    kind: str  # "trajectory" or "box"
+    wrenches: FloatArray  # (K, 6) in O: forces, then moments about O's origin
+    times: FloatArray | None  # (K,) for trajectories
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Everything the planner needs, as arrays."""
+
+    name: str
+    fingerprint: str
+    object: UnionObject
+    hand: Hand
+    families: list[Placements]
+    friction: Friction  # per contact: the fingers in order, then the palm
+    tasks: list[TaskSamples]
+    joint_samples: int
+
+
+def axis_values(axis: Axis) -> FloatArray:
+    """The grid points of an axis. Rounding noise in (to − from)/step does not drop the end."""
+    count = int(np.floor((axis.stop - axis.start) / axis.step + 1e-9)) + 1
+    values = axis.start + axis.step * np.arange(count)
+    if not axis.endpoint and abs(values[-1] - axis.stop) <= 1e-9 * max(1.0, abs(axis.stop)):
+        values = values[:-1]
+    return values
+
+
+def _part(model: Part) -> ConvexPart:
+    pose = {
+        "name": model.name,
+        "position": np.array(model.pose.position),
+        "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
+        "extension": model.extension,
+    }
+    if isinstance(model, SpherePart):
+        return Sphere(radius=model.radius, **pose)
+    if isinstance(model, FrustumPart):
+        a, b = model.circles
+        return Frustum(heights=(a.z, b.z), radii=(a.radius, b.radius), **pose)
+    if isinstance(model, PolytopePart):
+        return Polytope(vertices=np.array(model.vertices), **pose)
+    raise TypeError(model)  # pragma: no cover - the union is closed
+
+
+def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
+    fingers = []
+    for f in scn.hand.fingers:
+        joints = tuple(
+            Joint(
+                name=j.name,
+                kind=j.type,
+                origin_position=np.array(j.origin.position),
+                origin_rotation=matrix_from_rpy(np.array(j.origin.rpy)),
+                axis=unit(np.array(j.axis)),
+                gain=j.gain,
+                offset=j.offset,
+            )
+            for j in f.joints
+        )
+        fingers.append(
+            Finger(
+                name=f.name,
+                joints=joints,
+                tip_center=np.array(f.tip.center),
+                tip_radius=f.tip.radius,
+                approach=unit(np.array(f.approach)),
+                beta_lo=f.beta.lo,
+                beta_hi=f.beta.hi,
+            )
+        )
+    names = [f.name for f in fingers]
+    c = scn.hand.coupling
+    tolerance = c.tolerance if coupling_tolerance is None else coupling_tolerance
+    equal = Coupling.all_equal(len(names), [names.index(n) for n in c.equal], tolerance)
+    rows = [np.array([r.coefficients.get(n, 0.0) for n in names]) for r in c.linear]
+    matrix = np.vstack([equal.matrix, *rows]) if rows else equal.matrix
+    rhs = np.r_[equal.rhs, [r.value for r in c.linear]]
+    coupling = Coupling(matrix=matrix.reshape(len(rhs), len(names)), rhs=rhs, tolerance=tolerance)
+    return Hand(tuple(fingers), scn.hand.palm.offset, scn.hand.palm.contact, coupling)
+
+
+def _placements(scn: Scenario, obj: UnionObject) -> list[Placements]:
+    out = []
+    for p in scn.placements:
+        if isinstance(p, SpherePlacement):
+            part = obj.parts[obj.part_index(p.part)]
+            assert isinstance(part, Sphere)
+            axes = (p.latitude, p.longitude, p.rotation)
+            out.append(
+                sphere_latlong(
+                    part.position, part.rotation, part.radius + part.extension,
+                    *(axis_values(a) for a in axes),
+                    names=(axes[0].name, axes[1].name, axes[2].name), part=p.part,
+                )
+            )
+        elif isinstance(p, PlanePlacement):
+            axes = (p.radius, p.angle, p.rotation)
+            out.append(
+                plane_polar(
+                    np.array(p.origin), np.array(p.outward_normal), np.array(p.x_axis),
+                    *(axis_values(a) for a in axes),
+                    names=(axes[0].name, axes[1].name, axes[2].name), part=p.part or "",
+                )
+            )
+    return out
+
+
+def _tasks(scn: Scenario) -> list[TaskSamples]:
+    out = []
+    for task in scn.tasks:
+        if isinstance(task, BoxTask):
+            corners = {tuple(c) for c in itertools.product(*zip(task.lower, task.upper, strict=True))}
+            out.append(TaskSamples(task.name, "box", np.array(sorted(corners)), None))
+            continue
+        times = np.arange(task.samples) * (task.period / task.samples)
+        columns = [
+            np.broadcast_to(expr.parse(e, ("t",), scn.constants).evaluate({"t": times}), times.shape)
+            for e in task.wrench
+        ]
+        out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times))
+    return out
+
+
+def _friction(scn: Scenario) -> Friction:
+    contacts = [f.name for f in scn.hand.fingers] + (["palm"] if scn.hand.palm.contact else [])
+    d = scn.friction.default
+    mu, limit, edges = [], [], []
+    for name in contacts:
+        o = scn.friction.contacts.get(name)
+        mu.append(d.mu if o is None or o.mu is None else o.mu)
+        limit.append(d.force_limit if o is None or o.force_limit is None else o.force_limit)
+        edges.append(d.edges if o is None or o.edges is None else o.edges)
+    return Friction(np.array(mu), np.array(limit), tuple(edges))
+
+
+def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
+    """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
+    obj = UnionObject(tuple(_part(p) for p in scn.object.parts))
+    return Problem(
+        name=scn.name,
+        fingerprint=scn.fingerprint(),
+        object=obj,
+        hand=_hand(scn, coupling_tolerance),
+        families=_placements(scn, obj),
+        friction=_friction(scn),
+        tasks=_tasks(scn),
+        joint_samples=scn.search.joint_samples,
+    )

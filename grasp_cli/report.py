@@ -1,0 +1,158 @@
+"""Reports: ``plan.json`` and ``grasps.csv``, written atomically and deterministically.
+
+Same input, same bytes: nothing time-dependent goes into these files, keys keep a fixed order, and
+floats are rounded to 12 significant digits so that last-bit noise does not show.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasp_cli import __version__
+from grasp_cli.feasible import Grasp
+from grasp_cli.planner import Plan
+
+FORMAT = "grasp-plan/1"
+
+
+def number(x: float) -> float:
+    """Round to 12 significant digits; −0 becomes 0."""
+    value = float(f"{float(x):.12g}")
+    return 0.0 if value == 0 else value
+
+
+def _vector(v: Any) -> list[float]:
+    return [number(x) for x in np.asarray(v).ravel()]
+
+
+def plan_document(plan: Plan) -> dict[str, Any]:
+    """The content of ``plan.json``."""
+    problem = plan.problem
+    names = problem.hand.finger_names
+    grasps = []
+    for index, grasp in enumerate(plan.grasps):
+        entry = _grasp_entry(grasp, names)
+        quality: dict[str, float | None] = {}
+        bounds: dict[str, float] = {}
+        for task, sel in plan.selections.items():
+            if index in sel.qualities:
+                quality[task] = number(sel.qualities[index].quality)
+            else:
+                quality[task] = None
+                bounds[task] = number(sel.lower_bounds[index])
+        entry["quality"] = quality
+        if bounds:
+            entry["lower_bound"] = bounds
+        grasps.append(entry)
+    tasks = {}
+    for task in problem.tasks:
+        sel = plan.selections[task.name]
+        best = None if sel.optimal is None else plan.grasps[sel.optimal]
+        tasks[task.name] = {
+            "kind": task.kind,
+            "samples": len(task.wrenches),
+            "optimal": None if best is None else best.id,
+            "quality": None if sel.quality is None else number(sel.quality),
+            "peak_sample": None if sel.optimal is None else sel.qualities[sel.optimal].peak,
+            "balanced": sum(1 for q in sel.qualities.values() if q.balanced),
+            "pruned": len(sel.lower_bounds),
+        }
+    s = plan.stats
+    return {
+        "format": FORMAT,
+        "generator": f"grasp {__version__}",
+        "scenario": {"name": problem.name, "fingerprint": problem.fingerprint},
+        "settings": {
+            "coupling_tolerance": number(problem.hand.coupling.tolerance),
+            "joint_samples": problem.joint_samples,
+            "best_only": plan.best_only,
+        },
+        "search": {
+            "placements": s.placements,
+            "placements_all_fingers_touch": s.placements_all_fingers_touch,
+            "root_combinations": s.combinations,
+            "feasible_grasps": s.feasible,
+            "roots_not_facing": s.roots_rejected_facing,
+        },
+        "tasks": tasks,
+        "grasps": grasps,
+    }
+
+
+def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
+    return {
+        "id": grasp.id,
+        "placement": {k: number(v) for k, v in grasp.placement.items()},
+        "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
+        "contacts": [
+            {"body": body, "part": part, "point": _vector(p), "normal": _vector(n)}
+            for body, part, p, n in zip(
+                grasp.bodies, grasp.parts, grasp.points, grasp.normals, strict=True
+            )
+        ],
+    }
+
+
+def grasps_table(document: dict[str, Any]) -> str:
+    """``grasps.csv``: a row per grasp; placement parameters, joints, then a quality per task."""
+    grasps = document["grasps"]
+    params: list[str] = []
+    for g in grasps:
+        params += [k for k in g["placement"] if k not in params]
+    joints = list(grasps[0]["joints"]) if grasps else []
+    tasks = list(document["tasks"])
+    pruned = any("lower_bound" in g for g in grasps)
+    header = ["id", *params, *(f"beta_{j}" for j in joints), *(f"quality_{t}" for t in tasks)]
+    if pruned:
+        header += [f"lower_bound_{t}" for t in tasks]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    for g in grasps:
+        row: list[Any] = [g["id"]]
+        row += [_cell(g["placement"].get(p)) for p in params]
+        row += [_cell(g["joints"][j]) for j in joints]
+        row += [_cell(g["quality"][t]) for t in tasks]
+        if pruned:
+            row += [_cell(g.get("lower_bound", {}).get(t)) for t in tasks]
+        writer.writerow(row)
+    return buffer.getvalue()
+
+
+def _cell(value: float | None) -> str:
+    return "" if value is None else repr(value)
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path`` and rename it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_plan(plan: Plan, directory: Path) -> dict[str, Path]:
+    """Write ``plan.json`` and ``grasps.csv`` into ``directory``; return their paths."""
+    document = plan_document(plan)
+    paths = {"plan": directory / "plan.json", "grasps": directory / "grasps.csv"}
+    # Render both first, so a failure leaves neither file half-updated.
+    plan_text = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+    table = grasps_table(document)
+    write_atomic(paths["plan"], plan_text)
+    write_atomic(paths["grasps"], table)
+    return paths

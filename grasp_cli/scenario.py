@@ -1,0 +1,564 @@
+"""The scenario file: pydantic models of the YAML, loading with located errors.
+
+Numbers anywhere in a scenario may be written as expressions (``pi/8``, ``20*cos(pi/6)``) in the
+restricted grammar of :mod:`grasp_cli.expr`; they may use the scenario's ``constants``. Task wrench
+components are expressions in ``t``. Unknown keys and wrong types are errors.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    ValidationError,
+    ValidationInfo,
+    WithJsonSchema,
+    model_validator,
+)
+
+from grasp_cli import expr
+from grasp_cli.errors import ExpressionError, ScenarioError
+from grasp_cli.yaml_source import Marks, load_yaml_with_marks
+
+_NUMBER_SCHEMA = {
+    "anyOf": [
+        {"type": "number"},
+        {"type": "string", "description": "an expression such as 'pi/8' or '20*cos(pi/6)'"},
+    ]
+}
+
+
+def _number(value: Any, info: ValidationInfo) -> float:
+    """A finite number, or a constant expression evaluated with the scenario's constants."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, found the boolean {value}")
+    if isinstance(value, int | float):
+        if not math.isfinite(value):
+            raise ValueError(f"expected a finite number, found {value}")
+        return float(value)
+    if isinstance(value, str):
+        constants = (info.context or {}).get("constants", {})
+        try:
+            return expr.evaluate_constant(value, constants)
+        except ExpressionError as exc:
+            raise ValueError(str(exc)) from None
+    raise ValueError(f"expected a number or an expression, found {type(value).__name__}")
+
+
+def _wrench_component(value: Any, info: ValidationInfo) -> str:
+    """An expression in t (kept as text; parsed here so errors surface at load time)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        raise ValueError(f"expected a number or an expression in t, found {type(value).__name__}")
+    text = repr(float(value)) if not isinstance(value, str) else value
+    constants = (info.context or {}).get("constants", {})
+    try:
+        expr.parse(text, ("t",), constants)
+    except ExpressionError as exc:
+        raise ValueError(str(exc)) from None
+    return text
+
+
+Number = Annotated[float, PlainValidator(_number), WithJsonSchema(_NUMBER_SCHEMA)]
+Positive = Annotated[Number, Field(gt=0)]
+NonNegative = Annotated[Number, Field(ge=0)]
+Vec3 = tuple[Number, Number, Number]
+Wrench = tuple[Number, Number, Number, Number, Number, Number]
+WrenchExpression = Annotated[
+    str,
+    PlainValidator(_wrench_component),
+    WithJsonSchema({"anyOf": [{"type": "number"}, {"type": "string"}]}),
+]
+
+
+def _positive_check(value: float, what: str) -> None:
+    if not value > 0:
+        raise ValueError(f"{what} must be greater than 0, got {value}")
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Pose(_Model):
+    """A rigid placement: translation, then URDF roll-pitch-yaw (rad) about fixed x, y, z."""
+
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+
+
+class _PartBase(_Model):
+    name: str = Field(min_length=1)
+    pose: Pose = Pose()
+    extension: NonNegative = Field(0.0, description="radius of the spherical extension (rounding)")
+
+
+class SpherePart(_PartBase):
+    """A ball of ``radius`` centred at the part's origin (``pose.position``)."""
+
+    kind: Literal["sphere"]
+    radius: Positive
+
+
+class Circle(_Model):
+    z: Number = Field(description="height of the circle on the part's z axis")
+    radius: NonNegative
+
+
+class FrustumPart(_PartBase):
+    """Convex hull of two coaxial circles on the part's z axis (a cone when one radius is 0)."""
+
+    kind: Literal["frustum"]
+    circles: tuple[Circle, Circle]
+
+    @model_validator(mode="after")
+    def _check(self) -> FrustumPart:
+        a, b = self.circles
+        if a.z == b.z:
+            raise ValueError("the two circles must be at different heights (z)")
+        if a.radius == 0 and b.radius == 0:
+            raise ValueError("at least one circle must have a radius greater than 0")
+        return self
+
+
+class PolytopePart(_PartBase):
+    """Convex hull of ``vertices`` (in the part's frame)."""
+
+    kind: Literal["polytope"]
+    vertices: list[Vec3] = Field(min_length=4)
+
+
+Part = Annotated[SpherePart | FrustumPart | PolytopePart, Field(discriminator="kind")]
+
+
+class ObjectModel(_Model):
+    """The object: a union of convex parts."""
+
+    parts: list[Part] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique(self) -> ObjectModel:
+        _require_unique([p.name for p in self.parts], "part")
+        return self
+
+
+class JointModel(_Model):
+    """A joint; its value is ``gain · β + offset`` (rad, or length units when prismatic)."""
+
+    name: str = Field(min_length=1)
+    type: Literal["revolute", "prismatic"]
+    origin: Pose = Pose()
+    axis: Vec3
+    gain: Number = 1.0
+    offset: Number = 0.0
+
+    @model_validator(mode="after")
+    def _axis(self) -> JointModel:
+        if math.hypot(*self.axis) == 0:
+            raise ValueError("axis must not be the zero vector")
+        return self
+
+
+class BallTip(_Model):
+    """A ball fingertip: centre in the last link's frame, and radius."""
+
+    kind: Literal["ball"]
+    center: Vec3
+    radius: Positive
+
+
+class Bounds(_Model):
+    lo: Number
+    hi: Number
+
+    @model_validator(mode="after")
+    def _order(self) -> Bounds:
+        if not self.lo < self.hi:
+            raise ValueError(f"lo must be less than hi, got lo={self.lo}, hi={self.hi}")
+        return self
+
+
+class FingerModel(_Model):
+    """A finger: a chain of joints driven by one closing variable β, ending in a fingertip."""
+
+    name: str = Field(min_length=1)
+    joints: list[JointModel] = Field(min_length=1)
+    tip: BallTip
+    approach: Vec3 = Field(description="which way the working side of the tip faces (last link)")
+    beta: Bounds
+
+    @model_validator(mode="after")
+    def _approach(self) -> FingerModel:
+        if math.hypot(*self.approach) == 0:
+            raise ValueError("approach must not be the zero vector")
+        return self
+
+
+class PalmModel(_Model):
+    """The palm: a plane at ``offset`` along the hand's z axis; it touches the object."""
+
+    offset: Number
+    contact: bool = True
+
+
+class LinearRow(_Model):
+    """One equality ``Σ coefficients[f] · β_f = value``."""
+
+    coefficients: dict[str, Number] = Field(min_length=1)
+    value: Number = 0.0
+
+
+class CouplingModel(_Model):
+    """Linear equalities between fingers' β, met within ``tolerance``.
+
+    ``equal`` lists fingers whose β must agree (``tolerance`` then bounds the largest difference);
+    ``linear`` gives general rows (``tolerance`` bounds each row's residual).
+    """
+
+    equal: list[str] = Field(default_factory=list)
+    linear: list[LinearRow] = Field(default_factory=list)
+    tolerance: NonNegative = 0.0
+
+
+class HandModel(_Model):
+    palm: PalmModel
+    fingers: list[FingerModel] = Field(min_length=1)
+    coupling: CouplingModel = CouplingModel()
+
+    @model_validator(mode="after")
+    def _names(self) -> HandModel:
+        names = [f.name for f in self.fingers]
+        _require_unique(names, "finger")
+        if "palm" in names:
+            raise ValueError("'palm' is reserved for the palm contact; rename the finger")
+        used = list(self.coupling.equal) + [k for r in self.coupling.linear for k in r.coefficients]
+        for name in used:
+            if name not in names:
+                raise ValueError(f"coupling names finger {name!r}, but the fingers are {names}")
+        return self
+
+
+class FrictionParams(_Model):
+    mu: NonNegative = Field(description="Coulomb friction coefficient")
+    force_limit: Positive = Field(description="upper bound f_U on the normal force")
+    edges: int = Field(ge=3, description="edges l of the inscribed friction pyramid")
+
+
+class FrictionOverride(_Model):
+    mu: NonNegative | None = None
+    force_limit: Positive | None = None
+    edges: int | None = Field(None, ge=3)
+
+
+class FrictionModel(_Model):
+    """Friction of every contact (``default``), with overrides per finger name or ``palm``."""
+
+    default: FrictionParams
+    contacts: dict[str, FrictionOverride] = Field(default_factory=dict)
+
+
+class Axis(_Model):
+    """A grid axis ``from, from + step, …`` up to ``to`` (included when ``endpoint``)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    name: str = Field(min_length=1, description="the parameter's name in reports")
+    start: Number = Field(alias="from")
+    stop: Number = Field(alias="to")
+    step: Positive
+    endpoint: bool = True
+
+    @model_validator(mode="after")
+    def _order(self) -> Axis:
+        if self.stop < self.start:
+            raise ValueError(f"'to' ({self.stop}) must not be less than 'from' ({self.start})")
+        return self
+
+
+class SpherePlacement(_Model):
+    """Palm on a sphere part, by latitude φ and longitude ψ in the part's frame; θ about the normal."""
+
+    kind: Literal["sphere_latlong"]
+    part: str
+    latitude: Axis
+    longitude: Axis
+    rotation: Axis
+
+
+class PlanePlacement(_Model):
+    """Palm on a plane by polar radius and angle about ``origin``; θ about the normal.
+
+    ``x_axis`` is the in-plane direction of angle 0; angles turn counter-clockwise seen from outside.
+    """
+
+    kind: Literal["plane_polar"]
+    part: str | None = None
+    origin: Vec3
+    outward_normal: Vec3
+    x_axis: Vec3
+    radius: Axis
+    angle: Axis
+    rotation: Axis
+
+
+Placement = Annotated[SpherePlacement | PlanePlacement, Field(discriminator="kind")]
+
+
+class TrajectoryTask(_Model):
+    """A wrench varying in time: six expressions in t, sampled K times over one period."""
+
+    kind: Literal["trajectory"]
+    name: str = Field(min_length=1)
+    period: Positive
+    samples: int = Field(ge=1)
+    wrench: tuple[
+        WrenchExpression,
+        WrenchExpression,
+        WrenchExpression,
+        WrenchExpression,
+        WrenchExpression,
+        WrenchExpression,
+    ]
+
+
+class BoxTask(_Model):
+    """A box of wrenches (lower and upper bound per component), represented by its vertices."""
+
+    kind: Literal["box"]
+    name: str = Field(min_length=1)
+    lower: Wrench
+    upper: Wrench
+
+    @model_validator(mode="after")
+    def _order(self) -> BoxTask:
+        for i, (lo, hi) in enumerate(zip(self.lower, self.upper, strict=True)):
+            if lo > hi:
+                raise ValueError(f"component {i}: lower ({lo}) exceeds upper ({hi})")
+        return self
+
+
+Task = Annotated[TrajectoryTask | BoxTask, Field(discriminator="kind")]
+
+
+class SearchModel(_Model):
+    joint_samples: int = Field(
+        256, ge=8, description="grid points per finger used to bracket the contact roots"
+    )
+
+
+class Scenario(_Model):
+    """A grasp planning scenario: object, hand, friction, palm placements and tasks."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    units: dict[str, str] = Field(default_factory=dict, description="for the reader, e.g. length: mm")
+    constants: dict[str, Number] = Field(default_factory=dict)
+    object: ObjectModel
+    hand: HandModel
+    friction: FrictionModel
+    placements: list[Placement] = Field(min_length=1)
+    tasks: list[Task] = Field(min_length=1)
+    search: SearchModel = SearchModel()
+
+    @model_validator(mode="after")
+    def _references(self) -> Scenario:
+        _require_unique([t.name for t in self.tasks], "task")
+        parts = {p.name: p for p in self.object.parts}
+        for i, placement in enumerate(self.placements):
+            if placement.part is None:
+                continue
+            if placement.part not in parts:
+                raise ValueError(
+                    f"placements[{i}] is on part {placement.part!r}, but the parts are "
+                    f"{sorted(parts)}"
+                )
+            if isinstance(placement, SpherePlacement) and parts[placement.part].kind != "sphere":
+                raise ValueError(
+                    f"placements[{i}] (sphere_latlong) needs a sphere part; {placement.part!r} is "
+                    f"a {parts[placement.part].kind}"
+                )
+        names = {f.name for f in self.hand.fingers} | {"palm"}
+        for key in self.friction.contacts:
+            if key not in names:
+                raise ValueError(
+                    f"friction.contacts has {key!r}, which is neither a finger nor 'palm' "
+                    f"(choose from {sorted(names)})"
+                )
+        return self
+
+    def fingerprint(self) -> str:
+        """SHA-256 of what defines the grasps and their mechanics (object, hand, friction)."""
+        core = self.model_dump(mode="json", include={"object", "hand", "friction"})
+        text = json.dumps(core, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _require_unique(names: list[str], what: str) -> None:
+    seen: set[str] = set()
+    for name in names:
+        if name in seen:
+            raise ValueError(f"two {what}s are named {name!r}; {what} names must be unique")
+        seen.add(name)
+
+
+# --- loading -----------------------------------------------------------------------------------
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read, parse and validate a scenario file; every problem is reported with its location."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(source, [f"{source}: cannot read the file: {exc.strerror}"]) from None
+    data, marks = load_yaml_with_marks(text, source)
+    return parse_scenario(data, marks, source)
+
+
+def parse_scenario(data: Any, marks: Marks, source: str) -> Scenario:
+    """Validate already-parsed data (``marks`` locates values for messages)."""
+    if not isinstance(data, dict):
+        raise ScenarioError(source, [f"{source}: expected a mapping at the top level"])
+    constants, problems = _constants(data.get("constants", {}), marks, source)
+    if problems:
+        raise ScenarioError(source, problems)
+    try:
+        return Scenario.model_validate(data, context={"constants": constants})
+    except ValidationError as exc:
+        raise ScenarioError(source, _describe(exc, data, marks, source)) from None
+
+
+def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], list[str]]:
+    """Evaluate ``constants`` in order; each may use the ones before it."""
+    if not isinstance(raw, dict):
+        return {}, [f"{_where(source, marks, ('constants',))}constants: expected a mapping"]
+    values: dict[str, float] = {}
+    problems = []
+    for name, value in raw.items():
+        where = _where(source, marks, ("constants", name))
+        if not isinstance(name, str) or not name.isidentifier():
+            problems.append(f"{where}constants: {name!r} is not a valid name")
+            continue
+        if name in expr.CONSTANTS or name in expr.FUNCTIONS or name == "t":
+            problems.append(f"{where}constants.{name}: the name is reserved; choose another")
+            continue
+        try:
+            values[name] = _number(value, _Context({"constants": values}))
+        except ValueError as exc:
+            problems.append(f"{where}constants.{name}: {exc}")
+    return values, problems
+
+
+class _Context:
+    """The one attribute of ValidationInfo that :func:`_number` reads."""
+
+    def __init__(self, context: dict[str, Any]) -> None:
+        self.context = context
+
+
+def _where(source: str, marks: Marks, path: tuple[Any, ...]) -> str:
+    """``file:line:col: `` for the deepest known prefix of ``path``."""
+    for cut in range(len(path), -1, -1):
+        if path[:cut] in marks:
+            line, col = marks[path[:cut]]
+            return f"{source}:{line}:{col}: "
+    return f"{source}: "
+
+
+def _describe(exc: ValidationError, data: Any, marks: Marks, source: str) -> list[str]:
+    """One located line per validation problem."""
+    lines = []
+    for error in exc.errors():
+        path, node = _data_path(error["loc"], data)
+        dotted = _dotted(path) or "(top level)"
+        message = error["msg"].removeprefix("Value error, ")
+        if error["type"] == "extra_forbidden":
+            siblings = _known_keys(error["loc"][:-1], exc)
+            close = difflib.get_close_matches(str(error["loc"][-1]), siblings, n=1)
+            message = "unknown key" + (f"; did you mean {close[0]!r}?" if close else "")
+        elif error["type"] == "missing":
+            message = "required field is missing"
+        elif "input" in error and error["type"] not in ("value_error", "assertion_error"):
+            message += f" (found {_short(error['input'])})"
+        lines.append(f"{_where(source, marks, path)}{dotted}: {message}")
+    return lines
+
+
+def _data_path(loc: tuple[Any, ...], data: Any) -> tuple[tuple[Any, ...], Any]:
+    """The part of a pydantic location that exists in the data (union tags are dropped); a missing
+    field's name is kept at the end."""
+    path: list[Any] = []
+    node = data
+    for i, item in enumerate(loc):
+        if isinstance(node, dict) and item in node:
+            node = node[item]
+            path.append(item)
+        elif isinstance(node, list) and isinstance(item, int) and 0 <= item < len(node):
+            node = node[item]
+            path.append(item)
+        elif i == len(loc) - 1 and not (isinstance(node, dict) and node.get("kind") == item):
+            path.append(item)
+    return tuple(path), node
+
+
+def _dotted(path: tuple[Any, ...]) -> str:
+    out = ""
+    for item in path:
+        out += f"[{item}]" if isinstance(item, int) else (f".{item}" if out else str(item))
+    return out
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _known_keys(loc: tuple[Any, ...], exc: ValidationError) -> list[str]:
+    """Field names of the model at ``loc`` (for "did you mean")."""
+    model: Any = Scenario
+    for item in loc:
+        if isinstance(item, int) or model is None:
+            continue
+        fields = getattr(model, "model_fields", None)
+        if fields is not None and item in fields:
+            model = _inner_model(fields[item].annotation)
+        else:
+            model = _model_by_tag(model, item)
+    fields = getattr(model, "model_fields", {}) if model is not None else {}
+    return [f.alias or name for name, f in fields.items()]
+
+
+def _inner_model(annotation: Any) -> Any:
+    """The model type inside list[...], dict[..., ...], Optional or a union (first model found)."""
+    import typing
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+_TAGGED: dict[str, type[BaseModel]] = {
+    "sphere": SpherePart,
+    "frustum": FrustumPart,
+    "polytope": PolytopePart,
+    "sphere_latlong": SpherePlacement,
+    "plane_polar": PlanePlacement,
+    "trajectory": TrajectoryTask,
+    "box": BoxTask,
+}
+
+
+def _model_by_tag(model: Any, tag: Any) -> Any:
+    return _TAGGED.get(str(tag), model)

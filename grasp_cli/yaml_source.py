@@ -1,0 +1,66 @@
+"""Read YAML while remembering where each value came from (line and column), for error messages."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import yaml
+
+from grasp_cli.errors import ScenarioError
+
+Path = tuple[str | int, ...]
+Marks = dict[Path, tuple[int, int]]
+
+
+def load_yaml_with_marks(text: str, source: str) -> tuple[Any, Marks]:
+    """Parse ``text``; return the data and a map from each value's path to its 1-based (line, col).
+
+    Duplicate keys are an error (PyYAML would silently keep the last one).
+    """
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(source, [f"{where}: YAML syntax error: {problem}"]) from None
+    if node is None:
+        raise ScenarioError(source, [f"{source}: the file is empty"])
+    marks: Marks = {}
+    problems: list[str] = []
+    constructor = yaml.SafeLoader("")
+    data = _build(node, (), marks, problems, source, constructor)
+    if problems:
+        raise ScenarioError(source, problems)
+    return data, marks
+
+
+def _build(
+    node: yaml.Node,
+    path: Path,
+    marks: Marks,
+    problems: list[str],
+    source: str,
+    constructor: yaml.SafeLoader,
+) -> Any:
+    marks[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
+    if isinstance(node, yaml.MappingNode):
+        out: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            key = constructor.construct_object(key_node)
+            if not isinstance(key, str | int):
+                line = key_node.start_mark.line + 1
+                problems.append(f"{source}:{line}: keys must be plain names, got {key!r}")
+                continue
+            if key in out:
+                line = key_node.start_mark.line + 1
+                problems.append(f"{source}:{line}: duplicate key {key!r}")
+                continue
+            out[key] = _build(value_node, (*path, key), marks, problems, source, constructor)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [
+            _build(child, (*path, i), marks, problems, source, constructor)
+            for i, child in enumerate(node.value)
+        ]
+    return constructor.construct_object(node)
