@@ -92,12 +92,15 @@ def plan_command(
     except GraspError as exc:
         _fail(exc, debug)
     if not quiet:
-        for item in summary(result, {k: str(v) for k, v in paths.items()},
-                            time.perf_counter() - started):
+        for item in summary(
+            result, {k: str(v) for k, v in paths.items()}, time.perf_counter() - started
+        ):
             console.print(item)
     nothing = not result.grasps or all(s.optimal is None for s in result.selections.values())
     if nothing:
-        err.print("[yellow]No feasible grasp balances any task[/] (the report says what was tried).")
+        err.print(
+            "[yellow]No feasible grasp balances any task[/] (the report says what was tried)."
+        )
         raise typer.Exit(1)
 
 

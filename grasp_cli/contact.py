@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasp_cli.geometry.transforms import FloatArray, tangent_frames
+from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import tangent_frames
 
 
 @dataclass(frozen=True)
@@ -52,4 +53,6 @@ def edge_wrenches(
         )  # (l, 3)
         columns.append(np.hstack([force, np.cross(points[i], force)]))
         owner.append(np.full(edges, i))
-    return EdgeWrenches(matrix=np.vstack(columns).T, owner=np.concatenate(owner), contacts=len(points))
+    return EdgeWrenches(
+        matrix=np.vstack(columns).T, owner=np.concatenate(owner), contacts=len(points)
+    )

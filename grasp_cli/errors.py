@@ -42,4 +42,4 @@ class ScenarioError(InputError):
 
 
 class SolverError(GraspError):
-    """The LP solver returned a status that is neither optimal nor infeasible, even after retries."""
+    """The LP solver ended neither optimal nor infeasible, even after a retry."""

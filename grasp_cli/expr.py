@@ -18,13 +18,12 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
+from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import ExpressionError
-
-FloatArray = npt.NDArray[np.float64]
 
 MAX_LENGTH = 2000
 MAX_DEPTH = 64
@@ -218,12 +217,12 @@ class Expression:
     variables: frozenset[str]
 
     def evaluate(self, values: Mapping[str, float | FloatArray]) -> FloatArray:
-        """Evaluate with ``values`` for the free variables; arrays broadcast (e.g. t of shape (K,))."""
+        """Evaluate with ``values`` for the free variables; arrays broadcast (t : (K,))."""
         with np.errstate(all="ignore"):
             return np.asarray(_evaluate(self.root, values), dtype=np.float64)
 
 
-def _evaluate(node: Node, values: Mapping[str, float | FloatArray]) -> FloatArray | float:
+def _evaluate(node: Node, values: Mapping[str, float | FloatArray]) -> Any:
     if node.op == "num":
         return node.value
     if node.op == "var":

@@ -1,7 +1,8 @@
 """The search for feasible grasps (the paper's Algorithm 1), vectorised over placements.
 
 For every palm placement and finger, all roots of ``β ↦ ρ(β) = sd(c(β), O) − r`` in the finger's
-bounds are bracketed on a grid of β and refined by bisection, all brackets at once. A root counts when
+bounds are bracketed on a grid of β and refined by Chandrupatla's method (scipy's elementwise
+``find_root``), all brackets at once. A root counts when
 the fingertip's working side faces the object (approach · outward normal < 0). Every combination of
 one root per finger that meets the coupling is a feasible grasp.
 """
@@ -13,8 +14,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize.elementwise import find_root
 
-from grasp_cli.geometry.transforms import FloatArray
+from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Finger, Hand
 from grasp_cli.placement import Placements
@@ -50,7 +52,9 @@ class SearchStats:
     combinations: int = 0
     feasible: int = 0
     roots_rejected_facing: int = 0
-    spreads: list[float] = field(default_factory=list)  # max |coupling residual| of every combination
+    spreads: list[float] = field(
+        default_factory=list
+    )  # max |coupling residual| of every combination
 
 
 @dataclass(frozen=True)
@@ -92,18 +96,25 @@ def finger_roots(
     # A sign change between neighbours, or an exact zero on the grid (counted once).
     p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
     z_p, z_g = np.nonzero(sign == 0)
-    lo, hi = grid[g_idx], grid[g_idx + 1]
-    f_lo = rho[p_idx, g_idx]
-    for _ in range(200):
-        if np.all(hi - lo <= tol.root):
-            break
-        mid = 0.5 * (lo + hi)
-        f_mid = _tip_distance(obj, finger, rotation[p_idx], position[p_idx], mid)[0]
-        left = np.sign(f_mid) == np.sign(f_lo)
-        lo, f_lo = np.where(left, mid, lo), np.where(left, f_mid, f_lo)
-        hi = np.where(left, hi, mid)
+
+    def rho_at(beta: FloatArray, which: FloatArray) -> FloatArray:
+        which = np.broadcast_to(which, beta.shape).astype(np.intp)
+        flat = _tip_distance(
+            obj, finger, rotation[which.ravel()], position[which.ravel()], beta.ravel()
+        )[0]
+        return flat.reshape(beta.shape)
+
+    refined = np.empty(0)
+    if len(p_idx):
+        found = find_root(
+            rho_at,
+            (grid[g_idx], grid[g_idx + 1]),
+            args=(p_idx,),
+            tolerances={"xatol": tol.root, "xrtol": 4 * np.finfo(float).eps},
+        )
+        refined = np.asarray(found.x)
     placement = np.concatenate([p_idx, z_p])
-    beta = np.concatenate([0.5 * (lo + hi), grid[z_g]])
+    beta = np.concatenate([refined, grid[z_g]])
     order = np.lexsort((beta, placement))
     placement, beta = placement[order], beta[order]
     rho_root, centre, normal, part = _tip_distance(
@@ -163,8 +174,18 @@ def search(
                     if not coupling.satisfied(beta[None, :])[0]:
                         continue
                     grasps.append(
-                        _make_grasp(len(grasps) + 1, family_index, family, index, rot[local],
-                                    hand, per_finger, combo, beta, part_names)
+                        _make_grasp(
+                            len(grasps) + 1,
+                            family_index,
+                            family,
+                            index,
+                            rot[local],
+                            hand,
+                            per_finger,
+                            tuple(int(j) for j in combo),
+                            beta,
+                            part_names,
+                        )
                     )
             if progress is not None:
                 progress(stop - start)

@@ -1,10 +1,10 @@
 """The hand: finger chains driven by one closing variable each, the palm, and the coupling.
 
 Each finger is a serial chain of joints. Joint ``j`` sits at ``origin`` (a rigid transform from the
-previous link) and moves about or along its ``axis`` by ``q_j = gain_j · β + offset_j``, the way URDF
-mimic joints follow a driving joint. The fingertip is a ball in the last link's frame; its working
-side faces along ``approach`` (also in the last link's frame). Everything is computed in the hand
-frame H, batch-first over many values of β.
+previous link) and moves about or along its ``axis`` by ``q_j = gain_j · β + offset_j``, the way
+URDF mimic joints follow a driving joint. The fingertip is a ball in the last link's frame; its
+working side faces along ``approach`` (also in the last link's frame). Everything is computed in
+the hand frame H, batch-first over many values of β.
 """
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasp_cli.geometry.transforms import FloatArray, matrices_from_axis_angles
+from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import matrices_from_axis_angles
 
 
 @dataclass(frozen=True)

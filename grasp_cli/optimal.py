@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from grasp_cli.arrays import FloatArray
 from grasp_cli.quality import INFEASIBLE, SigmaProgram, TaskQuality, task_quality
-from grasp_cli.geometry.transforms import FloatArray
 
 
 @dataclass
@@ -38,7 +38,9 @@ def best_of(qualities: Sequence[float]) -> int | None:
 
 
 def evaluate_all(
-    programs: Sequence[SigmaProgram], wrenches: FloatArray, advance: Callable[[], None] | None = None
+    programs: Sequence[SigmaProgram],
+    wrenches: FloatArray,
+    advance: Callable[[], None] | None = None,
 ) -> Selection:
     """Every grasp's full quality, then the optimum."""
     selection = Selection()
@@ -51,7 +53,9 @@ def evaluate_all(
 
 
 def select_pruned(
-    programs: Sequence[SigmaProgram], wrenches: FloatArray, advance: Callable[[], None] | None = None
+    programs: Sequence[SigmaProgram],
+    wrenches: FloatArray,
+    advance: Callable[[], None] | None = None,
 ) -> Selection:
     """The optimum with pruning; equal to :func:`evaluate_all`'s optimum."""
     selection = Selection()

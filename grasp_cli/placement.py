@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasp_cli.geometry.transforms import FloatArray, matrix_about_z, unit
+from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import matrix_about_z, unit
 
 
 @dataclass(frozen=True)
@@ -111,4 +112,3 @@ def plane_polar(
         family="plane",
         part=part,
     )
-

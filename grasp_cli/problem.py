@@ -8,9 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli import expr
+from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
 from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
-from grasp_cli.geometry.transforms import FloatArray, matrix_from_rpy, unit
+from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Coupling, Finger, Hand, Joint
 from grasp_cli.placement import Placements, plane_polar, sphere_latlong
@@ -19,8 +20,6 @@ from grasp_cli.scenario import (
     BoxTask,
     FrustumPart,
     Part,
-    PlanePlacement,
-    PolytopePart,
     Scenario,
     SpherePart,
     SpherePlacement,
@@ -54,27 +53,41 @@ class Problem:
 def axis_values(axis: Axis) -> FloatArray:
     """The grid points of an axis. Rounding noise in (to − from)/step does not drop the end."""
     count = int(np.floor((axis.stop - axis.start) / axis.step + 1e-9)) + 1
-    values = axis.start + axis.step * np.arange(count)
+    values: FloatArray = axis.start + axis.step * np.arange(count, dtype=np.float64)
     if not axis.endpoint and abs(values[-1] - axis.stop) <= 1e-9 * max(1.0, abs(axis.stop)):
         values = values[:-1]
     return values
 
 
 def _part(model: Part) -> ConvexPart:
-    pose = {
-        "name": model.name,
-        "position": np.array(model.pose.position),
-        "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
-        "extension": model.extension,
-    }
+    name, extension = model.name, model.extension
+    position = np.array(model.pose.position)
+    rotation = matrix_from_rpy(np.array(model.pose.rpy))
     if isinstance(model, SpherePart):
-        return Sphere(radius=model.radius, **pose)
+        return Sphere(
+            name=name,
+            position=position,
+            rotation=rotation,
+            extension=extension,
+            radius=model.radius,
+        )
     if isinstance(model, FrustumPart):
         a, b = model.circles
-        return Frustum(heights=(a.z, b.z), radii=(a.radius, b.radius), **pose)
-    if isinstance(model, PolytopePart):
-        return Polytope(vertices=np.array(model.vertices), **pose)
-    raise TypeError(model)  # pragma: no cover - the union is closed
+        return Frustum(
+            name=name,
+            position=position,
+            rotation=rotation,
+            extension=extension,
+            heights=(a.z, b.z),
+            radii=(a.radius, b.radius),
+        )
+    return Polytope(
+        name=name,
+        position=position,
+        rotation=rotation,
+        extension=extension,
+        vertices=np.array(model.vertices),
+    )
 
 
 def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
@@ -114,27 +127,41 @@ def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
     return Hand(tuple(fingers), scn.hand.palm.offset, scn.hand.palm.contact, coupling)
 
 
+def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
+    return (axes[0].name, axes[1].name, axes[2].name)
+
+
 def _placements(scn: Scenario, obj: UnionObject) -> list[Placements]:
     out = []
     for p in scn.placements:
         if isinstance(p, SpherePlacement):
             part = obj.parts[obj.part_index(p.part)]
-            assert isinstance(part, Sphere)
+            assert isinstance(part, Sphere)  # checked by the scenario model
             axes = (p.latitude, p.longitude, p.rotation)
             out.append(
                 sphere_latlong(
-                    part.position, part.rotation, part.radius + part.extension,
-                    *(axis_values(a) for a in axes),
-                    names=(axes[0].name, axes[1].name, axes[2].name), part=p.part,
+                    part.position,
+                    part.rotation,
+                    part.radius + part.extension,
+                    axis_values(p.latitude),
+                    axis_values(p.longitude),
+                    axis_values(p.rotation),
+                    names=_names(axes),
+                    part=p.part,
                 )
             )
-        elif isinstance(p, PlanePlacement):
+        else:
             axes = (p.radius, p.angle, p.rotation)
             out.append(
                 plane_polar(
-                    np.array(p.origin), np.array(p.outward_normal), np.array(p.x_axis),
-                    *(axis_values(a) for a in axes),
-                    names=(axes[0].name, axes[1].name, axes[2].name), part=p.part or "",
+                    np.array(p.origin),
+                    np.array(p.outward_normal),
+                    np.array(p.x_axis),
+                    axis_values(p.radius),
+                    axis_values(p.angle),
+                    axis_values(p.rotation),
+                    names=_names(axes),
+                    part=p.part or "",
                 )
             )
     return out
@@ -144,12 +171,16 @@ def _tasks(scn: Scenario) -> list[TaskSamples]:
     out = []
     for task in scn.tasks:
         if isinstance(task, BoxTask):
-            corners = {tuple(c) for c in itertools.product(*zip(task.lower, task.upper, strict=True))}
+            corners = {
+                tuple(c) for c in itertools.product(*zip(task.lower, task.upper, strict=True))
+            }
             out.append(TaskSamples(task.name, "box", np.array(sorted(corners)), None))
             continue
-        times = np.arange(task.samples) * (task.period / task.samples)
+        times: FloatArray = np.arange(task.samples, dtype=np.float64) * (task.period / task.samples)
         columns = [
-            np.broadcast_to(expr.parse(e, ("t",), scn.constants).evaluate({"t": times}), times.shape)
+            np.broadcast_to(
+                expr.parse(e, ("t",), scn.constants).evaluate({"t": times}), times.shape
+            )
             for e in task.wrench
         ]
         out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times))

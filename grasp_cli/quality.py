@@ -25,9 +25,9 @@ from typing import Any
 import highspy
 import numpy as np
 
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.contact import EdgeWrenches
 from grasp_cli.errors import SolverError
-from grasp_cli.geometry.transforms import FloatArray
 from grasp_cli.tolerances import tol
 
 INFEASIBLE = -1.0
@@ -58,10 +58,10 @@ class _Basis:
 
     check: FloatArray  # (|S| + basic rows, 6)
     columns: int  # |S|: the first rows of ``check`` are x_S
-    balance_rows: FloatArray  # (q,) bool over the remaining rows: residuals that must vanish
+    balance_rows: BoolArray  # (q,) over the remaining rows: residuals that must vanish
     sigma_position: int  # position of σ among the basic columns, or -1 when σ is nonbasic
 
-    def evaluate(self, rhs: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def evaluate(self, rhs: FloatArray) -> tuple[BoolArray, FloatArray]:
         """σ for each right-hand side where this basis is still optimal.
 
         rhs : (k, 6) balance right-hand sides (−w) -> ok (k,) bool, sigma (k,) float
@@ -76,28 +76,26 @@ class _Basis:
         return ok, np.maximum(sigma, 0.0)
 
     @staticmethod
-    def from_status(a: FloatArray, col_basic: FloatArray, row_basic: FloatArray) -> _Basis | None:
+    def from_status(a: FloatArray, col_basic: BoolArray, row_basic: BoolArray) -> _Basis | None:
         """Build from HiGHS's basis status; None when the basis matrix is not usable."""
-        cols = np.nonzero(col_basic)[0]
-        nonbasic, basic = np.nonzero(~row_basic)[0], np.nonzero(row_basic)[0]
+        cols = np.flatnonzero(col_basic)
+        nonbasic, basic = np.flatnonzero(~row_basic), np.flatnonzero(row_basic)
         if len(cols) != len(nonbasic) or len(cols) == 0:
             return None
-        block = a[np.ix_(nonbasic, cols)]
+        block = a[nonbasic][:, cols]
+        select = np.zeros((len(nonbasic), 6))  # r_N = select @ r: balance rows take their bound
+        balance_nonbasic = np.flatnonzero(nonbasic < 6)
+        select[balance_nonbasic, nonbasic[balance_nonbasic]] = 1.0
         try:
-            inverse = np.linalg.inv(block)
+            x_map = np.linalg.solve(block, select)  # (|S|, 6)
         except np.linalg.LinAlgError:
             return None
-        if np.max(np.abs(inverse @ block - np.eye(len(cols)))) > 1e-9:
+        if np.max(np.abs(block @ x_map - select)) > 1e-9:
             return None  # too ill-conditioned to trust; HiGHS will be asked instead
-        select = np.zeros((len(nonbasic), 6))  # r_N = select @ r
-        balance_nonbasic = nonbasic < 6
-        select[np.nonzero(balance_nonbasic)[0], nonbasic[balance_nonbasic]] = 1.0
-        x_map = inverse @ select  # (|S|, 6)
-        row_map = a[np.ix_(basic, cols)] @ x_map  # activity of the basic rows
+        row_map = a[basic][:, cols] @ x_map  # activity of the basic rows
         is_balance = basic < 6
-        row_map[np.nonzero(is_balance)[0], basic[is_balance]] -= 1.0  # residual for balance rows
-        sigma_col = a.shape[1] - 1
-        where = np.nonzero(cols == sigma_col)[0]
+        row_map[np.flatnonzero(is_balance), basic[is_balance]] -= 1.0  # residual of balance rows
+        where = np.flatnonzero(cols == a.shape[1] - 1)
         return _Basis(
             check=np.vstack([x_map, row_map]),
             columns=len(cols),
@@ -194,8 +192,8 @@ class SigmaProgram:
         return sigma
 
     def _cover(
-        self, rhs: FloatArray, pending: FloatArray, sigma: FloatArray, bases: list[_Basis]
-    ) -> FloatArray:
+        self, rhs: FloatArray, pending: IntArray, sigma: FloatArray, bases: list[_Basis]
+    ) -> IntArray:
         """Fill ``sigma`` where one of ``bases`` is optimal; return the samples still uncovered."""
         for basis in bases:
             if len(pending) == 0:

@@ -53,12 +53,12 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             entry["lower_bound"] = bounds
         grasps.append(entry)
     tasks = {}
-    for task in problem.tasks:
-        sel = plan.selections[task.name]
+    for samples in problem.tasks:
+        sel = plan.selections[samples.name]
         best = None if sel.optimal is None else plan.grasps[sel.optimal]
-        tasks[task.name] = {
-            "kind": task.kind,
-            "samples": len(task.wrenches),
+        tasks[samples.name] = {
+            "kind": samples.kind,
+            "samples": len(samples.wrenches),
             "optimal": None if best is None else best.id,
             "quality": None if sel.quality is None else number(sel.quality),
             "peak_sample": None if sel.optimal is None else sel.qualities[sel.optimal].peak,

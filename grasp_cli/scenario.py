@@ -38,7 +38,12 @@ _NUMBER_SCHEMA = {
 
 
 def _number(value: Any, info: ValidationInfo) -> float:
-    """A finite number, or a constant expression evaluated with the scenario's constants."""
+    """Validator: a finite number, or a constant expression (may use the scenario's constants)."""
+    return number_value(value, (info.context or {}).get("constants", {}))
+
+
+def number_value(value: Any, constants: dict[str, float]) -> float:
+    """A finite number, or a constant expression evaluated with ``constants``."""
     if isinstance(value, bool):
         raise ValueError(f"expected a number, found the boolean {value}")
     if isinstance(value, int | float):
@@ -46,7 +51,6 @@ def _number(value: Any, info: ValidationInfo) -> float:
             raise ValueError(f"expected a finite number, found {value}")
         return float(value)
     if isinstance(value, str):
-        constants = (info.context or {}).get("constants", {})
         try:
             return expr.evaluate_constant(value, constants)
         except ExpressionError as exc:
@@ -134,6 +138,20 @@ class PolytopePart(_PartBase):
 
     kind: Literal["polytope"]
     vertices: list[Vec3] = Field(min_length=4)
+
+    @model_validator(mode="after")
+    def _volume(self) -> PolytopePart:
+        import numpy as np
+
+        v = np.array(self.vertices)
+        centred = v - v.mean(axis=0)
+        scale = max(float(np.abs(centred).max()), 1e-300)
+        if np.linalg.matrix_rank(centred, tol=1e-9 * scale) < 3:
+            raise ValueError(
+                "the vertices lie in a plane or on a line, so they span no volume; give at least "
+                "4 affinely independent vertices"
+            )
+        return self
 
 
 Part = Annotated[SpherePart | FrustumPart | PolytopePart, Field(discriminator="kind")]
@@ -284,7 +302,7 @@ class Axis(_Model):
 
 
 class SpherePlacement(_Model):
-    """Palm on a sphere part, by latitude φ and longitude ψ in the part's frame; θ about the normal."""
+    """Palm on a sphere part by latitude φ, longitude ψ (the part's frame); θ about the normal."""
 
     kind: Literal["sphere_latlong"]
     part: str
@@ -296,7 +314,8 @@ class SpherePlacement(_Model):
 class PlanePlacement(_Model):
     """Palm on a plane by polar radius and angle about ``origin``; θ about the normal.
 
-    ``x_axis`` is the in-plane direction of angle 0; angles turn counter-clockwise seen from outside.
+    ``x_axis`` is the in-plane direction of angle 0; angles turn counter-clockwise seen from
+    outside.
     """
 
     kind: Literal["plane_polar"]
@@ -359,7 +378,9 @@ class Scenario(_Model):
 
     name: str = Field(min_length=1)
     description: str = ""
-    units: dict[str, str] = Field(default_factory=dict, description="for the reader, e.g. length: mm")
+    units: dict[str, str] = Field(
+        default_factory=dict, description="for the reader, e.g. length: mm"
+    )
     constants: dict[str, Number] = Field(default_factory=dict)
     object: ObjectModel
     hand: HandModel
@@ -451,17 +472,10 @@ def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], l
             problems.append(f"{where}constants.{name}: the name is reserved; choose another")
             continue
         try:
-            values[name] = _number(value, _Context({"constants": values}))
+            values[name] = number_value(value, values)
         except ValueError as exc:
             problems.append(f"{where}constants.{name}: {exc}")
     return values, problems
-
-
-class _Context:
-    """The one attribute of ValidationInfo that :func:`_number` reads."""
-
-    def __init__(self, context: dict[str, Any]) -> None:
-        self.context = context
 
 
 def _where(source: str, marks: Marks, path: tuple[Any, ...]) -> str:
@@ -498,10 +512,9 @@ def _data_path(loc: tuple[Any, ...], data: Any) -> tuple[tuple[Any, ...], Any]:
     path: list[Any] = []
     node = data
     for i, item in enumerate(loc):
-        if isinstance(node, dict) and item in node:
-            node = node[item]
-            path.append(item)
-        elif isinstance(node, list) and isinstance(item, int) and 0 <= item < len(node):
+        in_dict = isinstance(node, dict) and item in node
+        in_list = isinstance(node, list) and isinstance(item, int) and 0 <= item < len(node)
+        if in_dict or in_list:
             node = node[item]
             path.append(item)
         elif i == len(loc) - 1 and not (isinstance(node, dict) and node.get("kind") == item):

@@ -1,7 +1,7 @@
 """Every numerical tolerance of the tool, in one place.
 
-Lengths are in the scenario's length unit (the shipped scenarios use mm); joint values in rad (or the
-length unit for prismatic joints).
+Lengths are in the scenario's length unit (the shipped scenarios use mm); joint values in rad (or
+the length unit for prismatic joints).
 """
 
 from __future__ import annotations

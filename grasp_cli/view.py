@@ -6,7 +6,14 @@ import math
 from types import TracebackType
 
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+)
 from rich.table import Table
 
 from grasp_cli.planner import Plan
@@ -30,7 +37,7 @@ class ProgressView:
             if enabled
             else None
         )
-        self._task: int | None = None
+        self._task: TaskID | None = None
 
     def __enter__(self) -> ProgressView:
         if self._progress is not None:
@@ -89,19 +96,34 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
     for task in plan.problem.tasks:
         sel = plan.selections[task.name]
         if sel.optimal is None:
-            table.add_row(task.name, str(len(task.wrenches)), "—", "no grasp balances it", "", "",
-                          *[""] * len(others))
+            table.add_row(
+                task.name,
+                str(len(task.wrenches)),
+                "—",
+                "no grasp balances it",
+                "",
+                "",
+                *[""] * len(others),
+            )
             continue
         g = plan.grasps[sel.optimal]
-        place = ", ".join(f"{k}={_angle(v) if k != 'rho' else f'{v:g}'}"
-                          for k, v in g.placement.items())
+        place = ", ".join(
+            f"{k}={_angle(v) if k != 'rho' else f'{v:g}'}" for k, v in g.placement.items()
+        )
         betas = " ".join(f"{b / math.pi:.4f}" for b in g.beta)
         cross = []
         for other in others:
             q = plan.selections[other].qualities.get(sel.optimal)
             cross.append("pruned" if q is None else f"{q.quality:.4f}")
-        table.add_row(task.name, str(len(task.wrenches)), str(g.id), f"{sel.quality:.4f}", place,
-                      betas, *cross)
+        table.add_row(
+            task.name,
+            str(len(task.wrenches)),
+            str(g.id),
+            f"{sel.quality:.4f}",
+            place,
+            betas,
+            *cross,
+        )
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     files = "  ".join(paths.values())
     tail = (

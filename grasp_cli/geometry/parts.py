@@ -18,9 +18,10 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.polygon import polygon_signed_distance
-from grasp_cli.geometry.transforms import FloatArray
 from grasp_cli.geometry.triangles import closest_points_on_triangles
 from grasp_cli.tolerances import tol
 
@@ -70,13 +71,15 @@ class Sphere(ConvexPart):
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         dist = np.linalg.norm(points, axis=1)
         safe = np.where(dist > tol.zero_length, dist, 1.0)
-        normal = np.where((dist > tol.zero_length)[:, None], points / safe[:, None], [0.0, 0.0, 1.0])
+        normal = np.where(
+            (dist > tol.zero_length)[:, None], points / safe[:, None], [0.0, 0.0, 1.0]
+        )
         return dist - self.radius, normal
 
 
 @dataclass(frozen=True, kw_only=True)
 class Frustum(ConvexPart):
-    """Convex hull of two circles on the part's z axis: radius ``radii[k]`` at height ``heights[k]``.
+    """Convex hull of two circles on the part's z axis: radius ``radii[k]`` at ``heights[k]``.
 
     A cone when one radius is 0.
     """
@@ -99,7 +102,10 @@ class Frustum(ConvexPart):
     def _local_support(self, z: FloatArray) -> FloatArray:
         rho = np.hypot(z[:, 0], z[:, 1])
         return np.asarray(
-            np.max([h * z[:, 2] + r * rho for h, r in zip(self.heights, self.radii, strict=True)], axis=0),
+            np.max(
+                [h * z[:, 2] + r * rho for h, r in zip(self.heights, self.radii, strict=True)],
+                axis=0,
+            ),
             dtype=np.float64,
         )
 
@@ -136,7 +142,8 @@ class Polytope(ConvexPart):
         scale = max(float(np.abs(centred).max()), 1.0)
         if np.linalg.matrix_rank(centred, tol=tol.vertex_merge * scale) < 3:
             raise InputError(
-                f"polytope {self.name!r}: its vertices lie in a plane or on a line, so they span no "
+                f"polytope {self.name!r}: its vertices lie in a plane or on a line, so they "
+                "span no "
                 "volume; give at least 4 affinely independent vertices"
             )
         from scipy.spatial import ConvexHull, QhullError  # slow to import; only polytopes need it

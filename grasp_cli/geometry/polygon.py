@@ -7,11 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasp_cli.geometry.transforms import FloatArray
+from grasp_cli.arrays import FloatArray
 from grasp_cli.tolerances import tol
 
 
-def polygon_signed_distance(vertices: FloatArray, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+def polygon_signed_distance(
+    vertices: FloatArray, points: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Signed distance (negative inside) and outward unit normal at the nearest boundary point.
 
     vertices : (k, 2) float, counter-clockwise, convex

@@ -14,7 +14,8 @@ from collections.abc import Callable
 import numpy as np
 from scipy.optimize import minimize
 
-from grasp_cli.geometry.transforms import FloatArray, unit
+from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import unit
 
 SupportFunction = Callable[[FloatArray], FloatArray]
 
@@ -56,13 +57,22 @@ def signed_distance_by_support(
             z0 = directions[j]
             e1, e2 = _tangent_basis(z0)
 
-            def objective(uv: FloatArray, z0: FloatArray = z0, e1: FloatArray = e1,
-                          e2: FloatArray = e2) -> float:
+            def objective(
+                uv: FloatArray,
+                z0: FloatArray = z0,
+                e1: FloatArray = e1,
+                e2: FloatArray = e2,
+                x: FloatArray = x,
+            ) -> float:
                 z = unit(z0 + uv[0] * e1 + uv[1] * e2)
                 return float(-(z @ x - support(z[None, :])[0]))
 
-            res = minimize(objective, np.zeros(2), method="Nelder-Mead",
-                           options={"xatol": 1e-11, "fatol": 1e-13, "maxiter": 4000})
+            res = minimize(
+                objective,
+                np.zeros(2),
+                method="Nelder-Mead",
+                options={"xatol": 1e-11, "fatol": 1e-13, "maxiter": 4000},
+            )
             if -res.fun > best_value:
                 best_value = -res.fun
                 best_z = unit(z0 + res.x[0] * e1 + res.x[1] * e2)

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-import numpy.typing as npt
 
-FloatArray = npt.NDArray[np.float64]
+from grasp_cli.arrays import FloatArray
 
 
 def matrix_from_rpy(rpy: FloatArray) -> FloatArray:
@@ -14,7 +13,8 @@ def matrix_from_rpy(rpy: FloatArray) -> FloatArray:
     rpy : (3,) float -> (3, 3) float
     """
     roll, pitch, yaw = (float(v) for v in rpy)
-    return matrix_about_z(np.array([yaw]))[0] @ _about_y(pitch) @ _about_x(roll)
+    rotation: FloatArray = matrix_about_z(np.array([yaw]))[0] @ _about_y(pitch) @ _about_x(roll)
+    return rotation
 
 
 def _about_x(a: float) -> FloatArray:
@@ -37,11 +37,15 @@ def matrix_about_z(angles: FloatArray) -> FloatArray:
 
 
 def matrices_from_axis_angles(axis: FloatArray, angles: FloatArray) -> FloatArray:
-    """Rodrigues' formula for one unit axis and many angles. axis : (3,), angles : (n,) -> (n, 3, 3)"""
+    """Rodrigues' formula for one unit axis and many angles.
+
+    axis : (3,) unit, angles : (n,) -> (n, 3, 3)
+    """
     x, y, z = axis
     k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
     s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    out: FloatArray = np.eye(3) + s * k + (1.0 - c) * (k @ k)
+    return out
 
 
 def unit(v: FloatArray) -> FloatArray:

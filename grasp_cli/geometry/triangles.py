@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasp_cli.geometry.transforms import FloatArray
+from grasp_cli.arrays import FloatArray
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.parts import ConvexPart
-from grasp_cli.geometry.transforms import FloatArray
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,24 @@
+"""Shared fixtures: the shipped bulb scenario, planned once per test session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from grasp_cli.planner import Plan, plan
+from grasp_cli.problem import Problem, build_problem
+from grasp_cli.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+
+
+@pytest.fixture(scope="session")
+def bulb_problem() -> Problem:
+    return build_problem(load_scenario(SCENARIOS / "bulb.yaml"))
+
+
+@pytest.fixture(scope="session")
+def bulb_plan(bulb_problem: Problem) -> Plan:
+    return plan(bulb_problem)

@@ -1,0 +1,135 @@
+"""The feasibility search against independent computations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from grasp_cli.feasible import search
+from grasp_cli.hand import Coupling, Hand
+from grasp_cli.placement import sphere_latlong
+from grasp_cli.planner import Plan
+from grasp_cli.problem import Problem
+
+PAPER_CONTACTS_A = np.array(
+    [[6.764, 0, 18.820], [6.764, -16.299, -9.410], [6.764, 16.299, -9.410], [-20, 0, 0]]
+)
+
+
+def _find(plan: Plan, phi: float, psi: float, theta: float):
+    for g in plan.grasps:
+        p = g.placement
+        if np.allclose([p["phi"], p["psi"], p["theta"]], [phi, psi, theta], atol=1e-12):
+            return g
+    raise AssertionError("placement not among the feasible grasps")
+
+
+def test_optimum_a_geometry_matches_the_paper(bulb_plan: Plan) -> None:
+    g = _find(bulb_plan, 0.0, np.pi, 0.0)
+    # Independent: finger 1 lies in the x-z plane, its tip centre at distance R0 + r from O:
+    # (60 cos β − 50)² + (60 sin β + 10)² = 25²  ⇔  6000 cos β − 1200 sin β = 5575.
+    beta = brentq(lambda b: 6000 * np.cos(b) - 1200 * np.sin(b) - 5575, 0, np.pi / 2, xtol=1e-15)
+    np.testing.assert_allclose(g.beta, beta, atol=1e-11)
+    assert abs(beta / np.pi - 0.0724) < 0.0002
+    np.testing.assert_allclose(g.points, PAPER_CONTACTS_A, atol=0.01)
+    assert g.bodies == ("f1", "f2", "f3", "palm")
+    np.testing.assert_allclose(g.normals[:3], -g.points[:3] / 20.0, atol=1e-9)  # sphere: inward
+
+
+def test_optimum_b_is_the_mirror_image(bulb_plan: Plan) -> None:
+    g = _find(bulb_plan, 0.0, 0.0, 0.0)
+    mirrored = PAPER_CONTACTS_A * np.array([-1, 1, 1])
+    # The mirror in x swaps which finger touches where; compare as sets of points.
+    for p in mirrored:
+        assert np.min(np.linalg.norm(g.points - p, axis=1)) < 0.01
+
+
+def test_every_contact_is_on_the_surface_and_every_tip_touches(
+    bulb_plan: Plan, bulb_problem: Problem
+) -> None:
+    obj = bulb_problem.object
+    for g in bulb_plan.grasps:
+        sd, normal, _ = obj.signed_distance(g.points)
+        np.testing.assert_allclose(sd, 0.0, atol=1e-9)
+        np.testing.assert_allclose(-normal[:3], g.normals[:3], atol=1e-7)
+
+
+def test_roots_agree_with_a_dense_scan(bulb_problem: Problem) -> None:
+    """Count sign changes of ρ(β) on a 20,000-point grid per finger and placement: the search
+    (256-point bracketing, facing test disabled by comparing before it) finds the same roots."""
+    from grasp_cli.feasible import finger_roots
+
+    (family,) = bulb_problem.families
+    rotation, position = family.hand_poses(bulb_problem.hand.palm_offset)
+    rng = np.random.default_rng(5)
+    pick = rng.choice(len(family), 24, replace=False)
+    for finger in bulb_problem.hand.fingers:
+        roots, rejected = finger_roots(
+            bulb_problem.object, finger, rotation[pick], position[pick], bulb_problem.joint_samples
+        )
+        grid = np.linspace(finger.beta_lo, finger.beta_hi, 20000)
+        centre, _ = finger.tip(grid)
+        for k, idx in enumerate(pick):
+            c = position[idx] + centre @ rotation[idx].T
+            rho = bulb_problem.object.signed_distance(c)[0] - finger.tip_radius
+            changes = np.nonzero(np.sign(rho[:-1]) != np.sign(rho[1:]))[0]
+            found = roots.beta[roots.placement == k]
+            assert len(found) <= len(changes)
+            for b in found:
+                assert np.min(np.abs(grid[changes] - b)) < 2 * (grid[1] - grid[0])
+        assert rejected >= 0
+
+
+def test_count_grows_with_the_coupling_tolerance(bulb_problem: Problem) -> None:
+    counts = []
+    for tolerance in (1e-9, 1e-6, 1e-3, 0.01, 0.02, 0.05, 0.2):
+        hand = Hand(
+            bulb_problem.hand.fingers,
+            bulb_problem.hand.palm_offset,
+            True,
+            Coupling.all_equal(3, [0, 1, 2], tolerance),
+        )
+        grasps, stats = search(
+            bulb_problem.object, hand, bulb_problem.families, bulb_problem.joint_samples
+        )
+        counts.append(len(grasps))
+        assert stats.placements == 320
+    assert counts == sorted(counts)
+    # Equal β (to rounding) happens only where the three fingers meet the bulb symmetrically.
+    assert counts[0] == counts[1] == counts[2] == 80
+    assert counts[-1] == 320
+
+
+def test_palm_on_the_pole_is_symmetric(bulb_problem: Problem) -> None:
+    """Palm at the pole (φ = π/2): the hand's axis is the bulb's axis of revolution, so every finger
+    meets the same profile and all three close at the same β, for every ψ and θ."""
+    hand = Hand(
+        bulb_problem.hand.fingers,
+        bulb_problem.hand.palm_offset,
+        True,
+        Coupling.all_equal(3, [0, 1, 2], 1e-9),
+    )
+    fam = sphere_latlong(
+        np.zeros(3),
+        np.eye(3),
+        20.0,
+        np.array([np.pi / 2]),
+        np.arange(8) * np.pi / 4,
+        np.arange(8) * np.pi / 12,
+        ("phi", "psi", "theta"),
+    )
+    grasps, _ = search(bulb_problem.object, hand, [fam], bulb_problem.joint_samples)
+    assert len(grasps) == 64
+    assert np.ptp([g.beta for g in grasps]) < 1e-12
+
+
+@pytest.mark.parametrize("samples", [64, 1024])
+def test_result_does_not_depend_on_the_bracketing_grid(
+    bulb_problem: Problem, samples: int, bulb_plan: Plan
+) -> None:
+    grasps, _ = search(bulb_problem.object, bulb_problem.hand, bulb_problem.families, samples)
+    assert len(grasps) == len(bulb_plan.grasps)
+    np.testing.assert_allclose(
+        [g.beta for g in grasps], [g.beta for g in bulb_plan.grasps], atol=1e-11
+    )

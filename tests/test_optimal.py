@@ -1,0 +1,49 @@
+"""Pruned selection against exhaustive evaluation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from grasp_cli.optimal import best_of, select_pruned
+from grasp_cli.planner import Plan, make_programs
+
+
+def test_best_of_skips_unbalanced_and_breaks_ties_by_order() -> None:
+    assert best_of([-1.0, 0.9, 0.8, 0.8, -1.0]) == 2
+    assert best_of([-1.0, -1.0]) is None
+    assert best_of([]) is None
+    assert best_of([0.0, 0.5]) == 0
+
+
+def test_pruned_optimum_equals_exhaustive(bulb_plan: Plan) -> None:
+    programs = make_programs(bulb_plan.problem, bulb_plan.grasps)
+    for task in bulb_plan.problem.tasks:
+        exhaustive = bulb_plan.selections[task.name]
+        expected = best_of([exhaustive.qualities[i].quality for i in range(len(bulb_plan.grasps))])
+        assert exhaustive.optimal == expected
+        pruned = select_pruned(programs, task.wrenches)
+        assert pruned.optimal == exhaustive.optimal
+        assert abs(pruned.quality - exhaustive.quality) <= 1e-12
+        assert len(pruned.lower_bounds) > len(bulb_plan.grasps) / 2  # pruning does prune
+        for i, bound in pruned.lower_bounds.items():
+            true_q = exhaustive.qualities[i].quality
+            assert bound <= true_q + 1e-12  # a lower bound of the grasp's quality ...
+            assert bound >= exhaustive.quality  # ... that already rules it out
+        for i, q in pruned.qualities.items():
+            # σ at a sample may come from another optimal basis: equal to rounding.
+            assert abs(q.quality - exhaustive.qualities[i].quality) <= 1e-12
+
+
+def test_pruned_matches_exhaustive_on_shuffled_orders(bulb_plan: Plan) -> None:
+    """Whatever the order of the candidates, the pruned search finds the exhaustive optimum."""
+    rng = np.random.default_rng(1)
+    task = bulb_plan.problem.tasks[0]
+    q = np.array(
+        [bulb_plan.selections[task.name].qualities[i].quality for i in range(len(bulb_plan.grasps))]
+    )
+    programs = make_programs(bulb_plan.problem, bulb_plan.grasps)
+    for _ in range(3):
+        order = rng.permutation(len(programs))
+        pruned = select_pruned([programs[i] for i in order], task.wrenches)
+        assert pruned.optimal is not None
+        assert q[order[pruned.optimal]] == q[order][best_of(q[order])]
