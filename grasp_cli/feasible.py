@@ -1,8 +1,8 @@
 """The search for feasible grasps (the paper's Algorithm 1), vectorised over placements.
 
 For every palm placement and finger, all roots of ``β ↦ ρ(β) = sd(c(β), O) − r`` in the finger's
-bounds are bracketed on a grid of β and refined by Chandrupatla's method (scipy's elementwise
-``find_root``), all brackets at once. A root counts when
+bounds are bracketed on a grid of β and refined by the Illinois method (regula falsi that halves
+a stale end's value), all brackets at once. A root counts when
 the fingertip's working side faces the object (approach · outward normal < 0). Every combination of
 one root per finger that meets the coupling is a feasible grasp.
 """
@@ -14,9 +14,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize.elementwise import find_root
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Finger, Hand
 from grasp_cli.placement import Placements
@@ -78,6 +77,55 @@ def _tip_distance(
     return sd - finger.tip_radius, centre, normal, part
 
 
+def refine_roots(
+    f: Callable[[FloatArray, IntArray], FloatArray],
+    lo: FloatArray,
+    hi: FloatArray,
+    f_lo: FloatArray,
+    f_hi: FloatArray,
+    which: IntArray,
+) -> FloatArray:
+    """Roots of many bracketed scalar functions at once, by the Illinois method.
+
+    ``f(x, which)`` evaluates function ``which[i]`` at ``x[i]``; each bracket has a sign change.
+    A bracket stops when it is narrower than ``tol.root`` or ``f`` vanishes (to rounding) at the
+    estimate; a bracket that fails to halve in three steps is bisected once, so progress is never
+    slower than bisection. lo, hi, f_lo, f_hi : (k,) -> roots (k,)
+    """
+    x = 0.5 * (lo + hi)
+    active = np.ones(len(lo), dtype=bool)
+    last_side = np.zeros(len(lo), dtype=np.int8)  # -1: lo moved last, +1: hi moved last
+    width_before = hi - lo
+    for step in range(200):
+        if not np.any(active):
+            break
+        idx = np.flatnonzero(active)
+        a, b, fa, fb = lo[idx], hi[idx], f_lo[idx], f_hi[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            guess = (a * fb - b * fa) / (fb - fa)
+        slow = (step % 3 == 2) & ((b - a) > 0.5 * width_before[idx])
+        bad = ~np.isfinite(guess) | (guess <= a) | (guess >= b) | slow
+        guess = np.where(bad, 0.5 * (a + b), guess)
+        if step % 3 == 2:
+            width_before[idx] = b - a
+        fg = f(guess, which[idx])
+        x[idx] = guess
+        left = np.sign(fg) == np.sign(fa)  # the root is in [guess, b]
+        # Illinois: when the same end stays twice, halve its value so it is not kept forever.
+        stale_hi = left & (last_side[idx] == -1)
+        stale_lo = ~left & (last_side[idx] == 1)
+        f_hi[idx] = np.where(stale_hi, 0.5 * fb, fb)
+        f_lo[idx] = np.where(stale_lo, 0.5 * fa, fa)
+        lo[idx] = np.where(left, guess, a)
+        f_lo[idx] = np.where(left, fg, f_lo[idx])
+        hi[idx] = np.where(left, b, guess)
+        f_hi[idx] = np.where(left, f_hi[idx], fg)
+        last_side[idx] = np.where(left, -1, 1)
+        done = (hi[idx] - lo[idx] <= tol.root) | (np.abs(fg) <= tol.root_residual)
+        active[idx[done]] = False
+    return x
+
+
 def finger_roots(
     obj: UnionObject,
     finger: Finger,
@@ -97,22 +145,14 @@ def finger_roots(
     p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
     z_p, z_g = np.nonzero(sign == 0)
 
-    def rho_at(beta: FloatArray, which: FloatArray) -> FloatArray:
-        which = np.broadcast_to(which, beta.shape).astype(np.intp)
-        flat = _tip_distance(
-            obj, finger, rotation[which.ravel()], position[which.ravel()], beta.ravel()
-        )[0]
-        return flat.reshape(beta.shape)
-
-    refined = np.empty(0)
-    if len(p_idx):
-        found = find_root(
-            rho_at,
-            (grid[g_idx], grid[g_idx + 1]),
-            args=(p_idx,),
-            tolerances={"xatol": tol.root, "xrtol": 4 * np.finfo(float).eps},
-        )
-        refined = np.asarray(found.x)
+    refined = refine_roots(
+        lambda beta, which: _tip_distance(obj, finger, rotation[which], position[which], beta)[0],
+        grid[g_idx],
+        grid[g_idx + 1],
+        rho[p_idx, g_idx],
+        rho[p_idx, g_idx + 1],
+        p_idx,
+    )
     placement = np.concatenate([p_idx, z_p])
     beta = np.concatenate([refined, grid[z_g]])
     order = np.lexsort((beta, placement))

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import logging
+import multiprocessing
+import os
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Protocol
 
 from grasp_cli.contact import edge_wrenches
 from grasp_cli.feasible import Grasp, SearchStats, search
-from grasp_cli.optimal import Selection, evaluate_all, select_pruned
+from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.problem import Problem
-from grasp_cli.quality import SigmaProgram
+from grasp_cli.quality import SigmaProgram, TaskQuality, task_quality
 
 log = logging.getLogger(__name__)
 
@@ -54,8 +57,82 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
     ]
 
 
-def plan(problem: Problem, best_only: bool = False, progress: Progress | None = None) -> Plan:
-    """Search, score and select. ``best_only`` prunes grasps that cannot be optimal."""
+#: below this many LP right-hand sides (grasps × samples over all tasks) one process is faster
+PARALLEL_THRESHOLD = 50_000
+#: grasps per unit of work handed to a worker process
+WORK_UNIT = 8
+
+
+def available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+# The work of the scoring processes: set before the pool forks, so children inherit it unpickled.
+_WORK: tuple[Problem, list[Grasp]] | None = None
+
+
+def _score_unit(bounds: tuple[int, int]) -> tuple[list[list[TaskQuality]], int, int]:
+    """Full qualities of grasps [start, stop) for every task (in a worker or in-process)."""
+    assert _WORK is not None
+    problem, grasps = _WORK
+    programs = make_programs(problem, grasps[bounds[0] : bounds[1]])
+    out = [[task_quality(p, task.wrenches) for task in problem.tasks] for p in programs]
+    return out, sum(p.lp_solves for p in programs), sum(p.basis_checks for p in programs)
+
+
+def _score_units(
+    problem: Problem, grasps: list[Grasp], workers: int
+) -> Iterator[tuple[list[list[TaskQuality]], int, int]]:
+    """Score all grasps in order, over ``workers`` processes when that pays."""
+    global _WORK
+    units = [(i, min(i + WORK_UNIT, len(grasps))) for i in range(0, len(grasps), WORK_UNIT)]
+    _WORK = (problem, grasps)
+    try:
+        if workers <= 1 or len(units) <= 1:
+            yield from map(_score_unit, units)
+            return
+        # fork: children start at once with everything imported and _WORK in place
+        with multiprocessing.get_context("fork").Pool(workers) as pool:
+            yield from pool.imap(_score_unit, units)
+    finally:
+        _WORK = None
+
+
+def score_all(
+    problem: Problem, grasps: list[Grasp], workers: int, progress: Progress
+) -> tuple[dict[str, Selection], int, int]:
+    """Every grasp's full quality for every task, then each task's optimum."""
+    selections = {task.name: Selection() for task in problem.tasks}
+    solves = checks = 0
+    index = 0
+    for unit, unit_solves, unit_checks in _score_units(problem, grasps, workers):
+        for per_task in unit:
+            for task, result in zip(problem.tasks, per_task, strict=True):
+                selections[task.name].qualities[index] = result
+            index += 1
+        solves += unit_solves
+        checks += unit_checks
+        progress.advance(len(unit) * len(problem.tasks))
+    for sel in selections.values():
+        sel.optimal = best_of([sel.qualities[i].quality for i in range(len(grasps))])
+    return selections, solves, checks
+
+
+def plan(
+    problem: Problem,
+    best_only: bool = False,
+    progress: Progress | None = None,
+    workers: int | None = None,
+) -> Plan:
+    """Search, score and select.
+
+    best_only : prune grasps that cannot be optimal (sequential by nature: one process)
+    workers   : processes for scoring; None chooses by the amount of work and the cores
+    """
     progress = progress or _Silent()
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -67,12 +144,20 @@ def plan(problem: Problem, best_only: bool = False, progress: Progress | None = 
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)
 
     t1 = time.perf_counter()
-    programs = make_programs(problem, grasps)
     progress.start("quality", len(grasps) * len(problem.tasks))
-    select = select_pruned if best_only else evaluate_all
-    selections = {
-        task.name: select(programs, task.wrenches, progress.advance) for task in problem.tasks
-    }
+    if best_only:
+        programs = make_programs(problem, grasps)
+        selections = {
+            task.name: select_pruned(programs, task.wrenches, progress.advance)
+            for task in problem.tasks
+        }
+        solves = sum(p.lp_solves for p in programs)
+        checks = sum(p.basis_checks for p in programs)
+    else:
+        work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
+        if workers is None:
+            workers = available_cores() if work >= PARALLEL_THRESHOLD else 1
+        selections, solves, checks = score_all(problem, grasps, workers, progress)
     timings["quality"] = time.perf_counter() - t1
     return Plan(
         problem=problem,
@@ -81,6 +166,6 @@ def plan(problem: Problem, best_only: bool = False, progress: Progress | None = 
         selections=selections,
         best_only=best_only,
         timings=timings,
-        lp_solves=sum(p.lp_solves for p in programs),
-        basis_checks=sum(p.basis_checks for p in programs),
+        lp_solves=solves,
+        basis_checks=checks,
     )

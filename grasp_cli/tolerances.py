@@ -13,6 +13,8 @@ from dataclasses import dataclass
 class Tolerances:
     #: width of the joint-variable bracket at which root refinement stops
     root: float = 1e-13
+    #: a root estimate is final when |ρ| (a length) is below this
+    root_residual: float = 1e-12
     #: relative slack when checking that a reused LP basis is still primal feasible
     basis_feasibility: float = 1e-9
     #: a length below which two points are considered the same (normals fall back to facet normals)

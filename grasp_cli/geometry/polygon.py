@@ -20,23 +20,28 @@ def polygon_signed_distance(
     points   : (n, 2) float
     returns  : sd (n,) float, normal (n, 2) float
     """
-    start = vertices
-    edge = np.roll(vertices, -1, axis=0) - vertices  # (k, 2)
-    length2 = np.sum(edge**2, axis=1)
-    outward = np.stack([edge[:, 1], -edge[:, 0]], axis=1) / np.sqrt(length2)[:, None]
-    rel = points[:, None, :] - start[None, :, :]  # (n, k, 2)
-    side = np.einsum("nkd,kd->nk", rel, outward)  # > 0 outside the edge's line
-    frac = np.clip(np.einsum("nkd,kd->nk", rel, edge) / length2, 0.0, 1.0)
-    offset = rel - frac[..., None] * edge[None]  # point minus nearest point on each edge
-    dist = np.linalg.norm(offset, axis=2)
-    nearest = np.argmin(dist, axis=1)
+    vx, vy = vertices[:, 0], vertices[:, 1]
+    ex, ey = np.roll(vx, -1) - vx, np.roll(vy, -1) - vy  # edges (k,)
+    length2 = ex * ex + ey * ey
+    length = np.sqrt(length2)
+    nx, ny = ey / length, -ex / length  # outward normals of a counter-clockwise polygon
+    rx = points[:, 0, None] - vx  # (n, k)
+    ry = points[:, 1, None] - vy
+    side = rx * nx + ry * ny  # > 0 outside the edge's line
+    frac = np.clip((rx * ex + ry * ey) / length2, 0.0, 1.0)
+    ox, oy = rx - frac * ex, ry - frac * ey  # point minus nearest point on each edge
+    dist2 = ox * ox + oy * oy
     rows = np.arange(len(points))
-    inside = np.all(side <= 0.0, axis=1)
+    nearest = np.argmin(dist2, axis=1)
     deepest = np.argmax(side, axis=1)
-    sd = np.where(inside, side[rows, deepest], dist[rows, nearest])
-    d = dist[rows, nearest][:, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        from_point = offset[rows, nearest] / d
-    use_edge = inside | (d[:, 0] < tol.zero_length)
-    normal = np.where(use_edge[:, None], outward[deepest], from_point)
+    d = np.sqrt(dist2[rows, nearest])
+    inside = side[rows, deepest] <= 0.0
+    sd = np.where(inside, side[rows, deepest], d)
+    use_edge = inside | (d < tol.zero_length)
+    safe = np.where(use_edge, 1.0, d)
+    normal = np.where(
+        use_edge[:, None],
+        np.stack([nx[deepest], ny[deepest]], axis=1),
+        np.stack([ox[rows, nearest], oy[rows, nearest]], axis=1) / safe[:, None],
+    )
     return sd, normal
