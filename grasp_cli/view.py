@@ -75,59 +75,47 @@ def _angle(value: float) -> str:
     return f"{value:.4g}"
 
 
+def _betas(beta: list[float]) -> str:
+    texts = [f"{b / math.pi:.4f}π" for b in beta]
+    return texts[0] if len(set(texts)) == 1 else " ".join(texts)
+
+
 def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | str]:
     """Renderables for the end of ``grasp plan``."""
     s = plan.stats
     head = (
         f"[bold]{plan.problem.name}[/]: {s.feasible} feasible grasps from {s.placements} palm "
-        f"placements ({s.combinations} root combinations, coupling tolerance "
-        f"{plan.problem.hand.coupling.tolerance:g})"
+        f"placements (coupling tolerance {plan.problem.hand.coupling.tolerance:g})"
     )
-    table = Table(title="Optimal grasp per task (smaller Q is better; Q > 1 exceeds a limit)")
+    table = Table(title="Optimal grasp per task (Q: smaller is better, > 1 exceeds a limit)")
     table.add_column("task")
-    table.add_column("samples", justify="right")
     table.add_column("grasp", justify="right")
     table.add_column("Q", justify="right")
     table.add_column("placement")
-    table.add_column("β / π")
-    others = [t.name for t in plan.problem.tasks]
-    for name in others:
-        table.add_column(f"Q under {name}", justify="right")
+    table.add_column("β")
+    names = [t.name for t in plan.problem.tasks]
+    for name in names:
+        table.add_column(f"Q for {name}", justify="right")
     for task in plan.problem.tasks:
         sel = plan.selections[task.name]
         if sel.optimal is None:
-            table.add_row(
-                task.name,
-                str(len(task.wrenches)),
-                "—",
-                "no grasp balances it",
-                "",
-                "",
-                *[""] * len(others),
-            )
+            table.add_row(task.name, "—", "none balances it", "", "", *[""] * len(names))
             continue
         g = plan.grasps[sel.optimal]
-        place = ", ".join(
-            f"{k}={_angle(v) if k != 'rho' else f'{v:g}'}" for k, v in g.placement.items()
+        place = " ".join(
+            f"{k}={_angle(v)}" if abs(v) <= 2 * math.pi + 1e-9 else f"{k}={v:g}"
+            for k, v in g.placement.items()
         )
-        betas = " ".join(f"{b / math.pi:.4f}" for b in g.beta)
         cross = []
-        for other in others:
+        for other in names:
             q = plan.selections[other].qualities.get(sel.optimal)
             cross.append("pruned" if q is None else f"{q.quality:.4f}")
         table.add_row(
-            task.name,
-            str(len(task.wrenches)),
-            str(g.id),
-            f"{sel.quality:.4f}",
-            place,
-            betas,
-            *cross,
+            task.name, str(g.id), f"{sel.quality:.4f}", place, _betas(list(g.beta)), *cross
         )
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
-    files = "  ".join(paths.values())
     tail = (
-        f"{plan.lp_solves} LP solves, {plan.basis_checks} basis checks; {timing}; "
-        f"total {elapsed:.2f} s\nwrote {files}"
+        f"{plan.lp_solves} LP solves and {plan.basis_checks} basis checks; {timing}; "
+        f"{elapsed:.2f} s in all\nwrote " + "  ".join(paths.values())
     )
     return [head, table, tail]
