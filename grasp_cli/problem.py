@@ -10,7 +10,7 @@ import numpy as np
 from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
-from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
+from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Coupling, Finger, Hand, Joint
@@ -18,6 +18,7 @@ from grasp_cli.placement import Placements, plane_polar, sphere_latlong
 from grasp_cli.scenario import (
     Axis,
     BoxTask,
+    EllipsoidPatchPart,
     FrustumPart,
     Part,
     Scenario,
@@ -60,34 +61,21 @@ def axis_values(axis: Axis) -> FloatArray:
 
 
 def _part(model: Part) -> ConvexPart:
-    name, extension = model.name, model.extension
-    position = np.array(model.pose.position)
-    rotation = matrix_from_rpy(np.array(model.pose.rpy))
+    placed = {
+        "name": model.name,
+        "position": np.array(model.pose.position),
+        "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
+        "extension": model.extension,
+    }
     if isinstance(model, SpherePart):
-        return Sphere(
-            name=name,
-            position=position,
-            rotation=rotation,
-            extension=extension,
-            radius=model.radius,
-        )
+        return Sphere(radius=model.radius, **placed)  # type: ignore[arg-type]
     if isinstance(model, FrustumPart):
         a, b = model.circles
-        return Frustum(
-            name=name,
-            position=position,
-            rotation=rotation,
-            extension=extension,
-            heights=(a.z, b.z),
-            radii=(a.radius, b.radius),
-        )
-    return Polytope(
-        name=name,
-        position=position,
-        rotation=rotation,
-        extension=extension,
-        vertices=np.array(model.vertices),
-    )
+        return Frustum(heights=(a.z, b.z), radii=(a.radius, b.radius), **placed)  # type: ignore[arg-type]
+    if isinstance(model, EllipsoidPatchPart):
+        lat = (model.latitude.lo, model.latitude.hi)
+        return EllipsoidPatch(a=model.a, b=model.b, latitudes=lat, **placed)  # type: ignore[arg-type]
+    return Polytope(vertices=np.array(model.vertices), **placed)  # type: ignore[arg-type]
 
 
 def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:

@@ -154,7 +154,30 @@ class PolytopePart(_PartBase):
         return self
 
 
-Part = Annotated[SpherePart | FrustumPart | PolytopePart, Field(discriminator="kind")]
+class LatitudeRange(_Model):
+    lo: Number = Field(-math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
+    hi: Number = Field(math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
+
+    @model_validator(mode="after")
+    def _order(self) -> LatitudeRange:
+        if not self.lo < self.hi:
+            raise ValueError(f"lo must be less than hi, got lo={self.lo}, hi={self.hi}")
+        return self
+
+
+class EllipsoidPatchPart(_PartBase):
+    """The ellipsoid ρ²/a² + z²/b² ≤ 1 cut by the planes at parametric latitudes lo and hi
+    (z = b sin γ): a barrel with flat ends. Without ``latitude``, the whole spheroid."""
+
+    kind: Literal["ellipsoid_patch"]
+    a: Positive = Field(description="semi-axis in the part's x and y")
+    b: Positive = Field(description="semi-axis along the part's z")
+    latitude: LatitudeRange = LatitudeRange()
+
+
+Part = Annotated[
+    SpherePart | FrustumPart | PolytopePart | EllipsoidPatchPart, Field(discriminator="kind")
+]
 
 
 class ObjectModel(_Model):
@@ -566,6 +589,7 @@ _TAGGED: dict[str, type[BaseModel]] = {
     "sphere": SpherePart,
     "frustum": FrustumPart,
     "polytope": PolytopePart,
+    "ellipsoid_patch": EllipsoidPatchPart,
     "sphere_latlong": SpherePlacement,
     "plane_polar": PlanePlacement,
     "trajectory": TrajectoryTask,

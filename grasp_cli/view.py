@@ -63,15 +63,16 @@ class ProgressView:
 
 
 def _angle(value: float) -> str:
-    """Angles as multiples of π where that is exact enough to read."""
+    """Angles as multiples of π where that is exact enough to read: 0, π/2, -3π/4, 2π/3."""
     ratio = value / math.pi
     for den in (1, 2, 3, 4, 6, 8, 12, 16, 24):
         num = round(ratio * den)
         if abs(ratio * den - num) < 1e-9:
             if num == 0:
                 return "0"
-            frac = f"{num}/{den}" if den != 1 else f"{num}"
-            return f"{frac}π".replace("1π", "π") if frac in ("1", "-1") else f"{frac}π"
+            sign, num = ("-" if num < 0 else ""), abs(num)
+            top = "π" if num == 1 else f"{num}π"
+            return f"{sign}{top}" if den == 1 else f"{sign}{top}/{den}"
     return f"{value:.4g}"
 
 

@@ -9,7 +9,7 @@ from scipy.spatial import Delaunay
 
 from grasp_cli.errors import InputError
 from grasp_cli.geometry import Frustum, Polytope, Sphere, UnionObject
-from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch
 from grasp_cli.geometry.support_distance import fibonacci_directions, signed_distance_by_support
 from grasp_cli.geometry.transforms import matrix_from_rpy
 
@@ -45,6 +45,20 @@ def frustum_surface(heights: tuple[float, float], radii: tuple[float, float], n:
     return np.vstack([side, *caps])
 
 
+def ellipsoid_patch_surface(part: EllipsoidPatch, n: int = 500) -> np.ndarray:
+    g = np.linspace(*part.latitudes, n)[:, None]
+    a = np.linspace(0, 2 * np.pi, 2 * n, endpoint=False)[None, :]
+    r = np.broadcast_to(part.a * np.cos(g), (n, 2 * n))
+    band = np.stack(
+        [r * np.cos(a), r * np.sin(a), np.broadcast_to(part.b * np.sin(g), r.shape)], -1
+    )
+    caps = []
+    for z_k, r_k in part.cuts:
+        s = np.broadcast_to(np.sqrt(np.linspace(0, 1, n // 2))[:, None] * r_k, (n // 2, 2 * n))
+        caps.append(np.stack([s * np.cos(a), s * np.sin(a), np.full(s.shape, z_k)], -1))
+    return np.vstack([band.reshape(-1, 3), *(c.reshape(-1, 3) for c in caps)])
+
+
 def polytope_surface(part: Polytope, n: int = 150) -> np.ndarray:
     u, v = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n))
     keep = (u + v) <= 1
@@ -67,6 +81,9 @@ def surface_in_object_frame(part: ConvexPart) -> tuple[np.ndarray, float]:
         spacing = max(
             max(part.radii) * 2 * np.pi / 1600, abs(part.heights[1] - part.heights[0]) / 400
         )
+    elif isinstance(part, EllipsoidPatch):
+        local = ellipsoid_patch_surface(part)
+        spacing = max(part.a, part.b) * 2 * np.pi / 1000
     else:
         assert isinstance(part, Polytope)
         local = polytope_surface(part)
@@ -83,6 +100,11 @@ def inside_unrounded(part: ConvexPart, points: np.ndarray) -> np.ndarray:
         z = local[:, 2]
         frac = np.clip((z - z0) / (z1 - z0), 0, 1)
         return (z >= z0) & (z <= z1) & (np.hypot(local[:, 0], local[:, 1]) <= r0 + frac * (r1 - r0))
+    if isinstance(part, EllipsoidPatch):
+        (z_lo, _), (z_hi, _) = part.cuts
+        rho2 = local[:, 0] ** 2 + local[:, 1] ** 2
+        z = local[:, 2]
+        return (rho2 / part.a**2 + z**2 / part.b**2 <= 1) & (z >= z_lo) & (z <= z_hi)
     assert isinstance(part, Polytope)
     return Delaunay(part._hull_vertices).find_simplex(local) >= 0
 
@@ -113,6 +135,9 @@ def parts_under_test(rng: np.random.Generator) -> list[ConvexPart]:
         Polytope(vertices=box, **random_pose(rng)),
         Polytope(vertices=hexa, extension=0.4, **random_pose(rng)),
         Polytope(vertices=rng.normal(size=(12, 3)) * 3, **random_pose(rng)),
+        EllipsoidPatch(a=1.0, b=2.0, latitudes=(-np.pi / 6, np.pi / 6), **random_pose(rng)),
+        EllipsoidPatch(a=3.0, b=1.5, latitudes=(-1.2, 0.4), extension=0.3, **random_pose(rng)),
+        EllipsoidPatch(a=2.0, b=2.5, **random_pose(rng)),  # a whole spheroid
     ]
 
 
@@ -125,7 +150,7 @@ def query_points(part: ConvexPart, rng: np.random.Generator, n: int) -> np.ndarr
     return picks + scale * (picks - centre)
 
 
-@pytest.mark.parametrize("index", range(8))
+@pytest.mark.parametrize("index", range(11))
 def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     rng = np.random.default_rng(100 + index)
     part = parts_under_test(rng)[index]
@@ -139,7 +164,7 @@ def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     np.testing.assert_allclose(sd, brute, atol=spacing)
     # Normals: where the nearest point is unique (not deep inside on a ridge), both agree.
     unique = np.abs(sd) > 1e-3
-    if isinstance(part, Frustum):  # on the axis every azimuth gives a valid normal
+    if isinstance(part, Frustum | EllipsoidPatch):  # on the axis every azimuth is a valid normal
         local = (points - part.position) @ part.rotation
         unique &= np.hypot(local[:, 0], local[:, 1]) > 1e-6
     agree = np.sum(normal[unique] * generic_normal[unique], axis=1)
@@ -147,7 +172,7 @@ def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     assert np.allclose(np.linalg.norm(normal, axis=1), 1.0)
 
 
-@pytest.mark.parametrize("index", range(8))
+@pytest.mark.parametrize("index", range(11))
 def test_support_function_matches_surface_samples(index: int) -> None:
     rng = np.random.default_rng(200 + index)
     part = parts_under_test(rng)[index]
@@ -186,7 +211,7 @@ def test_frustum_points_on_the_axis() -> None:
     np.testing.assert_allclose(generic, sd, atol=1e-8)
 
 
-@pytest.mark.parametrize("index", range(8))
+@pytest.mark.parametrize("index", range(11))
 def test_ball_at_contact_has_zero_gap(index: int) -> None:
     """A ball of radius r centred at surface point + r·normal touches: sd = r exactly."""
     rng = np.random.default_rng(300 + index)
@@ -199,6 +224,36 @@ def test_ball_at_contact_has_zero_gap(index: int) -> None:
     sd_c, normal_c = part.signed_distance(centres)
     np.testing.assert_allclose(sd_c, r, atol=1e-9)
     np.testing.assert_allclose(normal_c, normal, atol=1e-7)
+
+
+def test_ellipsoid_patch_rim_and_caps() -> None:
+    """The paper's barrel: a = 10, b = 20, |γ| ≤ π/6 spans z ∈ [−10, 10] with rims of radius
+    10 cos(π/6)."""
+    e = EllipsoidPatch(a=10.0, b=20.0, latitudes=(-np.pi / 6, np.pi / 6))
+    rim = 10 * np.cos(np.pi / 6)
+    points = np.array(
+        [
+            [0, 0, 12.0],
+            [rim + 1, 0, 10.0 + 1e-9],
+            [rim, 0, 14.0],
+            [0, 0, 0.0],
+            [0, 0, -10.0],
+            [0, 3.0, 9.5],
+        ]
+    )
+    sd, normal = e.signed_distance(points)
+    np.testing.assert_allclose(
+        sd[[0, 3, 4, 5]], [2.0, -10 * np.sqrt(1 - 0.0), 0.0, -0.5], atol=1e-9
+    )
+    assert sd[1] > 0 and sd[2] == pytest.approx(4.0, abs=1e-9)
+    np.testing.assert_allclose(normal[0], [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(
+        e.support(np.array([[0, 0, 1.0], [1.0, 0, 0], [0, 0, -2.0]])),
+        [10.0, 10.0, 20.0],
+        atol=1e-12,
+    )
+    generic, _ = signed_distance_by_support(e.support, points)
+    np.testing.assert_allclose(generic, sd, atol=1e-8)
 
 
 def test_union_takes_the_nearest_part() -> None:

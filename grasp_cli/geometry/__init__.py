@@ -1,6 +1,6 @@
 """Convex parts, their support functions and signed distances."""
 
-from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
+from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
 from grasp_cli.geometry.union import UnionObject
 
-__all__ = ["ConvexPart", "Frustum", "Polytope", "Sphere", "UnionObject"]
+__all__ = ["ConvexPart", "EllipsoidPatch", "Frustum", "Polytope", "Sphere", "UnionObject"]

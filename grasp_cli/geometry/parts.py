@@ -21,6 +21,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
+from grasp_cli.geometry.ellipse import nearest_on_ellipse
 from grasp_cli.geometry.polygon import polygon_signed_distance
 from grasp_cli.geometry.triangles import closest_points_on_triangles
 from grasp_cli.tolerances import tol
@@ -161,18 +162,110 @@ class Polytope(ConvexPart):
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         side = points @ self._planes[:, :3].T + self._planes[:, 3]  # (n, facets), > 0 outside
-        deepest = np.argmax(side, axis=1)
         rows = np.arange(len(points))
-        inside = side[rows, deepest] <= 0.0
-        closest = closest_points_on_triangles(points, self._triangles)  # (n, t, 3)
-        offset = points[:, None, :] - closest
-        dist = np.linalg.norm(offset, axis=2)
-        nearest = np.argmin(dist, axis=1)
-        d = dist[rows, nearest]
-        sd = np.where(inside, side[rows, deepest], d)
-        use_facet = inside | (d < tol.zero_length)
-        safe = np.where(use_facet, 1.0, d)
-        normal = np.where(
-            use_facet[:, None], self._planes[deepest, :3], offset[rows, nearest] / safe[:, None]
-        )
+        deepest = np.argmax(side, axis=1)
+        sd = side[rows, deepest].copy()  # exact inside: the nearest facet plane
+        normal = self._planes[deepest, :3].copy()
+        outside = np.flatnonzero(sd > 0.0)
+        if len(outside) == 0:
+            return sd, normal
+        # Outside, the nearest point lies on a facet the point sees (its plane value is > 0);
+        # only those (point, triangle) pairs are solved.
+        pair_point, pair_tri = np.nonzero(side[outside] > 0.0)
+        query = points[outside[pair_point]]
+        closest = closest_points_on_triangles(query, self._triangles[pair_tri])
+        offset = query - closest
+        dist = np.linalg.norm(offset, axis=1)
+        # pairs come sorted by point: the minimum of each run of equal pair_point
+        starts = np.flatnonzero(np.r_[True, pair_point[1:] != pair_point[:-1]])
+        order = np.lexsort((dist, pair_point))
+        best = order[starts]
+        d = dist[best]
+        sd[outside] = d
+        far = d > tol.zero_length
+        safe = np.where(far, d, 1.0)
+        normal[outside] = np.where(far[:, None], offset[best] / safe[:, None], normal[outside])
         return sd, normal
+
+
+@dataclass(frozen=True, kw_only=True)
+class EllipsoidPatch(ConvexPart):
+    """The part of the ellipsoid ρ²/a² + z²/b² ≤ 1 between the parametric latitudes
+    ``latitudes[0] ≤ γ ≤ latitudes[1]`` (the planes z = b sin γ), i.e. the convex hull of that band
+    of the ellipsoid's surface: a barrel with flat ends when the cuts are inside (−π/2, π/2)."""
+
+    a: float  # semi-axis in x and y
+    b: float  # semi-axis in z
+    latitudes: tuple[float, float] = (-np.pi / 2, np.pi / 2)
+    kind: str = "ellipsoid_patch"
+
+    @property
+    def cuts(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(height, rim radius) of the lower and upper cut."""
+        lo, hi = self.latitudes
+        return (self.b * np.sin(lo), self.a * np.cos(lo)), (
+            self.b * np.sin(hi),
+            self.a * np.cos(hi),
+        )
+
+    def _local_support(self, z: FloatArray) -> FloatArray:
+        rho = np.hypot(z[:, 0], z[:, 1])
+        a, b = self.a, self.b
+        norm = np.sqrt((a * rho) ** 2 + (b * z[:, 2]) ** 2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            height = np.where(norm > 0, b * b * z[:, 2] / norm, 0.0)  # of the ellipsoid's point
+        (z_lo, r_lo), (z_hi, r_hi) = self.cuts
+        on_band = (height >= z_lo) & (height <= z_hi)
+        rims = np.maximum(r_lo * rho + z_lo * z[:, 2], r_hi * rho + z_hi * z[:, 2])
+        return np.asarray(np.where(on_band, norm, rims), dtype=np.float64)
+
+    def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        rho = np.hypot(points[:, 0], points[:, 1])
+        z = points[:, 2]
+        a, b = self.a, self.b
+        (z_lo, r_lo), (z_hi, r_hi) = self.cuts
+        q = nearest_on_ellipse(a, b, rho, np.abs(z))
+        q_z = np.where(z < 0, -q[:, 1], q[:, 1])
+        d_e = np.hypot(rho - q[:, 0], z - q_z)
+        grad = np.stack([q[:, 0] / a**2, q_z / b**2], axis=1)
+        grad /= np.linalg.norm(grad, axis=1, keepdims=True)
+        inside_e = (rho / a) ** 2 + (z / b) ** 2 <= 1.0
+        in_strip = (z >= z_lo) & (z <= z_hi)
+        # Inside: the depth is the least of the depths in the ellipsoid and in the slab.
+        depths = np.stack([d_e, z - z_lo, z_hi - z], axis=1)
+        which = np.argmin(depths, axis=1)
+        inner_normals = np.stack(
+            [grad, np.tile([0.0, -1.0], (len(z), 1)), np.tile([0.0, 1.0], (len(z), 1))], axis=1
+        )
+        rows = np.arange(len(z))
+        # Outside: the nearest of the arc (where its nearest point lies on the band) and the caps.
+        cap_lo = np.stack([np.minimum(rho, r_lo), np.full_like(z, z_lo)], axis=1)
+        cap_hi = np.stack([np.minimum(rho, r_hi), np.full_like(z, z_hi)], axis=1)
+        p2 = np.stack([rho, z], axis=1)
+        arc_ok = ~inside_e & (q_z >= z_lo) & (q_z <= z_hi)
+        cand = np.stack(
+            [
+                np.where(arc_ok, d_e, np.inf),
+                np.linalg.norm(p2 - cap_lo, axis=1),
+                np.linalg.norm(p2 - cap_hi, axis=1),
+            ],
+            axis=1,
+        )
+        nearest = np.stack([np.stack([q[:, 0], q_z], axis=1), cap_lo, cap_hi], axis=1)
+        pick = np.argmin(cand, axis=1)
+        d_out = cand[rows, pick]
+        offset = p2 - nearest[rows, pick]
+        safe = np.where(d_out > tol.zero_length, d_out, 1.0)
+        out_normals = np.where(
+            (d_out > tol.zero_length)[:, None],
+            offset / safe[:, None],
+            inner_normals[rows, np.where(pick == 0, 0, pick)],
+        )
+        inside = inside_e & in_strip
+        sd = np.where(inside, -depths[rows, which], d_out)
+        n2 = np.where(inside[:, None], inner_normals[rows, which], out_normals)
+        on_axis = rho <= tol.zero_length
+        safe_rho = np.where(on_axis, 1.0, rho)
+        ex = np.where(on_axis, 1.0, points[:, 0] / safe_rho)
+        ey = np.where(on_axis, 0.0, points[:, 1] / safe_rho)
+        return sd, np.stack([n2[:, 0] * ex, n2[:, 0] * ey, n2[:, 1]], axis=1)

@@ -38,8 +38,8 @@ def _tangent_basis(z: FloatArray) -> tuple[FloatArray, FloatArray]:
 def signed_distance_by_support(
     support: SupportFunction,
     points: FloatArray,
-    samples: int = 4000,
-    starts: int = 6,
+    samples: int = 12000,
+    starts: int = 10,
 ) -> tuple[FloatArray, FloatArray]:
     """Signed distance and outward normal from ``support`` alone.
 

@@ -12,14 +12,14 @@ def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
 
 
 def closest_points_on_triangles(points: FloatArray, triangles: FloatArray) -> FloatArray:
-    """Closest point of each triangle to each point, by the Voronoi regions of the triangle.
+    """Closest point of triangle i to point i, by the Voronoi regions of the triangle.
 
-    points    : (n, 3) float
-    triangles : (t, 3, 3) float, corners a, b, c
-    returns   : (n, t, 3) float
+    points    : (k, 3) float
+    triangles : (k, 3, 3) float, corners a, b, c
+    returns   : (k, 3) float
     """
-    p = points[:, None, :]
-    a, b, c = (triangles[None, :, k, :] for k in range(3))
+    p = points
+    a, b, c = (triangles[:, k, :] for k in range(3))
     ab, ac = b - a, c - a
     ap, bp, cp = p - a, p - b, p - c
     d1, d2 = _dot(ab, ap), _dot(ac, ap)
