@@ -24,7 +24,7 @@ PAPER = {("a", "a"): 0.8322, ("b", "b"): 0.8321, ("a", "b"): 1.1020, ("b", "a"):
 
 def quality(g: Grasp, wrenches: np.ndarray, mu: float, edges: int, turn: float = 0.0) -> float:
     c = len(g.points)
-    o, t = tangent_frames(g.normals, g.tangent_hints)
+    o, t = tangent_frames(g.normals, g.tangents)
     hints = np.cos(turn) * o + np.sin(turn) * t
     friction = Friction(np.full(c, mu), np.full(c, 10.0), (edges,) * c)
     return task_quality(

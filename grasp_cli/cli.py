@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 from rich.console import Console
@@ -25,7 +25,7 @@ app = typer.Typer(
         "limit: smaller is better, above 1 exceeds a limit) and picks the optimum per task."
     ),
 )
-err = Console(stderr=True)
+err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap them
 
 
 @app.callback()
@@ -63,6 +63,10 @@ def plan_command(
             "the coupling equalities).",
         ),
     ] = None,
+    plot: Annotated[
+        bool,
+        typer.Option("--plot", help="Also draw each task's optimum (optimal-TASK.png)."),
+    ] = False,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -89,7 +93,12 @@ def plan_command(
             result = plan(problem, best_only=best_only, progress=progress)
         folder = output if output is not None else Path("grasp-out") / scn.name
         paths = write_plan(result, folder)
-    except GraspError as exc:
+        if plot:
+            from grasp_cli.picture import draw_optima
+
+            for task, png in draw_optima(result, folder).items():
+                paths[f"picture {task}"] = png
+    except Exception as exc:  # every failure becomes a message and an exit code
         _fail(exc, debug)
     if not quiet:
         for item in summary(
@@ -104,19 +113,183 @@ def plan_command(
         raise typer.Exit(1)
 
 
+@app.command("score")
+def score_command(
+    grasps: Annotated[
+        Path,
+        typer.Argument(
+            help="A plan.json, or a grasps file (YAML/JSON) of contacts.", show_default=False
+        ),
+    ],
+    scenario: Annotated[
+        Path, typer.Option("--scenario", "-s", help="The scenario whose tasks and friction apply.")
+    ],
+    task: Annotated[
+        list[str] | None, typer.Option("--task", "-t", help="Score only this task (repeatable).")
+    ] = None,
+    grasp: Annotated[
+        list[str] | None,
+        typer.Option("--grasp", "-g", help="Score only this grasp id (repeatable)."),
+    ] = None,
+    optimal: Annotated[
+        bool,
+        typer.Option("--optimal", help="Only the grasps a plan.json names as a task's optimum."),
+    ] = False,
+    detail: Annotated[
+        bool,
+        typer.Option(
+            "--detail",
+            help="Add where σ peaks, the contact forces there and which contacts limit the grasp.",
+        ),
+    ] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="Score even if the grasps came from another scenario.")
+    ] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o", "--output", help="Folder for score.json and score.csv [default: grasp-out/NAME]."
+        ),
+    ] = None,
+    quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No table.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
+) -> None:
+    """Score saved grasps for a scenario's tasks: a quality per grasp and task.
+
+    The cross comparison of a plan's optima (each optimum under every task):
+    [cyan]grasp score grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
+    """
+    from grasp_cli.scoring import score_file
+    from grasp_cli.view import score_summary
+
+    _logging(debug)
+    try:
+        run = score_file(
+            str(grasps),
+            str(scenario),
+            task or [],
+            grasp or [],
+            optimal,
+            detail,
+            force,
+            None if output is None else str(output),
+        )
+    except Exception as exc:  # every failure becomes a message and an exit code
+        _fail(exc, debug)
+    for warning in run.warnings:
+        err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
+    if not quiet:
+        for item in score_summary(run.document, run.paths):
+            Console().print(item)
+
+
+@app.command("show")
+def show_command(
+    grasps: Annotated[
+        Path, typer.Argument(help="A plan.json or a grasps file.", show_default=False)
+    ],
+    scenario: Annotated[Path, typer.Option("--scenario", "-s", help="The scenario.")],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="The PNG to write (a .glb is written beside it).")
+    ],
+    grasp: Annotated[
+        str | None,
+        typer.Option(
+            "--grasp",
+            "-g",
+            help="Grasp id [default: the task's optimum in a plan, else the first grasp].",
+        ),
+    ] = None,
+    task: Annotated[
+        str | None, typer.Option("--task", "-t", help="Task [default: the first].")
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Draw even if the grasps came from another scenario.")
+    ] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
+) -> None:
+    """Draw a grasp: object, fingertips, palm and fingers, contact normals and the contact forces
+    where σ peaks, beside σ over the task; and a 3D scene (GLB) for any glTF viewer.
+
+    Example: [cyan]grasp show grasp-out/bulb/plan.json -s scenarios/bulb.yaml -t b -o b.png[/]
+    """
+    from grasp_cli.picture import show_file
+
+    _logging(debug)
+    try:
+        paths = show_file(str(grasps), str(scenario), grasp, task, str(output), force)
+    except Exception as exc:  # every failure becomes a message and an exit code
+        _fail(exc, debug)
+    typer.echo("wrote " + "  ".join(str(p) for p in paths))
+
+
+@app.command("schema")
+def schema_command(
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="Folder for the schema files.")
+    ] = Path("schemas"),
+) -> None:
+    """Write the JSON Schemas of scenario and grasps files (for editors and validators).
+
+    Shipped scenarios start with the line
+    [cyan]# yaml-language-server: $schema=../schemas/scenario.schema.json[/]
+    so YAML editors validate and complete them.
+    """
+    from grasp_cli.schemas import write_schemas
+
+    for path in write_schemas(output):
+        typer.echo(f"wrote {path}")
+
+
+@app.command("validate")
+def validate_command(
+    scenario: Annotated[Path, typer.Argument(help="The scenario file (YAML).", show_default=False)],
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
+) -> None:
+    """Check a scenario and print what it describes, without planning."""
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+    from grasp_cli.view import describe
+
+    try:
+        scn = load_scenario(scenario)
+        problem = build_problem(scn)
+    except Exception as exc:  # every failure becomes a message and an exit code
+        _fail(exc, debug)
+    for item in describe(scn, problem):
+        Console().print(item)
+
+
 def _logging(debug: bool) -> None:
     logging.basicConfig(
         level=logging.DEBUG if debug else logging.WARNING, format="%(name)s: %(message)s"
     )
 
 
-def _fail(exc: GraspError, debug: bool) -> None:
+def _fail(exc: Exception, debug: bool) -> NoReturn:
+    """Report a failure without a traceback (unless --debug) and exit with its code:
+    2 for bad input (or a file that cannot be read or written), 3 for an internal failure."""
     if debug:
         raise exc
-    err.print(f"error: {exc}", highlight=False, markup=False, style="red")
-    raise typer.Exit(exc.exit_code)
+    if isinstance(exc, GraspError):
+        message, code = str(exc), exc.exit_code
+    elif isinstance(exc, OSError):
+        where = f" {exc.filename}" if exc.filename else ""
+        message, code = f"cannot access{where}: {exc.strerror or exc}", 2
+    else:
+        message = (
+            f"internal error ({type(exc).__name__}: {exc}); this is a bug in grasp: rerun with "
+            "--debug for the traceback and report it"
+        )
+        code = 3
+    err.print(f"error: {message}", highlight=False, markup=False, style="red")
+    raise typer.Exit(code)
 
 
 def main() -> None:
     """Console-script entry point."""
-    app()
+    try:
+        app()
+    except KeyboardInterrupt:
+        err.print("interrupted: reports already in place were left as they were", style="yellow")
+        raise SystemExit(130) from None

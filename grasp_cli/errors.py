@@ -34,11 +34,11 @@ class ScenarioError(InputError):
     ``problems`` holds one human-readable line per problem, already prefixed with its location.
     """
 
-    def __init__(self, path: str, problems: list[str]) -> None:
+    def __init__(self, path: str, problems: list[str], what: str = "scenario") -> None:
         self.path = path
         self.problems = problems
         lines = "\n".join(f"  • {p}" for p in problems)
-        super().__init__(f"Invalid scenario {path}:\n{lines}")
+        super().__init__(f"Invalid {what} {path}:\n{lines}")
 
 
 class SolverError(GraspError):

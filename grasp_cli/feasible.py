@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Finger, Hand
 from grasp_cli.placement import Placements
@@ -39,7 +40,7 @@ class Grasp:
     parts: tuple[str, ...]  # contact -> name of the object part touched
     points: FloatArray  # (c, 3) contact points in O
     normals: FloatArray  # (c, 3) inward unit normals
-    tangent_hints: FloatArray  # (c, 3) direction the first tangent of each contact follows
+    tangents: FloatArray  # (c, 3) each contact's first tangent o (unit, normal to the normal)
 
 
 @dataclass
@@ -265,5 +266,5 @@ def _make_grasp(
         parts=tuple(parts),
         points=np.array(points),
         normals=np.array(normals),
-        tangent_hints=np.array(hints),
+        tangents=tangent_frames(np.array(normals), np.array(hints))[0],
     )

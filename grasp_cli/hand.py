@@ -57,6 +57,22 @@ class Finger:
                 pos = pos + (rot @ joint.axis) * q[:, None]
         return rot, pos
 
+    def chain_points(self, beta: float) -> FloatArray:
+        """Joint positions and the fingertip centre in H, for drawing. returns : (joints + 1, 3)"""
+        rot, pos = np.eye(3), np.zeros(3)
+        points = []
+        for joint in self.joints:
+            pos = pos + rot @ joint.origin_position
+            rot = rot @ joint.origin_rotation
+            points.append(pos)
+            q = joint.gain * beta + joint.offset
+            if joint.kind == "revolute":
+                rot = rot @ matrices_from_axis_angles(joint.axis, np.array([q]))[0]
+            else:
+                pos = pos + rot @ joint.axis * q
+        points.append(pos + rot @ self.tip_center)
+        return np.array(points)
+
     def tip(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Fingertip centre and approach direction in H. beta : (n,) -> (n, 3), (n, 3)"""
         rot, pos = self.link_poses(beta)

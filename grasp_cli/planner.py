@@ -52,7 +52,7 @@ class Plan:
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
     """One σ_min program per grasp (shared by all tasks, so their bases are shared too)."""
     return [
-        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangent_hints, problem.friction))
+        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, problem.friction))
         for g in grasps
     ]
 

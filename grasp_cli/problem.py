@@ -155,7 +155,8 @@ def _placements(scn: Scenario, obj: UnionObject) -> list[Placements]:
     return out
 
 
-def _tasks(scn: Scenario) -> list[TaskSamples]:
+def task_samples(scn: Scenario) -> list[TaskSamples]:
+    """The scenario's tasks as the wrenches to balance."""
     out = []
     for task in scn.tasks:
         if isinstance(task, BoxTask):
@@ -197,6 +198,6 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         hand=_hand(scn, coupling_tolerance),
         families=_placements(scn, obj),
         friction=_friction(scn),
-        tasks=_tasks(scn),
+        tasks=task_samples(scn),
         joint_samples=scn.search.joint_samples,
     )

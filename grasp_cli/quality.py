@@ -164,6 +164,18 @@ class SigmaProgram:
             "not happen for a well-scaled scenario: check the units of the task wrenches"
         )
 
+    def solve_with_weights(self, rhs: FloatArray) -> tuple[float, FloatArray]:
+        """σ_min and one optimal set of edge weights λ for one right-hand side (−w).
+
+        rhs : (6,) -> σ, λ (n,); σ is −1 and λ zero when the wrench cannot be balanced
+        """
+        sigma = self.solve(rhs)
+        n = self.a.shape[1] - 1
+        if sigma == INFEASIBLE:
+            return sigma, np.zeros(n)
+        values = np.asarray(self._model().getSolution().col_value, dtype=np.float64)
+        return sigma, np.maximum(values[:n], 0.0)
+
     def _keep_basis(self, basis: highspy.HighsBasis) -> None:
         kb = highspy.HighsBasisStatus.kBasic
         col_basic = np.array([s == kb for s in basis.col_status])

@@ -1,7 +1,7 @@
 """Reports: ``plan.json`` and ``grasps.csv``, written atomically and deterministically.
 
 Same input, same bytes: nothing time-dependent goes into these files, keys keep a fixed order, and
-floats are rounded to 12 significant digits so that last-bit noise does not show.
+floats are written in full (shortest round-trip form), so a saved grasp re-scores to the same value.
 """
 
 from __future__ import annotations
@@ -19,13 +19,16 @@ import numpy as np
 from grasp_cli import __version__
 from grasp_cli.feasible import Grasp
 from grasp_cli.planner import Plan
+from grasp_cli.problem import TaskSamples
+from grasp_cli.scoring import Scored
 
 FORMAT = "grasp-plan/1"
+SCORE_FORMAT = "grasp-score/1"
 
 
 def number(x: float) -> float:
-    """Round to 12 significant digits; −0 becomes 0."""
-    value = float(f"{float(x):.12g}")
+    """A plain float for JSON (full precision, so a saved grasp re-scores exactly); −0 becomes 0."""
+    value = float(x)
     return 0.0 if value == 0 else value
 
 
@@ -93,9 +96,15 @@ def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
         "placement": {k: number(v) for k, v in grasp.placement.items()},
         "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
         "contacts": [
-            {"body": body, "part": part, "point": _vector(p), "normal": _vector(n)}
-            for body, part, p, n in zip(
-                grasp.bodies, grasp.parts, grasp.points, grasp.normals, strict=True
+            {
+                "body": body,
+                "part": part,
+                "point": _vector(p),
+                "normal": _vector(n),
+                "tangent": _vector(o),
+            }
+            for body, part, p, n, o in zip(
+                grasp.bodies, grasp.parts, grasp.points, grasp.normals, grasp.tangents, strict=True
             )
         ],
     }
@@ -131,10 +140,15 @@ def _cell(value: float | None) -> str:
     return "" if value is None else repr(value)
 
 
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
 def write_atomic(path: Path, text: str) -> None:
     """Write ``text`` to a temporary file beside ``path`` and rename it into place."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes it private; reports are ordinary files
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
             handle.write(text)
@@ -155,4 +169,82 @@ def write_plan(plan: Plan, directory: Path) -> dict[str, Path]:
     table = grasps_table(document)
     write_atomic(paths["plan"], plan_text)
     write_atomic(paths["grasps"], table)
+    return paths
+
+
+def score_document(
+    scored: list[Scored],
+    tasks: list[TaskSamples],
+    scenario: dict[str, str],
+    source: str,
+    bodies: dict[int | str, tuple[str, ...]],
+) -> dict[str, Any]:
+    """The content of ``score.json``."""
+    from grasp_cli.optimal import best_of
+
+    summary = {}
+    for task in tasks:
+        best = best_of([s.quality[task.name] for s in scored])
+        summary[task.name] = {
+            "kind": task.kind,
+            "samples": len(task.wrenches),
+            "best": None if best is None else scored[best].id,
+            "quality": None if best is None else number(scored[best].quality[task.name]),
+        }
+    grasps = []
+    for s in scored:
+        entry: dict[str, Any] = {
+            "id": s.id,
+            "quality": {k: number(v) for k, v in s.quality.items()},
+        }
+        if s.detail:
+            entry["detail"] = {
+                name: {
+                    "peak_sample": d.sample,
+                    "time": None if d.time is None else number(d.time),
+                    "sigma": number(d.sigma),
+                    "limiting": list(d.limiting),
+                    "contacts": [
+                        {
+                            "body": b,
+                            "force": _vector(f),
+                            "normal_force": number(fn),
+                            "load": number(load),
+                        }
+                        for b, f, fn, load in zip(
+                            bodies[s.id], d.forces, d.normal_forces, d.loads, strict=True
+                        )
+                    ],
+                }
+                for name, d in s.detail.items()
+            }
+        grasps.append(entry)
+    return {
+        "format": SCORE_FORMAT,
+        "generator": f"grasp {__version__}",
+        "scenario": scenario,
+        "grasps_file": source,
+        "tasks": summary,
+        "grasps": grasps,
+    }
+
+
+def score_table(document: dict[str, Any]) -> str:
+    """``score.csv``: a row per grasp, a column per task."""
+    tasks = list(document["tasks"])
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["id", *(f"quality_{t}" for t in tasks)])
+    for g in document["grasps"]:
+        writer.writerow([g["id"], *(_cell(g["quality"][t]) for t in tasks)])
+    return buffer.getvalue()
+
+
+def write_score(document: dict[str, Any], directory: Path) -> dict[str, Path]:
+    """Write ``score.json`` and ``score.csv`` into ``directory``."""
+    paths = {"score": directory / "score.json", "table": directory / "score.csv"}
+    text = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+    table = score_table(document)
+    write_atomic(paths["score"], text)
+    write_atomic(paths["table"], table)
     return paths

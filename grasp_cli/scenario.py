@@ -477,7 +477,7 @@ def parse_scenario(data: Any, marks: Marks, source: str) -> Scenario:
     try:
         return Scenario.model_validate(data, context={"constants": constants})
     except ValidationError as exc:
-        raise ScenarioError(source, _describe(exc, data, marks, source)) from None
+        raise ScenarioError(source, describe_errors(exc, data, marks, source, Scenario)) from None
 
 
 def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], list[str]]:
@@ -510,15 +510,17 @@ def _where(source: str, marks: Marks, path: tuple[Any, ...]) -> str:
     return f"{source}: "
 
 
-def _describe(exc: ValidationError, data: Any, marks: Marks, source: str) -> list[str]:
-    """One located line per validation problem."""
+def describe_errors(
+    exc: ValidationError, data: Any, marks: Marks, source: str, root: type[BaseModel]
+) -> list[str]:
+    """One located line per validation problem (``root`` is the model validated, for hints)."""
     lines = []
     for error in exc.errors():
         path, node = _data_path(error["loc"], data)
         dotted = _dotted(path) or "(top level)"
         message = error["msg"].removeprefix("Value error, ")
         if error["type"] == "extra_forbidden":
-            siblings = _known_keys(error["loc"][:-1], exc)
+            siblings = _known_keys(error["loc"][:-1], root)
             close = difflib.get_close_matches(str(error["loc"][-1]), siblings, n=1)
             message = "unknown key" + (f"; did you mean {close[0]!r}?" if close else "")
         elif error["type"] == "missing":
@@ -557,9 +559,9 @@ def _short(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _known_keys(loc: tuple[Any, ...], exc: ValidationError) -> list[str]:
+def _known_keys(loc: tuple[Any, ...], root: type[BaseModel]) -> list[str]:
     """Field names of the model at ``loc`` (for "did you mean")."""
-    model: Any = Scenario
+    model: Any = root
     for item in loc:
         if isinstance(item, int) or model is None:
             continue

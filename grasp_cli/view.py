@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 from types import TracebackType
+from typing import Any
 
+import numpy as np
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -16,7 +18,10 @@ from rich.progress import (
 )
 from rich.table import Table
 
+from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
 from grasp_cli.planner import Plan
+from grasp_cli.problem import Problem
+from grasp_cli.scenario import Scenario
 
 _PHASES = {"search": "Searching placements", "quality": "Scoring grasps × tasks"}
 
@@ -120,3 +125,97 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         f"{elapsed:.2f} s in all\nwrote " + "  ".join(paths.values())
     )
     return [head, table, tail]
+
+
+#: rows shown in the terminal; the files hold all of them
+MAX_ROWS = 25
+
+
+def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
+    """The grasp × task table of ``grasp score``."""
+    tasks = list(document["tasks"])
+    grasps = document["grasps"]
+    table = Table(title=f"Quality of {len(grasps)} grasps (smaller is better, −1: cannot balance)")
+    table.add_column("grasp")
+    for t in tasks:
+        table.add_column(f"task {t}", justify="right")
+    best = {t: document["tasks"][t]["best"] for t in tasks}
+    for g in grasps[:MAX_ROWS]:
+        cells = []
+        for t in tasks:
+            q = g["quality"][t]
+            text = f"{q:.4f}"
+            cells.append(f"[bold green]{text}[/]" if g["id"] == best[t] else text)
+        table.add_row(str(g["id"]), *cells)
+    out: list[Table | str] = [table]
+    if len(grasps) > MAX_ROWS:
+        out.append(f"… and {len(grasps) - MAX_ROWS} more grasps in {paths['table']}")
+    for g in grasps[:MAX_ROWS]:
+        for t, d in g.get("detail", {}).items():
+            when = f" (t = {d['time']:.4g})" if d["time"] is not None else ""
+            loads = ", ".join(f"{c['body']} {c['load']:.3f}" for c in d["contacts"])
+            out.append(
+                f"grasp {g['id']}, task {t}: σ peaks at sample {d['peak_sample']}{when}: "
+                f"{d['sigma']:.4f}; loads {loads}; limited by {', '.join(d['limiting']) or '—'}"
+            )
+    out.append("wrote " + "  ".join(paths.values()))
+    return out
+
+
+def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
+    """What a scenario describes, for ``grasp validate``."""
+    parts = Table(title=f"{scn.name}: object parts")
+    for col in ("part", "kind", "size", "rounding"):
+        parts.add_column(col)
+    for p in problem.object.parts:
+        parts.add_row(p.name, p.kind, _size(p), f"{p.extension:g}" if p.extension else "—")
+    fingers = Table(title="fingers")
+    for col in ("finger", "joints", "β range", "tip radius"):
+        fingers.add_column(col)
+    for f in problem.hand.fingers:
+        kinds = ", ".join(j.kind for j in f.joints)
+        fingers.add_row(
+            f.name, kinds, f"[{_angle(f.beta_lo)}, {_angle(f.beta_hi)}]", f"{f.tip_radius:g}"
+        )
+    places = Table(title="palm placements")
+    for col in ("kind", "part", "parameters", "count"):
+        places.add_column(col)
+    for spec, fam in zip(scn.placements, problem.families, strict=True):
+        counts = " × ".join(
+            f"{name} ({len(set(np.round(fam.values[:, i], 12)))})"
+            for i, name in enumerate(fam.names)
+        )
+        places.add_row(spec.kind, spec.part or "—", counts, str(len(fam)))
+    tasks = Table(title="tasks")
+    for col in ("task", "kind", "samples"):
+        tasks.add_column(col)
+    for t in problem.tasks:
+        tasks.add_row(t.name, t.kind, str(len(t.wrenches)))
+    total = sum(len(f) for f in problem.families)
+    c = problem.hand.coupling
+    tail = (
+        f"palm offset {problem.hand.palm_offset:g}, palm contact "
+        f"{'yes' if problem.hand.palm_contact else 'no'}; coupling: {len(c.rhs)} equalities within "
+        f"{c.tolerance:g}\n{total} placements × {len(problem.hand.fingers)} fingers × "
+        f"{problem.joint_samples} joint samples = "
+        f"{total * len(problem.hand.fingers) * problem.joint_samples:,} distance evaluations "
+        "to bracket the contacts\nvalid"
+    )
+    return [parts, fingers, places, tasks, tail]
+
+
+def _size(part: ConvexPart) -> str:
+    if isinstance(part, Sphere):
+        return f"radius {part.radius:g}"
+    if isinstance(part, Frustum):
+        return ", ".join(
+            f"r {r:.4g} at z {z:.4g}" for z, r in zip(part.heights, part.radii, strict=True)
+        )
+    if isinstance(part, EllipsoidPatch):
+        return (
+            f"a {part.a:g}, b {part.b:g}, latitude [{_angle(part.latitudes[0])}, "
+            f"{_angle(part.latitudes[1])}]"
+        )
+    if isinstance(part, Polytope):
+        return f"{len(part.vertices)} vertices"
+    return ""

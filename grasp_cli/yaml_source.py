@@ -12,7 +12,7 @@ Path = tuple[str | int, ...]
 Marks = dict[Path, tuple[int, int]]
 
 
-def load_yaml_with_marks(text: str, source: str) -> tuple[Any, Marks]:
+def load_yaml_with_marks(text: str, source: str, what: str = "scenario") -> tuple[Any, Marks]:
     """Parse ``text``; return the data and a map from each value's path to its 1-based (line, col).
 
     Duplicate keys are an error (PyYAML would silently keep the last one).
@@ -23,15 +23,15 @@ def load_yaml_with_marks(text: str, source: str) -> tuple[Any, Marks]:
         mark = getattr(exc, "problem_mark", None)
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
         problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(source, [f"{where}: YAML syntax error: {problem}"]) from None
+        raise ScenarioError(source, [f"{where}: YAML syntax error: {problem}"], what) from None
     if node is None:
-        raise ScenarioError(source, [f"{source}: the file is empty"])
+        raise ScenarioError(source, [f"{source}: the file is empty"], what)
     marks: Marks = {}
     problems: list[str] = []
     constructor = yaml.SafeLoader("")
     data = _build(node, (), marks, problems, source, constructor)
     if problems:
-        raise ScenarioError(source, problems)
+        raise ScenarioError(source, problems, what)
     return data, marks
 
 

@@ -47,7 +47,7 @@ def test_basis_reuse_equals_fresh_lp_on_the_bulb(bulb_plan: Plan, bulb_problem: 
             )
             reused = bulb_plan.selections[task.name].qualities[index].sigma[::step]
             fresh = fresh_sigma(
-                g.points, g.normals, g.tangent_hints, bulb_problem.friction, task.wrenches[::step]
+                g.points, g.normals, g.tangents, bulb_problem.friction, task.wrenches[::step]
             )
             worst = max(worst, float(np.max(np.abs(reused - fresh))))
     assert worst <= 1e-9
@@ -91,9 +91,7 @@ def test_unbalanced_wrench_gives_minus_one() -> None:
 
 def test_sigma_is_positively_homogeneous(bulb_plan: Plan, bulb_problem: Problem) -> None:
     g = bulb_plan.grasps[0]
-    program = SigmaProgram(
-        edge_wrenches(g.points, g.normals, g.tangent_hints, bulb_problem.friction)
-    )
+    program = SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, bulb_problem.friction))
     w = bulb_problem.tasks[0].wrenches[::50]
     np.testing.assert_allclose(program.sigmas(3.0 * w), 3.0 * program.sigmas(w), rtol=1e-10)
 
@@ -111,13 +109,11 @@ def test_invariant_under_a_change_of_object_frame(bulb_plan: Plan, bulb_problem:
         edge_wrenches(
             g.points @ rot.T + shift,
             g.normals @ rot.T,
-            g.tangent_hints @ rot.T,
+            g.tangents @ rot.T,
             bulb_problem.friction,
         )
     )
-    original = SigmaProgram(
-        edge_wrenches(g.points, g.normals, g.tangent_hints, bulb_problem.friction)
-    )
+    original = SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, bulb_problem.friction))
     np.testing.assert_allclose(moved.sigmas(np.hstack([f, m])), original.sigmas(w), rtol=1e-9)
 
 
@@ -132,7 +128,7 @@ def test_pyramid_values_lie_between_exact_cone_bounds(
 
     def sigma(mu_value: float, edges: int) -> np.ndarray:
         friction = Friction(np.full(c, mu_value), np.full(c, limit), (edges,) * c)
-        return SigmaProgram(edge_wrenches(g.points, g.normals, g.tangent_hints, friction)).sigmas(w)
+        return SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, friction)).sigmas(w)
 
     edges, big = 10, 720
     exact_hi = sigma(mu, big)  # inscribed: a smaller cone needs more force
@@ -151,12 +147,12 @@ def test_turning_the_pyramid_stays_within_the_cone_bounds(
     g = bulb_plan.grasps[bulb_plan.selections["a"].optimal]
     w = bulb_problem.tasks[0].wrenches
     base = task_quality(
-        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangent_hints, bulb_problem.friction)), w
+        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, bulb_problem.friction)), w
     ).quality
     rng = np.random.default_rng(11)
     values = []
     for _ in range(4):
-        hints = rng.normal(size=g.tangent_hints.shape)
+        hints = rng.normal(size=g.tangents.shape)
         values.append(
             task_quality(
                 SigmaProgram(edge_wrenches(g.points, g.normals, hints, bulb_problem.friction)), w

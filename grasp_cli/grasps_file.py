@@ -1,0 +1,122 @@
+"""Grasp files: the grasps of a ``plan.json``, or grasps written by hand or by another tool.
+
+A grasps file (YAML or JSON) lists grasps by their contacts::
+
+    scenario: {fingerprint: 3f2a...}       # optional: refuse scoring against another scenario
+    grasps:
+      - id: pinch-1
+        contacts:
+          - {body: f1, point: [6.8, 0, 18.8], normal: [-0.34, 0, -0.94]}
+          - {point: [-20, 0, 0], normal: [1, 0, 0], mu: 0.5, force_limit: 20}
+
+``normal`` is the inward unit normal (into the object). Friction comes from the scenario: the
+contact's ``body`` (a finger name or ``palm``) picks its entry, otherwise the default; ``mu``,
+``force_limit`` and ``edges`` on the contact override it. ``tangent`` fixes the turn of the
+friction pyramid (the direction of its first edge's tangential part); without it the scenario's
+rule cannot apply (there is no hand pose), so the least aligned coordinate axis is projected.
+A ``plan.json`` is a grasps file: its other keys are read and ignored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from grasp_cli.errors import InputError, ScenarioError
+from grasp_cli.scenario import describe_errors
+from grasp_cli.yaml_source import load_yaml_with_marks
+
+Vec3 = tuple[float, float, float]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ContactRecord(_Model):
+    """One contact of a saved grasp, in the object frame."""
+
+    point: Vec3
+    normal: Vec3 = Field(description="inward unit normal (into the object)")
+    tangent: Vec3 | None = Field(None, description="first tangent of the friction pyramid")
+    body: str | None = Field(None, description="finger name or 'palm' (picks the friction)")
+    part: str | None = None
+    mu: float | None = Field(None, ge=0)
+    force_limit: float | None = Field(None, gt=0)
+    edges: int | None = Field(None, ge=3)
+
+    @model_validator(mode="after")
+    def _finite_unit(self) -> ContactRecord:
+        values = [*self.point, *self.normal, *(self.tangent or ())]
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError("point, normal and tangent must be finite numbers")
+        length = math.hypot(*self.normal)
+        if abs(length - 1.0) > 1e-6:
+            raise ValueError(f"normal must be a unit vector, its length is {length:.6g}")
+        return self
+
+
+class GraspRecord(_Model):
+    """A saved grasp: its id and contacts (a plan's placement, joints and quality come along)."""
+
+    id: int | str
+    contacts: list[ContactRecord] = Field(min_length=1)
+    placement: dict[str, float] = Field(default_factory=dict)
+    joints: dict[str, float] = Field(default_factory=dict)
+    quality: dict[str, float | None] = Field(default_factory=dict)
+    lower_bound: dict[str, float] = Field(default_factory=dict)
+
+
+class ScenarioStamp(_Model):
+    model_config = ConfigDict(extra="ignore", frozen=True)
+
+    name: str | None = None
+    fingerprint: str | None = None
+
+
+class GraspsDocument(BaseModel):
+    """A grasps file or a plan: ``grasps`` and, optionally, the scenario it came from."""
+
+    model_config = ConfigDict(extra="ignore", frozen=True)
+
+    format: str | None = None
+    scenario: ScenarioStamp | None = None
+    grasps: list[GraspRecord] = Field(min_length=1)
+    tasks: dict[str, dict[str, object]] = Field(
+        default_factory=dict, description="a plan's tasks (their optimal grasp ids)"
+    )
+
+    @model_validator(mode="after")
+    def _unique(self) -> GraspsDocument:
+        seen: set[str] = set()
+        for g in self.grasps:
+            key = str(g.id)
+            if key in seen:
+                raise ValueError(f"two grasps have the id {g.id!r}; ids must be unique")
+            seen.add(key)
+        return self
+
+
+def load_grasps(path: str | Path) -> GraspsDocument:
+    """Read a grasps file (YAML or JSON) or a plan.json; errors name the file and the field."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{source}: cannot read the grasps file: {exc.strerror}") from None
+    if source.endswith(".json"):
+        try:
+            data, marks = json.loads(text), dict[tuple[str | int, ...], tuple[int, int]]()
+        except json.JSONDecodeError as exc:
+            problem = f"{source}:{exc.lineno}:{exc.colno}: JSON syntax error: {exc.msg}"
+            raise ScenarioError(source, [problem], "grasps file") from None
+    else:
+        data, marks = load_yaml_with_marks(text, source, "grasps file")
+    try:
+        return GraspsDocument.model_validate(data)
+    except ValidationError as exc:
+        problems = describe_errors(exc, data, marks, source, GraspsDocument)
+        raise ScenarioError(source, problems, "grasps file") from None

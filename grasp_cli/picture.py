@@ -1,0 +1,378 @@
+"""Pictures of a grasp: the object, fingertips, palm and hand, contact normals and the forces at
+the peak sample (PNG, with σ over the task beside it), and a 3D scene (GLB) for a viewer."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.meshes import ball_mesh, part_mesh
+from grasp_cli.planner import Plan
+from grasp_cli.problem import Problem, TaskSamples
+from grasp_cli.report import write_atomic
+from grasp_cli.scoring import ContactSet, PeakDetail
+
+#: length of drawn normals, and of a force at its contact's limit, relative to the object's size
+NORMAL_SCALE = 0.25
+FORCE_SCALE = 0.5
+
+
+@dataclass(frozen=True)
+class HandPose:
+    """Where the hand is, when the grasp came from a plan: palm disc and finger chains in O."""
+
+    palm_centre: FloatArray  # (3,)
+    palm_normal: FloatArray  # (3,) into the object
+    chains: list[FloatArray]  # per finger (k, 3)
+    axle: FloatArray  # (2, 3) hand origin to palm centre
+
+
+def hand_pose(
+    problem: Problem, placement: dict[str, float], joints: dict[str, float]
+) -> HandPose | None:
+    """Rebuild the hand pose of a planned grasp from its placement parameters and joints."""
+    for family in problem.families:
+        if set(family.names) != set(placement) or not joints:
+            continue
+        wanted = np.array([placement[n] for n in family.names])
+        rows = np.flatnonzero(np.all(np.abs(family.values - wanted) < 1e-9, axis=1))
+        if len(rows) == 0:
+            continue
+        rotation, position = family.hand_poses(problem.hand.palm_offset)
+        r, p = rotation[rows[0]], position[rows[0]]
+        chains = [
+            p + f.chain_points(joints[f.name]) @ r.T
+            for f in problem.hand.fingers
+            if f.name in joints
+        ]
+        palm = family.point[rows[0]]
+        return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]))
+    return None
+
+
+def _view(normal: FloatArray) -> tuple[float, float]:
+    """Elevation and azimuth (degrees): from 22° above, looking across the palm normal's
+    horizontal part turned 35° toward the palm (a three-quarter view); a palm facing up or down
+    is seen from the side."""
+    horizontal = np.array([normal[0], normal[1]])
+    if np.linalg.norm(horizontal) < 0.3:
+        return 22.0, -60.0
+    facing = math.degrees(math.atan2(horizontal[1], horizontal[0]))
+    return 22.0, facing + 90.0 + 35.0
+
+
+def render_png(
+    path: Path,
+    problem: Problem,
+    grasp: ContactSet,
+    tip_radii: dict[str, float],
+    pose: HandPose | None,
+    task: TaskSamples,
+    sigma: FloatArray,
+    quality: float,
+    peak: PeakDetail | None,
+    title: str,
+) -> None:
+    """Draw the grasp (left) and σ over the task's samples (right) into ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    fig = plt.figure(figsize=(13, 6.2), dpi=110)
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    meshes = [part_mesh(p) for p in problem.object.parts]
+    object_points = np.vstack([v for v, _ in meshes] + [grasp.points])
+    size = float(np.max(np.ptp(object_points, axis=0)))
+    everything = np.vstack([object_points] + (pose.chains + [pose.axle] if pose else []))
+    for (vertices, triangles), colour in zip(
+        meshes, ("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"), strict=False
+    ):
+        ax.add_collection3d(
+            Poly3DCollection(vertices[triangles], facecolor=colour, edgecolor="none", alpha=0.35)
+        )
+    for body, point, normal in zip(grasp.bodies, grasp.points, grasp.normals, strict=True):
+        radius = tip_radii.get(body)
+        if radius:
+            v, t = ball_mesh(point - radius * normal, radius, 200)
+            ax.add_collection3d(
+                Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
+            )
+    if pose is not None:
+        _draw_palm(ax, pose, size)
+        for chain in pose.chains:
+            ax.plot(*chain.T, color="#555555", lw=2.5, marker="o", ms=3)
+        ax.plot(*pose.axle.T, color="#555555", lw=4)
+    ax.scatter(*grasp.points.T, color="black", s=18, depthshade=False)
+    n_len = NORMAL_SCALE * size
+    ax.quiver(
+        *grasp.points.T,
+        *(n_len * grasp.normals).T,
+        color="#2a6fdb",
+        lw=1.2,
+        arrow_length_ratio=0.2,
+        label="inward normal",
+    )
+    if peak is not None:
+        scale = FORCE_SCALE * size / grasp.friction.force_limit[:, None]
+        ax.quiver(
+            *grasp.points.T,
+            *(scale * peak.forces).T,
+            color="#d62728",
+            lw=2.2,
+            arrow_length_ratio=0.15,
+            label="contact force at peak (limit = long arrow)",
+        )
+    for body, point in zip(grasp.bodies, grasp.points, strict=True):
+        ax.text(*(point - 0.12 * size * np.array([0, 0, 1])), body, fontsize=8)
+    centre = 0.5 * (everything.min(axis=0) + everything.max(axis=0))
+    half = 0.55 * float(np.max(np.ptp(everything, axis=0)))
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    normal = pose.palm_normal if pose is not None else grasp.normals.mean(axis=0)
+    elev, azim = _view(normal / max(float(np.linalg.norm(normal)), 1e-12))
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title, fontsize=11)
+    _sigma_panel(fig.add_subplot(1, 2, 2), task, sigma, quality, peak)
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def _draw_palm(ax: Any, pose: HandPose, size: float) -> None:
+    n = pose.palm_normal
+    a = np.cross(n, [1.0, 0.0, 0.0])
+    if np.linalg.norm(a) < 1e-6:
+        a = np.cross(n, [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    b = np.cross(n, a)
+    angle = np.linspace(0, 2 * np.pi, 48)
+    r = 0.3 * size
+    ring = pose.palm_centre + r * (np.cos(angle)[:, None] * a + np.sin(angle)[:, None] * b)
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    ax.add_collection3d(
+        Poly3DCollection(
+            [ring],
+            facecolor="#777777",
+            alpha=0.35,
+            edgecolor="#444444",
+        )
+    )
+
+
+def _sigma_panel(
+    ax: Any, task: TaskSamples, sigma: FloatArray, quality: float, peak: PeakDetail | None
+) -> None:
+    shown = np.where(sigma < 0, np.nan, sigma)
+    if task.times is not None:
+        ax.plot(task.times, shown, color="#1f77b4", lw=1.5)
+        ax.set_xlabel("t")
+        x_peak = task.times[peak.sample] if peak is not None else None
+    else:
+        ax.bar(np.arange(len(sigma)), shown, color="#1f77b4")
+        ax.set_xlabel("vertex of the wrench box")
+        x_peak = peak.sample if peak is not None else None
+    ax.axhline(1.0, color="#d62728", ls="--", lw=1, label="a contact at its limit")
+    if peak is not None and x_peak is not None:
+        ax.plot(
+            [x_peak],
+            [peak.sigma],
+            "o",
+            color="#d62728",
+            label=f"peak: Q = {quality:.4f}, limited by {', '.join(peak.limiting) or '—'}",
+        )
+    ax.set_ylabel("σ_min (largest normal force / its limit)")
+    ax.set_ylim(
+        0, max(1.1, float(np.nanmax(shown)) * 1.1 if np.isfinite(np.nanmax(shown)) else 1.1)
+    )
+    ax.set_title(
+        f"task {task.name}: σ_min over {len(sigma)} "
+        f"{'samples' if task.times is not None else 'vertices'}",
+        fontsize=11,
+    )
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+
+
+def render_glb(
+    path: Path,
+    problem: Problem,
+    grasp: ContactSet,
+    tip_radii: dict[str, float],
+    pose: HandPose | None,
+    peak: PeakDetail | None,
+) -> None:
+    """A trimesh scene of the same picture, as binary glTF."""
+    import trimesh as _trimesh
+
+    trimesh: Any = _trimesh  # trimesh's own annotations are partial
+    scene = trimesh.Scene()
+    for part in problem.object.parts:
+        v, t = part_mesh(part)
+        mesh = trimesh.Trimesh(v, t, process=False)
+        mesh.visual.face_colors = [160, 180, 200, 140]
+        scene.add_geometry(mesh, geom_name=f"part {part.name}")
+    size = float(
+        np.max(
+            np.ptp(
+                np.vstack([grasp.points] + [part_mesh(p)[0] for p in problem.object.parts]), axis=0
+            )
+        )
+    )
+    for k, (body, point, normal) in enumerate(
+        zip(grasp.bodies, grasp.points, grasp.normals, strict=True)
+    ):
+        radius = tip_radii.get(body)
+        if radius:
+            ball = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+            ball.apply_translation(point - radius * normal)
+            ball.visual.face_colors = [227, 168, 87, 200]
+            scene.add_geometry(ball, geom_name=f"tip {body}")
+        scene.add_geometry(
+            _arrow(point, point + NORMAL_SCALE * size * normal, size * 0.006, [42, 111, 219, 255]),
+            geom_name=f"normal {k} {body}",
+        )
+        if peak is not None:
+            end = point + FORCE_SCALE * size * peak.forces[k] / grasp.friction.force_limit[k]
+            scene.add_geometry(
+                _arrow(point, end, size * 0.01, [214, 39, 40, 255]), geom_name=f"force {k} {body}"
+            )
+    if pose is not None:
+        for i, chain in enumerate(pose.chains):
+            for j in range(len(chain) - 1):
+                scene.add_geometry(
+                    _arrow(chain[j], chain[j + 1], size * 0.012, [90, 90, 90, 255], head=False),
+                    geom_name=f"finger {i} link {j}",
+                )
+    data = scene.export(file_type="glb")
+    write_bytes_atomic(path, data)
+
+
+def _arrow(
+    start: FloatArray, end: FloatArray, radius: float, colour: list[int], head: bool = True
+) -> Any:
+    import trimesh as _trimesh
+
+    trimesh: Any = _trimesh
+    vector = end - start
+    length = float(np.linalg.norm(vector))
+    if length < 1e-9:
+        length, vector = 1e-9, np.array([0.0, 0.0, 1e-9])
+    shaft = trimesh.creation.cylinder(radius=radius, segment=[start, end])
+    parts = [shaft]
+    if head:
+        cone = trimesh.creation.cone(radius=3 * radius, height=min(6 * radius, 0.4 * length))
+        direction = vector / length
+        cone.apply_transform(trimesh.geometry.align_vectors([0, 0, 1], direction))
+        cone.apply_translation(end)
+        parts.append(cone)
+    mesh = trimesh.util.concatenate(parts)
+    mesh.visual.face_colors = colour
+    return mesh
+
+
+def write_bytes_atomic(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
+
+
+__all__ = ["HandPose", "hand_pose", "render_glb", "render_png", "write_atomic"]
+
+
+def draw_grasp(
+    problem: Problem,
+    grasp: ContactSet,
+    pose: HandPose | None,
+    task: TaskSamples,
+    png: Path,
+    glb: Path | None,
+) -> list[Path]:
+    """Score ``grasp`` for ``task`` with detail and draw it; returns the files written."""
+    from grasp_cli.scoring import score
+
+    (scored,) = score([grasp], [task], detail=True)
+    tips = {f.name: f.tip_radius for f in problem.hand.fingers}
+    q = scored.quality[task.name]
+    peak = scored.detail.get(task.name)
+    title = f"{problem.name}: grasp {grasp.id}, task {task.name}, Q = {q:.4f}"
+    png.parent.mkdir(parents=True, exist_ok=True)
+    render_png(png, problem, grasp, tips, pose, task, scored.sigma[task.name], q, peak, title)
+    written = [png]
+    if glb is not None:
+        render_glb(glb, problem, grasp, tips, pose, peak)
+        written.append(glb)
+    return written
+
+
+def show_file(
+    grasps_path: str,
+    scenario_path: str,
+    grasp_id: str | None,
+    task_name: str | None,
+    output: str,
+    force: bool,
+) -> list[Path]:
+    """The whole of ``grasp show``: pick the grasp and task, draw PNG and GLB."""
+    from grasp_cli.errors import InputError
+    from grasp_cli.grasps_file import load_grasps
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+    from grasp_cli.scoring import contact_sets
+
+    scn = load_scenario(scenario_path)
+    problem = build_problem(scn)
+    doc = load_grasps(grasps_path)
+    stamp = doc.scenario.fingerprint if doc.scenario else None
+    if stamp is not None and stamp != scn.fingerprint() and not force:
+        raise InputError(f"{grasps_path} was made for another scenario; pass --force to draw it")
+    names = [t.name for t in problem.tasks]
+    if task_name is not None and task_name not in names:
+        raise InputError(f"no task {task_name!r} in {scenario_path}; its tasks are {names}")
+    task = problem.tasks[names.index(task_name)] if task_name else problem.tasks[0]
+    if grasp_id is None:
+        optimal = doc.tasks.get(task.name, {}).get("optimal")
+        grasp_id = str(optimal) if optimal is not None else str(doc.grasps[0].id)
+    records = [r for r in doc.grasps if str(r.id) == grasp_id]
+    if not records:
+        raise InputError(f"no grasp with id {grasp_id} in {grasps_path}")
+    record = records[0]
+    (cs,) = contact_sets([record], scn)
+    pose = hand_pose(problem, record.placement, record.joints)
+    png = Path(output)
+    if png.suffix.lower() != ".png":
+        raise InputError(f"-o must name a .png file, got {output!r}")
+    return draw_grasp(problem, cs, pose, task, png, png.with_suffix(".glb"))
+
+
+def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
+    """``optimal-TASK.png`` for each task that has an optimum."""
+    problem = plan.problem
+    out = {}
+    for task in problem.tasks:
+        index = plan.selections[task.name].optimal
+        if index is None:
+            continue
+        g = plan.grasps[index]
+        cs = ContactSet(g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction)
+        joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))
+        pose = hand_pose(problem, g.placement, joints)
+        png = folder / f"optimal-{task.name}.png"
+        draw_grasp(problem, cs, pose, task, png, None)
+        out[task.name] = png
+    return out

@@ -1,0 +1,202 @@
+"""Scoring saved grasps for tasks: qualities, and where each grasp is loaded hardest."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
+from grasp_cli.grasps_file import GraspRecord
+from grasp_cli.problem import TaskSamples
+from grasp_cli.quality import INFEASIBLE, SigmaProgram, task_quality
+from grasp_cli.scenario import Scenario
+
+#: a contact limits the grasp when its load is within this fraction of σ
+LIMITING = 1e-6
+
+
+@dataclass(frozen=True)
+class ContactSet:
+    """A grasp as its contacts: everything the quality needs."""
+
+    id: int | str
+    bodies: tuple[str, ...]  # finger name, "palm", or "contact N" when the file names none
+    points: FloatArray  # (c, 3)
+    normals: FloatArray  # (c, 3) inward
+    tangents: FloatArray  # (c, 3) hints for the pyramids' turn
+    friction: Friction
+
+
+@dataclass(frozen=True)
+class PeakDetail:
+    """The contact forces at the sample where σ peaks (one optimal solution of the LP)."""
+
+    sample: int
+    time: float | None
+    sigma: float
+    forces: FloatArray  # (c, 3) contact forces on the object, in O
+    normal_forces: FloatArray  # (c,)
+    loads: FloatArray  # (c,) normal force / limit
+    limiting: tuple[str, ...]  # bodies whose load equals σ
+
+
+@dataclass
+class Scored:
+    """One grasp's qualities (and σ per sample) for each task."""
+
+    id: int | str
+    quality: dict[str, float] = field(default_factory=dict)
+    sigma: dict[str, FloatArray] = field(default_factory=dict)
+    detail: dict[str, PeakDetail] = field(default_factory=dict)
+
+
+def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
+    """Contacts and their friction: the record's values, else its body's entry, else the default."""
+    default = scn.friction.default
+    out = []
+    for record in records:
+        mu, limit, edges, bodies = [], [], [], []
+        for k, c in enumerate(record.contacts):
+            entry = scn.friction.contacts.get(c.body or "")
+            pick = [
+                getattr(c, name)
+                if getattr(c, name) is not None
+                else (
+                    getattr(entry, name)
+                    if entry and getattr(entry, name) is not None
+                    else getattr(default, name)
+                )
+                for name in ("mu", "force_limit", "edges")
+            ]
+            mu.append(pick[0])
+            limit.append(pick[1])
+            edges.append(int(pick[2]))
+            bodies.append(c.body or f"contact {k + 1}")
+        normals = np.array([c.normal for c in record.contacts], dtype=np.float64)
+        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        # Unit to rounding (as in a plan.json) stays bit for bit, so re-scoring is exact.
+        normals = np.where(np.abs(length - 1.0) > 1e-14, normals / length, normals)
+        tangents = np.array(
+            [c.tangent if c.tangent is not None else c.normal for c in record.contacts],
+            dtype=np.float64,
+        )  # a hint along the normal falls back to the least aligned axis
+        out.append(
+            ContactSet(
+                id=record.id,
+                bodies=tuple(bodies),
+                points=np.array([c.point for c in record.contacts], dtype=np.float64),
+                normals=normals,
+                tangents=tangents,
+                friction=Friction(np.array(mu), np.array(limit), tuple(edges)),
+            )
+        )
+    return out
+
+
+def _peak_detail(
+    program: SigmaProgram, edges: EdgeWrenches, grasp: ContactSet, task: TaskSamples, peak: int
+) -> PeakDetail:
+    sigma, weights = program.solve_with_weights(-task.wrenches[peak])
+    c = edges.contacts
+    forces = np.zeros((c, 3))
+    np.add.at(forces, edges.owner.astype(np.intp), edges.matrix[:3].T * weights[:, None])
+    normal_forces = np.einsum("ij,ij->i", forces, grasp.normals)
+    loads = normal_forces / grasp.friction.force_limit
+    limiting = tuple(
+        b
+        for b, load in zip(grasp.bodies, loads, strict=True)
+        if sigma > 0 and load >= sigma * (1 - LIMITING)
+    )
+    time = None if task.times is None else float(task.times[peak])
+    return PeakDetail(peak, time, sigma, forces, normal_forces, loads, limiting)
+
+
+def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> list[Scored]:
+    """Every grasp's quality for every task; with ``detail``, the forces at each peak."""
+    out = []
+    for grasp in grasps:
+        edges = edge_wrenches(grasp.points, grasp.normals, grasp.tangents, grasp.friction)
+        program = SigmaProgram(edges)
+        result = Scored(grasp.id)
+        for task in tasks:
+            q = task_quality(program, task.wrenches)
+            result.quality[task.name] = q.quality
+            result.sigma[task.name] = q.sigma
+            if detail and q.quality != INFEASIBLE:
+                result.detail[task.name] = _peak_detail(program, edges, grasp, task, q.peak)
+        out.append(result)
+    return out
+
+
+@dataclass
+class ScoreRun:
+    """What ``grasp score`` did: the document written and where, and any warning."""
+
+    document: dict[str, object]
+    paths: dict[str, str]
+    warnings: list[str]
+
+
+def score_file(
+    grasps_path: str,
+    scenario_path: str,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal_only: bool,
+    detail: bool,
+    force: bool,
+    output: str | None,
+) -> ScoreRun:
+    """Load, check, score and write: the whole of ``grasp score``."""
+    from pathlib import Path
+
+    from grasp_cli.errors import InputError
+    from grasp_cli.grasps_file import load_grasps
+    from grasp_cli.problem import task_samples
+    from grasp_cli.report import score_document, write_score
+    from grasp_cli.scenario import load_scenario
+
+    scn = load_scenario(scenario_path)
+    doc = load_grasps(grasps_path)
+    warnings = []
+    stamp = doc.scenario.fingerprint if doc.scenario else None
+    if stamp is not None and stamp != scn.fingerprint():
+        message = (
+            f"{grasps_path} was made for another scenario (its object, hand or friction differ "
+            f"from {scenario_path}'s)"
+        )
+        if not force:
+            raise InputError(message + "; pass --force to score it anyway")
+        warnings.append(message + "; scoring anyway (--force)")
+    all_tasks = task_samples(scn)
+    names = [t.name for t in all_tasks]
+    for name in tasks:
+        if name not in names:
+            raise InputError(f"no task {name!r} in {scenario_path}; its tasks are {names}")
+    chosen_tasks = [t for t in all_tasks if not tasks or t.name in tasks]
+    records = list(doc.grasps)
+    if optimal_only:
+        wanted = {str(v.get("optimal")) for v in doc.tasks.values() if v.get("optimal") is not None}
+        if not wanted:
+            raise InputError(f"{grasps_path} names no optimal grasps (is it a plan.json?)")
+        records = [r for r in records if str(r.id) in wanted]
+    if grasp_ids:
+        known = {str(r.id) for r in records}
+        missing = [g for g in grasp_ids if g not in known]
+        if missing:
+            raise InputError(f"no grasp with id {', '.join(missing)} in {grasps_path}")
+        records = [r for r in records if str(r.id) in set(grasp_ids)]
+    sets = contact_sets(records, scn)
+    scored = score(sets, chosen_tasks, detail)
+    document = score_document(
+        scored,
+        chosen_tasks,
+        {"name": scn.name, "fingerprint": scn.fingerprint()},
+        Path(grasps_path).name,
+        {s.id: s.bodies for s in sets},
+    )
+    folder = Path(output) if output else Path("grasp-out") / scn.name
+    paths = write_score(document, folder)
+    return ScoreRun(document, {k: str(v) for k, v in paths.items()}, warnings)
