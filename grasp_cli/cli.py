@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import logging
+import signal
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, NoReturn
 
@@ -67,6 +70,15 @@ def plan_command(
         bool,
         typer.Option("--plot", help="Also draw each task's optimum (optimal-TASK.png)."),
     ] = False,
+    yes: Annotated[
+        bool,
+        typer.Option(
+            "--yes",
+            "-y",
+            help="Plan even when the estimate says it will take long "
+            "(over 10 min) or need much memory (over 8 GiB).",
+        ),
+    ] = False,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -77,6 +89,7 @@ def plan_command(
 
     Example: [cyan]grasp plan scenarios/bulb.yaml -o out/bulb[/]
     """
+    from grasp_cli import budget
     from grasp_cli.planner import plan
     from grasp_cli.problem import build_problem
     from grasp_cli.report import write_plan
@@ -86,9 +99,10 @@ def plan_command(
     _logging(debug)
     console = Console()
     started = time.perf_counter()
-    try:
+    with _guard(debug):
         scn = load_scenario(scenario)
         problem = build_problem(scn, coupling_tolerance)
+        budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
             result = plan(problem, best_only=best_only, progress=progress)
         folder = output if output is not None else Path("grasp-out") / scn.name
@@ -98,8 +112,6 @@ def plan_command(
 
             for task, png in draw_optima(result, folder).items():
                 paths[f"picture {task}"] = png
-    except Exception as exc:  # every failure becomes a message and an exit code
-        _fail(exc, debug)
     if not quiet:
         for item in summary(
             result, {k: str(v) for k, v in paths.items()}, time.perf_counter() - started
@@ -163,7 +175,7 @@ def score_command(
     from grasp_cli.view import score_summary
 
     _logging(debug)
-    try:
+    with _guard(debug):
         run = score_file(
             str(grasps),
             str(scenario),
@@ -174,8 +186,6 @@ def score_command(
             force,
             None if output is None else str(output),
         )
-    except Exception as exc:  # every failure becomes a message and an exit code
-        _fail(exc, debug)
     for warning in run.warnings:
         err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
     if not quiet:
@@ -216,10 +226,8 @@ def show_command(
     from grasp_cli.picture import show_file
 
     _logging(debug)
-    try:
+    with _guard(debug):
         paths = show_file(str(grasps), str(scenario), grasp, task, str(output), force)
-    except Exception as exc:  # every failure becomes a message and an exit code
-        _fail(exc, debug)
     typer.echo("wrote " + "  ".join(str(p) for p in paths))
 
 
@@ -251,11 +259,9 @@ def validate_command(
     from grasp_cli.scenario import load_scenario
     from grasp_cli.view import describe
 
-    try:
+    with _guard(debug):
         scn = load_scenario(scenario)
         problem = build_problem(scn)
-    except Exception as exc:  # every failure becomes a message and an exit code
-        _fail(exc, debug)
     for item in describe(scn, problem):
         Console().print(item)
 
@@ -264,6 +270,20 @@ def _logging(debug: bool) -> None:
     logging.basicConfig(
         level=logging.DEBUG if debug else logging.WARNING, format="%(name)s: %(message)s"
     )
+
+
+@contextmanager
+def _guard(debug: bool) -> Iterator[None]:
+    """Turn every failure inside a command into a message and an exit code."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        err.print("interrupted: reports already in place were left as they were", style="yellow")
+        raise typer.Exit(130) from None
+    except (typer.Exit, typer.Abort):
+        raise
+    except Exception as exc:
+        _fail(exc, debug)
 
 
 def _fail(exc: Exception, debug: bool) -> NoReturn:
@@ -286,8 +306,13 @@ def _fail(exc: Exception, debug: bool) -> NoReturn:
     raise typer.Exit(code)
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # unwind like Ctrl-C, so temporary files are removed
+
+
 def main() -> None:
     """Console-script entry point."""
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         app()
     except KeyboardInterrupt:

@@ -33,6 +33,7 @@ class EdgeWrenches:
     matrix: FloatArray  # (6, Σ l_i)
     owner: FloatArray  # (Σ l_i,) int: which contact each column belongs to
     contacts: int
+    diagnosis: str | None = None  # why these contacts cannot balance every wrench, if known
 
 
 def edge_wrenches(

@@ -14,7 +14,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.quality import INFEASIBLE, SigmaProgram, TaskQuality, task_quality
+from grasp_cli.errors import SolverError
+from grasp_cli.quality import (
+    INFEASIBLE,
+    SigmaProgram,
+    TaskQuality,
+    task_quality,
+    unbalanced_reason,
+)
 
 
 @dataclass
@@ -62,19 +69,28 @@ def select_pruned(
     best_q = np.inf
     peaks: list[int] = []  # peak samples of the incumbents, newest last
     for i, program in enumerate(programs):
-        bound, infeasible_at = 0.0, -1
+        bound, infeasible_at, failure = 0.0, -1, None
         for k in reversed(peaks):  # the newest peak prunes best
-            sigma = program.sigmas(wrenches[k : k + 1])[0]
+            try:
+                sigma = program.sigmas(wrenches[k : k + 1])[0]
+            except SolverError as exc:
+                failure = f"not computed: {exc}"
+                break
             if sigma == INFEASIBLE:
                 infeasible_at = k
                 break
             bound = max(bound, float(sigma))
             if bound >= best_q:
                 break
-        if infeasible_at >= 0:
+        if failure is not None:
+            selection.qualities[i] = TaskQuality(
+                np.nan, -1, np.full(len(wrenches), np.nan), failure
+            )
+        elif infeasible_at >= 0:
             sigma_all = np.full(len(wrenches), np.nan)
             sigma_all[infeasible_at] = INFEASIBLE
-            selection.qualities[i] = TaskQuality(INFEASIBLE, infeasible_at, sigma_all)
+            why = unbalanced_reason(infeasible_at, program.diagnosis)
+            selection.qualities[i] = TaskQuality(INFEASIBLE, infeasible_at, sigma_all, why)
         elif bound >= best_q:
             selection.lower_bounds[i] = bound
         else:

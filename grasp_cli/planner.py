@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import signal
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -84,6 +85,12 @@ def _score_unit(bounds: tuple[int, int]) -> tuple[list[list[TaskQuality]], int, 
     return out, sum(p.lp_solves for p in programs), sum(p.basis_checks for p in programs)
 
 
+def _worker_start() -> None:
+    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
 ) -> Iterator[tuple[list[list[TaskQuality]], int, int]]:
@@ -96,7 +103,7 @@ def _score_units(
             yield from map(_score_unit, units)
             return
         # fork: children start at once with everything imported and _WORK in place
-        with multiprocessing.get_context("fork").Pool(workers) as pool:
+        with multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start) as pool:
             yield from pool.imap(_score_unit, units)
     finally:
         _WORK = None

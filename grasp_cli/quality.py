@@ -110,6 +110,7 @@ class SigmaProgram:
     def __init__(self, edges: EdgeWrenches) -> None:
         self.a = constraint_matrix(edges)
         self.contacts = edges.contacts
+        self.diagnosis = edges.diagnosis
         self._highs: Any = None
         self._bases: list[_Basis] = []
         self.lp_solves = 0
@@ -144,24 +145,32 @@ class SigmaProgram:
     def solve(self, rhs: FloatArray) -> float:
         """σ_min for one right-hand side (−w) by HiGHS, warm-started; −1 when infeasible.
 
-        The optimal basis is kept for later checks. rhs : (6,)
+        A status other than optimal or infeasible is retried from scratch, then with the
+        interior-point method; if it persists, :class:`SolverError` names it. The optimal basis
+        is kept for later checks. rhs : (6,)
         """
         h = self._model()
         h.changeRowsBounds(6, np.arange(6, dtype=np.int32), rhs, rhs)
         self.lp_solves += 1
-        for attempt in range(2):
+        status = None
+        for attempt in ("warm", "fresh", "ipm"):
+            if attempt == "fresh":
+                h.clearSolver()  # the warm start may have been the trouble
+            elif attempt == "ipm":
+                h.clearSolver()
+                h.setOptionValue("solver", "ipm")
             h.run()
             status = h.getModelStatus()
+            if attempt == "ipm":
+                h.setOptionValue("solver", "choose")
             if status == highspy.HighsModelStatus.kOptimal:
                 self._keep_basis(h.getBasis())
                 return max(float(h.getInfo().objective_function_value), 0.0)
             if status == highspy.HighsModelStatus.kInfeasible:
                 return INFEASIBLE
-            if attempt == 0:
-                h.clearSolver()  # retry from scratch: the warm start may have been the trouble
         raise SolverError(
-            f"HiGHS ended with status {h.modelStatusToString(status)} on a σ_min LP; this should "
-            "not happen for a well-scaled scenario: check the units of the task wrenches"
+            f"HiGHS ended with status '{h.modelStatusToString(status)}' on a σ_min LP, also "
+            "after a fresh solve and with the interior-point method"
         )
 
     def solve_with_weights(self, rhs: FloatArray) -> tuple[float, FloatArray]:
@@ -221,20 +230,32 @@ class SigmaProgram:
 class TaskQuality:
     """Quality of one grasp for one task: Q, the sample where σ peaks, and σ per sample."""
 
-    quality: float
+    quality: float  # NaN when it could not be computed (see ``reason``)
     peak: int
     sigma: FloatArray  # (K,), −1 where infeasible, NaN where not evaluated
+    reason: str | None = None  # why the quality is −1 or could not be computed
 
     @property
     def balanced(self) -> bool:
-        return self.quality != INFEASIBLE
+        return self.quality >= 0
+
+
+def unbalanced_reason(sample: int, diagnosis: str | None) -> str:
+    """Why a quality is −1, for the report."""
+    why = f"wrench #{sample} of the task (a sample or a vertex) cannot be balanced by the contacts"
+    return f"{why} ({diagnosis})" if diagnosis else why
 
 
 def task_quality(program: SigmaProgram, wrenches: FloatArray) -> TaskQuality:
-    """Q = max over samples of σ_min, or −1 (with the first infeasible sample as the peak)."""
-    sigma = program.sigmas(wrenches)
-    infeasible = np.nonzero(sigma == INFEASIBLE)[0]
+    """Q = max over samples of σ_min, or −1 (with the first infeasible sample as the peak and the
+    reason), or NaN with the reason when the solver failed."""
+    try:
+        sigma = program.sigmas(wrenches)
+    except SolverError as exc:
+        return TaskQuality(np.nan, -1, np.full(len(wrenches), np.nan), f"not computed: {exc}")
+    infeasible = np.flatnonzero(sigma == INFEASIBLE)
     if len(infeasible):
-        return TaskQuality(INFEASIBLE, int(infeasible[0]), sigma)
+        k = int(infeasible[0])
+        return TaskQuality(INFEASIBLE, k, sigma, unbalanced_reason(k, program.diagnosis))
     peak = int(np.argmax(sigma))
     return TaskQuality(float(sigma[peak]), peak, sigma)

@@ -45,15 +45,21 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         entry = _grasp_entry(grasp, names)
         quality: dict[str, float | None] = {}
         bounds: dict[str, float] = {}
+        notes: dict[str, str] = {}
         for task, sel in plan.selections.items():
             if index in sel.qualities:
-                quality[task] = number(sel.qualities[index].quality)
+                result = sel.qualities[index]
+                quality[task] = None if np.isnan(result.quality) else number(result.quality)
+                if result.reason:
+                    notes[task] = result.reason
             else:
                 quality[task] = None
                 bounds[task] = number(sel.lower_bounds[index])
         entry["quality"] = quality
         if bounds:
             entry["lower_bound"] = bounds
+        if notes:
+            entry["notes"] = notes
         grasps.append(entry)
     tasks = {}
     for samples in problem.tasks:

@@ -321,6 +321,8 @@ class Axis(_Model):
     def _order(self) -> Axis:
         if self.stop < self.start:
             raise ValueError(f"'to' ({self.stop}) must not be less than 'from' ({self.start})")
+        if self.stop == self.start and not self.endpoint:
+            raise ValueError("the axis has no values: 'from' equals 'to' and endpoint is false")
         return self
 
 
@@ -349,6 +351,19 @@ class PlanePlacement(_Model):
     radius: Axis
     angle: Axis
     rotation: Axis
+
+    @model_validator(mode="after")
+    def _axes(self) -> PlanePlacement:
+        u, x = self.outward_normal, self.x_axis
+        nu, nx = math.hypot(*u), math.hypot(*x)
+        if nu == 0 or nx == 0:
+            raise ValueError("outward_normal and x_axis must not be zero vectors")
+        cross = math.hypot(
+            u[1] * x[2] - u[2] * x[1], u[2] * x[0] - u[0] * x[2], u[0] * x[1] - u[1] * x[0]
+        )
+        if cross < 1e-9 * nu * nx:
+            raise ValueError("x_axis must not be parallel to outward_normal (it lies in the plane)")
+        return self
 
 
 Placement = Annotated[SpherePlacement | PlanePlacement, Field(discriminator="kind")]

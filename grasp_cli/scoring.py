@@ -10,7 +10,7 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
 from grasp_cli.grasps_file import GraspRecord
 from grasp_cli.problem import TaskSamples
-from grasp_cli.quality import INFEASIBLE, SigmaProgram, task_quality
+from grasp_cli.quality import SigmaProgram, task_quality
 from grasp_cli.scenario import Scenario
 
 #: a contact limits the grasp when its load is within this fraction of σ
@@ -50,6 +50,7 @@ class Scored:
     quality: dict[str, float] = field(default_factory=dict)
     sigma: dict[str, FloatArray] = field(default_factory=dict)
     detail: dict[str, PeakDetail] = field(default_factory=dict)
+    notes: dict[str, str] = field(default_factory=dict)  # why a quality is −1 or missing
 
 
 def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
@@ -124,7 +125,9 @@ def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> l
             q = task_quality(program, task.wrenches)
             result.quality[task.name] = q.quality
             result.sigma[task.name] = q.sigma
-            if detail and q.quality != INFEASIBLE:
+            if q.reason:
+                result.notes[task.name] = q.reason
+            if detail and q.balanced:
                 result.detail[task.name] = _peak_detail(program, edges, grasp, task, q.peak)
         out.append(result)
     return out

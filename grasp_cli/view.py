@@ -115,7 +115,9 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         cross = []
         for other in names:
             q = plan.selections[other].qualities.get(sel.optimal)
-            cross.append("pruned" if q is None else f"{q.quality:.4f}")
+            cross.append(
+                "pruned" if q is None else ("—" if math.isnan(q.quality) else f"{q.quality:.4f}")
+            )
         table.add_row(
             task.name, str(g.id), f"{sel.quality:.4f}", place, _betas(list(g.beta)), *cross
         )
@@ -144,7 +146,7 @@ def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
         cells = []
         for t in tasks:
             q = g["quality"][t]
-            text = f"{q:.4f}"
+            text = "not computed" if q is None else f"{q:.4f}"
             cells.append(f"[bold green]{text}[/]" if g["id"] == best[t] else text)
         table.add_row(str(g["id"]), *cells)
     out: list[Table | str] = [table]

@@ -1,0 +1,64 @@
+"""An up-front estimate of a plan's work, so a grid that would take hours is refused before it
+starts (unless the user says to go on)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from grasp_cli.errors import InputError
+from grasp_cli.problem import Problem
+
+#: rough costs on a 2-core machine of 2026 (single process): one signed distance from a point to
+#: one part, in the bracketing grid (root refinement adds about a third) ...
+SECONDS_PER_DISTANCE = 1.0e-6
+#: ... and one task sample of one grasp, with basis reuse
+SECONDS_PER_SAMPLE = 5.0e-6
+#: a plan refused above these, unless --yes
+LIMIT_SECONDS = 600.0
+LIMIT_BYTES = 8 * 2**30
+
+
+@dataclass(frozen=True)
+class Estimate:
+    placements: int
+    distance_evaluations: int
+    samples_upper_bound: int  # grasps × samples, counting one grasp per placement
+    seconds: float
+    bytes: int
+
+    def describe(self) -> str:
+        return (
+            f"{self.placements:,} placements, {self.distance_evaluations:,} distance evaluations "
+            f"and up to {self.samples_upper_bound:,} LP right-hand sides: about "
+            f"{_duration(self.seconds)} and {self.bytes / 2**30:.1f} GiB"
+        )
+
+
+def estimate(problem: Problem) -> Estimate:
+    placements = sum(len(f) for f in problem.families)
+    distances = (
+        placements * len(problem.hand.fingers) * problem.joint_samples * len(problem.object.parts)
+    )
+    samples = placements * sum(len(t.wrenches) for t in problem.tasks)
+    seconds = 1.33 * distances * SECONDS_PER_DISTANCE + samples * SECONDS_PER_SAMPLE
+    memory = samples * 8 + 256 * problem.joint_samples * 3 * 8 * 16  # σ kept per sample; one chunk
+    return Estimate(placements, distances, samples, seconds, memory)
+
+
+def check(problem: Problem, go_on: bool) -> Estimate:
+    """Refuse a plan that would take longer than LIMIT_SECONDS or more than LIMIT_BYTES."""
+    found = estimate(problem)
+    if not go_on and (found.seconds > LIMIT_SECONDS or found.bytes > LIMIT_BYTES):
+        raise InputError(
+            f"this plan is large: {found.describe()}. Coarsen the placement grid or the task "
+            "samples, or pass --yes to go on anyway"
+        )
+    return found
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

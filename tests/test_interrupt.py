@@ -1,0 +1,52 @@
+"""An interrupted plan leaves the previous report intact and no partial file."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _slow_scenario(tmp_path: Path) -> Path:
+    """The bulb on a grid 13× finer (about 4,400 placements): several seconds of work."""
+    text = (ROOT / "scenarios" / "bulb.yaml").read_text()
+    text = text.replace("step: pi/8}", "step: pi/32}").replace(
+        "step: pi/4,  endpoint", "step: pi/16,  endpoint"
+    )
+    path = tmp_path / "slow.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_midway_keeps_the_previous_report(tmp_path: Path, sig: signal.Signals) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    previous = '{"previous": true}\n'
+    (out / "plan.json").write_text(previous)
+    command = [
+        sys.executable,
+        "-c",
+        "from grasp_cli.cli import main; main()",
+        "plan",
+        str(_slow_scenario(tmp_path)),
+        "-o",
+        str(out),
+        "-q",
+    ]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    assert process.poll() is None, "the plan finished before it could be interrupted"
+    process.send_signal(sig)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert "Traceback" not in stderr
+    assert "interrupted" in stderr
+    assert (out / "plan.json").read_text() == previous
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json"]  # no partial or temporary file
