@@ -1,0 +1,138 @@
+# Each bad input and the message it must give (exit code 2, no traceback, no output).
+# command: plan (default) or score (against scenarios/bulb.yaml).
+approach_zero.yaml:
+  message: approach must not be the zero vector
+axis_empty.yaml:
+  message: the axis has no values
+axis_reversed.yaml:
+  message: '''to'' (0.0) must not be less than ''from'''
+beta_reversed.yaml:
+  message: 'hand.fingers[0].beta: lo must be less than hi'
+box_lower_above_upper.yaml:
+  message: 'component 0: lower (2.0) exceeds upper (1.0)'
+constant_infinite.yaml:
+  message: 'constants.R0: evaluates to inf, not a finite number'
+constant_reserved.yaml:
+  message: 'constants.pi: the name is reserved'
+coupling_missing_finger.yaml:
+  message: coupling names finger 'f4'
+coupling_negative_tolerance.yaml:
+  message: 'hand.coupling.tolerance: Input should be greater than or equal to 0'
+duplicate_finger_names.yaml:
+  message: finger names must be unique
+duplicate_key.yaml:
+  message: duplicate key 'H0'
+duplicate_part_names.yaml:
+  message: part names must be unique
+duplicate_task_names.yaml:
+  message: task names must be unique
+edges_two.yaml:
+  message: 'friction.default.edges: Input should be greater than or equal to 3'
+empty.yaml:
+  command: plan
+  message: the file is empty
+finger_named_palm.yaml:
+  message: '''palm'' is reserved'
+force_limit_zero.yaml:
+  message: 'friction.default.force_limit: Input should be greater than 0'
+friction_unknown_contact.yaml:
+  message: '''thumb'', which is neither a finger nor ''palm'''
+frustum_no_radius.yaml:
+  message: at least one circle must have a radius greater than 0
+frustum_same_heights.yaml:
+  message: different heights
+grasps_bad_syntax.json:
+  command: score
+  message: JSON syntax error
+grasps_duplicate_ids.yaml:
+  command: score
+  message: ids must be unique
+grasps_empty_contacts.yaml:
+  command: score
+  message: at least 1 item
+grasps_nan_point.yaml:
+  command: score
+  message: must be finite numbers
+grasps_negative_mu.yaml:
+  command: score
+  message: 'grasps[0].contacts[0].mu: Input should be greater than or equal to 0'
+grasps_no_contacts.yaml:
+  command: score
+  message: 'grasps[0].contacts: required field is missing'
+grasps_no_grasps.yaml:
+  command: score
+  message: at least 1 item
+grasps_normal_not_unit.yaml:
+  command: score
+  message: normal must be a unit vector
+grasps_other_scenario.yaml:
+  command: score
+  message: made for another scenario
+grasps_unknown_key.yaml:
+  command: score
+  message: unknown key; did you mean 'normal'?
+grid_too_large.yaml:
+  message: this plan is large
+joint_axis_two_numbers.yaml:
+  message: hand.fingers[0].joints[0].axis
+joint_axis_zero.yaml:
+  message: axis must not be the zero vector
+joint_samples_too_few.yaml:
+  message: 'search.joint_samples: Input should be greater than or equal to 8'
+joint_type_unknown.yaml:
+  message: Input should be 'revolute' or 'prismatic'
+missing_object.yaml:
+  message: 'object: required field is missing'
+mu_negative.yaml:
+  message: 'friction.default.mu: Input should be greater than or equal to 0'
+negative_extension.yaml:
+  message: 'object.parts[1].extension: Input should be greater than or equal to 0'
+part_kind_unknown.yaml:
+  message: does not match any of the expected tags
+period_zero.yaml:
+  message: 'tasks[0].period: Input should be greater than 0'
+placement_missing_part.yaml:
+  message: on part 'nose'
+placement_wrong_part_kind.yaml:
+  message: needs a sphere part
+plane_x_axis_parallel.yaml:
+  message: x_axis must not be parallel to outward_normal
+polytope_flat.yaml:
+  message: span no volume
+polytope_three_vertices.yaml:
+  message: at least 4 items
+samples_text.yaml:
+  message: 'tasks[0].samples: Input should be a valid integer'
+samples_zero.yaml:
+  message: 'tasks[0].samples: Input should be greater than or equal to 1'
+sphere_negative_radius.yaml:
+  message: 'object.parts[0].radius: Input should be greater than 0'
+sphere_radius_boolean.yaml:
+  message: expected a number, found the boolean True
+sphere_radius_infinite.yaml:
+  message: expected a finite number
+sphere_zero_radius.yaml:
+  message: 'object.parts[0].radius: Input should be greater than 0'
+step_zero.yaml:
+  message: 'placements[0].latitude.step: Input should be greater than 0'
+tip_radius_zero.yaml:
+  message: 'hand.fingers[0].tip.radius: Input should be greater than 0'
+top_level_list.yaml:
+  command: plan
+  message: expected a mapping at the top level
+unknown_top_key.yaml:
+  message: unknown key; did you mean 'name'?
+wrench_attribute.yaml:
+  message: unexpected character '.'
+wrench_five_components.yaml:
+  message: tasks[0].wrench
+wrench_injection.yaml:
+  message: unexpected character
+wrench_too_long.yaml:
+  message: longer than 2000 characters
+wrench_unknown_function.yaml:
+  message: unknown function 'gamma'
+wrench_unknown_name.yaml:
+  message: unknown name 'x'
+yaml_syntax.yaml:
+  message: YAML syntax error

@@ -1,0 +1,3 @@
+grasps:
+- id: 1
+  contacts: []

@@ -1,0 +1,4 @@
+grasps:
+  - id: 1
+    contacts:
+      - {point: [.nan, 0, 0], normal: [1, 0, 0]}

@@ -1,0 +1,2 @@
+- name: bulb
+- parts: []

@@ -1,0 +1,41 @@
+"""The corpus of bad inputs: each gives its message, exit code 2, no traceback and no output."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from grasp_cli.cli import app
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE / "bad_inputs"
+EXPECTED = yaml.safe_load((CORPUS / "expected.yaml").read_text())
+BULB = HERE.parent / "scenarios" / "bulb.yaml"
+runner = CliRunner()
+
+
+def test_the_corpus_is_large_and_complete() -> None:
+    files = {p.name for p in CORPUS.iterdir() if p.name != "expected.yaml"}
+    assert files == set(EXPECTED)
+    assert len(files) >= 40
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_bad_input_gives_a_clear_error(name: str, tmp_path: Path) -> None:
+    case = EXPECTED[name]
+    out = tmp_path / "out"
+    path = CORPUS / name
+    if case.get("command", "plan") == "plan":
+        args = ["plan", str(path), "-o", str(out)]
+    else:
+        args = ["score", str(path), "-s", str(BULB), "-o", str(out)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    assert case["message"] in result.output, result.output
+    if name not in ("grasps_other_scenario.yaml", "grid_too_large.yaml"):
+        assert str(path) in result.output  # the message names the file
+    assert not out.exists()  # nothing written
