@@ -24,6 +24,8 @@ from grasp_cli.tolerances import tol
 
 Progress = Callable[[int], None]
 
+#: on the bracketing grid, distances are exact up to this far beyond contact (a length)
+GRID_EXACT_MARGIN = 1e-6
 #: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
 CHUNK = 256
 
@@ -140,7 +142,10 @@ def finger_roots(
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     centre_h, _ = finger.tip(grid)  # (G, 3)
     centres = position[:, None, :] + np.einsum("pij,gj->pgi", rotation, centre_h)
-    rho = obj.signed_distance(centres.reshape(-1, 3))[0].reshape(count, samples) - finger.tip_radius
+    # Only the sign matters on the grid away from contact: far points get a cheap lower bound.
+    cutoff = finger.tip_radius + GRID_EXACT_MARGIN
+    flat = obj.signed_distance(centres.reshape(-1, 3), cutoff=cutoff)[0]
+    rho = flat.reshape(count, samples) - finger.tip_radius
     sign = np.sign(rho)
     # A sign change between neighbours, or an exact zero on the grid (counted once).
     p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -10,26 +10,67 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.parts import ConvexPart
 
 
+def bounding_ball(part: ConvexPart) -> tuple[FloatArray, float]:
+    """A ball containing the part: around its axis-aligned bounding box (from the support
+    function in ±x, ±y, ±z). returns centre (3,), radius"""
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    h = part.support(axes)
+    hi, lo = h[:3], -h[3:]
+    return 0.5 * (hi + lo), float(0.5 * np.linalg.norm(hi - lo))
+
+
 @dataclass(frozen=True)
 class UnionObject:
     """A union of convex parts (their union, not their hull)."""
 
     parts: tuple[ConvexPart, ...]
+    _balls: list[tuple[FloatArray, float]] = field(init=False, repr=False, compare=False)
 
-    def signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_balls", [bounding_ball(p) for p in self.parts])
+
+    def signed_distance(
+        self, points: FloatArray, cutoff: float = np.inf
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Signed distance to the union, outward normal, and the index of the nearest part.
 
         Outside every part this is the exact distance to the union. Inside, it is minus the depth
         in the part the point is deepest in, which is the quantity the root search needs (its sign
         and its zero set are exact).
+
+        A part is evaluated only at points where the distance to its bounding ball is below both
+        the best distance found so far and ``cutoff``; so the result is exact wherever it is below
+        ``cutoff``, and elsewhere a lower bound that is at least ``cutoff`` (the normal there is
+        the direction from the nearest bounding ball).
         points : (n, 3) -> sd (n,), normal (n, 3), part (n,) int
         """
-        results = [part.signed_distance(points) for part in self.parts]
-        sd = np.stack([r[0] for r in results])  # (parts, n)
-        which = np.argmin(sd, axis=0)
-        cols = np.arange(len(points))
-        normals = np.stack([r[1] for r in results])[which, cols]
-        return sd[which, cols], normals, which
+        n = len(points)
+        offsets = [points - c for c, _ in self._balls]
+        norms = [np.linalg.norm(o, axis=1) for o in offsets]
+        bounds = np.stack([d - r for d, (_, r) in zip(norms, self._balls, strict=True)])
+        which = np.argmin(bounds, axis=0)
+        cols = np.arange(n)
+        sd = bounds[which, cols].copy()  # lower bounds until a part is evaluated
+        exact = np.zeros(n, dtype=bool)
+        normal = (
+            np.stack(offsets)[which, cols]
+            / np.maximum(np.stack(norms)[which, cols], 1e-300)[:, None]
+        )
+        for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
+            best = np.where(exact, sd, np.inf)
+            need = np.flatnonzero(bounds[index] < np.minimum(best, cutoff))
+            if len(need) == 0:
+                continue
+            part_sd, part_normal = self.parts[index].signed_distance(points[need])
+            better = (
+                ~exact[need]
+                | (part_sd < sd[need])
+                | ((part_sd == sd[need]) & (index < which[need]))
+            )
+            take = need[better]
+            sd[take], normal[take], which[take] = part_sd[better], part_normal[better], index
+            exact[take] = True
+        return sd, normal, which
 
     def part_index(self, name: str) -> int:
         """Index of the part called ``name``."""
