@@ -33,6 +33,8 @@ from grasp_cli.tolerances import tol
 INFEASIBLE = -1.0
 #: bases kept per grasp; older ones are dropped first
 MAX_BASES = 64
+#: dual simplex pivots tried before HiGHS is asked
+MAX_PIVOTS = 12
 
 
 def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
@@ -47,61 +49,49 @@ def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
 
 @dataclass(frozen=True)
 class _Basis:
-    """An optimal basis, reduced to one matrix that maps right-hand sides to what must be checked.
+    """An optimal basis of the LP in standard form (a slack column for each load row, so every
+    row is an equality with right-hand side b = (−w, 0)).
 
-    With basic columns S and nonbasic rows N (each at its bound: −w_j for balance rows, 0 for load
-    rows), the basic variables are ``x_S = A[N, S]⁻¹ r_N``. Only the balance rows' bounds change, so
-    ``x_S``, the activity of the basic load rows and the residual of any basic balance row are all
-    linear in the six-vector r: ``check @ r``. The basis is optimal for r when
-    ``x_S ≥ 0``, basic load rows ``≤ 0`` and basic balance residuals ``= 0`` (within tolerance).
+    The basic variables are ``x_B = B⁻¹ b``; only the six balance entries of b change between
+    samples, so ``x_B = B⁻¹[:, :6] (−w)``. A basis that is dual feasible stays optimal for every
+    sample at which ``x_B ≥ 0`` (within tolerance).
     """
 
-    check: FloatArray  # (|S| + basic rows, 6)
-    columns: int  # |S|: the first rows of ``check`` are x_S
-    balance_rows: BoolArray  # (q,) over the remaining rows: residuals that must vanish
-    sigma_position: int  # position of σ among the basic columns, or -1 when σ is nonbasic
+    basic: IntArray  # (m,) standard-form column of each basic position
+    inverse: FloatArray  # (m, m) B⁻¹
+    sigma_position: int  # position of σ among the basic variables, or -1 when σ is nonbasic
 
     def evaluate(self, rhs: FloatArray) -> tuple[BoolArray, FloatArray]:
         """σ for each right-hand side where this basis is still optimal.
 
         rhs : (k, 6) balance right-hand sides (−w) -> ok (k,) bool, sigma (k,) float
         """
-        values = self.check @ rhs.T  # (q, k)
-        x, rows = values[: self.columns], values[self.columns :]
+        x = self.inverse[:, :6] @ rhs.T  # (m, k)
         eps = tol.basis_feasibility * (1.0 + np.max(np.abs(x), axis=0))
         ok = np.all(x >= -eps, axis=0)
-        if len(rows):
-            ok &= np.all(np.where(self.balance_rows[:, None], np.abs(rows), rows) <= eps, axis=0)
         sigma = x[self.sigma_position] if self.sigma_position >= 0 else np.zeros(len(rhs))
         return ok, np.maximum(sigma, 0.0)
 
-    @staticmethod
-    def from_status(a: FloatArray, col_basic: BoolArray, row_basic: BoolArray) -> _Basis | None:
-        """Build from HiGHS's basis status; None when the basis matrix is not usable."""
-        cols = np.flatnonzero(col_basic)
-        nonbasic, basic = np.flatnonzero(~row_basic), np.flatnonzero(row_basic)
-        if len(cols) != len(nonbasic) or len(cols) == 0:
-            return None
-        block = a[nonbasic][:, cols]
-        select = np.zeros((len(nonbasic), 6))  # r_N = select @ r: balance rows take their bound
-        balance_nonbasic = np.flatnonzero(nonbasic < 6)
-        select[balance_nonbasic, nonbasic[balance_nonbasic]] = 1.0
-        try:
-            x_map = np.linalg.solve(block, select)  # (|S|, 6)
-        except np.linalg.LinAlgError:
-            return None
-        if np.max(np.abs(block @ x_map - select)) > 1e-9:
-            return None  # too ill-conditioned to trust; HiGHS will be asked instead
-        row_map = a[basic][:, cols] @ x_map  # activity of the basic rows
-        is_balance = basic < 6
-        row_map[np.flatnonzero(is_balance), basic[is_balance]] -= 1.0  # residual of balance rows
-        where = np.flatnonzero(cols == a.shape[1] - 1)
-        return _Basis(
-            check=np.vstack([x_map, row_map]),
-            columns=len(cols),
-            balance_rows=is_balance,
-            sigma_position=int(where[0]) if len(where) else -1,
-        )
+
+def _factor(std: FloatArray, cost: FloatArray, basic: IntArray) -> _Basis | None:
+    """Factor a basis and confirm it is dual feasible (reduced costs ≥ 0); None otherwise."""
+    block = std[:, basic]
+    try:
+        inverse: FloatArray = np.asarray(np.linalg.inv(block), dtype=np.float64)
+    except np.linalg.LinAlgError:
+        return None
+    if (
+        not np.all(np.isfinite(inverse))
+        or np.max(np.abs(inverse @ block - np.eye(len(basic)))) > 1e-9
+    ):
+        return None  # too ill-conditioned to trust; HiGHS will be asked instead
+    y = cost[basic] @ inverse
+    reduced = cost - y @ std
+    reduced[basic] = 0.0
+    if np.min(reduced) < -tol.basis_feasibility * (1.0 + float(np.max(np.abs(y)))):
+        return None
+    where = np.flatnonzero(basic == len(cost) - 1 - (std.shape[0] - 6))
+    return _Basis(basic=basic, inverse=inverse, sigma_position=int(where[0]) if len(where) else -1)
 
 
 class SigmaProgram:
@@ -111,10 +101,16 @@ class SigmaProgram:
         self.a = constraint_matrix(edges)
         self.contacts = edges.contacts
         self.diagnosis = edges.diagnosis
+        rows, cols = self.a.shape
+        # Standard form: a slack column per load row; σ stays the last structural column.
+        self.std = np.hstack([self.a, np.vstack([np.zeros((6, rows - 6)), np.eye(rows - 6)])])
+        self.cost = np.zeros(cols + rows - 6)
+        self.cost[cols - 1] = 1.0
         self._highs: Any = None
         self._bases: list[_Basis] = []
         self.lp_solves = 0
         self.basis_checks = 0
+        self.pivots = 0
 
     def _model(self) -> Any:
         if self._highs is None:
@@ -187,13 +183,58 @@ class SigmaProgram:
 
     def _keep_basis(self, basis: highspy.HighsBasis) -> None:
         kb = highspy.HighsBasisStatus.kBasic
-        col_basic = np.array([s == kb for s in basis.col_status])
-        row_basic = np.array([s == kb for s in basis.row_status])
-        found = _Basis.from_status(self.a, col_basic, row_basic)
-        if found is not None:
-            self._bases.append(found)
+        cols = np.flatnonzero([st == kb for st in basis.col_status])
+        rows = np.flatnonzero([st == kb for st in basis.row_status])
+        if np.any(rows < 6):
+            return  # a degenerate basic balance row has no standard-form column: not kept
+        basic = np.r_[cols, self.a.shape[1] + rows - 6].astype(np.intp)
+        if len(basic) == self.std.shape[0]:
+            self._remember(_factor(self.std, self.cost, basic))
+
+    def _remember(self, basis: _Basis | None) -> None:
+        if basis is not None:
+            self._bases.append(basis)
             if len(self._bases) > MAX_BASES:
                 self._bases.pop(0)
+
+    def _pivot(self, start: _Basis, rhs: FloatArray) -> _Basis | None:
+        """Dual simplex pivots from a dual-feasible basis to one optimal for ``rhs`` (−w).
+
+        Only the right-hand side changed, so the last optimal basis is dual feasible and a few
+        pivots (the leaving variable is the most negative basic one, the entering one wins the
+        dual ratio test) usually reach the new optimum: much cheaper than a call into HiGHS for
+        a 10-row LP. The result is refactored and checked (primal and dual feasible); any
+        trouble (no entering variable, too many pivots) returns None and HiGHS decides.
+        """
+        b = np.r_[rhs, np.zeros(self.std.shape[0] - 6)]
+        basic, inverse = start.basic.copy(), start.inverse.copy()
+        nonbasic = np.ones(self.std.shape[1], dtype=bool)
+        nonbasic[basic] = False
+        for _ in range(MAX_PIVOTS):
+            x = inverse @ b
+            leave = int(np.argmin(x))
+            if x[leave] >= -tol.basis_feasibility * (1.0 + float(np.max(np.abs(x)))):
+                found = _factor(self.std, self.cost, basic)
+                if found is None or not found.evaluate(rhs[None, :])[0][0]:
+                    return None
+                return found
+            alpha = inverse[leave] @ self.std
+            candidates = np.flatnonzero(nonbasic & (alpha < -1e-12))
+            if len(candidates) == 0:
+                return None  # the sample looks infeasible: HiGHS confirms
+            reduced = self.cost - (self.cost[basic] @ inverse) @ self.std
+            ratios = np.maximum(reduced[candidates], 0.0) / -alpha[candidates]
+            enter = int(candidates[np.argmin(ratios)])
+            column = inverse @ self.std[:, enter]
+            if abs(column[leave]) < 1e-9 * (1.0 + float(np.max(np.abs(column)))):
+                return None  # a pivot this small would wreck the inverse: HiGHS decides
+            pivot_row = inverse[leave] / column[leave]
+            inverse -= np.outer(column, pivot_row)
+            inverse[leave] = pivot_row
+            nonbasic[basic[leave]], nonbasic[enter] = True, False
+            basic[leave] = enter
+            self.pivots += 1
+        return None
 
     def sigmas(self, wrenches: FloatArray, stop_at_infeasible: bool = True) -> FloatArray:
         """σ_min of every wrench; −1 where it cannot be balanced; NaN where not evaluated (after
@@ -203,6 +244,14 @@ class SigmaProgram:
         pending = self._cover(rhs, np.arange(len(rhs)), sigma, self._bases[::-1])
         while len(pending):
             k, rest = pending[0], pending[1:]
+            if self._bases:
+                found = self._pivot(self._bases[-1], rhs[k])
+                if found is not None:
+                    self._remember(found)
+                    left = self._cover(rhs, pending, sigma, [found])
+                    if len(left) == 0 or left[0] != k:
+                        pending = left
+                        continue
             sigma[k] = self.solve(rhs[k])
             if sigma[k] == INFEASIBLE:
                 if stop_at_infeasible:

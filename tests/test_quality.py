@@ -160,3 +160,25 @@ def test_turning_the_pyramid_stays_within_the_cone_bounds(
         )
     spread = (max(values + [base]) - min(values + [base])) / base
     assert 0 < spread < 0.05  # the turn matters (a little), as the spec warns
+
+
+def test_dual_simplex_pivots_agree_with_highs(
+    bulb_plan: Plan, bulb_problem: Problem, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The pivots taken here between samples reach the same optimum HiGHS does, sample by
+    sample (HiGHS alone when pivoting is switched off)."""
+    import grasp_cli.quality as quality
+
+    for index in (0, 7, 40, bulb_plan.selections["a"].optimal):
+        g = bulb_plan.grasps[index]
+        edges = edge_wrenches(g.points, g.normals, g.tangents, bulb_problem.friction)
+        pivoting = SigmaProgram(edges)
+        mine = [pivoting.sigmas(t.wrenches) for t in bulb_problem.tasks]
+        assert pivoting.pivots > 0 and pivoting.lp_solves <= 3
+        monkeypatch.setattr(quality, "MAX_PIVOTS", 0)
+        alone = SigmaProgram(edges)
+        theirs = [alone.sigmas(t.wrenches) for t in bulb_problem.tasks]
+        monkeypatch.undo()
+        assert alone.pivots == 0 and alone.lp_solves > 5
+        for a, b in zip(mine, theirs, strict=True):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)

@@ -1,0 +1,229 @@
+"""Benchmarks: each measured against a plain baseline in the same run, quoted as medians.
+
+    python benchmarks/run.py            # everything (a few minutes on 2 cores)
+    python benchmarks/run.py --quick    # skips the largest grid and K = 10,000
+
+Prints ratios (these machines are noisy; absolute times drift, ratios much less).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+BULB = ROOT / "scenarios" / "bulb.yaml"
+
+
+def median_time(fn: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def bench_quality() -> None:
+    from scipy.optimize import linprog
+
+    from grasp_cli.contact import edge_wrenches
+    from grasp_cli.planner import plan
+    from grasp_cli.problem import build_problem
+    from grasp_cli.quality import INFEASIBLE, SigmaProgram, constraint_matrix, task_quality
+    from grasp_cli.scenario import load_scenario
+
+    problem = build_problem(load_scenario(BULB))
+    result = plan(problem, workers=1)
+    g = result.grasps[result.selections["a"].optimal]
+    w = problem.tasks[0].wrenches
+    edges = edge_wrenches(g.points, g.normals, g.tangents, problem.friction)
+    a = constraint_matrix(edges)
+    cost = np.r_[np.zeros(a.shape[1] - 1), 1.0]
+
+    def baseline() -> np.ndarray:
+        out = []
+        for wk in w:
+            r = linprog(
+                cost,
+                A_ub=a[6:],
+                b_ub=np.zeros(a.shape[0] - 6),
+                A_eq=a[:6],
+                b_eq=-wk,
+                bounds=(0, None),
+                method="highs",
+            )
+            out.append(r.fun if r.status == 0 else INFEASIBLE)
+        return np.array(out)
+
+    def reuse() -> np.ndarray:
+        return task_quality(SigmaProgram(edges), w).sigma
+
+    t_base, t_reuse = median_time(baseline, 3), median_time(reuse, 15)
+    diff = float(np.max(np.abs(baseline() - reuse())))
+    print(
+        f"quality, one grasp, {len(w)} samples: per-sample linprog {t_base * 1e3:.1f} ms, "
+        f"basis reuse {t_reuse * 1e3:.2f} ms: {t_base / t_reuse:.0f}x faster; "
+        f"max |difference| {diff:.1e}"
+    )
+
+
+def bench_search() -> None:
+    from scipy.optimize import brentq
+
+    from grasp_cli.feasible import search
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    problem = build_problem(load_scenario(BULB))
+    obj, hand = problem.object, problem.hand
+    (family,) = problem.families
+
+    def baseline() -> int:
+        """Per placement and finger: a grid, then brentq on each sign change (no batching)."""
+        rotation, position = family.hand_poses(hand.palm_offset)
+        roots = 0
+        for r, p in zip(rotation, position, strict=True):
+            for f in hand.fingers:
+
+                def rho(b: float, f=f, r=r, p=p) -> float:
+                    c, _ = f.tip(np.array([b]))
+                    return float(obj.signed_distance(p + c @ r.T)[0][0] - f.tip_radius)
+
+                grid = np.linspace(f.beta_lo, f.beta_hi, problem.joint_samples)
+                values = [rho(b) for b in grid]
+                for k in range(len(grid) - 1):
+                    if values[k] * values[k + 1] < 0:
+                        brentq(rho, grid[k], grid[k + 1], xtol=1e-13)
+                        roots += 1
+        return roots
+
+    def vectorised() -> int:
+        return search(obj, hand, problem.families, problem.joint_samples)[1].feasible
+
+    t_base, t_vec = median_time(baseline, 1), median_time(vectorised, 5)
+    print(
+        f"feasibility search, bulb (320 placements): per-placement loop {t_base:.2f} s, "
+        f"vectorised {t_vec * 1e3:.0f} ms: {t_base / t_vec:.0f}x faster"
+    )
+
+
+def run_plan(scenario: Path, extra: tuple[str, ...] = ()) -> tuple[float, float]:
+    """Wall time (s) and peak memory (MiB, the largest process) of a whole `grasp plan`."""
+    with tempfile.TemporaryDirectory() as out:
+        command = [
+            sys.executable,
+            "-m",
+            "grasp_cli",
+            "plan",
+            str(scenario),
+            "-o",
+            out,
+            "-q",
+            "--yes",
+            *extra,
+        ]
+        # Each run in a fresh child whose own rusage (it waits for its workers) gives the peak.
+        probe = (
+            "import resource, subprocess, sys, time; t = time.perf_counter(); "
+            "subprocess.run(sys.argv[1:], check=False); w = time.perf_counter() - t; "
+            "print(w, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+        )
+        done = subprocess.run(
+            [sys.executable, "-c", probe, *command],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=ROOT,
+        )
+        wall, peak_kib = done.stdout.split()
+    return float(wall), float(peak_kib) / 1024
+
+
+def bench_plans() -> None:
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    baseline = time.perf_counter() - t0
+    for name in ("bulb", "bottle"):
+        walls = [run_plan(ROOT / "scenarios" / f"{name}.yaml")[0] for _ in range(5)]
+        print(
+            f"grasp plan scenarios/{name}.yaml: median {statistics.median(walls):.2f} s wall "
+            f"(bare Python start-up {baseline:.2f} s)"
+        )
+
+
+def _scaled_bulb(folder: Path, lat: str, lon: str, samples: int = 500, fingers: int = 3) -> Path:
+    text = BULB.read_text()
+    text = text.replace("step: pi/8}", f"step: {lat}}}")
+    text = text.replace("step: pi/4,  endpoint", f"step: {lon},  endpoint")
+    text = text.replace("samples: 500", f"samples: {samples}")
+    if fingers != 3:
+        text = _with_fingers(text, fingers)
+    path = folder / f"bulb-{lat.replace('/', '_')}-{samples}-{fingers}.yaml"
+    path.write_text(text)
+    return path
+
+
+def _with_fingers(text: str, m: int) -> str:
+    start, end = text.index("  fingers:\n"), text.index("  coupling:\n")
+    block = ["  fingers:\n"]
+    for i in range(m):
+        k = f"2*pi*{i}/{m}"
+        block.append(
+            f"    - name: f{i + 1}\n      joints:\n        - {{name: f{i + 1}_hinge, type: revolute,"
+            f" axis: [0, 1, 0],\n           origin: {{position: [R*cos({k}), R*sin({k}), 0], "
+            f"rpy: [0, 0, {k}]}}}}\n      tip: {{kind: ball, center: [0, 0, L], radius: r}}\n"
+            "      approach: [-sin(alpha), 0, cos(alpha)]\n      beta: {lo: 0, hi: pi/2}\n"
+        )
+    names = ", ".join(f"f{i + 1}" for i in range(m))
+    text = text[:start] + "".join(block) + text[end:]
+    return text.replace("equal: [f1, f2, f3]", f"equal: [{names}]")
+
+
+def bench_scaling(quick: bool) -> None:
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        grids = [("pi/8", "pi/4"), ("pi/16", "pi/8"), ("pi/32", "pi/16")]
+        if not quick:
+            grids.append(("pi/64", "pi/60"))
+        for lat, lon in grids:
+            path = _scaled_bulb(folder, lat, lon)
+            n = sum(len(f) for f in build_problem(load_scenario(path)).families)
+            rows.append(("placements", n, *run_plan(path)))
+        for k in (500, 2000) + (() if quick else (10_000,)):
+            rows.append(("samples K", k, *run_plan(_scaled_bulb(folder, "pi/8", "pi/4", k))))
+        for m in (2, 3, 4, 5):
+            rows.append(("fingers", m, *run_plan(_scaled_bulb(folder, "pi/8", "pi/4", 500, m))))
+    print("scaling (bulb; whole `grasp plan`, both tasks):")
+    print("| varied | value | wall (s) | peak memory (MiB) |")
+    print("|---|---|---|---|")
+    for what, value, wall, peak in rows:
+        print(f"| {what} | {value:,} | {wall:.2f} | {peak:.0f} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
+    bench_quality()
+    bench_search()
+    bench_plans()
+    bench_scaling(args.quick)
+
+
+if __name__ == "__main__":
+    main()
