@@ -179,8 +179,9 @@ def _with_fingers(text: str, m: int) -> str:
     for i in range(m):
         k = f"2*pi*{i}/{m}"
         block.append(
-            f"    - name: f{i + 1}\n      joints:\n        - {{name: f{i + 1}_hinge, type: revolute,"
-            f" axis: [0, 1, 0],\n           origin: {{position: [R*cos({k}), R*sin({k}), 0], "
+            f"    - name: f{i + 1}\n      joints:\n        - {{name: f{i + 1}_hinge, "
+            f"type: revolute, axis: [0, 1, 0],\n           origin: "
+            f"{{position: [R*cos({k}), R*sin({k}), 0], "
             f"rpy: [0, 0, {k}]}}}}\n      tip: {{kind: ball, center: [0, 0, L], radius: r}}\n"
             "      approach: [-sin(alpha), 0, cos(alpha)]\n      beta: {lo: 0, hi: pi/2}\n"
         )

@@ -75,15 +75,20 @@ class _Basis:
 
 def _factor(std: FloatArray, cost: FloatArray, basic: IntArray) -> _Basis | None:
     """Factor a basis and confirm it is dual feasible (reduced costs ≥ 0); None otherwise."""
-    block = std[:, basic]
     try:
-        inverse: FloatArray = np.asarray(np.linalg.inv(block), dtype=np.float64)
+        inverse: FloatArray = np.asarray(np.linalg.inv(std[:, basic]), dtype=np.float64)
     except np.linalg.LinAlgError:
         return None
-    if (
-        not np.all(np.isfinite(inverse))
-        or np.max(np.abs(inverse @ block - np.eye(len(basic)))) > 1e-9
-    ):
+    return _checked(std, cost, basic, inverse)
+
+
+def _checked(
+    std: FloatArray, cost: FloatArray, basic: IntArray, inverse: FloatArray
+) -> _Basis | None:
+    """The basis with this inverse, if the inverse is accurate and the basis dual feasible."""
+    if not np.all(np.isfinite(inverse)):
+        return None
+    if np.max(np.abs(inverse @ std[:, basic] - np.eye(len(basic)))) > 1e-9:
         return None  # too ill-conditioned to trust; HiGHS will be asked instead
     y = cost[basic] @ inverse
     reduced = cost - y @ std
@@ -203,8 +208,9 @@ class SigmaProgram:
         Only the right-hand side changed, so the last optimal basis is dual feasible and a few
         pivots (the leaving variable is the most negative basic one, the entering one wins the
         dual ratio test) usually reach the new optimum: much cheaper than a call into HiGHS for
-        a 10-row LP. The result is refactored and checked (primal and dual feasible); any
-        trouble (no entering variable, too many pivots) returns None and HiGHS decides.
+        a 10-row LP. The inverse is updated in product form; the result is accepted only if that
+        inverse still matches the basis matrix (to 1e−9) and the basis is dual feasible. Any
+        trouble (no entering variable, a tiny pivot, too many pivots) returns None: HiGHS decides.
         """
         b = np.r_[rhs, np.zeros(self.std.shape[0] - 6)]
         basic, inverse = start.basic.copy(), start.inverse.copy()
@@ -214,10 +220,9 @@ class SigmaProgram:
             x = inverse @ b
             leave = int(np.argmin(x))
             if x[leave] >= -tol.basis_feasibility * (1.0 + float(np.max(np.abs(x)))):
-                found = _factor(self.std, self.cost, basic)
-                if found is None or not found.evaluate(rhs[None, :])[0][0]:
-                    return None
-                return found
+                # optimal for this sample if the updated inverse is still accurate and the
+                # basis dual feasible: both checked, not assumed
+                return _checked(self.std, self.cost, basic, inverse)
             alpha = inverse[leave] @ self.std
             candidates = np.flatnonzero(nonbasic & (alpha < -1e-12))
             if len(candidates) == 0:

@@ -256,6 +256,23 @@ def test_ellipsoid_patch_rim_and_caps() -> None:
     np.testing.assert_allclose(generic, sd, atol=1e-8)
 
 
+def test_union_cutoff_is_exact_below_and_a_bound_above() -> None:
+    """With a cutoff, the union's distance is exact wherever it is below the cutoff and a lower
+    bound of at least the cutoff elsewhere; without one, it equals the plain minimum over parts."""
+    rng = np.random.default_rng(9)
+    parts = tuple(parts_under_test(rng)[i] for i in (0, 3, 5, 8))
+    union = UnionObject(parts)
+    points = rng.uniform(-15, 15, size=(3000, 3))
+    exact = np.min([p.signed_distance(points)[0] for p in parts], axis=0)
+    sd, _, which = union.signed_distance(points)
+    np.testing.assert_array_equal(sd, exact)
+    assert np.all(which == np.argmin([p.signed_distance(points)[0] for p in parts], axis=0))
+    cut, _, _ = union.signed_distance(points, cutoff=1.0)
+    below = exact < 1.0
+    np.testing.assert_array_equal(cut[below], exact[below])
+    assert np.all(cut[~below] >= 1.0) and np.all(cut[~below] <= exact[~below] + 1e-12)
+
+
 def test_union_takes_the_nearest_part() -> None:
     a = Sphere(name="a", radius=1.0)
     b = Sphere(name="b", radius=1.0, position=np.array([5.0, 0.0, 0.0]))

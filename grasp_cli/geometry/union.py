@@ -56,9 +56,11 @@ class UnionObject:
             np.stack(offsets)[which, cols]
             / np.maximum(np.stack(norms)[which, cols], 1e-300)[:, None]
         )
+        skipped = np.ones(bounds.shape, dtype=bool)
         for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
             best = np.where(exact, sd, np.inf)
             need = np.flatnonzero(bounds[index] < np.minimum(best, cutoff))
+            skipped[index, need] = False
             if len(need) == 0:
                 continue
             part_sd, part_normal = self.parts[index].signed_distance(points[need])
@@ -70,6 +72,16 @@ class UnionObject:
             take = need[better]
             sd[take], normal[take], which[take] = part_sd[better], part_normal[better], index
             exact[take] = True
+        # A part skipped for the cutoff may still be nearer than the parts evaluated: the result
+        # is then its bound (≥ cutoff), so it stays a lower bound everywhere.
+        rest = np.where(skipped, bounds, np.inf)
+        nearest_rest = np.argmin(rest, axis=0)
+        lower = rest[nearest_rest, cols]
+        use = lower < sd
+        if np.any(use):
+            sd[use], which[use] = lower[use], nearest_rest[use]
+            off = np.stack(offsets)[nearest_rest[use], np.flatnonzero(use)]
+            normal[use] = off / np.maximum(np.linalg.norm(off, axis=1), 1e-300)[:, None]
         return sd, normal, which
 
     def part_index(self, name: str) -> int:
