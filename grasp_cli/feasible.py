@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -19,6 +19,7 @@ from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Finger, Hand
+from grasp_cli.parallel import ordered_map
 from grasp_cli.placement import Placements
 from grasp_cli.tolerances import tol
 
@@ -54,9 +55,17 @@ class SearchStats:
     combinations: int = 0
     feasible: int = 0
     roots_rejected_facing: int = 0
-    spreads: list[float] = field(
-        default_factory=list
-    )  # max |coupling residual| of every combination
+    #: the largest coupling residual of every combination of roots tried
+    spreads: list[float] = field(default_factory=list)
+
+    def merge(self, other: SearchStats) -> None:
+        """Add another chunk's counts (in order)."""
+        self.placements += other.placements
+        self.placements_all_fingers_touch += other.placements_all_fingers_touch
+        self.combinations += other.combinations
+        self.feasible += other.feasible
+        self.roots_rejected_facing += other.roots_rejected_facing
+        self.spreads += other.spreads
 
 
 @dataclass(frozen=True)
@@ -181,62 +190,77 @@ def search(
     families: list[Placements],
     samples: int,
     progress: Progress | None = None,
+    workers: int = 1,
 ) -> tuple[list[Grasp], SearchStats]:
     """Every feasible grasp over all placement families, in placement order.
 
     samples : joint-grid size used to bracket the roots of each finger
     progress : called with the number of placements just finished
+    workers : processes sharing the chunks of placements (the result does not depend on it)
     """
+    chunks = [
+        (family_index, start, min(start + CHUNK, len(family)))
+        for family_index, family in enumerate(families)
+        for start in range(0, len(family), CHUNK)
+    ]
     grasps: list[Grasp] = []
     stats = SearchStats()
-    part_names = [p.name for p in obj.parts]
-    for family_index, family in enumerate(families):
-        rotation, position = family.hand_poses(hand.palm_offset)
-        for start in range(0, len(family), CHUNK):
-            stop = min(start + CHUNK, len(family))
-            rot, pos = rotation[start:stop], position[start:stop]
-            per_finger = []
-            for finger in hand.fingers:
-                roots, rejected = finger_roots(obj, finger, rot, pos, samples)
-                per_finger.append(roots)
-                stats.roots_rejected_facing += rejected
-            for local in range(stop - start):
-                index = start + local
-                options = [np.nonzero(r.placement == local)[0] for r in per_finger]
-                stats.placements += 1
-                if any(len(o) == 0 for o in options):
-                    continue
-                stats.placements_all_fingers_touch += 1
-                for combo in itertools.product(*options):
-                    beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
-                    stats.combinations += 1
-                    coupling = hand.coupling
-                    spread = (
-                        float(np.max(np.abs(coupling.matrix @ beta - coupling.rhs)))
-                        if len(coupling.rhs)
-                        else 0.0
-                    )
-                    stats.spreads.append(spread)
-                    if not coupling.satisfied(beta[None, :])[0]:
-                        continue
-                    grasps.append(
-                        _make_grasp(
-                            len(grasps) + 1,
-                            family_index,
-                            family,
-                            index,
-                            rot[local],
-                            hand,
-                            per_finger,
-                            tuple(int(j) for j in combo),
-                            beta,
-                            part_names,
-                        )
-                    )
-            if progress is not None:
-                progress(stop - start)
+    work = (obj, hand, families, samples)
+    for found, chunk_stats, count in ordered_map(_search_chunk, work, chunks, workers):
+        grasps += [replace(g, id=len(grasps) + k + 1) for k, g in enumerate(found)]
+        stats.merge(chunk_stats)
+        if progress is not None:
+            progress(count)
     stats.feasible = len(grasps)
     return grasps, stats
+
+
+def _search_chunk(
+    work: tuple[UnionObject, Hand, list[Placements], int], chunk: tuple[int, int, int]
+) -> tuple[list[Grasp], SearchStats, int]:
+    """The grasps (ids still 0) of placements [start, stop) of one family."""
+    obj, hand, families, samples = work
+    family_index, start, stop = chunk
+    family = families[family_index]
+    rotation, position = family.hand_poses(hand.palm_offset)
+    rot, pos = rotation[start:stop], position[start:stop]
+    stats = SearchStats()
+    part_names = [p.name for p in obj.parts]
+    per_finger = []
+    for finger in hand.fingers:
+        roots, rejected = finger_roots(obj, finger, rot, pos, samples)
+        per_finger.append(roots)
+        stats.roots_rejected_facing += rejected
+    coupling = hand.coupling
+    found = []
+    for local in range(stop - start):
+        options = [np.flatnonzero(r.placement == local) for r in per_finger]
+        stats.placements += 1
+        if any(len(o) == 0 for o in options):
+            continue
+        stats.placements_all_fingers_touch += 1
+        for combo in itertools.product(*options):
+            beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
+            stats.combinations += 1
+            residual = np.abs(coupling.matrix @ beta - coupling.rhs)
+            stats.spreads.append(float(np.max(residual)) if len(residual) else 0.0)
+            if not coupling.satisfied(beta[None, :])[0]:
+                continue
+            found.append(
+                _make_grasp(
+                    0,
+                    family_index,
+                    family,
+                    start + local,
+                    rot[local],
+                    hand,
+                    per_finger,
+                    tuple(int(j) for j in combo),
+                    beta,
+                    part_names,
+                )
+            )
+    return found, stats, stop - start
 
 
 def _make_grasp(

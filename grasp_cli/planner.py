@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import logging
-import multiprocessing
-import os
-import signal
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -14,6 +11,7 @@ from typing import Protocol
 from grasp_cli.contact import edge_wrenches
 from grasp_cli.feasible import Grasp, SearchStats, search
 from grasp_cli.optimal import Selection, best_of, select_pruned
+from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.problem import Problem
 from grasp_cli.quality import SigmaProgram, TaskQuality, task_quality
 
@@ -51,7 +49,8 @@ class Plan:
 
 
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
-    """One σ_min program per grasp (shared by all tasks, so their bases are shared too)."""
+    """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
+    grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
     return [
         SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, problem.friction))
         for g in grasps
@@ -60,53 +59,29 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
 
 #: below this many LP right-hand sides (grasps × samples over all tasks) one process is faster
 PARALLEL_THRESHOLD = 50_000
+#: below this many grid evaluations (placements × fingers × joint samples) the search stays in
+#: one process
+PARALLEL_SEARCH = 2_000_000
 #: grasps per unit of work handed to a worker process
 WORK_UNIT = 8
 
 
-def available_cores() -> int:
-    """Cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
-
-
-# The work of the scoring processes: set before the pool forks, so children inherit it unpickled.
-_WORK: tuple[Problem, list[Grasp]] | None = None
-
-
-def _score_unit(bounds: tuple[int, int]) -> tuple[list[list[TaskQuality]], int, int]:
+def _score_unit(
+    work: tuple[Problem, list[Grasp]], bounds: tuple[int, int]
+) -> tuple[list[list[TaskQuality]], int, int]:
     """Full qualities of grasps [start, stop) for every task (in a worker or in-process)."""
-    assert _WORK is not None
-    problem, grasps = _WORK
+    problem, grasps = work
     programs = make_programs(problem, grasps[bounds[0] : bounds[1]])
     out = [[task_quality(p, task.wrenches) for task in problem.tasks] for p in programs]
     return out, sum(p.lp_solves for p in programs), sum(p.basis_checks for p in programs)
 
 
-def _worker_start() -> None:
-    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
 def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
 ) -> Iterator[tuple[list[list[TaskQuality]], int, int]]:
-    """Score all grasps in order, over ``workers`` processes when that pays."""
-    global _WORK
+    """Score all grasps in order, over ``workers`` processes."""
     units = [(i, min(i + WORK_UNIT, len(grasps))) for i in range(0, len(grasps), WORK_UNIT)]
-    _WORK = (problem, grasps)
-    try:
-        if workers <= 1 or len(units) <= 1:
-            yield from map(_score_unit, units)
-            return
-        # fork: children start at once with everything imported and _WORK in place
-        with multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start) as pool:
-            yield from pool.imap(_score_unit, units)
-    finally:
-        _WORK = None
+    return ordered_map(_score_unit, (problem, grasps), units, workers)
 
 
 def score_all(
@@ -144,8 +119,19 @@ def plan(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     progress.start("search", sum(len(f) for f in problem.families))
+    if workers is None:
+        cores = available_cores()
+        grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
+        search_workers = cores if grid * problem.joint_samples >= PARALLEL_SEARCH else 1
+    else:
+        search_workers = workers
     grasps, stats = search(
-        problem.object, problem.hand, problem.families, problem.joint_samples, progress.advance
+        problem.object,
+        problem.hand,
+        problem.families,
+        problem.joint_samples,
+        progress.advance,
+        workers=search_workers,
     )
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)

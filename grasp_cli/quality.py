@@ -34,7 +34,7 @@ INFEASIBLE = -1.0
 #: bases kept per grasp; older ones are dropped first
 MAX_BASES = 64
 #: dual simplex pivots tried before HiGHS is asked
-MAX_PIVOTS = 12
+MAX_PIVOTS = 50
 
 
 def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
