@@ -68,6 +68,9 @@ class GraspRecord(_Model):
     joints: dict[str, float] = Field(default_factory=dict)
     quality: dict[str, float | None] = Field(default_factory=dict)
     lower_bound: dict[str, float] = Field(default_factory=dict)
+    notes: dict[str, str] = Field(
+        default_factory=dict, description="why a quality is -1 or missing"
+    )
 
 
 class ScenarioStamp(_Model):

@@ -3,6 +3,7 @@ the peak sample (PNG, with σ over the task beside it), and a 3D scene (GLB) for
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -91,9 +92,8 @@ def render_png(
     object_points = np.vstack([v for v, _ in meshes] + [grasp.points])
     size = float(np.max(np.ptp(object_points, axis=0)))
     everything = np.vstack([object_points] + (pose.chains + [pose.axle] if pose else []))
-    for (vertices, triangles), colour in zip(
-        meshes, ("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"), strict=False
-    ):
+    palette = itertools.cycle(("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"))
+    for (vertices, triangles), colour in zip(meshes, palette, strict=False):  # palette cycles
         ax.add_collection3d(
             Poly3DCollection(vertices[triangles], facecolor=colour, edgecolor="none", alpha=0.35)
         )

@@ -10,6 +10,7 @@ with h the palm offset. Each placement family is a grid over named parameters (t
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,10 +64,7 @@ def sphere_latlong(
     ``o_p = (−sin φ cos ψ, −sin φ sin ψ, cos φ)`` (north), ``t_p = (−sin ψ, cos ψ, 0)`` (east).
     """
     phi, psi, theta = _grid(latitudes, longitudes, thetas)
-    cp, sp, cs, ss = np.cos(phi), np.sin(phi), np.cos(psi), np.sin(psi)
-    radial = np.stack([cp * cs, cp * ss, sp], axis=1)
-    north = np.stack([-sp * cs, -sp * ss, cp], axis=1)
-    east = np.stack([-ss, cs, np.zeros_like(psi)], axis=1)
+    radial, north, east = _latlong_frames(phi, psi)
     return Placements(
         names=names,
         values=np.stack([phi, psi, theta], axis=1),
@@ -78,6 +76,52 @@ def sphere_latlong(
         family="sphere",
         part=part,
     )
+
+
+def _latlong_frames(phi: FloatArray, psi: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Unit radial, north and east vectors at latitudes φ and longitudes ψ. -> 3 × (n, 3)"""
+    cp, sp, cs, ss = np.cos(phi), np.sin(phi), np.cos(psi), np.sin(psi)
+    radial = np.stack([cp * cs, cp * ss, sp], axis=1)
+    north = np.stack([-sp * cs, -sp * ss, cp], axis=1)
+    east = np.stack([-ss, cs, np.zeros_like(psi)], axis=1)
+    return radial, north, east
+
+
+def outward_normal(
+    support_point: Callable[[FloatArray], FloatArray],
+    latitudes: FloatArray,
+    longitudes: FloatArray,
+    thetas: FloatArray,
+    names: tuple[str, str, str],
+    part: str = "",
+) -> Placements:
+    """Palm on any convex part (or the hull of a union): where its outward normal points along
+    u(φ, ψ) = (cos φ cos ψ, cos φ sin ψ, sin φ), the palm plane touches it at the support point.
+
+    ``r_p = x*(u)``, ``n_p = −u``, tangents north and east of u as on a sphere. The directions
+    (``latitudes[i]``, ``longitudes[i]``) come in pairs; every θ is used with each.
+    """
+    pair, theta = _grid(np.arange(len(latitudes), dtype=np.float64), thetas)
+    phi, psi = latitudes[pair.astype(np.intp)], longitudes[pair.astype(np.intp)]
+    radial, north, east = _latlong_frames(phi, psi)
+    return Placements(
+        names=names,
+        values=np.stack([phi, psi, theta], axis=1),
+        point=support_point(radial),
+        normal=-radial,
+        o=north,
+        t=east,
+        theta=theta,
+        family="normal",
+        part=part,
+    )
+
+
+def near_uniform_directions(count: int) -> tuple[FloatArray, FloatArray]:
+    """Latitudes and longitudes of ``count`` near-uniform directions (a Fibonacci sphere)."""
+    i = np.arange(count) + 0.5
+    z = 1.0 - 2.0 * i / count
+    return np.arcsin(z), np.mod(np.pi * (1.0 + 5.0**0.5) * i, 2 * np.pi)
 
 
 def plane_polar(

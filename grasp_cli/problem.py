@@ -4,22 +4,32 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
+from grasp_cli.geometry.mesh import convex_pieces
 from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Coupling, Finger, Hand, Joint
-from grasp_cli.placement import Placements, plane_polar, sphere_latlong
+from grasp_cli.placement import (
+    Placements,
+    near_uniform_directions,
+    outward_normal,
+    plane_polar,
+    sphere_latlong,
+)
 from grasp_cli.scenario import (
     Axis,
     BoxTask,
     EllipsoidPatchPart,
     FrustumPart,
+    MeshPart,
+    NormalPlacement,
     Part,
     Scenario,
     SpherePart,
@@ -60,22 +70,35 @@ def axis_values(axis: Axis) -> FloatArray:
     return values
 
 
-def _part(model: Part) -> ConvexPart:
+def _parts(model: Part, base_dir: Path) -> list[ConvexPart]:
+    """The convex parts of one scenario part (several for a decomposed mesh)."""
     placed = {
-        "name": model.name,
         "position": np.array(model.pose.position),
         "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
         "extension": model.extension,
     }
+    name = model.name
     if isinstance(model, SpherePart):
-        return Sphere(radius=model.radius, **placed)  # type: ignore[arg-type]
+        return [Sphere(name=name, radius=model.radius, **placed)]  # type: ignore[arg-type]
     if isinstance(model, FrustumPart):
         a, b = model.circles
-        return Frustum(heights=(a.z, b.z), radii=(a.radius, b.radius), **placed)  # type: ignore[arg-type]
+        heights, radii = (a.z, b.z), (a.radius, b.radius)
+        return [Frustum(name=name, heights=heights, radii=radii, **placed)]  # type: ignore[arg-type]
     if isinstance(model, EllipsoidPatchPart):
         lat = (model.latitude.lo, model.latitude.hi)
-        return EllipsoidPatch(a=model.a, b=model.b, latitudes=lat, **placed)  # type: ignore[arg-type]
-    return Polytope(vertices=np.array(model.vertices), **placed)  # type: ignore[arg-type]
+        return [
+            EllipsoidPatch(name=name, a=model.a, b=model.b, latitudes=lat, **placed)  # type: ignore[arg-type]
+        ]
+    if isinstance(model, MeshPart):
+        pieces = convex_pieces(
+            base_dir / model.file,
+            model.scale,
+            model.convex == "decompose",
+            model.decomposition.model_dump(),
+        )
+        names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
+        return [Polytope(name=n, vertices=v, **placed) for n, v in zip(names, pieces, strict=True)]  # type: ignore[arg-type]
+    return [Polytope(name=name, vertices=np.array(model.vertices), **placed)]  # type: ignore[arg-type]
 
 
 def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
@@ -119,9 +142,12 @@ def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
     return (axes[0].name, axes[1].name, axes[2].name)
 
 
-def _placements(scn: Scenario, obj: UnionObject) -> list[Placements]:
+def _placements(scn: Scenario, obj: UnionObject, groups: dict[str, list[int]]) -> list[Placements]:
     out = []
     for p in scn.placements:
+        if isinstance(p, NormalPlacement):
+            out.append(_normal_placements(p, obj, groups))
+            continue
         if isinstance(p, SpherePlacement):
             part = obj.parts[obj.part_index(p.part)]
             assert isinstance(part, Sphere)  # checked by the scenario model
@@ -153,6 +179,28 @@ def _placements(scn: Scenario, obj: UnionObject) -> list[Placements]:
                 )
             )
     return out
+
+
+def _normal_placements(
+    p: NormalPlacement, obj: UnionObject, groups: dict[str, list[int]]
+) -> Placements:
+    if p.near_uniform is not None:
+        lat, lon = near_uniform_directions(p.near_uniform.count)
+    else:
+        assert p.latitude is not None and p.longitude is not None
+        lat, lon = (
+            g.ravel()
+            for g in np.meshgrid(axis_values(p.latitude), axis_values(p.longitude), indexing="ij")
+        )
+    indices = groups[p.part] if p.part else None
+    return outward_normal(
+        lambda z: obj.support_point(z, indices),
+        lat,
+        lon,
+        axis_values(p.rotation),
+        names=(p.names[0], p.names[1], p.rotation.name),
+        part=p.part or "",
+    )
 
 
 def task_samples(scn: Scenario) -> list[TaskSamples]:
@@ -190,13 +238,19 @@ def _friction(scn: Scenario) -> Friction:
 
 def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
     """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
-    obj = UnionObject(tuple(_part(p) for p in scn.object.parts))
+    parts: list[ConvexPart] = []
+    groups: dict[str, list[int]] = {}
+    for model in scn.object.parts:
+        made = _parts(model, scn.base_dir)
+        groups[model.name] = list(range(len(parts), len(parts) + len(made)))
+        parts += made
+    obj = UnionObject(tuple(parts))
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),
         object=obj,
         hand=_hand(scn, coupling_tolerance),
-        families=_placements(scn, obj),
+        families=_placements(scn, obj, groups),
         friction=_friction(scn),
         tasks=task_samples(scn),
         joint_samples=scn.search.joint_samples,

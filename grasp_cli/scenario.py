@@ -19,6 +19,7 @@ from pydantic import (
     ConfigDict,
     Field,
     PlainValidator,
+    PrivateAttr,
     ValidationError,
     ValidationInfo,
     WithJsonSchema,
@@ -175,8 +176,41 @@ class EllipsoidPatchPart(_PartBase):
     latitude: LatitudeRange = LatitudeRange()
 
 
+class Decomposition(_Model):
+    """Settings of CoACD's approximate convex decomposition."""
+
+    threshold: float = Field(0.05, gt=0, le=1, description="concavity allowed in each piece")
+    max_hulls: int = Field(-1, ge=-1, description="at most this many pieces (-1: no limit)")
+    resolution: int = Field(50, ge=20, le=200, description="voxel resolution of preprocessing")
+    max_vertices: int = Field(
+        32, ge=0, description="simplify each piece to at most this many vertices (0: no limit)"
+    )
+    iterations: int = Field(60, ge=10, description="tree-search iterations per cut")
+    seed: int = Field(0, ge=0)
+
+
+class MeshPart(_PartBase):
+    """A triangle mesh file (STL, OBJ, PLY, GLB...), used as its convex hull or split into convex
+    pieces by an approximate convex decomposition (cached). ``file`` is relative to the scenario."""
+
+    kind: Literal["mesh"]
+    file: str = Field(min_length=1)
+    scale: Positive = 1.0
+    convex: Literal["hull", "decompose"] = "hull"
+    decomposition: Decomposition = Decomposition()
+
+    @model_validator(mode="after")
+    def _exists(self, info: ValidationInfo) -> MeshPart:
+        base = Path((info.context or {}).get("base_dir", "."))
+        path = base / self.file
+        if not path.is_file():
+            raise ValueError(f"mesh file {str(path)!r} does not exist")
+        return self
+
+
 Part = Annotated[
-    SpherePart | FrustumPart | PolytopePart | EllipsoidPatchPart, Field(discriminator="kind")
+    SpherePart | FrustumPart | PolytopePart | EllipsoidPatchPart | MeshPart,
+    Field(discriminator="kind"),
 ]
 
 
@@ -366,7 +400,41 @@ class PlanePlacement(_Model):
         return self
 
 
-Placement = Annotated[SpherePlacement | PlanePlacement, Field(discriminator="kind")]
+class DirectionCount(_Model):
+    """``count`` near-uniform directions (a Fibonacci sphere)."""
+
+    count: int = Field(ge=1)
+
+
+class NormalPlacement(_Model):
+    """Palm on any part (or on the whole object, without ``part``): where the outward normal points
+    along a direction, the palm plane touches the part's convex hull. Directions come from a
+    ``latitude``/``longitude`` grid or are ``near_uniform`` (their latitude and longitude are
+    reported, under the names of ``names``)."""
+
+    kind: Literal["outward_normal"]
+    part: str | None = None
+    latitude: Axis | None = None
+    longitude: Axis | None = None
+    near_uniform: DirectionCount | None = None
+    names: tuple[str, str] = ("lat", "lon")
+    rotation: Axis
+
+    @model_validator(mode="after")
+    def _directions(self) -> NormalPlacement:
+        grid = self.latitude is not None and self.longitude is not None
+        if grid == (self.near_uniform is not None) or (
+            (self.latitude is None) != (self.longitude is None)
+        ):
+            raise ValueError(
+                "give either latitude and longitude (a grid of directions) or near_uniform"
+            )
+        return self
+
+
+Placement = Annotated[
+    SpherePlacement | PlanePlacement | NormalPlacement, Field(discriminator="kind")
+]
 
 
 class TrajectoryTask(_Model):
@@ -453,9 +521,22 @@ class Scenario(_Model):
                 )
         return self
 
+    _base_dir: Path = PrivateAttr(default_factory=Path.cwd)
+
+    @property
+    def base_dir(self) -> Path:
+        """The folder of the scenario file: mesh files are found relative to it."""
+        return self._base_dir
+
     def fingerprint(self) -> str:
-        """SHA-256 of what defines the grasps and their mechanics (object, hand, friction)."""
+        """SHA-256 of what defines the grasps and their mechanics (object, hand, friction; a
+        mesh by its file's content)."""
         core = self.model_dump(mode="json", include={"object", "hand", "friction"})
+        for part, dumped in zip(self.object.parts, core["object"]["parts"], strict=True):
+            if isinstance(part, MeshPart):
+                dumped["file"] = hashlib.sha256(
+                    (self.base_dir / part.file).read_bytes()
+                ).hexdigest()
         text = json.dumps(core, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -479,10 +560,10 @@ def load_scenario(path: str | Path) -> Scenario:
     except OSError as exc:
         raise ScenarioError(source, [f"{source}: cannot read the file: {exc.strerror}"]) from None
     data, marks = load_yaml_with_marks(text, source)
-    return parse_scenario(data, marks, source)
+    return parse_scenario(data, marks, source, Path(path).resolve().parent)
 
 
-def parse_scenario(data: Any, marks: Marks, source: str) -> Scenario:
+def parse_scenario(data: Any, marks: Marks, source: str, base_dir: Path | None = None) -> Scenario:
     """Validate already-parsed data (``marks`` locates values for messages)."""
     if not isinstance(data, dict):
         raise ScenarioError(source, [f"{source}: expected a mapping at the top level"])
@@ -490,9 +571,12 @@ def parse_scenario(data: Any, marks: Marks, source: str) -> Scenario:
     if problems:
         raise ScenarioError(source, problems)
     try:
-        return Scenario.model_validate(data, context={"constants": constants})
+        context = {"constants": constants, "base_dir": str(base_dir or Path.cwd())}
+        scenario = Scenario.model_validate(data, context=context)
     except ValidationError as exc:
         raise ScenarioError(source, describe_errors(exc, data, marks, source, Scenario)) from None
+    scenario._base_dir = base_dir or Path.cwd()
+    return scenario
 
 
 def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], list[str]]:
@@ -609,6 +693,8 @@ _TAGGED: dict[str, type[BaseModel]] = {
     "ellipsoid_patch": EllipsoidPatchPart,
     "sphere_latlong": SpherePlacement,
     "plane_polar": PlanePlacement,
+    "outward_normal": NormalPlacement,
+    "mesh": MeshPart,
     "trajectory": TrajectoryTask,
     "box": BoxTask,
 }

@@ -44,6 +44,17 @@ class ConvexPart(ABC):
         h = z @ self.position + self._local_support(local)
         return np.asarray(h + self.extension * np.linalg.norm(z, axis=1), dtype=np.float64)
 
+    def support_point(self, z: FloatArray) -> FloatArray:
+        """A point of the part where ``z·x`` is largest (the middle of a face or edge when the
+        maximum is not unique). z : (n, 3) nonzero -> (n, 3), object frame"""
+        unit_z = z / np.linalg.norm(z, axis=1, keepdims=True)
+        local = self._local_support_point(unit_z @ self.rotation)
+        return np.asarray(self.position + local @ self.rotation.T + self.extension * unit_z)
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        """Support points of the unplaced, unrounded part, for unit z. (n, 3) -> (n, 3)"""
+        raise NotImplementedError(f"{self.kind} parts have no support points")
+
     def signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Signed distance and outward normal. points : (n, 3) -> sd (n,), normal (n, 3)"""
         local = (points - self.position) @ self.rotation
@@ -68,6 +79,9 @@ class Sphere(ConvexPart):
 
     def _local_support(self, z: FloatArray) -> FloatArray:
         return np.asarray(self.radius * np.linalg.norm(z, axis=1), dtype=np.float64)
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        return self.radius * z
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         dist = np.linalg.norm(points, axis=1)
@@ -109,6 +123,17 @@ class Frustum(ConvexPart):
             ),
             dtype=np.float64,
         )
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        rho = np.hypot(z[:, 0], z[:, 1])
+        values = np.stack(
+            [h * z[:, 2] + r * rho for h, r in zip(self.heights, self.radii, strict=True)]
+        )
+        k = np.argmax(values, axis=0)
+        radius, height = np.asarray(self.radii)[k], np.asarray(self.heights)[k]
+        safe = np.where(rho > 1e-12, rho, 1.0)
+        scale = np.where(rho > 1e-12, radius / safe, 0.0)  # along the axis: the cap's centre
+        return np.stack([z[:, 0] * scale, z[:, 1] * scale, height], axis=1)
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         # The nearest boundary point lies in the meridian half-plane through the point.
@@ -159,6 +184,11 @@ class Polytope(ConvexPart):
 
     def _local_support(self, z: FloatArray) -> FloatArray:
         return np.asarray(np.max(z @ self._hull_vertices.T, axis=1), dtype=np.float64)
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        values = z @ self._hull_vertices.T  # (n, v)
+        top = values >= values.max(axis=1, keepdims=True) - tol.vertex_merge
+        return np.asarray((top @ self._hull_vertices) / top.sum(axis=1, keepdims=True))
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         side = points @ self._planes[:, :3].T + self._planes[:, 3]  # (n, facets), > 0 outside
@@ -218,6 +248,24 @@ class EllipsoidPatch(ConvexPart):
         on_band = (height >= z_lo) & (height <= z_hi)
         rims = np.maximum(r_lo * rho + z_lo * z[:, 2], r_hi * rho + z_hi * z[:, 2])
         return np.asarray(np.where(on_band, norm, rims), dtype=np.float64)
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        rho = np.hypot(z[:, 0], z[:, 1])
+        a, b = self.a, self.b
+        norm = np.sqrt((a * rho) ** 2 + (b * z[:, 2]) ** 2)
+        safe = np.where(rho > 1e-12, rho, 1.0)
+        ex, ey = (
+            np.where(rho > 1e-12, z[:, 0] / safe, 0.0),
+            np.where(rho > 1e-12, z[:, 1] / safe, 0.0),
+        )
+        r_band, z_band = a * a * rho / norm, b * b * z[:, 2] / norm
+        (z_lo, r_lo), (z_hi, r_hi) = self.cuts
+        on_band = (z_band >= z_lo) & (z_band <= z_hi)
+        upper = r_hi * rho + z_hi * z[:, 2] >= r_lo * rho + z_lo * z[:, 2]
+        r_rim, z_rim = np.where(upper, r_hi, r_lo), np.where(upper, z_hi, z_lo)
+        r_pt = np.where(on_band, r_band, np.where(rho > 1e-12, r_rim, 0.0))
+        z_pt = np.where(on_band, z_band, z_rim)
+        return np.stack([r_pt * ex, r_pt * ey, z_pt], axis=1)
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
         rho = np.hypot(points[:, 0], points[:, 1])

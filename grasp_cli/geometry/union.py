@@ -84,6 +84,17 @@ class UnionObject:
             normal[use] = off / np.maximum(np.linalg.norm(off, axis=1), 1e-300)[:, None]
         return sd, normal, which
 
+    def support_point(self, z: FloatArray, parts: list[int] | None = None) -> FloatArray:
+        """Where the hull of the union (or of ``parts``) touches its support plane normal to z.
+
+        z : (n, 3) -> (n, 3)
+        """
+        chosen = list(range(len(self.parts))) if parts is None else parts
+        values = np.stack([self.parts[i].support(z) for i in chosen])
+        points = np.stack([self.parts[i].support_point(z) for i in chosen])
+        best = np.argmax(values, axis=0)
+        return np.asarray(points[best, np.arange(len(z))])
+
     def part_index(self, name: str) -> int:
         """Index of the part called ``name``."""
         for i, part in enumerate(self.parts):

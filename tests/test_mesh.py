@@ -1,0 +1,116 @@
+"""Mesh parts (hull and cached CoACD decomposition), support points, and palm placement by
+outward normal on any part."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from test_geometry import parts_under_test
+from typer.testing import CliRunner
+
+from grasp_cli.cli import app
+from grasp_cli.geometry import mesh as mesh_module
+from grasp_cli.geometry.parts import Polytope
+from grasp_cli.geometry.support_distance import fibonacci_directions
+from grasp_cli.problem import build_problem
+from grasp_cli.scenario import load_scenario
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+@pytest.mark.parametrize("index", range(11))
+def test_support_points_touch_the_support_plane(index: int) -> None:
+    part = parts_under_test(np.random.default_rng(400 + index))[index]
+    z = fibonacci_directions(200) * 3.0
+    x = part.support_point(z)
+    np.testing.assert_allclose(np.sum(x * z, axis=1), part.support(z), atol=1e-9)
+    np.testing.assert_allclose(part.signed_distance(x)[0], 0.0, atol=1e-9)
+
+
+def test_box_face_support_point_is_the_face_centre() -> None:
+    box = Polytope(
+        vertices=np.array([[x, y, z] for x in (-1, 1) for y in (-2, 2) for z in (-3, 3)], float)
+    )
+    np.testing.assert_allclose(box.support_point(np.array([[0, 0, 1.0]])), [[0, 0, 3.0]])
+
+
+def test_mesh_hull_matches_trimesh(tmp_path: Path) -> None:
+    """A convex mesh used as its hull: distances agree with dense samples of the mesh's surface
+    (trimesh), with the sign from a Delaunay inside test."""
+    from scipy.spatial import Delaunay
+
+    shape = trimesh.creation.icosphere(subdivisions=2, radius=10.0)
+    shape.apply_scale([1.0, 0.7, 0.5])
+    path = tmp_path / "blob.stl"
+    shape.export(path)
+    (pieces,) = [mesh_module.convex_pieces(path, 1.0, False, {})]
+    part = Polytope(vertices=pieces[0])
+    rng = np.random.default_rng(2)
+    points = rng.uniform(-14, 14, size=(300, 3))
+    ours = part.signed_distance(points)[0]
+    surface, _ = trimesh.sample.sample_surface_even(shape, 60000, seed=3)
+    brute = np.array([np.min(np.linalg.norm(surface - p, axis=1)) for p in points])
+    inside = Delaunay(shape.vertices).find_simplex(points) >= 0
+    theirs = np.where(inside, -brute, brute)
+    assert np.all(np.abs(ours) <= np.abs(theirs) + 1e-9)
+    np.testing.assert_allclose(ours, theirs, atol=0.15)
+
+
+def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
+    path = tmp_path / "ring.stl"
+    ring.export(path)
+    settings = {
+        "threshold": 0.1,
+        "max_hulls": 8,
+        "resolution": 30,
+        "max_vertices": 16,
+        "iterations": 20,
+        "seed": 0,
+    }
+    first = mesh_module.convex_pieces(path, 1.0, True, settings)
+    assert len(first) >= 3  # a ring is not convex
+    cached = list((tmp_path / ".grasp-cache").glob("ring.coacd-*.npz"))
+    assert len(cached) == 1
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("decomposed again instead of reading the cache")
+
+    monkeypatch.setattr(mesh_module, "_coacd", refuse)
+    second = mesh_module.convex_pieces(path, 1.0, True, settings)
+    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))
+    # Every mesh vertex lies in (or on) the union of the pieces; the pieces fill the ring.
+    parts = [Polytope(vertices=v) for v in second]
+    sd = np.min([p.signed_distance(ring.vertices)[0] for p in parts], axis=0)
+    assert np.max(sd) < 0.5
+    centre = np.min([p.signed_distance(np.array([[0.0, 0.0, 0.0]]))[0] for p in parts])
+    assert centre > 3.0  # the hole stays a hole
+
+
+def test_mug_scenario_uses_the_shipped_decomposition(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(mesh_module, "_coacd", lambda *a, **k: pytest.fail("not cached"))
+    problem = build_problem(load_scenario(SCENARIOS / "mug.yaml"))
+    assert len(problem.object.parts) > 5
+    assert all(p.name.startswith("mug.") for p in problem.object.parts)
+    (family,) = problem.families
+    # The palm touches the mug's hull where its outward normal is −n_p; tangents are orthonormal.
+    hull = trimesh.load(SCENARIOS / "meshes" / "mug.stl").convex_hull
+    hull.apply_scale(0.6)
+    np.testing.assert_allclose(np.cross(family.o, family.t), family.normal, atol=1e-12)
+    support = np.max(-family.normal @ hull.vertices.T, axis=1)
+    reached = np.sum(-family.normal * family.point, axis=1)
+    # the pieces are approximate (and simplified to 32 vertices each): they reach the mesh's hull
+    # to within 1.5 mm
+    np.testing.assert_allclose(reached, support, atol=1.5)
+
+
+def test_missing_mesh_is_a_located_error(tmp_path: Path) -> None:
+    text = (SCENARIOS / "mug.yaml").read_text().replace("meshes/mug.stl", "meshes/cup.stl")
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    result = CliRunner().invoke(app, ["validate", str(path)])
+    assert result.exit_code == 2
+    assert "object.parts[0]: mesh file" in result.output and "cup.stl" in result.output
