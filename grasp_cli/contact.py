@@ -55,5 +55,19 @@ def edge_wrenches(
         columns.append(np.hstack([force, np.cross(points[i], force)]))
         owner.append(np.full(edges, i))
     return EdgeWrenches(
-        matrix=np.vstack(columns).T, owner=np.concatenate(owner), contacts=len(points)
+        matrix=np.vstack(columns).T,
+        owner=np.concatenate(owner),
+        contacts=len(points),
+        diagnosis=diagnose(points, friction),
     )
+
+
+def diagnose(points: FloatArray, friction: Friction) -> str | None:
+    """A reason these contacts cannot balance every wrench, when it shows in their layout."""
+    spread = points - points.mean(axis=0)
+    scale = max(float(np.abs(spread).max()), 1e-300)
+    if np.linalg.matrix_rank(spread, tol=1e-9 * scale) <= 1:
+        return "all contacts lie on one line: no moment about that line can be resisted"
+    if np.all(friction.mu == 0) and len(points) < 7:
+        return "without friction, fewer than 7 contacts cannot resist every wrench"
+    return None
