@@ -13,7 +13,7 @@ from grasp_cli.feasible import Grasp, SearchStats, search
 from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.problem import Problem
-from grasp_cli.quality import SigmaProgram, TaskQuality, task_quality
+from grasp_cli.quality import SigmaProgram, SolverCounts, TaskQuality, task_quality
 
 log = logging.getLogger(__name__)
 
@@ -44,8 +44,7 @@ class Plan:
     selections: dict[str, Selection]
     best_only: bool
     timings: dict[str, float] = field(default_factory=dict)
-    lp_solves: int = 0
-    basis_checks: int = 0
+    counts: SolverCounts = field(default_factory=SolverCounts)
 
 
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
@@ -68,17 +67,17 @@ WORK_UNIT = 8
 
 def _score_unit(
     work: tuple[Problem, list[Grasp]], bounds: tuple[int, int]
-) -> tuple[list[list[TaskQuality]], int, int]:
+) -> tuple[list[list[TaskQuality]], SolverCounts]:
     """Full qualities of grasps [start, stop) for every task (in a worker or in-process)."""
     problem, grasps = work
     programs = make_programs(problem, grasps[bounds[0] : bounds[1]])
     out = [[task_quality(p, task.wrenches) for task in problem.tasks] for p in programs]
-    return out, sum(p.lp_solves for p in programs), sum(p.basis_checks for p in programs)
+    return out, SolverCounts.of(programs)
 
 
 def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
-) -> Iterator[tuple[list[list[TaskQuality]], int, int]]:
+) -> Iterator[tuple[list[list[TaskQuality]], SolverCounts]]:
     """Score all grasps in order, over ``workers`` processes."""
     units = [(i, min(i + WORK_UNIT, len(grasps))) for i in range(0, len(grasps), WORK_UNIT)]
     return ordered_map(_score_unit, (problem, grasps), units, workers)
@@ -86,22 +85,21 @@ def _score_units(
 
 def score_all(
     problem: Problem, grasps: list[Grasp], workers: int, progress: Progress
-) -> tuple[dict[str, Selection], int, int]:
+) -> tuple[dict[str, Selection], SolverCounts]:
     """Every grasp's full quality for every task, then each task's optimum."""
     selections = {task.name: Selection() for task in problem.tasks}
-    solves = checks = 0
+    counts = SolverCounts()
     index = 0
-    for unit, unit_solves, unit_checks in _score_units(problem, grasps, workers):
+    for unit, unit_counts in _score_units(problem, grasps, workers):
         for per_task in unit:
             for task, result in zip(problem.tasks, per_task, strict=True):
                 selections[task.name].qualities[index] = result
             index += 1
-        solves += unit_solves
-        checks += unit_checks
+        counts += unit_counts
         progress.advance(len(unit) * len(problem.tasks))
     for sel in selections.values():
         sel.optimal = best_of([sel.qualities[i].quality for i in range(len(grasps))])
-    return selections, solves, checks
+    return selections, counts
 
 
 def plan(
@@ -144,13 +142,12 @@ def plan(
             task.name: select_pruned(programs, task.wrenches, progress.advance)
             for task in problem.tasks
         }
-        solves = sum(p.lp_solves for p in programs)
-        checks = sum(p.basis_checks for p in programs)
+        counts = SolverCounts.of(programs)
     else:
         work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
         if workers is None:
             workers = available_cores() if work >= PARALLEL_THRESHOLD else 1
-        selections, solves, checks = score_all(problem, grasps, workers, progress)
+        selections, counts = score_all(problem, grasps, workers, progress)
     timings["quality"] = time.perf_counter() - t1
     return Plan(
         problem=problem,
@@ -159,6 +156,5 @@ def plan(
         selections=selections,
         best_only=best_only,
         timings=timings,
-        lp_solves=solves,
-        basis_checks=checks,
+        counts=counts,
     )

@@ -99,6 +99,27 @@ def _checked(
     return _Basis(basic=basic, inverse=inverse, sigma_position=int(where[0]) if len(where) else -1)
 
 
+@dataclass(frozen=True)
+class SolverCounts:
+    """How σ_min was obtained: HiGHS solves, dual simplex pivots taken here, basis checks."""
+
+    solves: int = 0
+    pivots: int = 0
+    checks: int = 0
+
+    def __add__(self, other: SolverCounts) -> SolverCounts:
+        return SolverCounts(
+            self.solves + other.solves, self.pivots + other.pivots, self.checks + other.checks
+        )
+
+    @staticmethod
+    def of(programs: list[SigmaProgram]) -> SolverCounts:
+        return sum(
+            (SolverCounts(p.lp_solves, p.pivots, p.basis_checks) for p in programs),
+            SolverCounts(),
+        )
+
+
 class SigmaProgram:
     """σ_min for one grasp and any number of wrenches, reusing optimal bases."""
 

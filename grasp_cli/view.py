@@ -123,7 +123,8 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         )
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     tail = (
-        f"{plan.lp_solves} LP solves and {plan.basis_checks} basis checks; {timing}; "
+        f"σ_min: {plan.counts.solves} HiGHS solves, {plan.counts.pivots} dual simplex pivots, "
+        f"{plan.counts.checks} basis checks; {timing}; "
         f"{elapsed:.2f} s in all\nwrote " + "  ".join(paths.values())
     )
     return [head, table, tail]

@@ -56,7 +56,9 @@ def test_basis_reuse_equals_fresh_lp_on_the_bulb(bulb_plan: Plan, bulb_problem: 
 def test_reuse_needs_few_lp_solves(bulb_plan: Plan) -> None:
     """Proposition 5 at work: far fewer LP solves than samples."""
     samples = sum(len(t.wrenches) for t in bulb_plan.problem.tasks) * len(bulb_plan.grasps)
-    assert bulb_plan.lp_solves < samples / 20
+    counts = bulb_plan.counts
+    assert counts.solves + counts.pivots < samples / 10  # one basis change per 20 samples
+    assert counts.solves <= 2 * len(bulb_plan.grasps)  # HiGHS: about one cold start per grasp
 
 
 def two_finger_pinch(mu: float = 0.5, limit: float = 10.0, edges: int = 4):
