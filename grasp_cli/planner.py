@@ -102,6 +102,54 @@ def score_all(
     return selections, counts
 
 
+#: grasps searched together for an optimum with pruning (each unit keeps its own incumbent)
+PRUNE_UNIT = 1024
+
+
+def _prune_unit(
+    work: tuple[Problem, list[Grasp]], bounds: tuple[int, int]
+) -> tuple[dict[str, Selection], SolverCounts]:
+    """Each task's optimum among grasps [start, stop) with pruning (indices local)."""
+    problem, grasps = work
+    programs = make_programs(problem, grasps[bounds[0] : bounds[1]])
+    out = {}
+    for task in problem.tasks:
+        out[task.name] = select_pruned(programs, task.wrenches)
+    counts = SolverCounts.of(programs)
+    for program in programs:
+        program.release()
+    return out, counts
+
+
+def prune_all(
+    problem: Problem, grasps: list[Grasp], workers: int, progress: Progress
+) -> tuple[dict[str, Selection], SolverCounts]:
+    """Each task's optimum with pruning, units of grasps spread over the processes.
+
+    Every unit finds its own optimum exactly; the best of those (the first on ties) is the
+    optimum of all, and a grasp pruned in a unit has a bound at least its unit's optimum, so at
+    least the optimum of all. Units are fixed, so the report does not depend on ``workers``.
+    """
+    units = [(i, min(i + PRUNE_UNIT, len(grasps))) for i in range(0, len(grasps), PRUNE_UNIT)]
+    selections = {task.name: Selection() for task in problem.tasks}
+    counts = SolverCounts()
+    for (start, stop), (found, unit_counts) in zip(
+        units, ordered_map(_prune_unit, (problem, grasps), units, workers), strict=True
+    ):
+        for name, sel in found.items():
+            selections[name].qualities.update({start + i: q for i, q in sel.qualities.items()})
+            selections[name].lower_bounds.update(
+                {start + i: b for i, b in sel.lower_bounds.items()}
+            )
+        counts += unit_counts
+        progress.advance((stop - start) * len(problem.tasks))
+    for sel in selections.values():
+        evaluated = sorted(sel.qualities)
+        best = best_of([sel.qualities[i].quality for i in evaluated])
+        sel.optimal = None if best is None else evaluated[best]
+    return selections, counts
+
+
 def plan(
     problem: Problem,
     best_only: bool = False,
@@ -136,17 +184,12 @@ def plan(
 
     t1 = time.perf_counter()
     progress.start("quality", len(grasps) * len(problem.tasks))
+    work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
+    if workers is None:
+        workers = available_cores() if work >= PARALLEL_THRESHOLD else 1
     if best_only:
-        programs = make_programs(problem, grasps)
-        selections = {
-            task.name: select_pruned(programs, task.wrenches, progress.advance)
-            for task in problem.tasks
-        }
-        counts = SolverCounts.of(programs)
+        selections, counts = prune_all(problem, grasps, workers, progress)
     else:
-        work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
-        if workers is None:
-            workers = available_cores() if work >= PARALLEL_THRESHOLD else 1
         selections, counts = score_all(problem, grasps, workers, progress)
     timings["quality"] = time.perf_counter() - t1
     return Plan(

@@ -138,6 +138,11 @@ class SigmaProgram:
         self.basis_checks = 0
         self.pivots = 0
 
+    def release(self) -> None:
+        """Free the HiGHS instance and all but the latest basis (a program kept for later)."""
+        self._highs = None
+        del self._bases[:-1]
+
     def _model(self) -> Any:
         if self._highs is None:
             rows, cols = self.a.shape

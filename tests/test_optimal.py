@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from grasp_cli.optimal import best_of, select_pruned
 from grasp_cli.planner import Plan, make_programs
@@ -47,3 +48,18 @@ def test_pruned_matches_exhaustive_on_shuffled_orders(bulb_plan: Plan) -> None:
         pruned = select_pruned([programs[i] for i in order], task.wrenches)
         assert pruned.optimal is not None
         assert q[order[pruned.optimal]] == q[order][best_of(q[order])]
+
+
+def test_pruning_in_units_finds_the_exhaustive_optimum(
+    bulb_plan: Plan, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Units with their own incumbents, over two processes: same optimum, valid bounds."""
+    from grasp_cli import planner
+
+    monkeypatch.setattr(planner, "PRUNE_UNIT", 16)
+    pruned = planner.plan(bulb_plan.problem, best_only=True, workers=2)
+    for name, full in bulb_plan.selections.items():
+        sel = pruned.selections[name]
+        assert sel.optimal == full.optimal
+        for i, bound in sel.lower_bounds.items():
+            assert full.quality <= bound <= full.qualities[i].quality + 1e-12
