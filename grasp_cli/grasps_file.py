@@ -26,7 +26,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.scenario import describe_errors
+from grasp_cli.scenario import Scenario, describe_errors
 from grasp_cli.yaml_source import load_yaml_with_marks
 
 Vec3 = tuple[float, float, float]
@@ -123,3 +123,20 @@ def load_grasps(path: str | Path) -> GraspsDocument:
     except ValidationError as exc:
         problems = describe_errors(exc, data, marks, source, GraspsDocument)
         raise ScenarioError(source, problems, "grasps file") from None
+
+
+def check_origin(
+    doc: GraspsDocument, scn: Scenario, grasps_path: str, scenario_path: str, force: bool
+) -> list[str]:
+    """Refuse grasps made for a scenario whose object, hand or friction differ (its fingerprint
+    says so), unless ``force``: then the warning to show."""
+    stamp = doc.scenario.fingerprint if doc.scenario else None
+    if stamp is None or stamp == scn.fingerprint():
+        return []
+    message = (
+        f"{grasps_path} was made for another scenario (its object, hand or friction differ "
+        f"from {scenario_path}'s)"
+    )
+    if not force:
+        raise InputError(message + "; pass --force to use it anyway")
+    return [message + "; going on (--force)"]

@@ -3,6 +3,7 @@ the peak sample (PNG, with σ over the task beside it), and a 3D scene (GLB) for
 
 from __future__ import annotations
 
+import io
 import itertools
 import math
 from dataclasses import dataclass
@@ -147,10 +148,10 @@ def render_png(
     ax.set_title(title, fontsize=11)
     _sigma_panel(fig.add_subplot(1, 2, 2), task, sigma, quality, peak)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
     plt.close(fig)
-    tmp.replace(path)
+    write_atomic(path, buffer.getvalue())
 
 
 def _draw_palm(ax: Any, pose: HandPose, size: float) -> None:
@@ -260,7 +261,7 @@ def render_glb(
                     geom_name=f"finger {i} link {j}",
                 )
     data = scene.export(file_type="glb")
-    write_bytes_atomic(path, data)
+    write_atomic(path, data)
 
 
 def _arrow(
@@ -284,15 +285,6 @@ def _arrow(
     mesh = trimesh.util.concatenate(parts)
     mesh.visual.face_colors = colour
     return mesh
-
-
-def write_bytes_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    tmp.replace(path)
-
-
-__all__ = ["HandPose", "hand_pose", "render_glb", "render_png", "write_atomic"]
 
 
 def draw_grasp(
@@ -330,7 +322,7 @@ def show_file(
 ) -> list[Path]:
     """The whole of ``grasp show``: pick the grasp and task, draw PNG and GLB."""
     from grasp_cli.errors import InputError
-    from grasp_cli.grasps_file import load_grasps
+    from grasp_cli.grasps_file import check_origin, load_grasps
     from grasp_cli.problem import build_problem
     from grasp_cli.scenario import load_scenario
     from grasp_cli.scoring import contact_sets
@@ -338,9 +330,7 @@ def show_file(
     scn = load_scenario(scenario_path)
     problem = build_problem(scn)
     doc = load_grasps(grasps_path)
-    stamp = doc.scenario.fingerprint if doc.scenario else None
-    if stamp is not None and stamp != scn.fingerprint() and not force:
-        raise InputError(f"{grasps_path} was made for another scenario; pass --force to draw it")
+    check_origin(doc, scn, grasps_path, scenario_path, force)
     names = [t.name for t in problem.tasks]
     if task_name is not None and task_name not in names:
         raise InputError(f"no task {task_name!r} in {scenario_path}; its tasks are {names}")

@@ -156,23 +156,14 @@ def score_file(
     from pathlib import Path
 
     from grasp_cli.errors import InputError
-    from grasp_cli.grasps_file import load_grasps
+    from grasp_cli.grasps_file import check_origin, load_grasps
     from grasp_cli.problem import task_samples
     from grasp_cli.report import score_document, write_score
     from grasp_cli.scenario import load_scenario
 
     scn = load_scenario(scenario_path)
     doc = load_grasps(grasps_path)
-    warnings = []
-    stamp = doc.scenario.fingerprint if doc.scenario else None
-    if stamp is not None and stamp != scn.fingerprint():
-        message = (
-            f"{grasps_path} was made for another scenario (its object, hand or friction differ "
-            f"from {scenario_path}'s)"
-        )
-        if not force:
-            raise InputError(message + "; pass --force to score it anyway")
-        warnings.append(message + "; scoring anyway (--force)")
+    warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
     all_tasks = task_samples(scn)
     names = [t.name for t in all_tasks]
     for name in tasks:
