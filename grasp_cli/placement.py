@@ -11,7 +11,7 @@ with h the palm offset. Each placement family is a grid over named parameters (t
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -61,21 +61,12 @@ def sphere_latlong(
     """Palm on a sphere at latitude φ and longitude ψ (in the sphere part's frame).
 
     ``r_p = c + R (cos φ cos ψ, cos φ sin ψ, sin φ)``, ``n_p`` toward the centre,
-    ``o_p = (−sin φ cos ψ, −sin φ sin ψ, cos φ)`` (north), ``t_p = (−sin ψ, cos ψ, 0)`` (east).
+    ``o_p = (−sin φ cos ψ, −sin φ sin ψ, cos φ)`` (north), ``t_p = (−sin ψ, cos ψ, 0)`` (east):
+    the placement by outward normal of a sphere, on the grid of all (φ, ψ).
     """
-    phi, psi, theta = _grid(latitudes, longitudes, thetas)
-    radial, north, east = _latlong_frames(phi, psi)
-    return Placements(
-        names=names,
-        values=np.stack([phi, psi, theta], axis=1),
-        point=center + radius * radial @ rotation.T,
-        normal=-radial @ rotation.T,
-        o=north @ rotation.T,
-        t=east @ rotation.T,
-        theta=theta,
-        family="sphere",
-        part=part,
-    )
+    phi, psi = _grid(latitudes, longitudes)
+    out = outward_normal(lambda u: center + radius * u, phi, psi, thetas, names, part, rotation)
+    return replace(out, family="sphere")
 
 
 def _latlong_frames(phi: FloatArray, psi: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -94,16 +85,19 @@ def outward_normal(
     thetas: FloatArray,
     names: tuple[str, str, str],
     part: str = "",
+    rotation: FloatArray | None = None,
 ) -> Placements:
     """Palm on any convex part (or the hull of a union): where its outward normal points along
     u(φ, ψ) = (cos φ cos ψ, cos φ sin ψ, sin φ), the palm plane touches it at the support point.
 
     ``r_p = x*(u)``, ``n_p = −u``, tangents north and east of u as on a sphere. The directions
-    (``latitudes[i]``, ``longitudes[i]``) come in pairs; every θ is used with each.
+    (``latitudes[i]``, ``longitudes[i]``) come in pairs, in the frame ``rotation`` (default: O's);
+    every θ is used with each.
     """
     pair, theta = _grid(np.arange(len(latitudes), dtype=np.float64), thetas)
     phi, psi = latitudes[pair.astype(np.intp)], longitudes[pair.astype(np.intp)]
-    radial, north, east = _latlong_frames(phi, psi)
+    turn = np.eye(3) if rotation is None else rotation
+    radial, north, east = (v @ turn.T for v in _latlong_frames(phi, psi))
     return Placements(
         names=names,
         values=np.stack([phi, psi, theta], axis=1),
