@@ -47,7 +47,7 @@ def plan_command(
     scenario: Annotated[Path, typer.Argument(help="The scenario file (YAML).", show_default=False)],
     output: Annotated[
         Path | None,
-        typer.Option("-o", "--output", help="Folder for the reports [default: grasp-out/NAME]."),
+        typer.Option("-o", "--output", help="Folder for the reports (default: grasp-out/NAME)."),
     ] = None,
     best_only: Annotated[
         bool,
@@ -160,7 +160,7 @@ def score_command(
     output: Annotated[
         Path | None,
         typer.Option(
-            "-o", "--output", help="Folder for score.json and score.csv [default: grasp-out/NAME]."
+            "-o", "--output", help="Folder for score.json and score.csv (default: grasp-out/NAME)."
         ),
     ] = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No table.")] = False,
@@ -207,19 +207,21 @@ def show_command(
         typer.Option(
             "--grasp",
             "-g",
-            help="Grasp id [default: the task's optimum in a plan, else the first grasp].",
+            help="Grasp id (default: the task's optimum in a plan, else the first grasp).",
         ),
     ] = None,
     task: Annotated[
-        str | None, typer.Option("--task", "-t", help="Task [default: the first].")
+        str | None, typer.Option("--task", "-t", help="Task (default: the first).")
     ] = None,
     force: Annotated[
         bool, typer.Option("--force", help="Draw even if the grasps came from another scenario.")
     ] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
 ) -> None:
-    """Draw a grasp: object, fingertips, palm and fingers, contact normals and the contact forces
-    where σ peaks, beside σ over the task; and a 3D scene (GLB) for any glTF viewer.
+    """Draw a grasp beside σ over a task (PNG), and write a 3D scene of it (GLB).
+
+    The picture shows the object, fingertips, palm and fingers, the contact normals and the
+    contact forces where σ peaks; any glTF viewer opens the scene.
 
     Example: [cyan]grasp show grasp-out/bulb/plan.json -s scenarios/bulb.yaml -t b -o b.png[/]
     """
