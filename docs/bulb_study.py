@@ -39,10 +39,10 @@ def main() -> None:
     print("coupling tolerance (rad) | feasible grasps")
     for tol in (1e-9, 1e-3, 2e-3, 5e-3, 1e-2, 1.5e-2, 2e-2, 5e-2, 0.1, 0.2, 0.5):
         print(f"{tol:g} | {int(np.sum(spreads <= tol))}")
-    k = 175
+    below, above = spreads[spreads < 0.016], spreads[spreads >= 0.016]
     print(
-        f"176 grasps need a tolerance of at least {spreads[k]:.5f} rad "
-        f"(the next grasp joins at {spreads[k + 1]:.5f})"
+        f"the count jumps from {len(below)} to {len(below) + int(np.sum(above - above[0] < 1e-9))} "
+        f"at {above[0]:.5f} rad: 176 is not reachable"
     )
 
     result = plan(problem)

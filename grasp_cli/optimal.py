@@ -44,27 +44,12 @@ def best_of(qualities: Sequence[float]) -> int | None:
     return None if len(valid) == 0 else int(valid[np.argmin(q[valid])])
 
 
-def evaluate_all(
-    programs: Sequence[SigmaProgram],
-    wrenches: FloatArray,
-    advance: Callable[[], None] | None = None,
-) -> Selection:
-    """Every grasp's full quality, then the optimum."""
-    selection = Selection()
-    for i, program in enumerate(programs):
-        selection.qualities[i] = task_quality(program, wrenches)
-        if advance is not None:
-            advance()
-    selection.optimal = best_of([selection.qualities[i].quality for i in range(len(programs))])
-    return selection
-
-
 def select_pruned(
     programs: Sequence[SigmaProgram],
     wrenches: FloatArray,
     advance: Callable[[], None] | None = None,
 ) -> Selection:
-    """The optimum with pruning; equal to :func:`evaluate_all`'s optimum."""
+    """The optimum with pruning; equal to the optimum of evaluating every grasp in full."""
     selection = Selection()
     best_q = np.inf
     peaks: list[int] = []  # peak samples of the incumbents, newest last
