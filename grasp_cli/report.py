@@ -168,16 +168,32 @@ def write_atomic(path: Path, content: str | bytes) -> None:
         raise
 
 
+def json_text(document: Any) -> str:
+    """The JSON form of every file the tool writes: indented, UTF-8, a final newline."""
+    return json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+
+
+def write_files(directory: Path, files: dict[str, tuple[str, str]]) -> dict[str, Path]:
+    """Write already-rendered files (key -> (file name, text)) atomically; return their paths.
+
+    Everything is rendered before the first write, so a failure leaves no file half-updated.
+    """
+    paths = {key: directory / name for key, (name, _) in files.items()}
+    for key, (_, text) in files.items():
+        write_atomic(paths[key], text)
+    return paths
+
+
 def write_plan(plan: Plan, directory: Path) -> dict[str, Path]:
     """Write ``plan.json`` and ``grasps.csv`` into ``directory``; return their paths."""
     document = plan_document(plan)
-    paths = {"plan": directory / "plan.json", "grasps": directory / "grasps.csv"}
-    # Render both first, so a failure leaves neither file half-updated.
-    plan_text = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
-    table = grasps_table(document)
-    write_atomic(paths["plan"], plan_text)
-    write_atomic(paths["grasps"], table)
-    return paths
+    return write_files(
+        directory,
+        {
+            "plan": ("plan.json", json_text(document)),
+            "grasps": ("grasps.csv", grasps_table(document)),
+        },
+    )
 
 
 def score_document(
@@ -250,9 +266,10 @@ def score_table(document: dict[str, Any]) -> str:
 
 def write_score(document: dict[str, Any], directory: Path) -> dict[str, Path]:
     """Write ``score.json`` and ``score.csv`` into ``directory``."""
-    paths = {"score": directory / "score.json", "table": directory / "score.csv"}
-    text = json.dumps(document, indent=2, ensure_ascii=False) + "\n"
-    table = score_table(document)
-    write_atomic(paths["score"], text)
-    write_atomic(paths["table"], table)
-    return paths
+    return write_files(
+        directory,
+        {
+            "score": ("score.json", json_text(document)),
+            "table": ("score.csv", score_table(document)),
+        },
+    )

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 from grasp_cli.grasps_file import GraspsDocument
-from grasp_cli.report import write_atomic
+from grasp_cli.report import json_text, write_atomic
 from grasp_cli.scenario import Scenario
 
 BASE = "https://grasp.invalid/schemas/"
@@ -31,7 +30,7 @@ def schemas() -> dict[str, dict[str, Any]]:
 
 
 def render(schema: dict[str, Any]) -> str:
-    return json.dumps(schema, indent=2, ensure_ascii=False, sort_keys=False) + "\n"
+    return json_text(schema)
 
 
 def write_schemas(directory: Path) -> list[Path]:
