@@ -97,7 +97,7 @@ def bench_search() -> None:
 
                 def rho(b: float, f=f, r=r, p=p) -> float:
                     c, _ = f.tip(np.array([b]))
-                    return float(obj.signed_distance(p + c @ r.T)[0][0] - f.tip_radius)
+                    return float(obj.signed_distance(p + c @ r.T)[0][0] - (f.ball_radius or 0.0))
 
                 grid = np.linspace(f.beta_lo, f.beta_hi, problem.joint_samples)
                 values = [rho(b) for b in grid]

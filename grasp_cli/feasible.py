@@ -86,7 +86,29 @@ def _tip_distance(
     centre_h, _ = finger.tip(beta)
     centre = position + np.einsum("nij,nj->ni", rotation, centre_h)
     sd, normal, part = obj.signed_distance(centre)
-    return sd - finger.tip_radius, centre, normal, part
+    radius = finger.ball_radius
+    assert radius is not None
+    return sd - radius, centre, normal, part
+
+
+def _set_tip_distance(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    cutoff: float = np.inf,
+    depth: bool = True,
+    sign_only: bool = False,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """ρ of a convex (non-ball) tip at (pose, β) pairs: ρ, normal, object contact point, part.
+
+    rotation (n,3,3), position (n,3), beta (n,)
+    """
+    link_rot, link_pos = finger.link_poses(beta)
+    tip_rot = rotation @ link_rot
+    tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
+    return obj.tip_distance(finger.tip_shape, tip_rot, tip_pos, cutoff, depth, sign_only)
 
 
 def refine_roots(
@@ -102,7 +124,8 @@ def refine_roots(
     ``f(x, which)`` evaluates function ``which[i]`` at ``x[i]``; each bracket has a sign change.
     A bracket stops when it is narrower than ``tol.root`` or ``f`` vanishes (to rounding) at the
     estimate; a bracket that fails to halve in three steps is bisected once, so progress is never
-    slower than bisection. lo, hi, f_lo, f_hi : (k,) -> roots (k,)
+    slower than bisection. ``lo`` and ``hi`` are left holding the final brackets.
+    lo, hi, f_lo, f_hi : (k,) -> roots (k,)
     """
     x = 0.5 * (lo + hi)
     active = np.ones(len(lo), dtype=bool)
@@ -147,19 +170,18 @@ def finger_roots(
 ) -> tuple[_Roots, int]:
     """All facing roots of one finger for a batch of hand poses. Returns the roots and the count of
     roots dropped by the facing test. rotation : (P, 3, 3), position : (P, 3)"""
+    if finger.ball_radius is None:
+        return _set_tip_roots(obj, finger, rotation, position, samples)
+    radius = finger.ball_radius
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     centre_h, _ = finger.tip(grid)  # (G, 3)
     centres = position[:, None, :] + np.einsum("pij,gj->pgi", rotation, centre_h)
     # Only the sign matters on the grid away from contact: far points get a cheap lower bound.
-    cutoff = finger.tip_radius + GRID_EXACT_MARGIN
+    cutoff = radius + GRID_EXACT_MARGIN
     flat = obj.signed_distance(centres.reshape(-1, 3), cutoff=cutoff)[0]
-    rho = flat.reshape(count, samples) - finger.tip_radius
-    sign = np.sign(rho)
-    # A sign change between neighbours, or an exact zero on the grid (counted once).
-    p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
-    z_p, z_g = np.nonzero(sign == 0)
-
+    rho = flat.reshape(count, samples) - radius
+    p_idx, g_idx, z_p, z_g = _sign_changes(rho)
     refined = refine_roots(
         lambda beta, which: _tip_distance(obj, finger, rotation[which], position[which], beta)[0],
         grid[g_idx],
@@ -168,20 +190,84 @@ def finger_roots(
         rho[p_idx, g_idx + 1],
         p_idx,
     )
-    placement = np.concatenate([p_idx, z_p])
-    beta = np.concatenate([refined, grid[z_g]])
-    order = np.lexsort((beta, placement))
-    placement, beta = placement[order], beta[order]
+    placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
     rho_root, centre, normal, part = _tip_distance(
         obj, finger, rotation[placement], position[placement], beta
     )
+    contact = centre - radius * normal
+    return _facing(finger, rotation, placement, beta, contact, normal, part)
+
+
+def _sign_changes(rho: FloatArray) -> tuple[IntArray, IntArray, IntArray, IntArray]:
+    """Brackets on the grid: a sign change between neighbours (placement, lower grid index), and
+    exact zeros on the grid (counted once). rho : (P, G)"""
+    sign = np.sign(rho)
+    p_idx, g_idx = np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
+    z_p, z_g = np.nonzero(sign == 0)
+    return p_idx, g_idx, z_p, z_g
+
+
+def _sorted_roots(placement: IntArray, beta: FloatArray) -> tuple[IntArray, FloatArray]:
+    order = np.lexsort((beta, placement))
+    return placement[order], beta[order]
+
+
+def _facing(
+    finger: Finger,
+    rotation: FloatArray,
+    placement: IntArray,
+    beta: FloatArray,
+    contact: FloatArray,
+    normal: FloatArray,
+    part: FloatArray,
+) -> tuple[_Roots, int]:
+    """Keep the roots whose tip faces the object (approach · outward normal < 0)."""
     _, approach_h = finger.tip(beta)
     approach = np.einsum("nij,nj->ni", rotation[placement], approach_h)
     facing = np.sum(approach * normal, axis=1) < -tol.facing
-    contact = centre - finger.tip_radius * normal
-    keep = facing
-    roots = _Roots(placement[keep], beta[keep], contact[keep], normal[keep], part[keep])
+    roots = _Roots(placement[facing], beta[facing], contact[facing], normal[facing], part[facing])
     return roots, int(np.count_nonzero(~facing))
+
+
+def _set_tip_roots(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+) -> tuple[_Roots, int]:
+    """:func:`finger_roots` for a convex tip other than a ball. The grid needs only the sign of
+    ρ (GJK stops at a separating plane or an enclosing simplex); the brackets are refined on
+    exact values near contact (deep overlaps, known by sign only, make bisection steps); the
+    contact comes from the full set-to-set distance at the root."""
+    count = len(position)
+    grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
+    flat_rot = np.repeat(rotation, samples, axis=0)
+    flat_pos = np.repeat(position, samples, axis=0)
+    flat_beta = np.tile(grid, count)
+    rho = _set_tip_distance(
+        obj, finger, flat_rot, flat_pos, flat_beta, GRID_EXACT_MARGIN, sign_only=True
+    )[0].reshape(count, samples)
+    p_idx, g_idx, z_p, z_g = _sign_changes(rho)
+    lo, hi = grid[g_idx], grid[g_idx + 1]
+    f_lo, f_hi = rho[p_idx, g_idx], rho[p_idx, g_idx + 1]
+    outside_hi = f_hi > 0
+
+    def rho_at(beta: FloatArray, which: IntArray) -> FloatArray:
+        return _set_tip_distance(
+            obj, finger, rotation[which], position[which], beta, GRID_EXACT_MARGIN, depth=False
+        )[0]
+
+    refined = refine_roots(rho_at, lo, hi, f_lo, f_hi, p_idx)
+    # A root estimate in a deep overlap (known by sign only) gives way to the bracket's outside
+    # end, within tol.root of it.
+    inside = ~np.isfinite(rho_at(refined, p_idx))
+    refined[inside] = np.where(outside_hi, hi, lo)[inside]
+    placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
+    _, normal, contact, part = _set_tip_distance(
+        obj, finger, rotation[placement], position[placement], beta
+    )
+    return _facing(finger, rotation, placement, beta, contact, normal, part)
 
 
 def search(

@@ -2,9 +2,9 @@
 
 Each finger is a serial chain of joints. Joint ``j`` sits at ``origin`` (a rigid transform from the
 previous link) and moves about or along its ``axis`` by ``q_j = gain_j · β + offset_j``, the way
-URDF mimic joints follow a driving joint. The fingertip is a ball in the last link's frame; its
-working side faces along ``approach`` (also in the last link's frame). Everything is computed in
-the hand frame H, batch-first over many values of β.
+URDF mimic joints follow a driving joint. The fingertip is a convex part placed in the last link's
+frame (a ball in the paper); its working side faces along ``approach`` (also in that frame).
+Everything is computed in the hand frame H, batch-first over many values of β.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.parts import ConvexPart, Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles
 
 
@@ -32,15 +33,26 @@ class Joint:
 
 @dataclass(frozen=True)
 class Finger:
-    """A finger: its chain, its ball fingertip, its approach direction and the bounds of β."""
+    """A finger: its chain, its fingertip, its approach direction and the bounds of β."""
 
     name: str
     joints: tuple[Joint, ...]
-    tip_center: FloatArray  # (3,) in the last link's frame
-    tip_radius: float
+    tip_shape: ConvexPart  # placed in the last link's frame
     approach: FloatArray  # (3,) unit, in the last link's frame
     beta_lo: float
     beta_hi: float
+
+    @property
+    def ball_radius(self) -> float | None:
+        """The radius when the tip is a ball (the fast point-distance path), else None."""
+        if isinstance(self.tip_shape, Sphere):
+            return self.tip_shape.radius + self.tip_shape.extension
+        return None
+
+    @property
+    def tip_center(self) -> FloatArray:
+        """The tip's reference point (its part origin) in the last link's frame. (3,)"""
+        return self.tip_shape.position
 
     def link_poses(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Pose of the last link in H. beta : (n,) -> rotation (n, 3, 3), position (n, 3)"""

@@ -32,6 +32,7 @@ class HandPose:
     palm_normal: FloatArray  # (3,) into the object
     chains: list[FloatArray]  # per finger (k, 3)
     axle: FloatArray  # (2, 3) hand origin to palm centre
+    tips: dict[str, tuple[FloatArray, FloatArray]]  # finger -> tip mesh in O (vertices, triangles)
 
 
 def hand_pose(
@@ -52,9 +53,31 @@ def hand_pose(
             for f in problem.hand.fingers
             if f.name in joints
         ]
+        tips = {}
+        for f in problem.hand.fingers:
+            if f.name in joints:
+                link_rot, link_pos = f.link_poses(np.array([joints[f.name]]))
+                v, t = part_mesh(f.tip_shape)
+                tips[f.name] = (p + (link_pos[0] + v @ link_rot[0].T) @ r.T, t)
         palm = family.point[rows[0]]
-        return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]))
+        return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips)
     return None
+
+
+def tip_meshes(
+    problem: Problem, grasp: ContactSet, pose: HandPose | None
+) -> dict[str, tuple[FloatArray, FloatArray]]:
+    """The fingertips to draw: from the hand pose when known, else balls on the contacts of ball
+    tips (a hand-written grasp says where a ball touches, not how another shape is turned)."""
+    if pose is not None:
+        return pose.tips
+    radii = {f.name: f.ball_radius for f in problem.hand.fingers}
+    out = {}
+    for body, point, normal in zip(grasp.bodies, grasp.points, grasp.normals, strict=True):
+        radius = radii.get(body)
+        if radius:
+            out[body] = ball_mesh(point - radius * normal, radius, 200)
+    return out
 
 
 def _view(normal: FloatArray) -> tuple[float, float]:
@@ -72,7 +95,7 @@ def render_png(
     path: Path,
     problem: Problem,
     grasp: ContactSet,
-    tip_radii: dict[str, float],
+    tips: dict[str, tuple[FloatArray, FloatArray]],
     pose: HandPose | None,
     task: TaskSamples,
     sigma: FloatArray,
@@ -98,13 +121,10 @@ def render_png(
         ax.add_collection3d(
             Poly3DCollection(vertices[triangles], facecolor=colour, edgecolor="none", alpha=0.35)
         )
-    for body, point, normal in zip(grasp.bodies, grasp.points, grasp.normals, strict=True):
-        radius = tip_radii.get(body)
-        if radius:
-            v, t = ball_mesh(point - radius * normal, radius, 200)
-            ax.add_collection3d(
-                Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
-            )
+    for v, t in tips.values():
+        ax.add_collection3d(
+            Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
+        )
     if pose is not None:
         _draw_palm(ax, pose, size)
         for chain in pose.chains:
@@ -214,7 +234,7 @@ def render_glb(
     path: Path,
     problem: Problem,
     grasp: ContactSet,
-    tip_radii: dict[str, float],
+    tips: dict[str, tuple[FloatArray, FloatArray]],
     pose: HandPose | None,
     peak: PeakDetail | None,
 ) -> None:
@@ -238,12 +258,10 @@ def render_glb(
     for k, (body, point, normal) in enumerate(
         zip(grasp.bodies, grasp.points, grasp.normals, strict=True)
     ):
-        radius = tip_radii.get(body)
-        if radius:
-            ball = trimesh.creation.icosphere(subdivisions=3, radius=radius)
-            ball.apply_translation(point - radius * normal)
-            ball.visual.face_colors = [227, 168, 87, 200]
-            scene.add_geometry(ball, geom_name=f"tip {body}")
+        if body in tips:
+            tip = trimesh.Trimesh(*tips[body], process=False)
+            tip.visual.face_colors = [227, 168, 87, 200]
+            scene.add_geometry(tip, geom_name=f"tip {body}")
         scene.add_geometry(
             _arrow(point, point + NORMAL_SCALE * size * normal, size * 0.006, [42, 111, 219, 255]),
             geom_name=f"normal {k} {body}",
@@ -299,7 +317,7 @@ def draw_grasp(
     from grasp_cli.scoring import score
 
     (scored,) = score([grasp], [task], detail=True)
-    tips = {f.name: f.tip_radius for f in problem.hand.fingers}
+    tips = tip_meshes(problem, grasp, pose)
     q = scored.quality[task.name]
     peak = scored.detail.get(task.name)
     title = f"{problem.name}: grasp {grasp.id}, task {task.name}, Q = {q:.4f}"

@@ -12,7 +12,14 @@ from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
 from grasp_cli.geometry.mesh import convex_pieces
-from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
+from grasp_cli.geometry.parts import (
+    ConvexPart,
+    EllipsoidPatch,
+    Frustum,
+    Polytope,
+    Segment,
+    Sphere,
+)
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand import Coupling, Finger, Hand, Joint
@@ -25,15 +32,19 @@ from grasp_cli.placement import (
 )
 from grasp_cli.scenario import (
     Axis,
+    BallTip,
+    BoxShape,
     BoxTask,
-    EllipsoidPatchPart,
-    FrustumPart,
+    CapsuleShape,
+    EllipsoidPatchShape,
+    FrustumShape,
     MeshPart,
     NormalPlacement,
     Part,
     Scenario,
-    SpherePart,
+    Shape,
     SpherePlacement,
+    SphereShape,
 )
 
 
@@ -70,35 +81,57 @@ def axis_values(axis: Axis) -> FloatArray:
     return values
 
 
+def shape_part(model: Shape | BallTip, name: str) -> ConvexPart:
+    """The convex part of one shape model (an object part or a fingertip)."""
+    if isinstance(model, BallTip):
+        return Sphere(name=name, radius=model.radius, position=np.array(model.center))
+    position = np.array(model.pose.position)
+    rotation = matrix_from_rpy(np.array(model.pose.rpy))
+    if isinstance(model, CapsuleShape):
+        ends = np.array(model.ends)
+        return Segment(
+            name=name, ends=ends, extension=model.radius, position=position, rotation=rotation
+        )
+    placed = {"name": name, "position": position, "rotation": rotation}
+    extension = model.extension
+    if isinstance(model, SphereShape):
+        return Sphere(radius=model.radius, extension=extension, **placed)  # type: ignore[arg-type]
+    if isinstance(model, FrustumShape):
+        a, b = model.circles
+        return Frustum(
+            heights=(a.z, b.z),
+            radii=(a.radius, b.radius),
+            extension=extension,
+            **placed,  # type: ignore[arg-type]
+        )
+    if isinstance(model, EllipsoidPatchShape):
+        lat = (model.latitude.lo, model.latitude.hi)
+        return EllipsoidPatch(a=model.a, b=model.b, latitudes=lat, extension=extension, **placed)  # type: ignore[arg-type]
+    if isinstance(model, BoxShape):
+        half = 0.5 * np.array(model.size)
+        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        return Polytope(vertices=corners * half, extension=extension, **placed)  # type: ignore[arg-type]
+    return Polytope(vertices=np.array(model.vertices), extension=extension, **placed)  # type: ignore[arg-type]
+
+
 def _parts(model: Part, base_dir: Path) -> list[ConvexPart]:
     """The convex parts of one scenario part (several for a decomposed mesh)."""
+    if not isinstance(model, MeshPart):
+        return [shape_part(model, model.name)]
     placed = {
         "position": np.array(model.pose.position),
         "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
         "extension": model.extension,
     }
+    pieces = convex_pieces(
+        base_dir / model.file,
+        model.scale,
+        model.convex == "decompose",
+        model.decomposition.model_dump(),
+    )
     name = model.name
-    if isinstance(model, SpherePart):
-        return [Sphere(name=name, radius=model.radius, **placed)]  # type: ignore[arg-type]
-    if isinstance(model, FrustumPart):
-        a, b = model.circles
-        heights, radii = (a.z, b.z), (a.radius, b.radius)
-        return [Frustum(name=name, heights=heights, radii=radii, **placed)]  # type: ignore[arg-type]
-    if isinstance(model, EllipsoidPatchPart):
-        lat = (model.latitude.lo, model.latitude.hi)
-        return [
-            EllipsoidPatch(name=name, a=model.a, b=model.b, latitudes=lat, **placed)  # type: ignore[arg-type]
-        ]
-    if isinstance(model, MeshPart):
-        pieces = convex_pieces(
-            base_dir / model.file,
-            model.scale,
-            model.convex == "decompose",
-            model.decomposition.model_dump(),
-        )
-        names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
-        return [Polytope(name=n, vertices=v, **placed) for n, v in zip(names, pieces, strict=True)]  # type: ignore[arg-type]
-    return [Polytope(name=name, vertices=np.array(model.vertices), **placed)]  # type: ignore[arg-type]
+    names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
+    return [Polytope(name=n, vertices=v, **placed) for n, v in zip(names, pieces, strict=True)]  # type: ignore[arg-type]
 
 
 def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
@@ -120,8 +153,7 @@ def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
             Finger(
                 name=f.name,
                 joints=joints,
-                tip_center=np.array(f.tip.center),
-                tip_radius=f.tip.radius,
+                tip_shape=shape_part(f.tip, f"{f.name} tip"),
                 approach=unit(np.array(f.approach)),
                 beta_lo=f.beta.lo,
                 beta_hi=f.beta.hi,

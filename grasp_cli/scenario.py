@@ -100,13 +100,19 @@ class Pose(_Model):
     rpy: Vec3 = (0.0, 0.0, 0.0)
 
 
-class _PartBase(_Model):
-    name: str = Field(min_length=1)
+class _Placed(_Model):
     pose: Pose = Pose()
+
+
+class _ShapeBase(_Placed):
     extension: NonNegative = Field(0.0, description="radius of the spherical extension (rounding)")
 
 
-class SpherePart(_PartBase):
+class _Named(_Model):
+    name: str = Field(min_length=1)
+
+
+class SphereShape(_ShapeBase):
     """A ball of ``radius`` centred at the part's origin (``pose.position``)."""
 
     kind: Literal["sphere"]
@@ -118,14 +124,14 @@ class Circle(_Model):
     radius: NonNegative
 
 
-class FrustumPart(_PartBase):
+class FrustumShape(_ShapeBase):
     """Convex hull of two coaxial circles on the part's z axis (a cone when one radius is 0)."""
 
     kind: Literal["frustum"]
     circles: tuple[Circle, Circle]
 
     @model_validator(mode="after")
-    def _check(self) -> FrustumPart:
+    def _check(self) -> FrustumShape:
         a, b = self.circles
         if a.z == b.z:
             raise ValueError("the two circles must be at different heights (z)")
@@ -134,14 +140,14 @@ class FrustumPart(_PartBase):
         return self
 
 
-class PolytopePart(_PartBase):
+class PolytopeShape(_ShapeBase):
     """Convex hull of ``vertices`` (in the part's frame)."""
 
     kind: Literal["polytope"]
     vertices: list[Vec3] = Field(min_length=4)
 
     @model_validator(mode="after")
-    def _volume(self) -> PolytopePart:
+    def _volume(self) -> PolytopeShape:
         import numpy as np
 
         v = np.array(self.vertices)
@@ -152,6 +158,28 @@ class PolytopePart(_PartBase):
                 "the vertices lie in a plane or on a line, so they span no volume; give at least "
                 "4 affinely independent vertices"
             )
+        return self
+
+
+class BoxShape(_ShapeBase):
+    """A box centred at the part's origin with edges along its axes (with an extension: a box
+    with rounded edges and corners)."""
+
+    kind: Literal["box"]
+    size: tuple[Positive, Positive, Positive] = Field(description="edge lengths along x, y, z")
+
+
+class CapsuleShape(_Placed):
+    """All points within ``radius`` of the segment between ``ends`` (the part's frame)."""
+
+    kind: Literal["capsule"]
+    ends: tuple[Vec3, Vec3]
+    radius: Positive
+
+    @model_validator(mode="after")
+    def _distinct(self) -> CapsuleShape:
+        if self.ends[0] == self.ends[1]:
+            raise ValueError("the two ends must differ (for a ball, use kind: sphere)")
         return self
 
 
@@ -166,7 +194,7 @@ class LatitudeRange(_Model):
         return self
 
 
-class EllipsoidPatchPart(_PartBase):
+class EllipsoidPatchShape(_ShapeBase):
     """The ellipsoid ρ²/a² + z²/b² ≤ 1 cut by the planes at parametric latitudes lo and hi
     (z = b sin γ): a barrel with flat ends. Without ``latitude``, the whole spheroid."""
 
@@ -189,7 +217,7 @@ class Decomposition(_Model):
     seed: int = Field(0, ge=0)
 
 
-class MeshPart(_PartBase):
+class MeshPart(_ShapeBase, _Named):
     """A triangle mesh file (STL, OBJ, PLY, GLB...), used as its convex hull or split into convex
     pieces by an approximate convex decomposition (cached). ``file`` is relative to the scenario."""
 
@@ -208,8 +236,34 @@ class MeshPart(_PartBase):
         return self
 
 
+class SpherePart(SphereShape, _Named):
+    __doc__ = SphereShape.__doc__
+
+
+class FrustumPart(FrustumShape, _Named):
+    __doc__ = FrustumShape.__doc__
+
+
+class PolytopePart(PolytopeShape, _Named):
+    __doc__ = PolytopeShape.__doc__
+
+
+class EllipsoidPatchPart(EllipsoidPatchShape, _Named):
+    __doc__ = EllipsoidPatchShape.__doc__
+
+
+class BoxPart(BoxShape, _Named):
+    __doc__ = BoxShape.__doc__
+
+
+class CapsulePart(CapsuleShape, _Named):
+    __doc__ = CapsuleShape.__doc__
+
+
+Shape = SphereShape | FrustumShape | PolytopeShape | EllipsoidPatchShape | BoxShape | CapsuleShape
+
 Part = Annotated[
-    SpherePart | FrustumPart | PolytopePart | EllipsoidPatchPart | MeshPart,
+    SpherePart | FrustumPart | PolytopePart | EllipsoidPatchPart | BoxPart | CapsulePart | MeshPart,
     Field(discriminator="kind"),
 ]
 
@@ -250,6 +304,18 @@ class BallTip(_Model):
     radius: Positive
 
 
+Tip = Annotated[
+    BallTip
+    | SphereShape
+    | BoxShape
+    | CapsuleShape
+    | PolytopeShape
+    | FrustumShape
+    | EllipsoidPatchShape,
+    Field(discriminator="kind"),
+]
+
+
 class Bounds(_Model):
     lo: Number
     hi: Number
@@ -266,7 +332,10 @@ class FingerModel(_Model):
 
     name: str = Field(min_length=1)
     joints: list[JointModel] = Field(min_length=1)
-    tip: BallTip
+    tip: Tip = Field(
+        description="the fingertip, a convex shape in the last link's frame (ball, sphere, box, "
+        "capsule, polytope, frustum or ellipsoid_patch; pose and extension as for object parts)"
+    )
     approach: Vec3 = Field(description="which way the working side of the tip faces (last link)")
     beta: Bounds
 
@@ -661,44 +730,41 @@ def _short(value: Any) -> str:
 def _known_keys(loc: tuple[Any, ...], root: type[BaseModel]) -> list[str]:
     """Field names of the model at ``loc`` (for "did you mean")."""
     model: Any = root
+    annotation: Any = None
     for item in loc:
         if isinstance(item, int) or model is None:
             continue
         fields = getattr(model, "model_fields", None)
         if fields is not None and item in fields:
-            model = _inner_model(fields[item].annotation)
-        else:
-            model = _model_by_tag(model, item)
+            annotation = fields[item].annotation
+            model = _inner_model(annotation)
+        else:  # a union's tag: the member whose kind it is
+            model = _member_by_tag(annotation, str(item)) or model
     fields = getattr(model, "model_fields", {}) if model is not None else {}
     return [f.alias or name for name, f in fields.items()]
 
 
-def _inner_model(annotation: Any) -> Any:
-    """The model type inside list[...], dict[..., ...], Optional or a union (first model found)."""
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    """Every model type inside list[...], dict[..., ...], Optional or a union."""
     import typing
 
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _inner_model(arg)
-        if found is not None:
-            return found
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
+
+
+def _inner_model(annotation: Any) -> Any:
+    """The first model type inside an annotation, or None."""
+    models = _models_in(annotation)
+    return models[0] if models else None
+
+
+def _member_by_tag(annotation: Any, tag: str) -> Any:
+    """The model of a tagged union whose ``kind`` is ``tag``, or None."""
+    import typing
+
+    for model in _models_in(annotation):
+        kind = model.model_fields.get("kind")
+        if kind is not None and tag in typing.get_args(kind.annotation):
+            return model
     return None
-
-
-_TAGGED: dict[str, type[BaseModel]] = {
-    "sphere": SpherePart,
-    "frustum": FrustumPart,
-    "polytope": PolytopePart,
-    "ellipsoid_patch": EllipsoidPatchPart,
-    "sphere_latlong": SpherePlacement,
-    "plane_polar": PlanePlacement,
-    "outward_normal": NormalPlacement,
-    "mesh": MeshPart,
-    "trajectory": TrajectoryTask,
-    "box": BoxTask,
-}
-
-
-def _model_by_tag(model: Any, tag: Any) -> Any:
-    return _TAGGED.get(str(tag), model)

@@ -18,7 +18,14 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum, Polytope, Sphere
+from grasp_cli.geometry.parts import (
+    ConvexPart,
+    EllipsoidPatch,
+    Frustum,
+    Polytope,
+    Segment,
+    Sphere,
+)
 from grasp_cli.planner import Plan
 from grasp_cli.problem import Problem
 from grasp_cli.scenario import Scenario
@@ -173,12 +180,12 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
     for p in problem.object.parts:
         parts.add_row(p.name, p.kind, _size(p), f"{p.extension:g}" if p.extension else "—")
     fingers = Table(title="fingers")
-    for col in ("finger", "joints", "β range", "tip radius"):
+    for col in ("finger", "joints", "β range", "tip"):
         fingers.add_column(col)
     for f in problem.hand.fingers:
         kinds = ", ".join(j.kind for j in f.joints)
         fingers.add_row(
-            f.name, kinds, f"[{_angle(f.beta_lo)}, {_angle(f.beta_hi)}]", f"{f.tip_radius:g}"
+            f.name, kinds, f"[{_angle(f.beta_lo)}, {_angle(f.beta_hi)}]", _tip(f.tip_shape)
         )
     places = Table(title="palm placements")
     for col in ("kind", "part", "parameters", "count"):
@@ -207,6 +214,16 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
     return [parts, fingers, places, tasks, tail]
 
 
+def _tip(tip: ConvexPart) -> str:
+    """A fingertip in words: its kind, size and rounding."""
+    if isinstance(tip, Sphere):
+        return f"ball r {tip.radius + tip.extension:g}"
+    if isinstance(tip, Segment):
+        return f"capsule {_size(tip)}, radius {tip.extension:g}"
+    rounding = f", rounded {tip.extension:g}" if tip.extension else ""
+    return f"{tip.kind} {_size(tip)}{rounding}"
+
+
 def _size(part: ConvexPart) -> str:
     if isinstance(part, Sphere):
         return f"radius {part.radius:g}"
@@ -221,4 +238,6 @@ def _size(part: ConvexPart) -> str:
         )
     if isinstance(part, Polytope):
         return f"{len(part.vertices)} vertices"
+    if isinstance(part, Segment):
+        return f"length {float(np.linalg.norm(part.ends[1] - part.ends[0])):.4g}"
     return ""

@@ -72,7 +72,7 @@ def test_roots_agree_with_a_dense_scan(bulb_problem: Problem) -> None:
         centre, _ = finger.tip(grid)
         for k, idx in enumerate(pick):
             c = position[idx] + centre @ rotation[idx].T
-            rho = bulb_problem.object.signed_distance(c)[0] - finger.tip_radius
+            rho = bulb_problem.object.signed_distance(c)[0] - finger.ball_radius
             changes = np.nonzero(np.sign(rho[:-1]) != np.sign(rho[1:]))[0]
             found = roots.beta[roots.placement == k]
             assert len(found) <= len(changes)

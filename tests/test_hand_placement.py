@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from grasp_cli.geometry.parts import Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles, matrix_from_rpy
 from grasp_cli.hand import Coupling, Finger, Joint
 from grasp_cli.placement import plane_polar, sphere_latlong
@@ -42,7 +43,8 @@ def test_two_joint_chain_composes_like_homogeneous_matrices() -> None:
             )
         )
     tip = rng.normal(size=3)
-    finger = Finger("f", tuple(joints), tip, 1.0, np.array([0, 0, 1.0]), 0.0, 1.0)
+    ball = Sphere(radius=1.0, position=tip)
+    finger = Finger("f", tuple(joints), ball, np.array([0, 0, 1.0]), 0.0, 1.0)
     beta = rng.uniform(0, 1, 5)
     centre, _ = finger.tip(beta)
     for k, b in enumerate(beta):

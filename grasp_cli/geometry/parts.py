@@ -48,8 +48,15 @@ class ConvexPart(ABC):
         """A point of the part where ``z·x`` is largest (the middle of a face or edge when the
         maximum is not unique). z : (n, 3) nonzero -> (n, 3), object frame"""
         unit_z = z / np.linalg.norm(z, axis=1, keepdims=True)
+        return np.asarray(self.core_support_point(unit_z) + self.extension * unit_z)
+
+    def core_support_point(self, z: FloatArray) -> FloatArray:
+        """Support point of the placed part without its spherical extension.
+
+        z : (n, 3) nonzero -> (n, 3), object frame"""
+        unit_z = z / np.linalg.norm(z, axis=1, keepdims=True)
         local = self._local_support_point(unit_z @ self.rotation)
-        return np.asarray(self.position + local @ self.rotation.T + self.extension * unit_z)
+        return np.asarray(self.position + local @ self.rotation.T)
 
     def _local_support_point(self, z: FloatArray) -> FloatArray:
         """Support points of the unplaced, unrounded part, for unit z. (n, 3) -> (n, 3)"""
@@ -90,6 +97,37 @@ class Sphere(ConvexPart):
             (dist > tol.zero_length)[:, None], points / safe[:, None], [0.0, 0.0, 1.0]
         )
         return dist - self.radius, normal
+
+
+@dataclass(frozen=True, kw_only=True)
+class Segment(ConvexPart):
+    """The segment between ``ends[0]`` and ``ends[1]`` (part frame); rounded, a capsule."""
+
+    ends: FloatArray  # (2, 3)
+    kind: str = "segment"
+
+    def _local_support(self, z: FloatArray) -> FloatArray:
+        return np.asarray(np.max(z @ np.asarray(self.ends).T, axis=1), dtype=np.float64)
+
+    def _local_support_point(self, z: FloatArray) -> FloatArray:
+        ends = np.asarray(self.ends)
+        values = z @ ends.T  # (n, 2)
+        top = values >= values.max(axis=1, keepdims=True) - tol.vertex_merge
+        return np.asarray((top @ ends) / top.sum(axis=1, keepdims=True))
+
+    def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        a, b = np.asarray(self.ends)
+        ab = b - a
+        t = np.clip((points - a) @ ab / (ab @ ab), 0.0, 1.0)
+        offset = points - (a + t[:, None] * ab)
+        dist = np.linalg.norm(offset, axis=1)
+        # on the segment itself: any direction normal to it
+        side = np.eye(3)[int(np.argmin(np.abs(ab)))]
+        side = side - (side @ ab) / (ab @ ab) * ab
+        side /= np.linalg.norm(side)
+        far = dist > tol.zero_length
+        safe = np.where(far, dist, 1.0)
+        return dist, np.where(far[:, None], offset / safe[:, None], side)
 
 
 @dataclass(frozen=True, kw_only=True)

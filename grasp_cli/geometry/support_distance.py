@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.optimize import minimize
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.transforms import unit
@@ -47,6 +46,8 @@ def signed_distance_by_support(
     points  : (p, 3) float
     returns : sd (p,), normal (p, 3)
     """
+    from scipy.optimize import minimize  # slow to import; only checks and fallbacks need it
+
     directions = fibonacci_directions(samples)
     h = support(directions)
     sds, normals = np.empty(len(points)), np.empty((len(points), 3))

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import ConvexPart
 
 
@@ -83,6 +84,59 @@ class UnionObject:
             off = np.stack(offsets)[nearest_rest[use], np.flatnonzero(use)]
             normal[use] = off / np.maximum(np.linalg.norm(off, axis=1), 1e-300)[:, None]
         return sd, normal, which
+
+    def tip_distance(
+        self,
+        tip: ConvexPart,
+        rotation: FloatArray,
+        position: FloatArray,
+        cutoff: float = np.inf,
+        depth: bool = True,
+        sign_only: bool = False,
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Signed distance from a convex fingertip at n poses to the union: the least over the
+        parts, with the contact normal (out of the object), the object's contact point and the
+        part's index.
+
+        Parts are culled by bounding balls and the result is exact below ``cutoff`` (a lower
+        bound at least ``cutoff`` elsewhere), as in :meth:`signed_distance`. ``depth`` and
+        ``sign_only`` as in :func:`pair_distance`.
+        rotation : (n, 3, 3), position : (n, 3) -> ρ (n,), normal (n, 3), point (n, 3), part (n,)
+        """
+        n = len(position)
+        tip_centre, tip_radius = bounding_ball(tip)
+        centre = position + rotation @ tip_centre
+        bounds = np.stack(
+            [np.linalg.norm(centre - c, axis=1) - r - tip_radius for c, r in self._balls]
+        )
+        which = np.argmin(bounds, axis=0)
+        rho = bounds[which, np.arange(n)].copy()
+        normal = np.tile([0.0, 0.0, 1.0], (n, 1))
+        point = centre.copy()
+        exact = np.zeros(n, dtype=bool)
+        skipped = np.ones(bounds.shape, dtype=bool)
+        for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
+            limit = np.minimum(np.where(exact, rho, np.inf), cutoff)
+            need = np.flatnonzero(bounds[index] < limit)
+            skipped[index, need] = False
+            if len(need) == 0:
+                continue
+            part = self.parts[index]
+            found = pair_distance(
+                part, tip, rotation[need], position[need], depth, limit[need], sign_only
+            )
+            better = ~exact[need] | (found.rho < rho[need])
+            take = need[better]
+            rho[take], normal[take] = found.rho[better], found.normal[better]
+            point[take], which[take] = found.part_point[better], index
+            exact[take] = True
+        # a part skipped for the cutoff may be nearer than those evaluated: keep a lower bound
+        rest = np.where(skipped, bounds, np.inf)
+        nearest_rest = np.argmin(rest, axis=0)
+        lower = rest[nearest_rest, np.arange(n)]
+        use = lower < rho
+        rho[use], which[use] = lower[use], nearest_rest[use]
+        return rho, normal, point, which
 
     def support_point(self, z: FloatArray, parts: list[int] | None = None) -> FloatArray:
         """Where the hull of the union (or of ``parts``) touches its support plane normal to z.

@@ -1,0 +1,494 @@
+"""Signed distance between two convex sets: a placed fingertip and an object part.
+
+``ρ(F, P) = −min over |z| = 1 of (h_P(z) + h_F(−z)) = sd(0, P − F)``: positive when apart (the
+distance), negative when they overlap (minus the penetration depth). The minimising z is the
+contact normal: out of the part, into the fingertip.
+
+Spherical extensions come off first (``ρ(F + r₁B, P + r₂B) = ρ(F, P) − r₁ − r₂``), so the
+iterations below work on the unrounded cores, where polytopes stay polytopes. Then:
+
+- a ball on either side reduces to the closed-form distance from a point (its centre) to the
+  other set;
+- otherwise GJK on the Minkowski difference ``D = P − F``, from support points alone and
+  vectorised over many poses: it gives the exact distance and the nearest points when the cores
+  are apart, and proves overlap when its simplex encloses the origin;
+- the depth of an overlap comes from EPA: the hull of support points of D, grown at the facet
+  nearest the origin until the support plane there meets the facet (Qhull keeps the hull).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.geometry.parts import ConvexPart, Sphere
+from grasp_cli.geometry.support_distance import fibonacci_directions
+
+#: GJK stops when the gap between the distance and its lower bound is below this (a length)
+GJK_GAP = 1e-14
+#: GJK iterations at most (polytopes converge in a few; curved sets linearly)
+GJK_ITERATIONS = 200
+#: EPA stops when the support plane at the nearest facet is this close to it (a length)
+EPA_GAP = 1e-10
+EPA_ITERATIONS = 400
+#: near contact, the contact geometry is taken with the tip moved this far apart (relative to
+#: the tip's size), where the direction of the gap is well defined
+CONTACT_SHIFT = 0.1
+#: passes of moving apart at most: each shrinks the error of the normal by about the shift over
+#: the radius of curvature; a pass that turns the normal by less than APART_SETTLED is the last
+APART_PASSES = 5
+APART_SETTLED = 1e-9
+#: the tilt (rad) that tells a single support point from a face or an edge
+UNIQUE_TILT = 1e-6
+
+#: support points of the part in z and of the tip in −z, for the pairs ``rows``:
+#: (z (k, 3), rows (k,)) -> (part points (k, 3), tip points (k, 3))
+SupportPairs = Callable[[FloatArray, IntArray], tuple[FloatArray, FloatArray]]
+
+#: the faces of a tetrahedron that contain its vertex 0 (the newest support point: the
+#: nearest point of the grown simplex lies on one of them)
+_SUBSETS = [np.array((0, *s)) for k in range(0, 4) for s in itertools.combinations(range(1, 4), k)]
+
+
+@dataclass(frozen=True)
+class PairDistance:
+    """Signed distances of n (tip pose, part) pairs, and where they come closest.
+
+    rho        : (n,) signed distance of the rounded sets
+    normal     : (n, 3) unit contact normal, out of the part and into the tip
+    part_point : (n, 3) point of the part's surface where the normal leaves it
+    tip_point  : (n, 3) point of the tip's surface where the normal enters it
+    """
+
+    rho: FloatArray
+    normal: FloatArray
+    part_point: FloatArray
+    tip_point: FloatArray
+
+
+def placed_tip_support(
+    tip: ConvexPart, rotation: FloatArray, position: FloatArray, z: FloatArray
+) -> FloatArray:
+    """Core support points of a tip at n poses. rotation (n,3,3), position (n,3), z (n,3)"""
+    local = np.einsum("nji,nj->ni", rotation, z)
+    return np.asarray(position + np.einsum("nij,nj->ni", rotation, tip.core_support_point(local)))
+
+
+def pair_distance(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    depth: bool = True,
+    cutoff: float | FloatArray = np.inf,
+    sign_only: bool = False,
+) -> PairDistance:
+    """Signed distance between ``part`` and ``tip`` placed at n poses.
+
+    The tip's points are ``position + rotation @ x`` for x in ``tip`` (itself placed in its link's
+    frame). With ``depth=False`` a deep overlap of the cores is reported as ρ = −inf (only its
+    sign is known), shallow ones exactly, and the points near contact are GJK's (the normal and
+    ρ are exact). With ``sign_only`` every overlap is −inf and nothing near contact is refined:
+    the sign is exact, the value within GJK's convergence. Where ρ is at least ``cutoff`` the result
+    may stop at a lower bound that is itself at least ``cutoff`` (the normal is then approximate).
+    rotation : (n, 3, 3), position : (n, 3), cutoff : scalar or (n,)
+    """
+    if isinstance(tip, Sphere):
+        return _ball_tip(part, tip, rotation, position)
+    if isinstance(part, Sphere):
+        return _ball_part(part, tip, rotation, position)
+    return _general(part, tip, rotation, position, depth, cutoff, sign_only)
+
+
+def _ball_tip(
+    part: ConvexPart, tip: Sphere, rotation: FloatArray, position: FloatArray
+) -> PairDistance:
+    centre = position + rotation @ tip.position
+    sd, normal = part.signed_distance(centre)
+    radius = tip.radius + tip.extension
+    on_part = centre - sd[:, None] * normal
+    return PairDistance(sd - radius, normal, on_part, centre - radius * normal)
+
+
+def _ball_part(
+    part: Sphere, tip: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> PairDistance:
+    centre = np.broadcast_to(part.position, position.shape)
+    local = np.einsum("nji,nj->ni", rotation, centre - position)  # the ball's centre, tip frame
+    sd, tip_normal = tip.signed_distance(local)
+    normal = -np.einsum("nij,nj->ni", rotation, tip_normal)  # out of the ball, into the tip
+    radius = part.radius + part.extension
+    return PairDistance(
+        sd - radius, normal, centre + radius * normal, centre - sd[:, None] * normal
+    )
+
+
+def _general(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    depth: bool,
+    cutoff: float | FloatArray,
+    sign_only: bool,
+) -> PairDistance:
+    ext_part, ext_tip = part.extension, tip.extension
+    core_cutoff = np.broadcast_to(np.asarray(cutoff, dtype=np.float64), (len(position),))
+    support = _pair_support(part, tip, rotation, position)
+    start = part.position - (position + rotation @ tip.position)
+    core_cutoff = core_cutoff + ext_part + ext_tip
+    rho, normal, a, b, overlap, far = gjk(support, start, core_cutoff)
+    if sign_only:
+        rho[overlap] = -np.inf
+    else:
+        for r in np.flatnonzero(overlap) if depth else []:
+            rho[r], normal[r], a[r], b[r] = epa(support, int(r))
+        unknown = overlap & (not depth)
+        _near_contact(part, tip, rotation, position, rho, normal, a, b, unknown, far)
+        rho[overlap & np.isnan(rho)] = -np.inf
+    return PairDistance(
+        rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
+    )
+
+
+def _near_contact(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    rho: FloatArray,
+    normal: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+    unknown: BoolArray,
+    far: BoolArray,
+) -> None:
+    """Near contact GJK converges slowly (curved sets) and the direction of the tiny gap vector
+    is rounding noise: distance and geometry are taken again with the tip moved apart along the
+    normal (a few times, each along the previous result's normal), which keeps touching points
+    touching and makes shallow overlaps exact too. ``unknown`` overlaps (depth not computed)
+    are tried as shallow ones along the line between the origins; those that moving apart does
+    not separate are deep, and get ρ = NaN. Updates ρ, normal, a, b in place (n rows)."""
+    shift = CONTACT_SHIFT * _size(tip)
+    start = part.position - (position + rotation @ tip.position)
+    guess = _first_guess(normal, start, unknown)
+    near = np.flatnonzero(((np.abs(rho) < shift) & ~far) | unknown)
+    if len(near) == 0:
+        return
+    moved = _apart(
+        part,
+        tip,
+        rotation[near],
+        position[near],
+        guess[near],
+        shift - np.where(unknown[near], 0.0, rho[near]),
+        not np.any(unknown),
+    )
+    ok = moved[4]
+    rows = near[ok]
+    rho[rows], normal[rows], a[rows], b[rows] = (x[ok] for x in moved[:4])
+    rho[near[~ok & unknown[near]]] = np.nan
+
+
+def _first_guess(normal: FloatArray, start: FloatArray, overlap: BoolArray) -> FloatArray:
+    """A direction to move overlapping pairs apart along: from the part's origin towards the
+    tip's. normal, start (n, 3) -> (n, 3)"""
+    norm = np.linalg.norm(start, axis=1, keepdims=True)
+    guess = np.where(norm > 0, -start / np.where(norm > 0, norm, 1.0), [0.0, 0.0, 1.0])
+    return np.where(overlap[:, None], guess, normal)
+
+
+def _size(part: ConvexPart) -> float:
+    """Half the diagonal of the part's bounding box (a length scale of the part itself)."""
+    h = part.support(np.vstack([np.eye(3), -np.eye(3)]))
+    return max(0.5 * float(np.linalg.norm(h[:3] + h[3:])), 1e-300)
+
+
+def _apart(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    normal: FloatArray,
+    move: FloatArray,
+    geometry: bool,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+    """Core distance, normal and nearest points of pairs near contact, from the tip moved by
+    ``move`` along ``normal`` (so that the cores are clearly apart, where GJK converges fast).
+    A move t along u changes the distance by t·(u·n) up to t·|u − n|², with n the moved pair's
+    normal; passes repeat until the normal settles. ``geometry`` also refines the points.
+
+    rotation (n,3,3), position (n,3), normal (n,3), move (n,) -> ρ, normal, a, b, and whether
+    the moved cores were apart (else the results of that row are not valid)
+    """
+    start = part.position - (position + rotation @ tip.position)
+    apart = np.ones(len(move), dtype=bool)
+    rho = np.zeros(len(move))
+    a, b = np.zeros((len(move), 3)), np.zeros((len(move), 3))
+    todo = np.arange(len(move))
+    for _ in range(APART_PASSES):
+        u, t = normal[todo], move[todo]
+        dist, moved_normal, a[todo], b_moved, still, _ = gjk(
+            _pair_support(part, tip, rotation[todo], position[todo] + t[:, None] * u),
+            start[todo] - t[:, None] * u,
+            np.full(len(todo), np.inf),
+        )
+        apart[todo[still]] = False
+        moved_normal[still] = u[still]
+        rho[todo] = dist - t * np.einsum("ni,ni->n", u, moved_normal)
+        b[todo] = b_moved - t[:, None] * u
+        normal[todo] = moved_normal
+        todo = todo[(np.linalg.norm(moved_normal - u, axis=1) > APART_SETTLED) & ~still]
+        if len(todo) == 0:
+            break
+    if geometry:
+        a, b = _witnesses(part, tip, rotation, position, normal, rho, a, b)
+    return rho, normal, a, b, apart
+
+
+def _unique_support(
+    support_point: Callable[[FloatArray], FloatArray], z: FloatArray, size: float
+) -> tuple[FloatArray, FloatArray]:
+    """Support points in z (n, 3) unit, and whether each is the only one (a tilt of the direction
+    by 1e-6 rad moves it by no more than a curved surface would, not across a face or edge)."""
+    e1 = np.cross(z, np.eye(3)[np.argmin(np.abs(z), axis=1)])
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(z, e1)
+    base = support_point(z)
+    moved = [support_point(z + UNIQUE_TILT * e) for e in (e1, -e1, e2, -e2)]
+    spread = np.max([np.linalg.norm(m - base, axis=1) for m in moved], axis=0)
+    return base, spread <= 10.0 * UNIQUE_TILT * size
+
+
+def _witnesses(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    normal: FloatArray,
+    dist: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """The nearest points of the cores from the normal: where either core has a single support
+    point there (curved, or a corner), that point and its partner along the normal; else (a face
+    or an edge on a face) the GJK points, one point of the contact patch.
+
+    rotation (n,3,3), position (n,3), normal (n,3), dist (n,), a, b (n,3) -> a, b
+    """
+    tip_point, tip_unique = _unique_support(
+        lambda z: placed_tip_support(tip, rotation, position, z), -normal, _size(tip)
+    )
+    part_point, part_unique = _unique_support(part.core_support_point, normal, _size(part))
+    gap = dist[:, None] * normal
+    by_tip, by_part = tip_unique[:, None], part_unique[:, None]
+    a = np.where(by_tip, tip_point - gap, np.where(by_part, part_point, a))
+    b = np.where(by_tip, tip_point, np.where(by_part, part_point + gap, b))
+    return a, b
+
+
+def _pair_support(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> SupportPairs:
+    """Support points of the part's core in z and the placed tip's core in −z."""
+
+    def support(z: FloatArray, rows: IntArray) -> tuple[FloatArray, FloatArray]:
+        a = part.core_support_point(z)
+        b = placed_tip_support(tip, rotation[rows], position[rows], -z)
+        return a, b
+
+    return support
+
+
+def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
+    """Row-wise cross product of (n, 3) arrays (np.cross is slow on small rows)."""
+    return np.stack(
+        [
+            u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1],
+            u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2],
+            u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0],
+        ],
+        axis=1,
+    )
+
+
+def _affine_weights(ws: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Barycentric weights of the origin's projection on the affine hull of k = 2, 3 or 4 points,
+    and whether the points are affinely independent. Each size has its own well-conditioned
+    form (a Gram matrix would square the conditioning of thin simplices).
+
+    ws : (n, k, 3) -> weights (n, k), regular (n,) bool
+    """
+    k = ws.shape[1]
+    w0 = ws[:, 0]
+    edges = ws[:, 1:] - ws[:, :1]
+    lengths = np.linalg.norm(edges, axis=2)  # (n, k-1)
+    if k == 2:
+        e = edges[:, 0]
+        ee = np.einsum("ni,ni->n", e, e)
+        regular = ee > 0
+        t = -np.einsum("ni,ni->n", w0, e) / np.where(regular, ee, 1.0)
+        return np.stack([1.0 - t, t], axis=1), regular
+    if k == 3:
+        normal = _cross(edges[:, 0], edges[:, 1])
+        nn = np.einsum("ni,ni->n", normal, normal)
+        regular = np.sqrt(nn) > 1e-15 * lengths[:, 0] * lengths[:, 1]
+        safe = np.where(regular, nn, 1.0)
+        foot = (np.einsum("ni,ni->n", normal, w0) / safe)[:, None] * normal  # origin on the plane
+        rel = ws - foot[:, None, :]
+        lam = (
+            np.stack(
+                [
+                    np.einsum("ni,ni->n", normal, _cross(rel[:, 1], rel[:, 2])),
+                    np.einsum("ni,ni->n", normal, _cross(rel[:, 2], rel[:, 0])),
+                    np.einsum("ni,ni->n", normal, _cross(rel[:, 0], rel[:, 1])),
+                ],
+                axis=1,
+            )
+            / safe[:, None]
+        )
+        return lam, regular
+    det = np.linalg.det(edges)
+    regular = np.abs(det) > 1e-15 * np.prod(lengths, axis=1)
+    safe = np.where(regular[:, None, None], edges, np.eye(3))
+    mu = np.linalg.solve(safe.transpose(0, 2, 1), -w0[..., None])[..., 0]
+    return np.concatenate([1.0 - mu.sum(axis=1, keepdims=True), mu], axis=1), regular
+
+
+def _project(w: FloatArray, count: IntArray) -> tuple[FloatArray, FloatArray]:
+    """The point of conv(w[:count]) nearest the origin, as barycentric weights over the 4 slots,
+    when slot 0 holds the newest support point and the rest is the previous simplex.
+
+    Every face through slot 0 is tried; the nearest valid affine projection (inside its face)
+    is the answer. w : (n, 4, 3), count : (n,) int in 1..4 -> point (n, 3), weights (n, 4)
+    """
+    n = len(w)
+    best = np.full(n, np.inf)
+    weights = np.zeros((n, 4))
+    point = np.zeros((n, 3))
+    for subset in _SUBSETS:
+        usable = count > subset[-1]
+        if not np.any(usable):
+            continue
+        ws = w[:, subset]
+        if len(subset) == 1:
+            lam = np.ones((n, 1))
+            ok = usable
+        else:
+            lam, regular = _affine_weights(ws)
+            # rounding may put an inner point a hair outside its face: allow it and clip
+            ok = usable & regular & np.all(lam >= -1e-12, axis=1)
+            lam = np.clip(lam, 0.0, None)
+            lam /= np.maximum(lam.sum(axis=1, keepdims=True), 1e-300)
+        x = np.einsum("nk,nki->ni", lam, ws)
+        d = np.einsum("ni,ni->n", x, x)
+        take = ok & (d < best)
+        best[take] = d[take]
+        point[take] = x[take]
+        weights[take] = 0.0
+        weights[np.ix_(take, subset)] = lam[take]
+    return point, weights
+
+
+def gjk(
+    support: SupportPairs, start: FloatArray, cutoff: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, BoolArray]:
+    """Distance between the cores by GJK, for n pairs at once.
+
+    support : ``(z (k,3), rows (k,)) -> (part points, tip points)``, the support points of the
+              part in z and of the tip in −z for the pairs ``rows``
+    start   : (n, 3) a first search direction (from the tip towards the part)
+    cutoff  : (n,) a pair stops as soon as its distance is proven to be at least this (and
+              positive); its distance is then that lower bound
+    returns : distance (n,), normal (n, 3), part point (n, 3), tip point (n, 3), overlap (n,)
+              (the origin enclosed; distance 0), far (n,) (proven beyond the cutoff)
+    """
+    n = len(start)
+    first = np.where(np.linalg.norm(start, axis=1)[:, None] > 0, -start, [1.0, 0.0, 0.0])
+    a_pt, b_pt = support(first, np.arange(n))
+    pa, pb = np.zeros((n, 4, 3)), np.zeros((n, 4, 3))
+    pa[:, 0], pb[:, 0] = a_pt, b_pt
+    count = np.ones(n, dtype=np.int64)
+    v = a_pt - b_pt  # the nearest point of the simplex to the origin
+    best = np.linalg.norm(v, axis=1)  # and its distance: only ever decreases
+    active = np.ones(n, dtype=bool)
+    overlap = np.zeros(n, dtype=bool)
+    bound = np.full(n, -np.inf)  # a proven lower bound on the distance
+    for _ in range(GJK_ITERATIONS):
+        idx = np.flatnonzero(active)
+        if len(idx) == 0:
+            break
+        vi = v[idx]
+        norm = np.linalg.norm(vi, axis=1)
+        touching = norm <= 1e-14 * (1.0 + np.linalg.norm(pa[idx, 0], axis=1))
+        overlap[idx[touching]] = True
+        active[idx[touching]] = False
+        idx, vi, norm = idx[~touching], vi[~touching], norm[~touching]
+        if len(idx) == 0:
+            break
+        a, b = support(-vi, idx)
+        lower = np.einsum("ni,ni->n", vi, a - b) / norm
+        bound[idx] = np.maximum(bound[idx], lower)
+        far = (bound[idx] >= cutoff[idx]) & (bound[idx] > 0.0)
+        converged = best[idx] - bound[idx] <= GJK_GAP * (1.0 + best[idx])
+        active[idx[converged | far]] = False
+        grow = ~(converged | far)
+        idx, a, b, norm = idx[grow], a[grow], b[grow], norm[grow]
+        if len(idx) == 0:
+            break
+        pa[idx, 1:], pb[idx, 1:] = pa[idx, :3], pb[idx, :3]  # the newest point goes first
+        pa[idx, 0], pb[idx, 0] = a, b
+        count[idx] += 1
+        point, weights = _project(pa[idx] - pb[idx], count[idx])
+        dist = np.linalg.norm(point, axis=1)
+        stalled = dist >= norm * (1.0 - 1e-15)
+        better = dist < best[idx]
+        rows = idx[better]
+        best[rows] = dist[better]
+        a_pt[rows] = np.einsum("nk,nki->ni", weights[better], pa[rows])
+        b_pt[rows] = np.einsum("nk,nki->ni", weights[better], pb[rows])
+        # keep the support set of the nearest point, packed to the front
+        order = np.argsort(weights <= 0, axis=1, kind="stable")
+        kept = np.take_along_axis(weights, order, axis=1)
+        pa[idx] = np.take_along_axis(pa[idx], order[..., None], axis=1)
+        pb[idx] = np.take_along_axis(pb[idx], order[..., None], axis=1)
+        count[idx] = np.maximum((kept > 0).sum(axis=1), 1)
+        v[idx] = point
+        full = count[idx] == 4  # the origin inside a tetrahedron
+        overlap[idx[full]] = True
+        active[idx[full]] = False
+        active[idx[stalled]] = False
+    safe = np.where(best > 0, best, 1.0)
+    normal = np.where((best > 0)[:, None], (b_pt - a_pt) / safe[:, None], [0.0, 0.0, 1.0])
+    far = (bound >= cutoff) & (bound > 0.0)
+    dist = np.where(overlap, 0.0, np.where(far, bound, best))
+    return dist, normal, a_pt, b_pt, overlap, far
+
+
+def epa(support: SupportPairs, row: int) -> tuple[float, FloatArray, FloatArray, FloatArray]:
+    """Penetration of one overlapping pair: ρ (≤ 0), normal, part point, tip point."""
+    from scipy.spatial import ConvexHull
+
+    supp = support
+    rows = np.full(64, row)
+    z = fibonacci_directions(64)
+    a, b = supp(z, rows)
+    points = a - b
+    hull = ConvexHull(points, incremental=True)
+    depth, normal = 0.0, z[0]
+    for _ in range(EPA_ITERATIONS):
+        eq = hull.equations  # n·x + c ≤ 0 inside; the origin's distance to facet k is −c_k
+        k = int(np.argmin(-eq[:, 3]))
+        normal, depth = eq[k, :3], float(-eq[k, 3])
+        a1, b1 = supp(normal[None, :], rows[:1])
+        w = (a1 - b1)[0]
+        if float(normal @ w) - depth <= EPA_GAP * (1.0 + depth):
+            break
+        hull.add_points(w[None, :])
+    hull.close()
+    a1, b1 = supp(normal[None, :], rows[:1])
+    return -depth, normal, a1[0], b1[0]
