@@ -50,6 +50,11 @@ class Finger:
         return None
 
     @property
+    def angular(self) -> bool:
+        """Whether β is an angle (every joint revolute); else it is a length."""
+        return all(j.kind == "revolute" for j in self.joints)
+
+    @property
     def tip_center(self) -> FloatArray:
         """The tip's reference point (its part origin) in the last link's frame. (3,)"""
         return self.tip_shape.position

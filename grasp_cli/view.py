@@ -88,9 +88,14 @@ def _angle(value: float) -> str:
     return f"{value:.4g}"
 
 
-def _betas(beta: list[float]) -> str:
-    texts = [f"{b / math.pi:.4f}π" for b in beta]
+def _betas(beta: list[float], angular: list[bool]) -> str:
+    """The fingers' β: angles in units of π, lengths as numbers; once when all agree."""
+    texts = [f"{b / math.pi:.4f}π" if a else f"{b:.4g}" for b, a in zip(beta, angular, strict=True)]
     return texts[0] if len(set(texts)) == 1 else " ".join(texts)
+
+
+def _value(value: float, angular: bool) -> str:
+    return _angle(value) if angular else f"{value:g}"
 
 
 def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | str]:
@@ -107,6 +112,7 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
     table.add_column("placement")
     table.add_column("β")
     names = [t.name for t in plan.problem.tasks]
+    angular = [f.angular for f in plan.problem.hand.fingers]
     for name in names:
         table.add_column(f"Q for {name}", justify="right")
     for task in plan.problem.tasks:
@@ -126,7 +132,7 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
                 "pruned" if q is None else ("—" if math.isnan(q.quality) else f"{q.quality:.4f}")
             )
         table.add_row(
-            task.name, str(g.id), f"{sel.quality:.4f}", place, _betas(list(g.beta)), *cross
+            task.name, str(g.id), f"{sel.quality:.4f}", place, _betas(list(g.beta), angular), *cross
         )
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     tail = (
@@ -185,7 +191,10 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
     for f in problem.hand.fingers:
         kinds = ", ".join(j.kind for j in f.joints)
         fingers.add_row(
-            f.name, kinds, f"[{_angle(f.beta_lo)}, {_angle(f.beta_hi)}]", _tip(f.tip_shape)
+            f.name,
+            kinds,
+            f"[{_value(f.beta_lo, f.angular)}, {_value(f.beta_hi, f.angular)}]",
+            _tip(f.tip_shape),
         )
     places = Table(title="palm placements")
     for col in ("kind", "part", "parameters", "count"):

@@ -123,7 +123,7 @@ def _ball_part(
     normal = -np.einsum("nij,nj->ni", rotation, tip_normal)  # out of the ball, into the tip
     radius = part.radius + part.extension
     return PairDistance(
-        sd - radius, normal, centre + radius * normal, centre - sd[:, None] * normal
+        sd - radius, normal, centre + radius * normal, centre + sd[:, None] * normal
     )
 
 
@@ -148,7 +148,7 @@ def _general(
         for r in np.flatnonzero(overlap) if depth else []:
             rho[r], normal[r], a[r], b[r] = epa(support, int(r))
         unknown = overlap & (not depth)
-        _near_contact(part, tip, rotation, position, rho, normal, a, b, unknown, far)
+        _near_contact(part, tip, rotation, position, rho, normal, a, b, overlap, unknown, far)
         rho[overlap & np.isnan(rho)] = -np.inf
     return PairDistance(
         rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
@@ -164,19 +164,21 @@ def _near_contact(
     normal: FloatArray,
     a: FloatArray,
     b: FloatArray,
+    overlap: BoolArray,
     unknown: BoolArray,
     far: BoolArray,
 ) -> None:
     """Near contact GJK converges slowly (curved sets) and the direction of the tiny gap vector
     is rounding noise: distance and geometry are taken again with the tip moved apart along the
     normal (a few times, each along the previous result's normal), which keeps touching points
-    touching and makes shallow overlaps exact too. ``unknown`` overlaps (depth not computed)
-    are tried as shallow ones along the line between the origins; those that moving apart does
-    not separate are deep, and get ρ = NaN. Updates ρ, normal, a, b in place (n rows)."""
+    touching and makes overlaps exact too (EPA converges slowly on curved sets; its result is
+    kept where the passes do not settle). ``unknown`` overlaps (depth not computed) are tried
+    as shallow ones along the line between the origins; those that moving apart does not
+    separate are deep, and get ρ = NaN. Updates ρ, normal, a, b in place (n rows)."""
     shift = CONTACT_SHIFT * _size(tip)
     start = part.position - (position + rotation @ tip.position)
     guess = _first_guess(normal, start, unknown)
-    near = np.flatnonzero(((np.abs(rho) < shift) & ~far) | unknown)
+    near = np.flatnonzero(((np.abs(rho) < shift) & ~far) | overlap)
     if len(near) == 0:
         return
     moved = _apart(
@@ -188,7 +190,9 @@ def _near_contact(
         shift - np.where(unknown[near], 0.0, rho[near]),
         not np.any(unknown),
     )
-    ok = moved[4]
+    # a row still turning after the passes is within t·|Δn|² of exact: good enough near
+    # contact, not to replace the EPA depth of a deep overlap
+    ok = moved[4] & (moved[5] | (np.abs(rho[near]) < shift) | unknown[near])
     rows = near[ok]
     rho[rows], normal[rows], a[rows], b[rows] = (x[ok] for x in moved[:4])
     rho[near[~ok & unknown[near]]] = np.nan
@@ -216,17 +220,18 @@ def _apart(
     normal: FloatArray,
     move: FloatArray,
     geometry: bool,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, BoolArray]:
     """Core distance, normal and nearest points of pairs near contact, from the tip moved by
     ``move`` along ``normal`` (so that the cores are clearly apart, where GJK converges fast).
     A move t along u changes the distance by t·(u·n) up to t·|u − n|², with n the moved pair's
     normal; passes repeat until the normal settles. ``geometry`` also refines the points.
 
-    rotation (n,3,3), position (n,3), normal (n,3), move (n,) -> ρ, normal, a, b, and whether
-    the moved cores were apart (else the results of that row are not valid)
+    rotation (n,3,3), position (n,3), normal (n,3), move (n,) -> ρ, normal, a, b, whether the
+    moved cores were apart (else the row is not valid), and whether its normal settled
     """
     start = part.position - (position + rotation @ tip.position)
     apart = np.ones(len(move), dtype=bool)
+    settled = np.zeros(len(move), dtype=bool)
     rho = np.zeros(len(move))
     a, b = np.zeros((len(move), 3)), np.zeros((len(move), 3))
     todo = np.arange(len(move))
@@ -242,12 +247,14 @@ def _apart(
         rho[todo] = dist - t * np.einsum("ni,ni->n", u, moved_normal)
         b[todo] = b_moved - t[:, None] * u
         normal[todo] = moved_normal
-        todo = todo[(np.linalg.norm(moved_normal - u, axis=1) > APART_SETTLED) & ~still]
+        calm = np.linalg.norm(moved_normal - u, axis=1) <= APART_SETTLED
+        settled[todo[calm]] = True
+        todo = todo[~calm & ~still]
         if len(todo) == 0:
             break
     if geometry:
         a, b = _witnesses(part, tip, rotation, position, normal, rho, a, b)
-    return rho, normal, a, b, apart
+    return rho, normal, a, b, apart, settled
 
 
 def _unique_support(
@@ -401,7 +408,7 @@ def gjk(
 
     support : ``(z (k,3), rows (k,)) -> (part points, tip points)``, the support points of the
               part in z and of the tip in −z for the pairs ``rows``
-    start   : (n, 3) a first search direction (from the tip towards the part)
+    start   : (n, 3) the first search direction is −start (start: from the tip towards the part)
     cutoff  : (n,) a pair stops as soon as its distance is proven to be at least this (and
               positive); its distance is then that lower bound
     returns : distance (n,), normal (n, 3), part point (n, 3), tip point (n, 3), overlap (n,)

@@ -1,0 +1,243 @@
+"""Signed distance between a fingertip and an object part, for every tip kind × part kind.
+
+Each pair is checked outside, at contact and overlapping against two independent methods: the
+generic support-function solver on the Minkowski difference (dense directions, then local
+refinement) and a dense brute force (the hull of differences of sampled surface points). The
+reported normal must attain the optimum of the support-function formula, and the reported points
+must lie on the two surfaces, the normal's length ρ apart.
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+from test_geometry import parts_under_test, surface_in_object_frame
+
+from grasp_cli.geometry.pair_distance import pair_distance
+from grasp_cli.geometry.parts import (
+    ConvexPart,
+    EllipsoidPatch,
+    Frustum,
+    Polytope,
+    Segment,
+    Sphere,
+)
+from grasp_cli.geometry.support_distance import signed_distance_by_support
+from grasp_cli.geometry.transforms import matrix_from_rpy
+from grasp_cli.geometry.union import UnionObject
+
+RNG = np.random.default_rng(20261213)
+BOX = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+
+#: fingertips, each in its link's frame (off the link origin, and turned)
+TIPS: dict[str, ConvexPart] = {
+    "ball": Sphere(radius=1.2, position=np.array([0.2, -0.1, 0.3])),
+    "box pad": Polytope(vertices=BOX * [1.0, 0.6, 0.3], position=np.array([0.0, 0.0, 0.5])),
+    "rounded box": Polytope(
+        vertices=BOX * [0.8, 0.5, 0.2], extension=0.25, rotation=matrix_from_rpy([0.3, 0, 0.2])
+    ),
+    "capsule": Segment(ends=np.array([[0, 0, -1.0], [0, 0.2, 1.0]]), extension=0.4),
+    "frustum": Frustum(heights=(0.0, 1.5), radii=(0.9, 0.3)),
+    "ellipsoid patch": EllipsoidPatch(a=1.0, b=0.6, latitudes=(-0.8, 0.6)),
+}
+PARTS = parts_under_test(np.random.default_rng(20070101))
+#: contact points, relative to the part's size
+POINT_TOLERANCE = 1e-5
+
+PART_NAMES = [
+    "sphere",
+    "rounded sphere",
+    "frustum",
+    "cone",
+    "rounded inverted cone",
+    "box",
+    "rounded hexahedron",
+    "random polytope",
+    "ellipsoid patch",
+    "rounded ellipsoid patch",
+    "spheroid",
+]
+
+
+def placed_support(tip: ConvexPart, rotation: np.ndarray, position: np.ndarray):
+    """Support function of the tip placed at (rotation, position)."""
+
+    def h(z: np.ndarray) -> np.ndarray:
+        return np.asarray(z @ position + tip.support(z @ rotation))
+
+    return h
+
+
+def generic_rho(part, tip, rotation, position) -> tuple[float, np.ndarray]:
+    """ρ = sd(0, P − F) by the generic solver, with its normal (out of the part)."""
+    h_tip = placed_support(tip, rotation, position)
+
+    def h_diff(z: np.ndarray) -> np.ndarray:
+        return np.asarray(part.support(z) + h_tip(-z))
+
+    sd, normal = signed_distance_by_support(h_diff, np.zeros((1, 3)), samples=6000, starts=8)
+    return float(sd[0]), normal[0]
+
+
+def tip_surface(tip: ConvexPart) -> tuple[np.ndarray, float]:
+    if isinstance(tip, Segment):
+        t = np.linspace(0, 1, 400)[:, None]
+        local = tip.ends[0] + t * (tip.ends[1] - tip.ends[0])
+        return local @ tip.rotation.T + tip.position, 0.0
+    return surface_in_object_frame(tip)
+
+
+def brute_rho(part, tip, rotation, position, rng) -> tuple[float, float]:
+    """ρ from the hull of differences of sampled surface points (unrounded), minus the
+    extensions; returns the value and its sampling error bound."""
+    p_pts, p_step = surface_in_object_frame(part)
+    t_pts, t_step = tip_surface(tip)
+    p_pts = p_pts[rng.choice(len(p_pts), min(len(p_pts), 700), replace=False)]
+    t_pts = t_pts[rng.choice(len(t_pts), min(len(t_pts), 700), replace=False)]
+    t_pts = position + t_pts @ rotation.T
+    diffs = (p_pts[:, None, :] - t_pts[None, :, :]).reshape(-1, 3)
+    hull = Polytope(vertices=diffs)
+    sd, _ = hull.signed_distance(np.zeros((1, 3)))
+    # sparse samples leave gaps: the error is about the spacing of the kept samples
+    step = 4.0 * (p_step + t_step) * 30.0
+    return float(sd[0]) - part.extension - tip.extension, step
+
+
+def poses(
+    part: ConvexPart, tip: ConvexPart, rng: np.random.Generator, regime: str, n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """n tip poses around the part: ``outside`` (apart), ``inside`` (overlapping) or
+    ``contact`` (moved along the reported normal until they touch)."""
+    surface, _ = surface_in_object_frame(part)
+    centre = surface.mean(axis=0)
+    rotation = np.stack([matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3)) for _ in range(n)])
+    picks = surface[rng.integers(0, len(surface), n)]
+    scale = {"outside": 1.6, "inside": 0.85, "contact": 1.4}[regime]
+    anchor = centre + scale * (picks - centre)
+    position = anchor - rotation @ tip.position
+    if regime == "contact":
+        res = pair_distance(part, tip, rotation, position)
+        position = position - res.rho[:, None] * res.normal
+    return rotation, position
+
+
+PAIRS = [(t, p) for t in TIPS for p in range(len(PARTS))]
+
+
+@pytest.mark.parametrize("regime", ["outside", "contact", "inside"])
+@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS)
+def test_pair_distance_matches_generic_solver(tip_name: str, part_index: int, regime: str) -> None:
+    tip, part = TIPS[tip_name], PARTS[part_index]
+    rng = np.random.default_rng(zlib.crc32(f"{tip_name} {part_index} {regime}".encode()))
+    rotation, position = poses(part, tip, rng, regime, 3)
+    res = pair_distance(part, tip, rotation, position)
+    for k in range(len(position)):
+        expected, _ = generic_rho(part, tip, rotation[k], position[k])
+        assert res.rho[k] == pytest.approx(expected, abs=1e-7), (tip_name, PART_NAMES[part_index])
+        if regime == "contact":
+            assert abs(res.rho[k]) < 1e-8
+        # the normal attains the optimum: h_P(n) + h_F(−n) = −ρ
+        n = res.normal[k][None, :]
+        value = part.support(n) + placed_support(tip, rotation[k], position[k])(-n)
+        assert value[0] == pytest.approx(-res.rho[k], abs=1e-7)
+        assert np.linalg.norm(res.normal[k]) == pytest.approx(1.0, abs=1e-12)
+    # the points lie on the surfaces, ρ apart along the normal (GJK's points of a curved face
+    # are combinations of its support points: they sink below it by the chord's sagitta)
+    size = 1.0 + float(np.abs(surface_in_object_frame(part)[0]).max())
+    on_part, _ = part.signed_distance(res.part_point)
+    local_tip = np.einsum("nji,nj->ni", rotation, res.tip_point - position)
+    on_tip, _ = tip.signed_distance(local_tip)
+    np.testing.assert_allclose(on_part, 0.0, atol=POINT_TOLERANCE * size)
+    np.testing.assert_allclose(on_tip, 0.0, atol=POINT_TOLERANCE * size)
+    gap = np.einsum("ni,ni->n", res.tip_point - res.part_point, res.normal)
+    np.testing.assert_allclose(gap, res.rho, atol=POINT_TOLERANCE * size)
+    apart = res.rho > -1e-9  # apart or touching: the points face each other along the normal
+    np.testing.assert_allclose(
+        (res.tip_point - res.part_point)[apart],
+        res.rho[apart, None] * res.normal[apart],
+        atol=POINT_TOLERANCE * size,
+    )
+
+
+@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS[::3])
+def test_pair_distance_matches_brute_force(tip_name: str, part_index: int) -> None:
+    tip, part = TIPS[tip_name], PARTS[part_index]
+    rng = np.random.default_rng(part_index)
+    for regime in ("outside", "inside"):
+        rotation, position = poses(part, tip, rng, regime, 1)
+        res = pair_distance(part, tip, rotation, position)
+        brute, step = brute_rho(part, tip, rotation[0], position[0], rng)
+        # the sampled hull lies inside the true difference: ρ_brute ≥ ρ, by at most the gaps
+        assert res.rho[0] <= brute + 1e-9
+        assert res.rho[0] >= brute - step
+
+
+def test_ball_tip_and_ball_part_take_the_closed_forms() -> None:
+    """A ball on either side is the point distance to the other set; GJK on an ellipsoid patch
+    shaped as the same ball agrees with it."""
+    ball_shape = EllipsoidPatch(a=1.2, b=1.2, position=np.array([0.2, -0.1, 0.3]))
+    rng = np.random.default_rng(7)
+    for part in PARTS:
+        if isinstance(part, Sphere):
+            continue
+        for regime in ("outside", "contact", "inside"):
+            rotation, position = poses(part, TIPS["ball"], rng, regime, 4)
+            closed = pair_distance(part, TIPS["ball"], rotation, position)
+            general = pair_distance(part, ball_shape, rotation, position)
+            np.testing.assert_allclose(general.rho, closed.rho, atol=1e-8)
+            out = closed.rho > 1e-6
+            tol = POINT_TOLERANCE * 10.0
+            np.testing.assert_allclose(general.normal[out], closed.normal[out], atol=tol)
+            np.testing.assert_allclose(general.part_point[out], closed.part_point[out], atol=tol)
+
+
+def test_sign_only_and_cutoff_keep_the_sign() -> None:
+    part, tip = PARTS[2], TIPS["box pad"]
+    rng = np.random.default_rng(3)
+    rot_out, pos_out = poses(part, tip, rng, "outside", 20)
+    rot_in, pos_in = poses(part, tip, rng, "inside", 20)
+    rotation, position = np.concatenate([rot_out, rot_in]), np.concatenate([pos_out, pos_in])
+    exact = pair_distance(part, tip, rotation, position)
+    quick = pair_distance(part, tip, rotation, position, cutoff=1e-6, sign_only=True)
+    np.testing.assert_array_equal(np.sign(quick.rho), np.sign(exact.rho))
+    deep = exact.rho < 0
+    assert np.all(np.isneginf(quick.rho[deep]) | (quick.rho[deep] < 0))
+    # below the cutoff exact, above it a lower bound that is itself above the cutoff
+    near = exact.rho < 1e-6
+    np.testing.assert_allclose(quick.rho[near & ~deep], exact.rho[near & ~deep], atol=1e-9)
+    assert np.all(quick.rho[~near] <= exact.rho[~near] + 1e-12)
+    assert np.all(quick.rho[~near] >= 1e-6)
+
+
+def test_union_tip_distance_is_the_nearest_part() -> None:
+    obj = UnionObject(tuple(PARTS[:4]))
+    tip = TIPS["capsule"]
+    rng = np.random.default_rng(11)
+    rotation = np.stack([matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3)) for _ in range(60)])
+    position = rng.uniform(-8, 8, (60, 3))
+    rho, normal, point, which = obj.tip_distance(tip, rotation, position)
+    each = np.stack([pair_distance(p, tip, rotation, position).rho for p in obj.parts])
+    np.testing.assert_allclose(rho, each.min(axis=0), atol=1e-10)
+    np.testing.assert_array_equal(which, np.argmin(each, axis=0))
+    cut, _, _, _ = obj.tip_distance(tip, rotation, position, cutoff=0.5)
+    below = rho < 0.5
+    np.testing.assert_allclose(cut[below], rho[below], atol=1e-10)
+    assert np.all(cut[~below] >= 0.5) and np.all(cut[~below] <= rho[~below] + 1e-12)
+
+
+def test_box_pad_flat_on_a_face_reports_a_point_of_the_patch() -> None:
+    """A pad pressed flat on a box face: the normal is the face normal and the contact point
+    lies in the overlap of the two faces (the contact is a patch; one point of it is kept)."""
+    box = Polytope(vertices=BOX * 2.0)
+    pad = Polytope(vertices=BOX * [0.5, 0.5, 0.1])
+    rotation = np.eye(3)[None]
+    for gap in (0.3, 0.0, -0.05):
+        position = np.array([[0.7, -0.4, 2.1 + gap]])
+        res = pair_distance(box, pad, rotation, position)
+        assert res.rho[0] == pytest.approx(gap, abs=1e-12)
+        np.testing.assert_allclose(res.normal[0], [0, 0, 1], atol=1e-12)
+        assert res.part_point[0, 2] == pytest.approx(2.0, abs=1e-12)
+        assert abs(res.part_point[0, 0] - 0.7) <= 0.5 + 1e-9
+        assert abs(res.part_point[0, 1] + 0.4) <= 0.5 + 1e-9
