@@ -67,8 +67,8 @@ class _Basis:
         rhs : (k, 6) balance right-hand sides (−w) -> ok (k,) bool, sigma (k,) float
         """
         x = self.inverse[:, :6] @ rhs.T  # (m, k)
-        eps = tol.basis_feasibility * (1.0 + np.max(np.abs(x), axis=0))
-        ok = np.all(x >= -eps, axis=0)
+        eps = tol.basis_feasibility * (1.0 + np.abs(x).max(axis=0))
+        ok = (x >= -eps).all(axis=0)
         sigma = x[self.sigma_position] if self.sigma_position >= 0 else np.zeros(len(rhs))
         return ok, np.maximum(sigma, 0.0)
 
@@ -85,18 +85,29 @@ def _factor(std: FloatArray, cost: FloatArray, basic: IntArray) -> _Basis | None
 def _checked(
     std: FloatArray, cost: FloatArray, basic: IntArray, inverse: FloatArray
 ) -> _Basis | None:
-    """The basis with this inverse, if the inverse is accurate and the basis dual feasible."""
-    if not np.all(np.isfinite(inverse)):
+    """The basis with this inverse, if the inverse is accurate and the basis dual feasible.
+
+    The last column of ``cost`` before the slacks is σ (the only column with a cost)."""
+    if not np.isfinite(inverse).all():
         return None
-    if np.max(np.abs(inverse @ std[:, basic] - np.eye(len(basic)))) > 1e-9:
+    product = inverse @ std[:, basic]
+    product.flat[:: len(basic) + 1] -= 1.0
+    if np.abs(product).max() > 1e-9:
         return None  # too ill-conditioned to trust; HiGHS will be asked instead
-    y = cost[basic] @ inverse
-    reduced = cost - y @ std
-    reduced[basic] = 0.0
-    if np.min(reduced) < -tol.basis_feasibility * (1.0 + float(np.max(np.abs(y)))):
-        return None
-    where = np.flatnonzero(basic == len(cost) - 1 - (std.shape[0] - 6))
-    return _Basis(basic=basic, inverse=inverse, sigma_position=int(where[0]) if len(where) else -1)
+    position = _sigma_position(basic, std)
+    if position >= 0:  # σ has the only cost: the duals are its row of the inverse
+        y = inverse[position]
+        reduced = cost - y @ std
+        reduced[basic] = 0.0
+        if reduced.min() < -tol.basis_feasibility * (1.0 + float(np.abs(y).max())):
+            return None
+    return _Basis(basic=basic, inverse=inverse, sigma_position=position)
+
+
+def _sigma_position(basic: IntArray, std: FloatArray) -> int:
+    """Where σ (the last structural column) is among the basic variables, or −1."""
+    where = (basic == std.shape[1] - 1 - (std.shape[0] - 6)).nonzero()[0]
+    return int(where[0]) if len(where) else -1
 
 
 @dataclass(frozen=True)
@@ -234,33 +245,39 @@ class SigmaProgram:
         Only the right-hand side changed, so the last optimal basis is dual feasible and a few
         pivots (the leaving variable is the most negative basic one, the entering one wins the
         dual ratio test) usually reach the new optimum: much cheaper than a call into HiGHS for
-        a 10-row LP. The inverse is updated in product form; the result is accepted only if that
-        inverse still matches the basis matrix (to 1e−9) and the basis is dual feasible. Any
-        trouble (no entering variable, a tiny pivot, too many pivots) returns None: HiGHS decides.
+        a 10-row LP. The inverse, the basic values and the reduced costs are updated in product
+        form; the result is accepted only if the inverse still matches the basis matrix (to
+        1e−9) and the basis is dual feasible, both recomputed from scratch. Any trouble (no
+        entering variable, a tiny pivot, too many pivots) returns None: HiGHS decides.
         """
-        b = np.r_[rhs, np.zeros(self.std.shape[0] - 6)]
+        std = self.std
         basic, inverse = start.basic.copy(), start.inverse.copy()
-        nonbasic = np.ones(self.std.shape[1], dtype=bool)
+        nonbasic = np.ones(std.shape[1], dtype=bool)
         nonbasic[basic] = False
+        x = inverse[:, :6] @ rhs
+        position = start.sigma_position
+        reduced = self.cost - inverse[position] @ std if position >= 0 else self.cost.copy()
         for _ in range(MAX_PIVOTS):
-            x = inverse @ b
-            leave = int(np.argmin(x))
-            if x[leave] >= -tol.basis_feasibility * (1.0 + float(np.max(np.abs(x)))):
+            leave = int(x.argmin())
+            if x[leave] >= -tol.basis_feasibility * (1.0 + float(np.abs(x).max())):
                 # optimal for this sample if the updated inverse is still accurate and the
                 # basis dual feasible: both checked, not assumed
-                return _checked(self.std, self.cost, basic, inverse)
-            alpha = inverse[leave] @ self.std
-            candidates = np.flatnonzero(nonbasic & (alpha < -1e-12))
+                return _checked(std, self.cost, basic, inverse)
+            alpha = inverse[leave] @ std
+            candidates = (nonbasic & (alpha < -1e-12)).nonzero()[0]
             if len(candidates) == 0:
                 return None  # the sample looks infeasible: HiGHS confirms
-            reduced = self.cost - (self.cost[basic] @ inverse) @ self.std
             ratios = np.maximum(reduced[candidates], 0.0) / -alpha[candidates]
-            enter = int(candidates[np.argmin(ratios)])
-            column = inverse @ self.std[:, enter]
-            if abs(column[leave]) < 1e-9 * (1.0 + float(np.max(np.abs(column)))):
+            enter = int(candidates[ratios.argmin()])
+            column = inverse @ std[:, enter]
+            if abs(column[leave]) < 1e-9 * (1.0 + float(np.abs(column).max())):
                 return None  # a pivot this small would wreck the inverse: HiGHS decides
+            step = x[leave] / column[leave]
+            x -= step * column
+            x[leave] = step
+            reduced -= (reduced[enter] / alpha[enter]) * alpha
             pivot_row = inverse[leave] / column[leave]
-            inverse -= np.outer(column, pivot_row)
+            inverse -= column[:, None] * pivot_row
             inverse[leave] = pivot_row
             nonbasic[basic[leave]], nonbasic[enter] = True, False
             basic[leave] = enter
