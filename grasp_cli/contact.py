@@ -45,18 +45,34 @@ def edge_wrenches(
     (projected on the tangent plane) so the pyramid's turn about the normal is reproducible.
     """
     o, t = tangent_frames(normals, hints)
-    columns, owner = [], []
-    for i, edges in enumerate(friction.edges):
-        angle = 2.0 * np.pi * np.arange(1, edges + 1) / edges
-        mu, limit = friction.mu[i], friction.force_limit[i]
+    edges = np.asarray(friction.edges)
+    starts = np.r_[0, np.cumsum(edges)]
+    matrix = np.empty((6, int(starts[-1])))
+    for count in np.unique(edges):  # contacts with the same pyramid, together
+        group = np.flatnonzero(edges == count)
+        angle = 2.0 * np.pi * np.arange(1, count + 1) / count
+        mu = friction.mu[group][:, None, None]
+        limit = friction.force_limit[group][:, None, None]
         force = limit * (
-            normals[i] + mu * np.cos(angle)[:, None] * o[i] + mu * np.sin(angle)[:, None] * t[i]
-        )  # (l, 3)
-        columns.append(np.hstack([force, np.cross(points[i], force)]))
-        owner.append(np.full(edges, i))
+            normals[group, None, :]
+            + mu * np.cos(angle)[None, :, None] * o[group, None, :]
+            + mu * np.sin(angle)[None, :, None] * t[group, None, :]
+        )  # (g, l, 3)
+        p = points[group, None, :]
+        moment = np.stack(
+            [
+                p[..., 1] * force[..., 2] - p[..., 2] * force[..., 1],
+                p[..., 2] * force[..., 0] - p[..., 0] * force[..., 2],
+                p[..., 0] * force[..., 1] - p[..., 1] * force[..., 0],
+            ],
+            axis=-1,
+        )
+        columns = (starts[group][:, None] + np.arange(count)).ravel()
+        matrix[:3, columns] = force.reshape(-1, 3).T
+        matrix[3:, columns] = moment.reshape(-1, 3).T
     return EdgeWrenches(
-        matrix=np.vstack(columns).T,
-        owner=np.concatenate(owner),
+        matrix=matrix,
+        owner=np.repeat(np.arange(len(points)), edges),
         contacts=len(points),
         diagnosis=diagnose(points, friction),
     )
