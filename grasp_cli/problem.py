@@ -106,7 +106,14 @@ def shape_part(model: Shape | BallTip, name: str) -> ConvexPart:
         )
     if isinstance(model, EllipsoidPatchShape):
         lat = (model.latitude.lo, model.latitude.hi)
-        return EllipsoidPatch(a=model.a, b=model.b, latitudes=lat, extension=extension, **placed)  # type: ignore[arg-type]
+        return EllipsoidPatch(
+            a=model.a,
+            b=model.b,
+            a_y=model.a_y,
+            latitudes=lat,
+            extension=extension,
+            **placed,  # type: ignore[arg-type]
+        )
     if isinstance(model, BoxShape):
         half = 0.5 * np.array(model.size)
         corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])

@@ -195,12 +195,14 @@ class LatitudeRange(_Model):
 
 
 class EllipsoidPatchShape(_ShapeBase):
-    """The ellipsoid ρ²/a² + z²/b² ≤ 1 cut by the planes at parametric latitudes lo and hi
-    (z = b sin γ): a barrel with flat ends. Without ``latitude``, the whole spheroid."""
+    """The ellipsoid x²/a² + y²/a_y² + z²/b² ≤ 1 cut by the planes at parametric latitudes lo and
+    hi (z = b sin γ): a barrel with flat ends. Without ``latitude``, the whole ellipsoid; without
+    ``a_y``, one of revolution (a_y = a, the paper's case)."""
 
     kind: Literal["ellipsoid_patch"]
-    a: Positive = Field(description="semi-axis in the part's x and y")
+    a: Positive = Field(description="semi-axis along the part's x (and y, without a_y)")
     b: Positive = Field(description="semi-axis along the part's z")
+    a_y: Positive | None = Field(None, description="semi-axis along the part's y, if not a")
     latitude: LatitudeRange = LatitudeRange()
 
 

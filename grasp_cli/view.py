@@ -242,7 +242,8 @@ def _size(part: ConvexPart) -> str:
         )
     if isinstance(part, EllipsoidPatch):
         return (
-            f"a {part.a:g}, b {part.b:g}, latitude [{_angle(part.latitudes[0])}, "
+            f"a {part.a:g}{f', a_y {part.a_y:g}' if part.triaxial else ''}, b {part.b:g}, "
+            f"latitude [{_angle(part.latitudes[0])}, "
             f"{_angle(part.latitudes[1])}]"
         )
     if isinstance(part, Polytope):

@@ -46,16 +46,21 @@ def frustum_surface(heights: tuple[float, float], radii: tuple[float, float], n:
 
 
 def ellipsoid_patch_surface(part: EllipsoidPatch, n: int = 500) -> np.ndarray:
+    a_y = part.a if part.a_y is None else part.a_y
     g = np.linspace(*part.latitudes, n)[:, None]
     a = np.linspace(0, 2 * np.pi, 2 * n, endpoint=False)[None, :]
-    r = np.broadcast_to(part.a * np.cos(g), (n, 2 * n))
+    c = np.broadcast_to(np.cos(g), (n, 2 * n))
     band = np.stack(
-        [r * np.cos(a), r * np.sin(a), np.broadcast_to(part.b * np.sin(g), r.shape)], -1
+        [part.a * c * np.cos(a), a_y * c * np.sin(a), np.broadcast_to(part.b * np.sin(g), c.shape)],
+        -1,
     )
     caps = []
-    for z_k, r_k in part.cuts:
-        s = np.broadcast_to(np.sqrt(np.linspace(0, 1, n // 2))[:, None] * r_k, (n // 2, 2 * n))
-        caps.append(np.stack([s * np.cos(a), s * np.sin(a), np.full(s.shape, z_k)], -1))
+    for (z_k, _), gamma in zip(part.cuts, part.latitudes, strict=True):
+        s = np.broadcast_to(np.sqrt(np.linspace(0, 1, n // 2))[:, None], (n // 2, 2 * n))
+        s = s * np.cos(gamma)
+        caps.append(
+            np.stack([part.a * s * np.cos(a), a_y * s * np.sin(a), np.full(s.shape, z_k)], -1)
+        )
     return np.vstack([band.reshape(-1, 3), *(c.reshape(-1, 3) for c in caps)])
 
 
@@ -102,9 +107,10 @@ def inside_unrounded(part: ConvexPart, points: np.ndarray) -> np.ndarray:
         return (z >= z0) & (z <= z1) & (np.hypot(local[:, 0], local[:, 1]) <= r0 + frac * (r1 - r0))
     if isinstance(part, EllipsoidPatch):
         (z_lo, _), (z_hi, _) = part.cuts
-        rho2 = local[:, 0] ** 2 + local[:, 1] ** 2
-        z = local[:, 2]
-        return (rho2 / part.a**2 + z**2 / part.b**2 <= 1) & (z >= z_lo) & (z <= z_hi)
+        a_y = part.a if part.a_y is None else part.a_y
+        x, y, z = local.T
+        inside = (x / part.a) ** 2 + (y / a_y) ** 2 + (z / part.b) ** 2 <= 1
+        return inside & (z >= z_lo) & (z <= z_hi)
     assert isinstance(part, Polytope)
     return Delaunay(part._hull_vertices).find_simplex(local) >= 0
 
@@ -138,7 +144,13 @@ def parts_under_test(rng: np.random.Generator) -> list[ConvexPart]:
         EllipsoidPatch(a=1.0, b=2.0, latitudes=(-np.pi / 6, np.pi / 6), **random_pose(rng)),
         EllipsoidPatch(a=3.0, b=1.5, latitudes=(-1.2, 0.4), extension=0.3, **random_pose(rng)),
         EllipsoidPatch(a=2.0, b=2.5, **random_pose(rng)),  # a whole spheroid
+        # three distinct semi-axes
+        EllipsoidPatch(a=3.0, a_y=1.8, b=1.2, latitudes=(-0.7, 0.9), **random_pose(rng)),
+        EllipsoidPatch(a=1.5, a_y=2.5, b=2.0, extension=0.3, **random_pose(rng)),
     ]
+
+
+PART_COUNT = 13
 
 
 def query_points(part: ConvexPart, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -150,7 +162,7 @@ def query_points(part: ConvexPart, rng: np.random.Generator, n: int) -> np.ndarr
     return picks + scale * (picks - centre)
 
 
-@pytest.mark.parametrize("index", range(11))
+@pytest.mark.parametrize("index", range(PART_COUNT))
 def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     rng = np.random.default_rng(100 + index)
     part = parts_under_test(rng)[index]
@@ -172,7 +184,7 @@ def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     assert np.allclose(np.linalg.norm(normal, axis=1), 1.0)
 
 
-@pytest.mark.parametrize("index", range(11))
+@pytest.mark.parametrize("index", range(PART_COUNT))
 def test_support_function_matches_surface_samples(index: int) -> None:
     rng = np.random.default_rng(200 + index)
     part = parts_under_test(rng)[index]
@@ -211,7 +223,7 @@ def test_frustum_points_on_the_axis() -> None:
     np.testing.assert_allclose(generic, sd, atol=1e-8)
 
 
-@pytest.mark.parametrize("index", range(11))
+@pytest.mark.parametrize("index", range(PART_COUNT))
 def test_ball_at_contact_has_zero_gap(index: int) -> None:
     """A ball of radius r centred at surface point + r·normal touches: sd = r exactly."""
     rng = np.random.default_rng(300 + index)
@@ -295,3 +307,23 @@ def test_union_takes_the_nearest_part() -> None:
 def test_degenerate_polytopes_are_rejected(vertices: np.ndarray) -> None:
     with pytest.raises(InputError, match="vertices"):
         Polytope(name="p", vertices=vertices)
+
+
+def test_triaxial_formulas_reduce_to_the_spheroid() -> None:
+    """The three-semi-axis code (Eberly in 3-D, caps as filled ellipses) on a spheroid agrees with
+    the meridian-plane code of the paper's case."""
+    rng = np.random.default_rng(77)
+    e = EllipsoidPatch(a=2.0, b=3.0, latitudes=(-0.6, 1.0))
+    points = rng.normal(size=(400, 3)) * 3.0
+    points[:20, :2] = 0.0  # on the axis
+    sd, normal = e._local_signed_distance(points)
+    sd3, normal3 = e._triaxial_signed_distance(points)
+    np.testing.assert_allclose(sd3, sd, atol=1e-12)
+    off_axis = np.hypot(points[:, 0], points[:, 1]) > 1e-9
+    np.testing.assert_allclose(normal3[off_axis], normal[off_axis], atol=1e-9)
+    z = rng.normal(size=(400, 3))
+    np.testing.assert_allclose(e._triaxial_support(z), e._local_support(z), atol=1e-12)
+    z_unit = z / np.linalg.norm(z, axis=1, keepdims=True)
+    np.testing.assert_allclose(
+        e._triaxial_support_point(z_unit), e._local_support_point(z_unit), atol=1e-9
+    )

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from test_geometry import parts_under_test
+from test_geometry import PART_COUNT, parts_under_test
 from typer.testing import CliRunner
 
 from grasp_cli.cli import app
@@ -21,7 +21,7 @@ from grasp_cli.scenario import load_scenario
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
-@pytest.mark.parametrize("index", range(11))
+@pytest.mark.parametrize("index", range(PART_COUNT))
 def test_support_points_touch_the_support_plane(index: int) -> None:
     part = parts_under_test(np.random.default_rng(400 + index))[index]
     z = fibonacci_directions(200) * 3.0

@@ -58,6 +58,8 @@ PART_NAMES = [
     "ellipsoid patch",
     "rounded ellipsoid patch",
     "spheroid",
+    "triaxial ellipsoid patch",
+    "rounded triaxial ellipsoid",
 ]
 
 

@@ -55,3 +55,90 @@ def nearest_on_ellipse(e0: float, e1: float, y0: FloatArray, y1: FloatArray) -> 
         x1 = np.where(inner, e1 * np.sqrt(np.clip(1.0 - np.minimum(ratio, 1.0) ** 2, 0, 1)), 0.0)
         out[on_x, 0], out[on_x, 1] = x0, x1
     return out
+
+
+def _root3(r: FloatArray, z: FloatArray, g: FloatArray) -> FloatArray:
+    """The s where Σ (r_i z_i/(s + r_i))² = 1, bracketed in [z_2 − 1, |r·z| − 1] (r_2 = 1).
+
+    r : (3,), z : (n, 3) -> (n,)
+    """
+    n = r * z
+    lo = z[:, 2] - 1.0
+    hi = np.where(g < 0, 0.0, np.linalg.norm(n, axis=1) - 1.0)
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        value = np.sum((n / (mid[:, None] + r)) ** 2, axis=1) - 1.0
+        lo = np.where(value > 0, mid, lo)
+        hi = np.where(value > 0, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def nearest_on_ellipsoid(e: tuple[float, float, float], y: FloatArray) -> FloatArray:
+    """Nearest points on the ellipsoid Σ x_i²/e_i² = 1 (e0 ≥ e1 ≥ e2) to points y ≥ 0.
+
+    Eberly's method: a monotone equation in one parameter in general position; a coordinate
+    that is 0 reduces the problem to an ellipse, or (in the plane y2 = 0, near the centre) to the
+    point above the plane where the normal passes through y. y : (n, 3) ≥ 0 -> (n, 3)
+    """
+    e0, e1, e2 = e
+    out = np.zeros_like(y)
+    y0, y1, y2 = y[:, 0], y[:, 1], y[:, 2]
+    general = (y0 > 0) & (y1 > 0) & (y2 > 0)
+    if np.any(general):
+        z = y[general] / np.asarray(e)
+        g = np.sum(z * z, axis=1) - 1.0
+        r = np.array([(e0 / e2) ** 2, (e1 / e2) ** 2, 1.0])
+        s = _root3(r, z, g)
+        out[general] = r * y[general] / (s[:, None] + r)
+    # y0 = 0 (y1, y2 > 0): the ellipse in the (y, z) plane
+    yz = (y0 <= 0) & (y1 > 0) & (y2 > 0)
+    if np.any(yz):
+        out[yz, 1:] = nearest_on_ellipse(e1, e2, y1[yz], y2[yz])
+    # y1 = 0, y2 > 0: the ellipse in the (x, z) plane (the z axis included)
+    xz = (y1 <= 0) & (y2 > 0)
+    if np.any(xz):
+        q = nearest_on_ellipse(e0, e2, y0[xz], y2[xz])
+        out[xz, 0], out[xz, 2] = q[:, 0], q[:, 1]
+    flat = y2 <= 0
+    if np.any(flat):
+        d0, d1 = e0 * e0 - e2 * e2, e1 * e1 - e2 * e2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a0 = np.where(d0 > 0, e0 * y0[flat] / d0, np.inf)
+            a1 = np.where(d1 > 0, e1 * y1[flat] / d1, np.inf)
+        discr = 1.0 - a0 * a0 - a1 * a1
+        above = (a0 < 1.0) & (a1 < 1.0) & (discr > 0)
+        q = nearest_on_ellipse(e0, e1, y0[flat], y1[flat])
+        rows = np.flatnonzero(flat)
+        out[rows, 0] = np.where(above, e0 * np.where(above, a0, 0.0), q[:, 0])
+        out[rows, 1] = np.where(above, e1 * np.where(above, a1, 0.0), q[:, 1])
+        out[rows, 2] = np.where(above, e2 * np.sqrt(np.where(above, discr, 0.0)), 0.0)
+    return _polish(np.asarray(e), y, out)
+
+
+def _polish(e: FloatArray, y: FloatArray, x: FloatArray, steps: int = 3) -> FloatArray:
+    """Newton steps on the nearest-point conditions x − y + λ D x = 0, Σ x_i²/e_i² = 1
+    (D = diag(2/e²)). Near the minor axis the bisection's parameter is ill-conditioned (x_i =
+    y_i/(s + 1) with s + 1 small); a few steps from its answer restore full precision.
+
+    e : (3,), y, x : (n, 3) -> (n, 3)
+    """
+    d = 2.0 / e**2
+    grad = d * x
+    # the multiplier that best fits the first condition at the start
+    lam = np.einsum("ni,ni->n", y - x, grad) / np.maximum(np.einsum("ni,ni->n", grad, grad), 1e-300)
+    for _ in range(steps):
+        grad = d * x
+        jac = np.zeros((len(x), 4, 4))
+        jac[:, [0, 1, 2], [0, 1, 2]] = 1.0 + lam[:, None] * d
+        jac[:, :3, 3] = grad
+        jac[:, 3, :3] = grad
+        residual = np.concatenate(
+            [x - y + lam[:, None] * grad, (np.sum(x * x / e**2, axis=1) - 1.0)[:, None]], axis=1
+        )
+        ok = np.abs(np.linalg.det(jac)) > 1e-300
+        step = np.zeros_like(residual)
+        if np.any(ok):
+            step[ok] = np.linalg.solve(jac[ok], residual[ok][..., None])[..., 0]
+        x = x - step[:, :3]
+        lam = lam - step[:, 3]
+    return x

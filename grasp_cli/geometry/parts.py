@@ -21,7 +21,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.ellipse import nearest_on_ellipse
+from grasp_cli.geometry.ellipse import nearest_on_ellipse, nearest_on_ellipsoid
 from grasp_cli.geometry.polygon import polygon_signed_distance
 from grasp_cli.geometry.triangles import closest_points_on_triangles
 from grasp_cli.tolerances import tol
@@ -258,14 +258,25 @@ class Polytope(ConvexPart):
 
 @dataclass(frozen=True, kw_only=True)
 class EllipsoidPatch(ConvexPart):
-    """The part of the ellipsoid ρ²/a² + z²/b² ≤ 1 between the parametric latitudes
+    """The part of the ellipsoid x²/a² + y²/a_y² + z²/b² ≤ 1 between the parametric latitudes
     ``latitudes[0] ≤ γ ≤ latitudes[1]`` (the planes z = b sin γ), i.e. the convex hull of that band
-    of the ellipsoid's surface: a barrel with flat ends when the cuts are inside (−π/2, π/2)."""
+    of the ellipsoid's surface: a barrel with flat ends when the cuts are inside (−π/2, π/2).
+    Without ``a_y`` (the paper's case) the ellipsoid is one of revolution, a_y = a."""
 
-    a: float  # semi-axis in x and y
+    a: float  # semi-axis in x (and y when a_y is None)
     b: float  # semi-axis in z
     latitudes: tuple[float, float] = (-np.pi / 2, np.pi / 2)
+    a_y: float | None = None  # semi-axis in y, when it differs from a
     kind: str = "ellipsoid_patch"
+
+    @property
+    def triaxial(self) -> bool:
+        return self.a_y is not None and self.a_y != self.a
+
+    def _xy_norm(self, z: FloatArray) -> FloatArray:
+        """sqrt(a² z_x² + a_y² z_y²): the in-plane part of the support. z : (n, 3) -> (n,)"""
+        a_y = self.a if self.a_y is None else self.a_y
+        return np.asarray(np.hypot(self.a * z[:, 0], a_y * z[:, 1]), dtype=np.float64)
 
     @property
     def cuts(self) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -277,6 +288,8 @@ class EllipsoidPatch(ConvexPart):
         )
 
     def _local_support(self, z: FloatArray) -> FloatArray:
+        if self.triaxial:
+            return self._triaxial_support(z)
         rho = np.hypot(z[:, 0], z[:, 1])
         a, b = self.a, self.b
         norm = np.sqrt((a * rho) ** 2 + (b * z[:, 2]) ** 2)
@@ -288,6 +301,8 @@ class EllipsoidPatch(ConvexPart):
         return np.asarray(np.where(on_band, norm, rims), dtype=np.float64)
 
     def _local_support_point(self, z: FloatArray) -> FloatArray:
+        if self.triaxial:
+            return self._triaxial_support_point(z)
         rho = np.hypot(z[:, 0], z[:, 1])
         a, b = self.a, self.b
         norm = np.sqrt((a * rho) ** 2 + (b * z[:, 2]) ** 2)
@@ -306,6 +321,8 @@ class EllipsoidPatch(ConvexPart):
         return np.stack([r_pt * ex, r_pt * ey, z_pt], axis=1)
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        if self.triaxial:
+            return self._triaxial_signed_distance(points)
         rho = np.hypot(points[:, 0], points[:, 1])
         z = points[:, 2]
         a, b = self.a, self.b
@@ -355,3 +372,89 @@ class EllipsoidPatch(ConvexPart):
         ex = np.where(on_axis, 1.0, points[:, 0] / safe_rho)
         ey = np.where(on_axis, 0.0, points[:, 1] / safe_rho)
         return sd, np.stack([n2[:, 0] * ex, n2[:, 0] * ey, n2[:, 1]], axis=1)
+
+    # --- three distinct semi-axes: the same formulas without the meridian-plane reduction ---
+
+    def _triaxial_support(self, z: FloatArray) -> FloatArray:
+        xy = self._xy_norm(z)
+        norm = np.hypot(xy, self.b * z[:, 2])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            height = np.where(norm > 0, self.b * self.b * z[:, 2] / norm, 0.0)
+        lo, hi = self.latitudes
+        (z_lo, _), (z_hi, _) = self.cuts
+        rims = np.maximum(np.cos(lo) * xy + z_lo * z[:, 2], np.cos(hi) * xy + z_hi * z[:, 2])
+        on_band = (height >= z_lo) & (height <= z_hi)
+        return np.asarray(np.where(on_band, norm, rims), dtype=np.float64)
+
+    def _triaxial_support_point(self, z: FloatArray) -> FloatArray:
+        a_y = self.a if self.a_y is None else self.a_y
+        scaled = np.stack([self.a**2 * z[:, 0], a_y**2 * z[:, 1], self.b**2 * z[:, 2]], axis=1)
+        xy = self._xy_norm(z)
+        norm = np.hypot(xy, self.b * z[:, 2])
+        band = scaled / np.where(norm > 0, norm, 1.0)[:, None]
+        lo, hi = self.latitudes
+        (z_lo, _), (z_hi, _) = self.cuts
+        upper = np.cos(hi) * xy + z_hi * z[:, 2] >= np.cos(lo) * xy + z_lo * z[:, 2]
+        cos_g, z_rim = np.where(upper, np.cos(hi), np.cos(lo)), np.where(upper, z_hi, z_lo)
+        safe = np.where(xy > 1e-12, xy, 1.0)
+        scale = np.where(xy > 1e-12, cos_g / safe, 0.0)  # straight up or down: the cap's centre
+        rim = np.stack([scaled[:, 0] * scale, scaled[:, 1] * scale, z_rim], axis=1)
+        on_band = (band[:, 2] >= z_lo) & (band[:, 2] <= z_hi)
+        return np.asarray(np.where(on_band[:, None], band, rim))
+
+    def _triaxial_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        semi = np.array([self.a, self.a if self.a_y is None else self.a_y, self.b])
+        order = np.argsort(-semi, kind="stable")  # Eberly's method wants e0 ≥ e1 ≥ e2
+        e = tuple(float(v) for v in semi[order])
+        near = np.empty_like(points)
+        near[:, order] = nearest_on_ellipsoid(e, np.abs(points[:, order]))  # type: ignore[arg-type]
+        near = np.copysign(near, points)
+        offset = points - near
+        d_e = np.linalg.norm(offset, axis=1)
+        grad = near / semi**2
+        grad /= np.maximum(np.linalg.norm(grad, axis=1, keepdims=True), 1e-300)
+        z = points[:, 2]
+        inside_e = np.sum((points / semi) ** 2, axis=1) <= 1.0
+        (z_lo, _), (z_hi, _) = self.cuts
+        n = len(points)
+        rows = np.arange(n)
+        up, down = np.tile([0.0, 0.0, 1.0], (n, 1)), np.tile([0.0, 0.0, -1.0], (n, 1))
+        # inside: the least of the depths in the ellipsoid and in the slab
+        depths = np.stack([d_e, z - z_lo, z_hi - z], axis=1)
+        which = np.argmin(depths, axis=1)
+        inner = np.stack([grad, down, up], axis=1)[rows, which]
+        # outside: the nearest of the band (where the ellipsoid's nearest point lies on it) and
+        # the two caps (filled ellipses)
+        candidates, nearest = (
+            [np.where(~inside_e & (near[:, 2] >= z_lo) & (near[:, 2] <= z_hi), d_e, np.inf)],
+            [near],
+        )
+        for (z_k, _), gamma in zip(self.cuts, self.latitudes, strict=True):
+            cap = self._cap_nearest(points, z_k, float(np.cos(gamma)), semi)
+            candidates.append(np.linalg.norm(points - cap, axis=1))
+            nearest.append(cap)
+        cand = np.stack(candidates, axis=1)
+        pick = np.argmin(cand, axis=1)
+        d_out = cand[rows, pick]
+        off = points - np.stack(nearest, axis=1)[rows, pick]
+        fallback = np.stack([grad, down, up], axis=1)[rows, pick]
+        far = d_out > tol.zero_length
+        out_normal = np.where(far[:, None], off / np.where(far, d_out, 1.0)[:, None], fallback)
+        inside = inside_e & (z >= z_lo) & (z <= z_hi)
+        sd = np.where(inside, -depths[rows, which], d_out)
+        return sd, np.where(inside[:, None], inner, out_normal)
+
+    def _cap_nearest(
+        self, points: FloatArray, z_k: float, cos_g: float, semi: FloatArray
+    ) -> FloatArray:
+        """Nearest points of the cap at height z_k: the filled ellipse with semi-axes
+        cos γ·(a, a_y). points : (n, 3) -> (n, 3)"""
+        ex, ey = cos_g * semi[0], cos_g * semi[1]
+        x, y = points[:, 0], points[:, 1]
+        if ex <= 0 or ey <= 0:  # a cut at a pole: the cap is a point
+            return np.tile([0.0, 0.0, z_k], (len(points), 1))
+        inside = (x / ex) ** 2 + (y / ey) ** 2 <= 1.0
+        edge = nearest_on_ellipse(ex, ey, np.abs(x), np.abs(y))
+        px = np.where(inside, x, np.copysign(edge[:, 0], x))
+        py = np.where(inside, y, np.copysign(edge[:, 1], y))
+        return np.stack([px, py, np.full(len(points), z_k)], axis=1)
