@@ -168,9 +168,30 @@ def write_atomic(path: Path, content: str | bytes) -> None:
         raise
 
 
-def json_text(document: Any) -> str:
-    """The JSON form of every file the tool writes: indented, UTF-8, a final newline."""
-    return json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+def json_text(document: Any, flat_below: int | None = None) -> str:
+    """The JSON form of every file the tool writes: indented, UTF-8, a final newline.
+
+    With ``flat_below`` = d, values nested d levels deep are written on one line each (one grasp
+    per line in a plan): far quicker to write and to diff than a fully indented file, which
+    Python's JSON encoder can only write in pure Python.
+    """
+    if flat_below is None:
+        return json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+    return _indented(document, 0, flat_below) + "\n"
+
+
+def _indented(value: Any, depth: int, flat_below: int) -> str:
+    pad, inner = "  " * depth, "  " * (depth + 1)
+    if depth >= flat_below or not isinstance(value, dict | list) or not value:
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, dict):
+        items = [
+            f"{inner}{json.dumps(k, ensure_ascii=False)}: {_indented(v, depth + 1, flat_below)}"
+            for k, v in value.items()
+        ]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    rows = [inner + _indented(v, depth + 1, flat_below) for v in value]
+    return "[\n" + ",\n".join(rows) + "\n" + pad + "]"
 
 
 def write_files(directory: Path, files: dict[str, tuple[str, str]]) -> dict[str, Path]:
@@ -190,7 +211,7 @@ def write_plan(plan: Plan, directory: Path) -> dict[str, Path]:
     return write_files(
         directory,
         {
-            "plan": ("plan.json", json_text(document)),
+            "plan": ("plan.json", json_text(document, flat_below=2)),
             "grasps": ("grasps.csv", grasps_table(document)),
         },
     )
@@ -269,7 +290,7 @@ def write_score(document: dict[str, Any], directory: Path) -> dict[str, Path]:
     return write_files(
         directory,
         {
-            "score": ("score.json", json_text(document)),
+            "score": ("score.json", json_text(document, flat_below=2)),
             "table": ("score.csv", score_table(document)),
         },
     )
