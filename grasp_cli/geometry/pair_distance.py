@@ -13,7 +13,10 @@ iterations below work on the unrounded cores, where polytopes stay polytopes. Th
   vectorised over many poses: it gives the exact distance and the nearest points when the cores
   are apart, and proves overlap when its simplex encloses the origin;
 - the depth of an overlap comes from EPA: the hull of support points of D, grown at the facet
-  nearest the origin until the support plane there meets the facet (Qhull keeps the hull).
+  nearest the origin until the support plane there meets the facet (Qhull keeps the hull);
+- near contact (where GJK converges slowly on curved sets and the gap's direction is rounding
+  noise) distance, normal and points are taken again with the tip moved apart along the normal,
+  and the points from a single support point where either set has one.
 """
 
 from __future__ import annotations
