@@ -53,8 +53,8 @@ UNIQUE_TILT = 1e-6
 SupportPairs = Callable[[FloatArray, IntArray], tuple[FloatArray, FloatArray]]
 
 #: the faces of a tetrahedron that contain its vertex 0 (the newest support point: the
-#: nearest point of the grown simplex lies on one of them)
-_SUBSETS = [np.array((0, *s)) for k in range(0, 4) for s in itertools.combinations(range(1, 4), k)]
+#: nearest point of the grown simplex lies on one of them), by size: edges, triangles, itself
+_FACES = [np.array([(0, *s) for s in itertools.combinations(range(1, 4), k)]) for k in range(1, 4)]
 
 
 @dataclass(frozen=True)
@@ -326,7 +326,7 @@ def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
     )
 
 
-def _affine_weights(ws: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _affine_weights(ws: FloatArray) -> tuple[FloatArray, BoolArray]:
     """Barycentric weights of the origin's projection on the affine hull of k = 2, 3 or 4 points,
     and whether the points are affinely independent. Each size has its own well-conditioned
     form (a Gram matrix would square the conditioning of thin simplices).
@@ -373,34 +373,39 @@ def _project(w: FloatArray, count: IntArray) -> tuple[FloatArray, FloatArray]:
     """The point of conv(w[:count]) nearest the origin, as barycentric weights over the 4 slots,
     when slot 0 holds the newest support point and the rest is the previous simplex.
 
-    Every face through slot 0 is tried; the nearest valid affine projection (inside its face)
-    is the answer. w : (n, 4, 3), count : (n,) int in 1..4 -> point (n, 3), weights (n, 4)
+    Every face through slot 0 is tried (the faces of one size together); the nearest valid
+    affine projection (inside its face) is the answer.
+    w : (n, 4, 3), count : (n,) int in 1..4 -> point (n, 3), weights (n, 4)
     """
     n = len(w)
-    best = np.full(n, np.inf)
+    best = np.einsum("ni,ni->n", w[:, 0], w[:, 0])  # the newest point alone
     weights = np.zeros((n, 4))
-    point = np.zeros((n, 3))
-    for subset in _SUBSETS:
-        usable = count > subset[-1]
+    weights[:, 0] = 1.0
+    point = w[:, 0].copy()
+    for faces in _FACES:  # (m, k) slot indices, k = 2, 3, 4
+        m, k = faces.shape
+        usable = count[:, None] > faces[:, -1]  # (n, m)
         if not np.any(usable):
             continue
-        ws = w[:, subset]
-        if len(subset) == 1:
-            lam = np.ones((n, 1))
-            ok = usable
-        else:
-            lam, regular = _affine_weights(ws)
-            # rounding may put an inner point a hair outside its face: allow it and clip
-            ok = usable & regular & np.all(lam >= -1e-12, axis=1)
-            lam = np.clip(lam, 0.0, None)
-            lam /= np.maximum(lam.sum(axis=1, keepdims=True), 1e-300)
-        x = np.einsum("nk,nki->ni", lam, ws)
-        d = np.einsum("ni,ni->n", x, x)
-        take = ok & (d < best)
-        best[take] = d[take]
-        point[take] = x[take]
-        weights[take] = 0.0
-        weights[np.ix_(take, subset)] = lam[take]
+        ws = w[:, faces]  # (n, m, k, 3)
+        lam, regular = _affine_weights(ws.reshape(n * m, k, 3))
+        lam, regular = lam.reshape(n, m, k), regular.reshape(n, m)
+        # rounding may put an inner point a hair outside its face: allow it and clip
+        ok = usable & regular & np.all(lam >= -1e-12, axis=2)
+        lam = np.clip(lam, 0.0, None)
+        lam /= np.maximum(lam.sum(axis=2, keepdims=True), 1e-300)
+        x = np.einsum("nmk,nmki->nmi", lam, ws)
+        d = np.where(ok, np.einsum("nmi,nmi->nm", x, x), np.inf)
+        face = np.argmin(d, axis=1)
+        rows = np.arange(n)
+        take = d[rows, face] < best
+        if not np.any(take):
+            continue
+        r, f = rows[take], face[take]
+        best[r] = d[r, f]
+        point[r] = x[r, f]
+        weights[r] = 0.0
+        weights[r[:, None], faces[f]] = lam[r, f]
     return point, weights
 
 
