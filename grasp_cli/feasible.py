@@ -76,12 +76,12 @@ class _Roots:
     beta: FloatArray  # (k,)
     contact: FloatArray  # (k, 3) contact point
     normal: FloatArray  # (k, 3) outward normal of the object
-    part: FloatArray  # (k,) int
+    part: IntArray  # (k,)
 
 
 def _tip_distance(
     obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, beta: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
     """ρ at given (pose, β) pairs. rotation (n,3,3), position (n,3), beta (n,) -> ρ, c, z, part"""
     centre_h, _ = finger.tip(beta)
     centre = position + np.einsum("nij,nj->ni", rotation, centre_h)
@@ -100,7 +100,7 @@ def _set_tip_distance(
     cutoff: float = np.inf,
     depth: bool = True,
     sign_only: bool = False,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
     """ρ of a convex (non-ball) tip at (pose, β) pairs: ρ, normal, object contact point, part.
 
     rotation (n,3,3), position (n,3), beta (n,)
@@ -219,7 +219,7 @@ def _facing(
     beta: FloatArray,
     contact: FloatArray,
     normal: FloatArray,
-    part: FloatArray,
+    part: IntArray,
 ) -> tuple[_Roots, int]:
     """Keep the roots whose tip faces the object (approach · outward normal < 0)."""
     _, approach_h = finger.tip(beta)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import ConvexPart
 
@@ -32,7 +33,7 @@ class UnionObject:
 
     def signed_distance(
         self, points: FloatArray, cutoff: float = np.inf
-    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    ) -> tuple[FloatArray, FloatArray, IntArray]:
         """Signed distance to the union, outward normal, and the index of the nearest part.
 
         Outside every part this is the exact distance to the union. Inside, it is minus the depth
@@ -46,43 +47,29 @@ class UnionObject:
         points : (n, 3) -> sd (n,), normal (n, 3), part (n,) int
         """
         n = len(points)
-        offsets = [points - c for c, _ in self._balls]
-        norms = [np.linalg.norm(o, axis=1) for o in offsets]
-        bounds = np.stack([d - r for d, (_, r) in zip(norms, self._balls, strict=True)])
-        which = np.argmin(bounds, axis=0)
+        offsets = np.stack([points - c for c, _ in self._balls])  # (parts, n, 3)
+        norms = np.linalg.norm(offsets, axis=2)
+        bounds = norms - np.array([r for _, r in self._balls])[:, None]
         cols = np.arange(n)
-        sd = bounds[which, cols].copy()  # lower bounds until a part is evaluated
-        exact = np.zeros(n, dtype=bool)
-        normal = (
-            np.stack(offsets)[which, cols]
-            / np.maximum(np.stack(norms)[which, cols], 1e-300)[:, None]
-        )
-        skipped = np.ones(bounds.shape, dtype=bool)
-        for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
-            best = np.where(exact, sd, np.inf)
-            need = np.flatnonzero(bounds[index] < np.minimum(best, cutoff))
-            skipped[index, need] = False
-            if len(need) == 0:
-                continue
-            part_sd, part_normal = self.parts[index].signed_distance(points[need])
-            better = (
-                ~exact[need]
-                | (part_sd < sd[need])
-                | ((part_sd == sd[need]) & (index < which[need]))
+
+        def direction(which: IntArray, rows: IntArray) -> FloatArray:
+            """From the centre of ball ``which`` towards each point of ``rows``."""
+            return np.asarray(
+                offsets[which, rows] / np.maximum(norms[which, rows], 1e-300)[:, None]
             )
-            take = need[better]
-            sd[take], normal[take], which[take] = part_sd[better], part_normal[better], index
-            exact[take] = True
-        # A part skipped for the cutoff may still be nearer than the parts evaluated: the result
-        # is then its bound (≥ cutoff), so it stays a lower bound everywhere.
-        rest = np.where(skipped, bounds, np.inf)
-        nearest_rest = np.argmin(rest, axis=0)
-        lower = rest[nearest_rest, cols]
-        use = lower < sd
-        if np.any(use):
-            sd[use], which[use] = lower[use], nearest_rest[use]
-            off = np.stack(offsets)[nearest_rest[use], np.flatnonzero(use)]
-            normal[use] = off / np.maximum(np.linalg.norm(off, axis=1), 1e-300)[:, None]
+
+        normal = direction(np.argmin(bounds, axis=0), cols)
+
+        def evaluate(
+            index: int, need: IntArray, limit: FloatArray
+        ) -> tuple[FloatArray, list[FloatArray]]:
+            part_sd, part_normal = self.parts[index].signed_distance(points[need])
+            return part_sd, [part_normal]
+
+        sd, which, bounded = _nearest_parts(bounds, cutoff, [normal], evaluate)
+        # where the result is a ball's bound, the normal is the direction from that ball
+        rows = np.flatnonzero(bounded)
+        normal[rows] = direction(which[rows], rows)
         return sd, normal, which
 
     def tip_distance(
@@ -93,7 +80,7 @@ class UnionObject:
         cutoff: float = np.inf,
         depth: bool = True,
         sign_only: bool = False,
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    ) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
         """Signed distance from a convex fingertip at n poses to the union: the least over the
         parts, with the contact normal (out of the object), the object's contact point and the
         part's index.
@@ -109,33 +96,19 @@ class UnionObject:
         bounds = np.stack(
             [np.linalg.norm(centre - c, axis=1) - r - tip_radius for c, r in self._balls]
         )
-        which = np.argmin(bounds, axis=0)
-        rho = bounds[which, np.arange(n)].copy()
         normal = np.tile([0.0, 0.0, 1.0], (n, 1))
         point = centre.copy()
-        exact = np.zeros(n, dtype=bool)
-        skipped = np.ones(bounds.shape, dtype=bool)
-        for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
-            limit = np.minimum(np.where(exact, rho, np.inf), cutoff)
-            need = np.flatnonzero(bounds[index] < limit)
-            skipped[index, need] = False
-            if len(need) == 0:
-                continue
+
+        def evaluate(
+            index: int, need: IntArray, limit: FloatArray
+        ) -> tuple[FloatArray, list[FloatArray]]:
             part = self.parts[index]
             found = pair_distance(
-                part, tip, rotation[need], position[need], depth, limit[need], sign_only
+                part, tip, rotation[need], position[need], depth, limit, sign_only
             )
-            better = ~exact[need] | (found.rho < rho[need])
-            take = need[better]
-            rho[take], normal[take] = found.rho[better], found.normal[better]
-            point[take], which[take] = found.part_point[better], index
-            exact[take] = True
-        # a part skipped for the cutoff may be nearer than those evaluated: keep a lower bound
-        rest = np.where(skipped, bounds, np.inf)
-        nearest_rest = np.argmin(rest, axis=0)
-        lower = rest[nearest_rest, np.arange(n)]
-        use = lower < rho
-        rho[use], which[use] = lower[use], nearest_rest[use]
+            return found.rho, [found.normal, found.part_point]
+
+        rho, which, _ = _nearest_parts(bounds, cutoff, [normal, point], evaluate)
         return rho, normal, point, which
 
     def support_point(self, z: FloatArray, parts: list[int] | None = None) -> FloatArray:
@@ -155,3 +128,49 @@ class UnionObject:
             if part.name == name:
                 return i
         raise KeyError(name)
+
+
+def _nearest_parts(
+    bounds: FloatArray,
+    cutoff: float,
+    fields: list[FloatArray],
+    evaluate: Callable[[int, IntArray, FloatArray], tuple[FloatArray, list[FloatArray]]],
+) -> tuple[FloatArray, IntArray, BoolArray]:
+    """The least value over the parts, evaluating a part only where its bound can still win.
+
+    bounds   : (parts, n) lower bounds of each part's value (from bounding balls)
+    fields   : arrays (n, ...) that take the evaluated part's values where it is nearest
+    evaluate : ``(part, rows, limit) -> (values (k,), field values)`` for the rows where the
+               part's bound is below ``limit`` (the best so far, at most ``cutoff``)
+    returns  : value (n,) (exact below ``cutoff``, a lower bound at least ``cutoff`` elsewhere),
+               nearest part (n,), and where the value is a bound of a part not evaluated
+    """
+    n = bounds.shape[1]
+    cols = np.arange(n)
+    which = np.argmin(bounds, axis=0)
+    value = bounds[which, cols].copy()  # lower bounds until a part is evaluated
+    exact = np.zeros(n, dtype=bool)
+    skipped = np.ones(bounds.shape, dtype=bool)
+    for index in np.argsort(np.median(bounds, axis=1), kind="stable"):
+        limit = np.minimum(np.where(exact, value, np.inf), cutoff)
+        need = np.flatnonzero(bounds[index] < limit)
+        skipped[index, need] = False
+        if len(need) == 0:
+            continue
+        found, found_fields = evaluate(int(index), need, limit[need])
+        better = (
+            ~exact[need] | (found < value[need]) | ((found == value[need]) & (index < which[need]))
+        )
+        take = need[better]
+        value[take], which[take] = found[better], index
+        for target, source in zip(fields, found_fields, strict=True):
+            target[take] = source[better]
+        exact[take] = True
+    # A part skipped for the cutoff may still be nearer than the parts evaluated: the result is
+    # then its bound (≥ cutoff), so it stays a lower bound everywhere.
+    rest = np.where(skipped, bounds, np.inf)
+    nearest_rest = np.argmin(rest, axis=0)
+    lower = rest[nearest_rest, cols]
+    use = lower < value
+    value[use], which[use] = lower[use], nearest_rest[use]
+    return value, which, use
