@@ -18,7 +18,7 @@ import numpy as np
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.hand import Finger, Hand
+from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.parallel import ordered_map
 from grasp_cli.placement import Placements
 from grasp_cli.tolerances import tol

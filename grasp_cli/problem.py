@@ -22,7 +22,7 @@ from grasp_cli.geometry.parts import (
 )
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.hand import Coupling, Finger, Hand, Joint
+from grasp_cli.hand.chains import Coupling, Finger, Hand, Joint
 from grasp_cli.placement import (
     Placements,
     near_uniform_directions,

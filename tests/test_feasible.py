@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 from grasp_cli.feasible import search
-from grasp_cli.hand import Coupling, Hand
+from grasp_cli.hand.chains import Coupling, Hand
 from grasp_cli.placement import sphere_latlong
 from grasp_cli.planner import Plan
 from grasp_cli.problem import Problem

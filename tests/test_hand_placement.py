@@ -6,7 +6,7 @@ import numpy as np
 
 from grasp_cli.geometry.parts import Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles, matrix_from_rpy
-from grasp_cli.hand import Coupling, Finger, Joint
+from grasp_cli.hand.chains import Coupling, Finger, Joint
 from grasp_cli.placement import plane_polar, sphere_latlong
 from grasp_cli.problem import Problem
 

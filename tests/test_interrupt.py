@@ -40,7 +40,14 @@ def test_interrupt_midway_keeps_the_previous_report(tmp_path: Path, sig: signal.
         str(out),
         "-q",
     ]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # a shell's background job inherits SIGINT ignored, and Python then keeps ignoring it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     time.sleep(2.0)
     assert process.poll() is None, "the plan finished before it could be interrupted"
     process.send_signal(sig)
