@@ -24,6 +24,14 @@ class Friction:
     mu: FloatArray  # (c,)
     force_limit: FloatArray  # (c,)
     edges: tuple[int, ...]  # (c,)
+    bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
+
+    def of(self, bodies: tuple[str, ...]) -> Friction:
+        """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
+        rows = [self.bodies.index(b) for b in bodies]
+        return Friction(
+            self.mu[rows], self.force_limit[rows], tuple(self.edges[i] for i in rows), bodies
+        )
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Finger, Hand
+from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
 from grasp_cli.placement import Placements
 from grasp_cli.tolerances import tol
@@ -44,6 +45,8 @@ class Grasp:
     points: FloatArray  # (c, 3) contact points in O
     normals: FloatArray  # (c, 3) inward unit normals
     tangents: FloatArray  # (c, 3) each contact's first tangent o (unit, normal to the normal)
+    hand_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) root link in O
+    joint_positions: dict[str, float] = field(default_factory=dict)  # every named joint
 
 
 @dataclass
@@ -57,9 +60,12 @@ class SearchStats:
     roots_rejected_facing: int = 0
     #: the largest coupling residual of every combination of roots tried
     spreads: list[float] = field(default_factory=list)
+    #: combinations that met the coupling but that a link body ruled out
+    collisions: CollisionCounts = field(default_factory=CollisionCounts)
 
     def merge(self, other: SearchStats) -> None:
         """Add another chunk's counts (in order)."""
+        self.collisions.merge(other.collisions)
         self.placements += other.placements
         self.placements_all_fingers_touch += other.placements_all_fingers_touch
         self.combinations += other.combinations
@@ -195,7 +201,7 @@ def finger_roots(
         obj, finger, rotation[placement], position[placement], beta
     )
     contact = centre - radius * normal
-    return _facing(finger, rotation, placement, beta, contact, normal, part)
+    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
 
 
 def _sign_changes(rho: FloatArray) -> tuple[IntArray, IntArray, IntArray, IntArray]:
@@ -215,16 +221,23 @@ def _sorted_roots(placement: IntArray, beta: FloatArray) -> tuple[IntArray, Floa
 def _facing(
     finger: Finger,
     rotation: FloatArray,
+    position: FloatArray,
     placement: IntArray,
     beta: FloatArray,
     contact: FloatArray,
     normal: FloatArray,
     part: IntArray,
 ) -> tuple[_Roots, int]:
-    """Keep the roots whose tip faces the object (approach · outward normal < 0)."""
+    """Keep the roots whose tip faces the object: approach · outward normal < 0, or without an
+    approach direction, closing further (β growing) moves the tip's contact point into the
+    object."""
+    rot = rotation[placement]
     _, approach_h = finger.tip(beta)
-    approach = np.einsum("nij,nj->ni", rotation[placement], approach_h)
-    facing = np.sum(approach * normal, axis=1) < -tol.facing
+    if approach_h is None:
+        local = np.einsum("nji,nj->ni", rot, contact - position[placement])
+        approach_h = finger.closing_velocity(beta, local)
+    approach = np.einsum("nij,nj->ni", rot, approach_h)
+    facing = np.sum(approach * normal, axis=1) < -tol.facing * np.linalg.norm(approach, axis=1)
     roots = _Roots(placement[facing], beta[facing], contact[facing], normal[facing], part[facing])
     return roots, int(np.count_nonzero(~facing))
 
@@ -267,7 +280,7 @@ def _set_tip_roots(
     _, normal, contact, part = _set_tip_distance(
         obj, finger, rotation[placement], position[placement], beta
     )
-    return _facing(finger, rotation, placement, beta, contact, normal, part)
+    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
 
 
 def search(
@@ -318,7 +331,7 @@ def _search_chunk(
         per_finger.append(roots)
         stats.roots_rejected_facing += rejected
     coupling = hand.coupling
-    found = []
+    combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
     for local in range(stop - start):
         options = [np.flatnonzero(r.placement == local) for r in per_finger]
         stats.placements += 1
@@ -330,50 +343,51 @@ def _search_chunk(
             stats.combinations += 1
             residual = np.abs(coupling.matrix @ beta - coupling.rhs)
             stats.spreads.append(float(np.max(residual)) if len(residual) else 0.0)
-            if not coupling.satisfied(beta[None, :])[0]:
-                continue
-            found.append(
-                _make_grasp(
-                    0,
-                    family_index,
-                    family,
-                    start + local,
-                    rot[local],
-                    hand,
-                    per_finger,
-                    tuple(int(j) for j in combo),
-                    beta,
-                    part_names,
-                )
-            )
+            if coupling.satisfied(beta[None, :])[0]:
+                combos.append((local, tuple(int(j) for j in combo), beta))
+    if combos and hand.bodies:
+        rows = np.array([c[0] for c in combos])
+        betas = np.array([c[2] for c in combos])
+        free = collision_free(obj, hand, betas, rot[rows], pos[rows], stats.collisions)
+        combos = [c for c, ok in zip(combos, free, strict=True) if ok]
+    found = [
+        _make_grasp(
+            family_index, family, start + local, rot[local], pos[local], hand, per_finger, combo,
+            beta, part_names,
+        )
+        for local, combo, beta in combos
+    ]  # fmt: skip
     return found, stats, stop - start
 
 
 def _make_grasp(
-    grasp_id: int,
     family_index: int,
     family: Placements,
     index: int,
     rotation: FloatArray,
+    position: FloatArray,
     hand: Hand,
     per_finger: list[_Roots],
     combo: tuple[int, ...],
     beta: FloatArray,
     part_names: list[str],
 ) -> Grasp:
+    """A grasp (id still 0) from one root per finger at placement ``index`` of a family."""
     points = [r.contact[j] for r, j in zip(per_finger, combo, strict=True)]
     normals = [-r.normal[j] for r, j in zip(per_finger, combo, strict=True)]
     parts = [part_names[int(r.part[j])] for r, j in zip(per_finger, combo, strict=True)]
     bodies = list(hand.finger_names)
     hints = [rotation[:, 2]] * len(hand.fingers)  # the hand's axis, projected on each tangent plane
-    if hand.palm_contact:
+    if hand.palm_contact and family.distances[index] == 0:
         points.append(family.point[index])
         normals.append(family.normal[index])
         parts.append(family.part)
         bodies.append("palm")
         hints.append(family.o[index])
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = rotation, position
     return Grasp(
-        id=grasp_id,
+        id=0,
         family=family_index,
         placement={n: float(v) for n, v in zip(family.names, family.values[index], strict=True)},
         beta=beta,
@@ -382,4 +396,6 @@ def _make_grasp(
         points=np.array(points),
         normals=np.array(normals),
         tangents=tangent_frames(np.array(normals), np.array(hints))[0],
+        hand_pose=pose @ hand.root_pose,
+        joint_positions=hand.joint_positions(beta),
     )

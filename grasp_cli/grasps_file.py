@@ -66,6 +66,12 @@ class GraspRecord(_Model):
     contacts: list[ContactRecord] = Field(min_length=1)
     placement: dict[str, float] = Field(default_factory=dict)
     joints: dict[str, float] = Field(default_factory=dict)
+    hand_pose: dict[str, list[float]] | None = Field(
+        None, description="the hand's root link in the object frame (matrix, position, quaternion)"
+    )
+    joint_positions: dict[str, float] = Field(
+        default_factory=dict, description="every named joint of the hand"
+    )
     quality: dict[str, float | None] = Field(default_factory=dict)
     lower_bound: dict[str, float] = Field(default_factory=dict)
     notes: dict[str, str] = Field(

@@ -377,7 +377,9 @@ def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
         if index is None:
             continue
         g = plan.grasps[index]
-        cs = ContactSet(g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction)
+        cs = ContactSet(
+            g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction.of(g.bodies)
+        )
         joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))
         pose = hand_pose(problem, g.placement, joints)
         png = folder / f"optimal-{task.name}.png"

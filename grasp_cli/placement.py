@@ -5,7 +5,9 @@ A placement gives the palm contact point ``r_p``, the inward normal ``n_p`` and 
 
     R_OH = [o_p  t_p  n_p] · Rz(θ),     p_OH = r_p − h · n_p
 
-with h the palm offset. Each placement family is a grid over named parameters (the last is θ).
+with h the palm offset. With a standoff d ≥ 0 the palm plane stands off the surface along the
+normal: ``p_OH = r_p − (h + d) · n_p``, and the palm touches the object only at d = 0. Each
+placement family is a grid over named parameters (θ, then the standoff if any, last).
 """
 
 from __future__ import annotations
@@ -32,15 +34,41 @@ class Placements:
     theta: FloatArray  # (P,)
     family: str = ""
     part: str = ""  # the object part the palm rests on
+    standoff: FloatArray | None = None  # (P,) palm plane to the surface along n_p; None: all 0
 
     def __len__(self) -> int:
         return len(self.theta)
+
+    @property
+    def distances(self) -> FloatArray:
+        """The standoff of every placement. (P,)"""
+        return np.zeros(len(self)) if self.standoff is None else self.standoff
 
     def hand_poses(self, palm_offset: float) -> tuple[FloatArray, FloatArray]:
         """Hand poses in O. returns : R_OH (P, 3, 3), p_OH (P, 3)"""
         frame = np.stack([self.o, self.t, self.normal], axis=2)  # columns o, t, n
         rotation = frame @ matrix_about_z(self.theta)
-        return rotation, self.point - palm_offset * self.normal
+        lift = palm_offset + self.distances
+        return rotation, self.point - lift[:, None] * self.normal
+
+
+def with_standoff(placements: Placements, distances: FloatArray, name: str) -> Placements:
+    """Every placement at every standoff distance (the distance varies fastest), the distance
+    reported as the parameter ``name``. distances : (k,) ≥ 0"""
+    k = len(distances)
+    rows = np.repeat(np.arange(len(placements)), k)
+    d = np.tile(np.asarray(distances, dtype=np.float64), len(placements))
+    return replace(
+        placements,
+        names=(*placements.names, name),
+        values=np.column_stack([placements.values[rows], d]),
+        point=placements.point[rows],
+        normal=placements.normal[rows],
+        o=placements.o[rows],
+        t=placements.t[rows],
+        theta=placements.theta[rows],
+        standoff=d,
+    )
 
 
 def _grid(*axes: FloatArray) -> list[FloatArray]:

@@ -51,7 +51,7 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
     grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
     return [
-        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, problem.friction))
+        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)))
         for g in grasps
     ]
 

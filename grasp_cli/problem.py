@@ -22,13 +22,14 @@ from grasp_cli.geometry.parts import (
 )
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.hand.chains import Coupling, Finger, Hand, Joint
+from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive
 from grasp_cli.placement import (
     Placements,
     near_uniform_directions,
     outward_normal,
     plane_polar,
     sphere_latlong,
+    with_standoff,
 )
 from grasp_cli.scenario import (
     Axis,
@@ -36,8 +37,10 @@ from grasp_cli.scenario import (
     BoxShape,
     BoxTask,
     CapsuleShape,
+    ChainHandModel,
     EllipsoidPatchShape,
     FrustumShape,
+    JointModel,
     MeshPart,
     NormalPlacement,
     Part,
@@ -45,6 +48,7 @@ from grasp_cli.scenario import (
     Shape,
     SpherePlacement,
     SphereShape,
+    UrdfHandModel,
 )
 
 
@@ -67,7 +71,7 @@ class Problem:
     object: UnionObject
     hand: Hand
     families: list[Placements]
-    friction: Friction  # per contact: the fingers in order, then the palm
+    friction: Friction  # per body: the fingers in order, then the palm
     tasks: list[TaskSamples]
     joint_samples: int
 
@@ -141,40 +145,90 @@ def _parts(model: Part, base_dir: Path) -> list[ConvexPart]:
     return [Polytope(name=n, vertices=v, **placed) for n, v in zip(names, pieces, strict=True)]  # type: ignore[arg-type]
 
 
-def _hand(scn: Scenario, coupling_tolerance: float | None) -> Hand:
-    fingers = []
-    for f in scn.hand.fingers:
-        joints = tuple(
-            Joint(
-                name=j.name,
-                kind=j.type,
-                origin_position=np.array(j.origin.position),
-                origin_rotation=matrix_from_rpy(np.array(j.origin.rpy)),
-                axis=unit(np.array(j.axis)),
-                gain=j.gain,
-                offset=j.offset,
-            )
-            for j in f.joints
-        )
+def _chain_joint(j: JointModel) -> Joint:
+    return Joint(
+        name=j.name,
+        kind=j.type,
+        origin_position=np.array(j.origin.position),
+        origin_rotation=matrix_from_rpy(np.array(j.origin.rpy)),
+        axis=unit(np.array(j.axis)),
+        gain=j.gain,
+        offset=j.offset,
+    )
+
+
+def _chain_hand(hand: ChainHandModel) -> tuple[list[Finger], list[Body], list[JointDrive]]:
+    """Fingers, link bodies and joint drives of a hand written as chains."""
+    fingers, bodies, drives = [], [], []
+    for index, f in enumerate(hand.fingers):
+        joints = tuple(_chain_joint(j) for j in f.joints)
         fingers.append(
             Finger(
                 name=f.name,
                 joints=joints,
                 tip_shape=shape_part(f.tip, f"{f.name} tip"),
-                approach=unit(np.array(f.approach)),
+                approach=None if f.approach is None else unit(np.array(f.approach)),
                 beta_lo=f.beta.lo,
                 beta_hi=f.beta.hi,
             )
         )
-    names = [f.name for f in fingers]
+        for k, j in enumerate(f.joints):
+            if j.type != "fixed":
+                drives.append(JointDrive(j.name, index, j.gain, j.offset))
+            if j.link:
+                name = f"{f.name}.link{k + 1}"
+                shapes = tuple(shape_part(m, f"{name}.{i + 1}") for i, m in enumerate(j.link))
+                bodies.append(Body(name, index, joints[: k + 1], shapes))
+    return fingers, bodies, drives
+
+
+def palm_body(shapes: list[Shape], extra: tuple[ConvexPart, ...] = ()) -> list[Body]:
+    """The palm's collision body (shapes in H), if it has any."""
+    parts = extra + tuple(shape_part(m, f"palm.{i + 1}") for i, m in enumerate(shapes))
+    return [Body("palm", None, (), parts)] if parts else []
+
+
+def _coupling(scn: Scenario, names: list[str], coupling_tolerance: float | None) -> Coupling:
     c = scn.hand.coupling
     tolerance = c.tolerance if coupling_tolerance is None else coupling_tolerance
     equal = Coupling.all_equal(len(names), [names.index(n) for n in c.equal], tolerance)
     rows = [np.array([r.coefficients.get(n, 0.0) for n in names]) for r in c.linear]
     matrix = np.vstack([equal.matrix, *rows]) if rows else equal.matrix
     rhs = np.r_[equal.rhs, [r.value for r in c.linear]]
-    coupling = Coupling(matrix=matrix.reshape(len(rhs), len(names)), rhs=rhs, tolerance=tolerance)
-    return Hand(tuple(fingers), scn.hand.palm.offset, scn.hand.palm.contact, coupling)
+    return Coupling(matrix=matrix.reshape(len(rhs), len(names)), rhs=rhs, tolerance=tolerance)
+
+
+def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> Hand:
+    model = scn.hand
+    root_pose = np.eye(4)
+    if isinstance(model, UrdfHandModel):
+        from grasp_cli.hand.urdf import urdf_hand
+
+        loaded = urdf_hand(model, scn.base_dir)
+        fingers, bodies, drives = loaded.fingers, loaded.bodies, loaded.drives
+        root_pose = loaded.root_pose
+    else:
+        fingers, bodies, drives = _chain_hand(model)
+    bodies = bodies + palm_body(model.palm.shapes)
+    names = [f.name for f in fingers]
+    tolerance = model.collision.tolerance
+    if tolerance is None:
+        tolerance = DEFAULT_COLLISION_TOLERANCE * 2.0 * obj.bounding_radius
+    return Hand(
+        tuple(fingers),
+        model.palm.offset,
+        model.palm.contact,
+        _coupling(scn, names, coupling_tolerance),
+        bodies=tuple(bodies),
+        root_pose=root_pose,
+        drives=tuple(drives),
+        collision_tolerance=float(tolerance),
+        check_fingers=model.collision.fingers,
+    )
+
+
+#: the default collision tolerance, relative to the diameter of the object's bounding ball
+DEFAULT_COLLISION_TOLERANCE = 1e-3
 
 
 def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
@@ -182,6 +236,16 @@ def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
 
 
 def _placements(scn: Scenario, obj: UnionObject, groups: dict[str, list[int]]) -> list[Placements]:
+    families = _surface_placements(scn, obj, groups)
+    return [
+        f if p.standoff is None else with_standoff(f, axis_values(p.standoff), p.standoff.name)
+        for p, f in zip(scn.placements, families, strict=True)
+    ]
+
+
+def _surface_placements(
+    scn: Scenario, obj: UnionObject, groups: dict[str, list[int]]
+) -> list[Placements]:
     out = []
     for p in scn.placements:
         if isinstance(p, NormalPlacement):
@@ -264,7 +328,7 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
 
 
 def _friction(scn: Scenario) -> Friction:
-    contacts = [f.name for f in scn.hand.fingers] + (["palm"] if scn.hand.palm.contact else [])
+    contacts = [f.name for f in scn.hand.fingers] + ["palm"]
     d = scn.friction.default
     mu, limit, edges = [], [], []
     for name in contacts:
@@ -272,7 +336,7 @@ def _friction(scn: Scenario) -> Friction:
         mu.append(d.mu if o is None or o.mu is None else o.mu)
         limit.append(d.force_limit if o is None or o.force_limit is None else o.force_limit)
         edges.append(d.edges if o is None or o.edges is None else o.edges)
-    return Friction(np.array(mu), np.array(limit), tuple(edges))
+    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts))
 
 
 def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
@@ -288,7 +352,7 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         name=scn.name,
         fingerprint=scn.fingerprint(),
         object=obj,
-        hand=_hand(scn, coupling_tolerance),
+        hand=_hand(scn, obj, coupling_tolerance),
         families=_placements(scn, obj, groups),
         friction=_friction(scn),
         tasks=task_samples(scn),

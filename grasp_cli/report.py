@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from grasp_cli import __version__
+from grasp_cli.arrays import FloatArray
 from grasp_cli.feasible import Grasp
 from grasp_cli.planner import Plan
 from grasp_cli.problem import TaskSamples
@@ -83,6 +84,7 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             "coupling_tolerance": number(problem.hand.coupling.tolerance),
             "joint_samples": problem.joint_samples,
             "best_only": plan.best_only,
+            "collision_tolerance": number(problem.hand.collision_tolerance),
         },
         "search": {
             "placements": s.placements,
@@ -90,10 +92,22 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             "root_combinations": s.combinations,
             "feasible_grasps": s.feasible,
             "roots_not_facing": s.roots_rejected_facing,
+            "rejected_for_collision": s.collisions.rejected,
+            "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
         },
         "tasks": tasks,
         "grasps": grasps,
     }
+
+
+def pose_entry(matrix: FloatArray) -> dict[str, list[float]]:
+    """A rigid pose as ``matrix`` (4×4, row-major), ``position`` and ``quaternion`` [w, x, y, z]
+    (w ≥ 0)."""
+    from scipy.spatial.transform import Rotation
+
+    q = Rotation.from_matrix(matrix[:3, :3]).as_quat(scalar_first=True)
+    q = -q if q[0] < 0 else q
+    return {"matrix": _vector(matrix), "position": _vector(matrix[:3, 3]), "quaternion": _vector(q)}
 
 
 def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
@@ -101,6 +115,8 @@ def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
         "id": grasp.id,
         "placement": {k: number(v) for k, v in grasp.placement.items()},
         "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
+        "hand_pose": pose_entry(grasp.hand_pose),
+        "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},
         "contacts": [
             {
                 "body": body,
@@ -123,9 +139,18 @@ def grasps_table(document: dict[str, Any]) -> str:
     for g in grasps:
         params += [k for k in g["placement"] if k not in params]
     joints = list(grasps[0]["joints"]) if grasps else []
+    named = list(grasps[0]["joint_positions"]) if grasps else []
     tasks = list(document["tasks"])
     pruned = any("lower_bound" in g for g in grasps)
-    header = ["id", *params, *(f"beta_{j}" for j in joints), *(f"quality_{t}" for t in tasks)]
+    pose = ["x", "y", "z", "qw", "qx", "qy", "qz"]
+    header = [
+        "id",
+        *params,
+        *(f"beta_{j}" for j in joints),
+        *(f"hand_{c}" for c in pose),
+        *(f"joint_{j}" for j in named),
+        *(f"quality_{t}" for t in tasks),
+    ]
     if pruned:
         header += [f"lower_bound_{t}" for t in tasks]
     buffer = io.StringIO()
@@ -135,6 +160,8 @@ def grasps_table(document: dict[str, Any]) -> str:
         row: list[Any] = [g["id"]]
         row += [_cell(g["placement"].get(p)) for p in params]
         row += [_cell(g["joints"][j]) for j in joints]
+        row += [_cell(v) for v in g["hand_pose"]["position"] + g["hand_pose"]["quaternion"]]
+        row += [_cell(g["joint_positions"][j]) for j in named]
         row += [_cell(g["quality"][t]) for t in tasks]
         if pruned:
             row += [_cell(g.get("lower_bound", {}).get(t)) for t in tasks]

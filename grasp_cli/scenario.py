@@ -12,14 +12,16 @@ import hashlib
 import json
 import math
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     BaseModel,
     ConfigDict,
+    Discriminator,
     Field,
     PlainValidator,
     PrivateAttr,
+    Tag,
     ValidationError,
     ValidationInfo,
     WithJsonSchema,
@@ -281,15 +283,23 @@ class ObjectModel(_Model):
         return self
 
 
+ShapeField = Annotated[Shape, Field(discriminator="kind")]
+
+
 class JointModel(_Model):
     """A joint; its value is ``gain · β + offset`` (rad, or length units when prismatic)."""
 
     name: str = Field(min_length=1)
-    type: Literal["revolute", "prismatic"]
+    type: Literal["revolute", "prismatic", "fixed"]
     origin: Pose = Pose()
-    axis: Vec3
+    axis: Vec3 = (1.0, 0.0, 0.0)
     gain: Number = 1.0
     offset: Number = 0.0
+    link: list[ShapeField] = Field(
+        default_factory=list,
+        description="collision shapes of the link this joint moves, in that link's frame (the "
+        "joint's frame after its motion): the finger's body, checked against the object",
+    )
 
     @model_validator(mode="after")
     def _axis(self) -> JointModel:
@@ -329,6 +339,11 @@ class Bounds(_Model):
         return self
 
 
+def _nonzero(vector: tuple[float, float, float] | None, what: str) -> None:
+    if vector is not None and math.hypot(*vector) == 0:
+        raise ValueError(f"{what} must not be the zero vector")
+
+
 class FingerModel(_Model):
     """A finger: a chain of joints driven by one closing variable β, ending in a fingertip."""
 
@@ -338,13 +353,16 @@ class FingerModel(_Model):
         description="the fingertip, a convex shape in the last link's frame (ball, sphere, box, "
         "capsule, polytope, frustum or ellipsoid_patch; pose and extension as for object parts)"
     )
-    approach: Vec3 = Field(description="which way the working side of the tip faces (last link)")
+    approach: Vec3 | None = Field(
+        None,
+        description="which way the working side of the tip faces (last link); without it a "
+        "contact counts when closing further (β growing) moves the tip into the object",
+    )
     beta: Bounds
 
     @model_validator(mode="after")
     def _approach(self) -> FingerModel:
-        if math.hypot(*self.approach) == 0:
-            raise ValueError("approach must not be the zero vector")
+        _nonzero(self.approach, "approach")
         return self
 
 
@@ -353,6 +371,11 @@ class PalmModel(_Model):
 
     offset: Number
     contact: bool = True
+    shapes: list[ShapeField] = Field(
+        default_factory=list,
+        description="collision shapes rigid with the palm, in the hand frame (e.g. a disc "
+        "ending at z = offset)",
+    )
 
 
 class LinearRow(_Model):
@@ -374,14 +397,27 @@ class CouplingModel(_Model):
     tolerance: NonNegative = 0.0
 
 
-class HandModel(_Model):
+class CollisionModel(_Model):
+    """How the hand's link bodies are checked: a grasp is feasible only if no body sinks into an
+    object part deeper than ``tolerance`` and (with ``fingers``) no two fingers' bodies overlap
+    by more than it."""
+
+    tolerance: NonNegative | None = Field(
+        None,
+        description="largest allowed penetration (a length; default: 0.001 × the diameter of "
+        "the object's bounding ball)",
+    )
+    fingers: bool = Field(True, description="also reject grasps where two fingers intersect")
+
+
+class _HandBase(_Model):
     palm: PalmModel
-    fingers: list[FingerModel] = Field(min_length=1)
     coupling: CouplingModel = CouplingModel()
+    collision: CollisionModel = CollisionModel()
 
     @model_validator(mode="after")
-    def _names(self) -> HandModel:
-        names = [f.name for f in self.fingers]
+    def _names(self) -> _HandBase:
+        names = [f.name for f in self.fingers]  # type: ignore[attr-defined]
         _require_unique(names, "finger")
         if "palm" in names:
             raise ValueError("'palm' is reserved for the palm contact; rename the finger")
@@ -390,6 +426,74 @@ class HandModel(_Model):
             if name not in names:
                 raise ValueError(f"coupling names finger {name!r}, but the fingers are {names}")
         return self
+
+
+class ChainHandModel(_HandBase):
+    """A hand written as finger chains."""
+
+    tag: ClassVar[str] = "chain hand"
+    fingers: list[FingerModel] = Field(min_length=1)
+
+
+class UrdfSource(_Model):
+    """A URDF file and the part of it that is the hand."""
+
+    file: str = Field(min_length=1, description="the URDF file, relative to the scenario")
+    root: str = Field(min_length=1, description="the hand: this link and every link below it")
+    packages: dict[str, str] = Field(
+        default_factory=dict,
+        description="where package://NAME/ resolves (folders relative to the scenario); default: "
+        "searched beside the URDF and in the folders above it",
+    )
+
+
+class JointDriveModel(_Model):
+    """How β drives one joint: ``q = gain · β + offset``."""
+
+    gain: Number = 1.0
+    offset: Number = 0.0
+
+
+class UrdfFingerModel(_Model):
+    """A finger of a URDF hand: the chain from the root link to ``tip_link``, the joints β
+    drives (others on the chain follow their ``<mimic>``, else stay at 0) and the bounds of β."""
+
+    name: str = Field(min_length=1)
+    tip_link: str = Field(min_length=1, description="the link whose geometry touches the object")
+    joints: dict[str, JointDriveModel] = Field(min_length=1)
+    beta: Bounds
+    tip: Tip | None = Field(
+        None, description="the fingertip in the tip link's frame (default: its collision geometry)"
+    )
+    approach: Vec3 | None = Field(
+        None, description="as for chain fingers; default: the closing motion decides"
+    )
+
+    @model_validator(mode="after")
+    def _approach(self) -> UrdfFingerModel:
+        _nonzero(self.approach, "approach")
+        return self
+
+
+class UrdfHandModel(_HandBase):
+    """A hand loaded from a URDF file."""
+
+    tag: ClassVar[str] = "urdf hand"
+    urdf: UrdfSource
+    frame: Pose = Field(
+        Pose(), description="the hand frame H in the root link: z from the palm into the object"
+    )
+    fingers: list[UrdfFingerModel] = Field(min_length=1)
+
+
+def _hand_kind(value: Any) -> str:
+    return "urdf hand" if isinstance(value, dict) and "urdf" in value else "chain hand"
+
+
+HandModel = Annotated[
+    Annotated[ChainHandModel, Tag("chain hand")] | Annotated[UrdfHandModel, Tag("urdf hand")],
+    Discriminator(_hand_kind),
+]
 
 
 class FrictionParams(_Model):
@@ -431,7 +535,21 @@ class Axis(_Model):
         return self
 
 
-class SpherePlacement(_Model):
+class _Standoff(_Model):
+    standoff: Axis | None = Field(
+        None,
+        description="distances d ≥ 0 of the palm plane from the object along the normal (the "
+        "palm is a contact only at d = 0)",
+    )
+
+    @model_validator(mode="after")
+    def _standoff_sign(self) -> _Standoff:
+        if self.standoff is not None and self.standoff.start < 0:
+            raise ValueError(f"standoff distances must be ≥ 0, got from={self.standoff.start}")
+        return self
+
+
+class SpherePlacement(_Standoff):
     """Palm on a sphere part by latitude φ, longitude ψ (the part's frame); θ about the normal."""
 
     kind: Literal["sphere_latlong"]
@@ -441,7 +559,7 @@ class SpherePlacement(_Model):
     rotation: Axis
 
 
-class PlanePlacement(_Model):
+class PlanePlacement(_Standoff):
     """Palm on a plane by polar radius and angle about ``origin``; θ about the normal.
 
     ``x_axis`` is the in-plane direction of angle 0; angles turn counter-clockwise seen from
@@ -477,7 +595,7 @@ class DirectionCount(_Model):
     count: int = Field(ge=1)
 
 
-class NormalPlacement(_Model):
+class NormalPlacement(_Standoff):
     """Palm on any part (or on the whole object, without ``part``): where the outward normal points
     along a direction, the palm plane touches the part's convex hull. Directions come from a
     ``latitude``/``longitude`` grid or are ``near_uniform`` (their latitude and longitude are
@@ -608,6 +726,9 @@ class Scenario(_Model):
                 dumped["file"] = hashlib.sha256(
                     (self.base_dir / part.file).read_bytes()
                 ).hexdigest()
+        if isinstance(self.hand, UrdfHandModel):
+            urdf = self.base_dir / self.hand.urdf.file
+            core["hand"]["urdf"]["file"] = hashlib.sha256(urdf.read_bytes()).hexdigest()
         text = json.dumps(core, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -768,5 +889,7 @@ def _member_by_tag(annotation: Any, tag: str) -> Any:
     for model in _models_in(annotation):
         kind = model.model_fields.get("kind")
         if kind is not None and tag in typing.get_args(kind.annotation):
+            return model
+        if getattr(model, "tag", None) == tag:
             return model
     return None

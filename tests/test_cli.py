@@ -51,7 +51,15 @@ def test_plan_json_has_the_papers_optima(bulb_out: Path) -> None:
         for c in g["contacts"]:
             assert math.isclose(math.hypot(*c["normal"]), 1.0, abs_tol=1e-9)
     for g in doc["grasps"]:
-        assert set(g) == {"id", "placement", "joints", "contacts", "quality"}
+        assert set(g) == {
+            "id",
+            "placement",
+            "joints",
+            "hand_pose",
+            "joint_positions",
+            "contacts",
+            "quality",
+        }
         assert set(g["quality"]) == {"a", "b"}
 
 
@@ -68,6 +76,10 @@ def test_grasps_csv_has_a_row_per_grasp(bulb_out: Path) -> None:
         "beta_f1",
         "beta_f2",
         "beta_f3",
+        *(f"hand_{c}" for c in ("x", "y", "z", "qw", "qx", "qy", "qz")),
+        "joint_f1_hinge",
+        "joint_f2_hinge",
+        "joint_f3_hinge",
         "quality_a",
         "quality_b",
     ]

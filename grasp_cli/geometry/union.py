@@ -111,6 +111,13 @@ class UnionObject:
         rho, which, _ = _nearest_parts(bounds, cutoff, [normal, point], evaluate)
         return rho, normal, point, which
 
+    @property
+    def bounding_radius(self) -> float:
+        """Half the diagonal of the union's axis-aligned bounding box (a size of the object)."""
+        axes = np.vstack([np.eye(3), -np.eye(3)])
+        h = np.max([p.support(axes) for p in self.parts], axis=0)
+        return float(0.5 * np.linalg.norm(h[:3] + h[3:]))
+
     def support_point(self, z: FloatArray, parts: list[int] | None = None) -> FloatArray:
         """Where the hull of the union (or of ``parts``) touches its support plane normal to z.
 

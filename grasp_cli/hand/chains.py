@@ -2,14 +2,16 @@
 
 Each finger is a serial chain of joints. Joint ``j`` sits at ``origin`` (a rigid transform from the
 previous link) and moves about or along its ``axis`` by ``q_j = gain_j · β + offset_j``, the way
-URDF mimic joints follow a driving joint. The fingertip is a convex part placed in the last link's
-frame (a ball in the paper); its working side faces along ``approach`` (also in that frame).
+URDF mimic joints follow a driving joint (a fixed joint does not move). The fingertip is a convex
+part placed in the last link's frame (a ball in the paper); its working side faces along
+``approach`` (also in that frame), or, without one, the way the tip moves as β grows. The hand's
+links carry collision bodies, each moving with one finger's β or rigid with the palm.
 Everything is computed in the hand frame H, batch-first over many values of β.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -23,12 +25,57 @@ class Joint:
     """One joint of a finger chain."""
 
     name: str
-    kind: str  # "revolute" or "prismatic"
+    kind: str  # "revolute", "prismatic" or "fixed"
     origin_position: FloatArray  # (3,)
     origin_rotation: FloatArray  # (3, 3)
     axis: FloatArray  # (3,) unit, in the joint's own frame
     gain: float = 1.0
     offset: float = 0.0
+
+
+def chain_poses(joints: tuple[Joint, ...], beta: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Pose in H of the frame at the end of a chain. beta : (n,) -> rotation (n, 3, 3),
+    position (n, 3)"""
+    n = len(beta)
+    rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    pos = np.zeros((n, 3))
+    for joint in joints:
+        pos = pos + rot @ joint.origin_position
+        rot = rot @ joint.origin_rotation
+        if joint.kind == "fixed":
+            continue
+        q = joint.gain * beta + joint.offset
+        if joint.kind == "revolute":
+            rot = rot @ matrices_from_axis_angles(joint.axis, q)
+        else:
+            pos = pos + (rot @ joint.axis) * q[:, None]
+    return rot, pos
+
+
+@dataclass(frozen=True)
+class Body:
+    """The collision geometry of one link and how it moves: with finger ``finger``'s β along
+    ``joints`` (the chain from H to the link's frame), or rigid with the palm (``finger`` None)."""
+
+    name: str
+    finger: int | None
+    joints: tuple[Joint, ...]
+    shapes: tuple[ConvexPart, ...]  # in the link's frame
+
+    def poses(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Link poses in H. beta : (n,) (ignored for a palm body) -> (n, 3, 3), (n, 3)"""
+        return chain_poses(self.joints, beta)
+
+
+@dataclass(frozen=True)
+class JointDrive:
+    """How a named joint of the hand follows the fingers: ``gain · β_finger + offset`` (a
+    constant ``offset`` when ``finger`` is None). For reporting joint positions."""
+
+    name: str
+    finger: int | None
+    gain: float
+    offset: float
 
 
 @dataclass(frozen=True)
@@ -38,7 +85,7 @@ class Finger:
     name: str
     joints: tuple[Joint, ...]
     tip_shape: ConvexPart  # placed in the last link's frame
-    approach: FloatArray  # (3,) unit, in the last link's frame
+    approach: FloatArray | None  # (3,) unit, in the last link's frame; None: the closing motion
     beta_lo: float
     beta_hi: float
 
@@ -61,39 +108,46 @@ class Finger:
 
     def link_poses(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Pose of the last link in H. beta : (n,) -> rotation (n, 3, 3), position (n, 3)"""
-        n = len(beta)
-        rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-        pos = np.zeros((n, 3))
-        for joint in self.joints:
-            pos = pos + rot @ joint.origin_position
-            rot = rot @ joint.origin_rotation
-            q = joint.gain * beta + joint.offset
-            if joint.kind == "revolute":
-                rot = rot @ matrices_from_axis_angles(joint.axis, q)
-            else:
-                pos = pos + (rot @ joint.axis) * q[:, None]
-        return rot, pos
+        return chain_poses(self.joints, beta)
 
     def chain_points(self, beta: float) -> FloatArray:
         """Joint positions and the fingertip centre in H, for drawing. returns : (joints + 1, 3)"""
-        rot, pos = np.eye(3), np.zeros(3)
-        points = []
-        for joint in self.joints:
-            pos = pos + rot @ joint.origin_position
-            rot = rot @ joint.origin_rotation
-            points.append(pos)
-            q = joint.gain * beta + joint.offset
-            if joint.kind == "revolute":
-                rot = rot @ matrices_from_axis_angles(joint.axis, np.array([q]))[0]
-            else:
-                pos = pos + rot @ joint.axis * q
-        points.append(pos + rot @ self.tip_center)
+        points = [
+            chain_poses(self.joints[:k] + (_origin_only(j),), np.array([beta]))[1][0]
+            for k, j in enumerate(self.joints)
+            if j.kind != "fixed"
+        ]
+        rot, pos = self.link_poses(np.array([beta]))
+        points.append(pos[0] + rot[0] @ self.tip_center)
         return np.array(points)
 
-    def tip(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Fingertip centre and approach direction in H. beta : (n,) -> (n, 3), (n, 3)"""
+    def tip(self, beta: FloatArray) -> tuple[FloatArray, FloatArray | None]:
+        """Fingertip centre and approach direction (None without one) in H.
+
+        beta : (n,) -> (n, 3), (n, 3) or None"""
         rot, pos = self.link_poses(beta)
-        return pos + rot @ self.tip_center, rot @ self.approach
+        approach = None if self.approach is None else rot @ self.approach
+        return pos + rot @ self.tip_center, approach
+
+    def closing_velocity(self, beta: FloatArray, points: FloatArray) -> FloatArray:
+        """How points fixed to the tip's link move in H as β grows (a central difference).
+
+        beta : (n,), points : (n, 3) in H at β -> d point / dβ (n, 3)"""
+        rot, pos = self.link_poses(beta)
+        local = np.einsum("nji,nj->ni", rot, points - pos)
+        step = 1e-6 * max(self.beta_hi - self.beta_lo, 1e-300)
+        ends = []
+        for sign in (1.0, -1.0):
+            r, p = self.link_poses(beta + sign * step)
+            ends.append(p + np.einsum("nij,nj->ni", r, local))
+        return np.asarray((ends[0] - ends[1]) / (2.0 * step))
+
+
+def _origin_only(joint: Joint) -> Joint:
+    """A fixed joint at ``joint``'s origin (where the joint itself sits)."""
+    return Joint(
+        joint.name, "fixed", joint.origin_position, joint.origin_rotation, joint.axis, 0.0, 0.0
+    )
 
 
 @dataclass(frozen=True)
@@ -126,13 +180,27 @@ class Coupling:
 
 @dataclass(frozen=True)
 class Hand:
-    """Fingers, the palm (a plane at ``palm_offset`` along H's z axis) and the coupling."""
+    """Fingers, the palm (a plane at ``palm_offset`` along H's z axis) and the coupling; the
+    links' collision bodies, the pose of the hand's root link in H (identity for a hand written
+    as chains), and how every named joint follows the fingers."""
 
     fingers: tuple[Finger, ...]
     palm_offset: float
     palm_contact: bool
     coupling: Coupling
+    bodies: tuple[Body, ...] = ()
+    root_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) root link in H
+    drives: tuple[JointDrive, ...] = ()
+    collision_tolerance: float = 0.0  # a body may sink this deep into the object (a length)
+    check_fingers: bool = True  # also reject grasps where two fingers' bodies intersect
 
     @property
     def finger_names(self) -> list[str]:
         return [f.name for f in self.fingers]
+
+    def joint_positions(self, beta: FloatArray) -> dict[str, float]:
+        """The value of every named joint at the fingers' β. beta : (m,)"""
+        return {
+            d.name: float(d.offset + (0.0 if d.finger is None else d.gain * beta[d.finger]))
+            for d in self.drives
+        }

@@ -80,7 +80,7 @@ joint_axis_zero.yaml:
 joint_samples_too_few.yaml:
   message: 'search.joint_samples: Input should be greater than or equal to 8'
 joint_type_unknown.yaml:
-  message: Input should be 'revolute' or 'prismatic'
+  message: Input should be 'revolute', 'prismatic' or 'fixed'
 missing_object.yaml:
   message: 'object: required field is missing'
 mu_negative.yaml:

@@ -1,0 +1,136 @@
+"""Collision bodies of a grasp: no link through the object, no finger through another.
+
+A grasp is kept only if every body of the hand (each link's convex shapes) penetrates every
+object part by at most the hand's collision tolerance, and (unless switched off) no body of one
+finger penetrates a body of another by more than it. Penetration is the depth of the set-to-set
+signed distance of :mod:`grasp_cli.geometry.pair_distance`: GJK proves most pairs apart at once;
+shallow overlaps come out exact; the depth of deeper ones is taken by EPA, so the tolerance is
+applied to the true depth on both sides of it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grasp_cli.arrays import BoolArray, FloatArray
+from grasp_cli.geometry.pair_distance import pair_distance
+from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.union import UnionObject
+from grasp_cli.hand.chains import Body, Hand
+
+
+@dataclass
+class CollisionCounts:
+    """How many grasps each body (or pair of fingers) ruled out; a grasp may count for several."""
+
+    rejected: int = 0
+    by_body: dict[str, int] = field(default_factory=dict)
+
+    def add(self, name: str, hits: BoolArray) -> None:
+        count = int(np.count_nonzero(hits))
+        if count:
+            self.by_body[name] = self.by_body.get(name, 0) + count
+
+    def merge(self, other: CollisionCounts) -> None:
+        self.rejected += other.rejected
+        for name, count in other.by_body.items():
+            self.by_body[name] = self.by_body.get(name, 0) + count
+
+
+def body_poses(
+    body: Body, beta: FloatArray, rotation: FloatArray, position: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """A body's link frame in O for n grasps.
+
+    beta : (n, m) the fingers' β; rotation (n, 3, 3), position (n, 3) the hand poses (H in O)
+    -> rotation (n, 3, 3), position (n, 3)
+    """
+    n = len(beta)
+    column = beta[:, body.finger] if body.finger is not None else np.zeros(n)
+    link_rot, link_pos = body.poses(column)
+    return rotation @ link_rot, position + np.einsum("nij,nj->ni", rotation, link_pos)
+
+
+def penetration(
+    part: ConvexPart, shape: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> FloatArray:
+    """Signed distance of ``shape`` at n poses (relative to ``part``'s frame of reference) from
+    ``part``: exact near contact and for overlaps, a positive lower bound when apart.
+
+    rotation (n, 3, 3), position (n, 3) -> ρ (n,)
+    """
+    rho = pair_distance(part, shape, rotation, position, depth=False, cutoff=0.0).rho
+    deep = np.flatnonzero(~np.isfinite(rho))
+    if len(deep):  # known by sign only: the true depth from EPA
+        rho[deep] = pair_distance(part, shape, rotation[deep], position[deep]).rho
+    return rho
+
+
+def object_hits(
+    obj: UnionObject, shape: ConvexPart, rotation: FloatArray, position: FloatArray, limit: float
+) -> BoolArray:
+    """Where ``shape`` (posed in O) sinks deeper than ``limit`` into some part. -> (n,) bool
+
+    The union's signed distance is the least over its parts (culled by bounding balls), so it
+    is below −limit exactly where some part is penetrated deeper than that."""
+    rho = obj.tip_distance(shape, rotation, position, cutoff=0.0, depth=False)[0]
+    deep = np.flatnonzero(~np.isfinite(rho))
+    if len(deep):  # known by sign only: the true depth from EPA
+        rho[deep] = obj.tip_distance(shape, rotation[deep], position[deep])[0]
+    return np.asarray(rho < -limit)
+
+
+def collision_free(
+    obj: UnionObject,
+    hand: Hand,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+    counts: CollisionCounts,
+) -> BoolArray:
+    """Which of n grasps no body rules out; adds the rejections to ``counts``.
+
+    beta : (n, m), rotation (n, 3, 3), position (n, 3) -> (n,) bool
+    """
+    n = len(beta)
+    limit = hand.collision_tolerance
+    bad = np.zeros(n, dtype=bool)
+    poses = [body_poses(b, beta, rotation, position) for b in hand.bodies]
+    for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
+        hits = np.zeros(n, dtype=bool)
+        for shape in body.shapes:
+            hits |= object_hits(obj, shape, rot, pos, limit)
+        counts.add(body.name, hits)
+        bad |= hits
+    if hand.check_fingers:
+        bad |= _finger_hits(hand, poses, limit, counts)
+    counts.rejected += int(np.count_nonzero(bad))
+    return ~bad
+
+
+def _finger_hits(
+    hand: Hand, poses: list[tuple[FloatArray, FloatArray]], limit: float, counts: CollisionCounts
+) -> BoolArray:
+    """Where a body of one finger sinks into a body of another deeper than ``limit``."""
+    n = len(poses[0][0]) if poses else 0
+    bad = np.zeros(n, dtype=bool)
+    moving = [(b, p) for b, p in zip(hand.bodies, poses, strict=True) if b.finger is not None]
+    for i, (a, (rot_a, pos_a)) in enumerate(moving):
+        for b, (rot_b, pos_b) in moving[i + 1 :]:
+            if a.finger == b.finger:
+                continue
+            # b in a's link frame
+            rel_rot = np.einsum("nji,njk->nik", rot_a, rot_b)
+            rel_pos = np.einsum("nji,nj->ni", rot_a, pos_b - pos_a)
+            hits = np.zeros(n, dtype=bool)
+            for sa in a.shapes:
+                for sb in b.shapes:
+                    rows = np.flatnonzero(~hits)
+                    if len(rows):
+                        rho = penetration(sa, sb, rel_rot[rows], rel_pos[rows])
+                        hits[rows[rho < -limit]] = True
+            counts.add(f"{a.name} × {b.name}", hits)
+            bad |= hits
+    return bad

@@ -1,0 +1,448 @@
+"""Hands from URDF files: finger chains, link bodies and joint drives from a robot description.
+
+The file is parsed by yourdfpy (it knows mimic joints and resolves ``package://`` and relative mesh
+paths); a strict XML parse comes first so that syntax errors and unknown names point at a line.
+The hand is the ``root`` link and every link below it. For each finger, the chain runs from the
+root to its ``tip_link``: fixed joints are folded into the next joint's origin; revolute,
+continuous and prismatic joints move. A joint the scenario drives takes ``gain · β + offset``; a
+joint with a ``<mimic>`` follows the joint it mimics (``multiplier · q + offset``, recursively); any
+other joint stays at 0. Every link's collision geometry becomes convex parts: box, sphere,
+cylinder, and meshes as their convex hulls.
+"""
+
+from __future__ import annotations
+
+import difflib
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.errors import InputError
+from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
+from grasp_cli.geometry.transforms import matrix_from_rpy, unit
+from grasp_cli.hand.chains import Body, Finger, Joint, JointDrive
+from grasp_cli.scenario import UrdfFingerModel, UrdfHandModel
+
+log = logging.getLogger(__name__)
+
+#: joint limits are met when the driven range is inside them up to this (rad or length)
+LIMIT_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class UrdfHand:
+    """What a URDF contributes to a :class:`~grasp_cli.hand.chains.Hand`."""
+
+    fingers: list[Finger]
+    bodies: list[Body]
+    drives: list[JointDrive]
+    root_pose: FloatArray  # (4, 4) the root link in H
+
+
+@dataclass(frozen=True)
+class _Drive:
+    """A joint's value as ``gain · β_finger + offset`` (``finger`` None: the constant offset)."""
+
+    finger: int | None
+    gain: float
+    offset: float
+
+
+class _Source:
+    """A URDF file: its yourdfpy model and where its elements are (for messages)."""
+
+    def __init__(self, path: Path, packages: dict[str, Path]) -> None:
+        self.path = path
+        self.lines = _element_lines(path)
+        self.handler = _handler(path, packages)
+        self.robot = _parse(path, self.handler).robot
+        self.joints = {j.name: j for j in self.robot.joints}
+        self.links = {link.name: link for link in self.robot.links}
+        self.parent_joint = {j.child: j for j in self.robot.joints}
+
+    def where(self, tag: str, name: str) -> str:
+        """``file:line: `` of the element ``<tag name=...>`` (or just the file)."""
+        line = self.lines.get((tag, name))
+        return f"{self.path}:{line}: " if line else f"{self.path}: "
+
+    def fail(self, tag: str, name: str, message: str) -> InputError:
+        return InputError(f"{self.where(tag, name)}{message}")
+
+    def chain(self, root: str, link: str) -> list[Any]:
+        """The joints from ``root`` down to ``link``, in order (empty when link is root)."""
+        joints: list[Any] = []
+        current = link
+        while current != root:
+            joint = self.parent_joint.get(current)
+            if joint is None:
+                raise self.fail(
+                    "link",
+                    link,
+                    f"the hand's root link {root!r} is not above link {link!r}: give as root a "
+                    "link on the path from the robot's base to every tip link",
+                )
+            joints.append(joint)
+            current = joint.parent
+        return joints[::-1]
+
+    def below(self, root: str) -> list[str]:
+        """The root and every link below it, parents first."""
+        children: dict[str, list[str]] = {}
+        for j in self.robot.joints:
+            children.setdefault(j.parent, []).append(j.child)
+        out, todo = [], [root]
+        while todo:
+            link = todo.pop(0)
+            out.append(link)
+            todo += children.get(link, [])
+        return out
+
+
+def urdf_hand(model: UrdfHandModel, base_dir: Path) -> UrdfHand:
+    """Fingers, bodies and drives of a URDF hand section (paths relative to ``base_dir``)."""
+    path = base_dir / model.urdf.file
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise InputError(f"hand.urdf.file: the URDF file {str(path)!r} {what}")
+    packages = {name: base_dir / folder for name, folder in model.urdf.packages.items()}
+    src = _Source(path, packages)
+    root = model.urdf.root
+    _known(src, "link", root, "hand.urdf.root")
+    drives = _drives(src, model)
+    h_from_root = np.asarray(np.linalg.inv(_matrix(model.frame.position, model.frame.rpy)))
+    fingers = [
+        _finger(src, model, i, f, drives, h_from_root, packages)
+        for i, f in enumerate(model.fingers)
+    ]
+    bodies = _bodies(src, model, drives, h_from_root, packages)
+    reported = [
+        JointDrive(name, d.finger, d.gain, d.offset)
+        for name, d in drives.items()
+        if _moves(src.joints[name])
+    ]
+    return UrdfHand(fingers, bodies, reported, np.asarray(np.linalg.inv(h_from_root)))
+
+
+def _handler(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:
+    """Where a mesh file name of the URDF is: ``package://NAME/`` in ``packages`` when given,
+    else searched beside the URDF and above it (yourdfpy's rule); relative names beside it."""
+    import yourdfpy
+
+    def resolve(name: str) -> str:
+        if name.startswith("package://"):
+            package, _, rest = name[len("package://") :].partition("/")
+            if package in packages:
+                return str(packages[package] / rest)
+        if name.startswith("file://"):
+            return name[len("file://") :]
+        return str(yourdfpy.filename_handler_magic(name, dir=str(path.parent)))
+
+    return resolve
+
+
+def _parse(path: Path, resolve: Callable[[str], str]) -> Any:
+    import yourdfpy
+
+    try:
+        return yourdfpy.URDF.load(
+            str(path),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+            filename_handler=resolve,
+        )
+    except Exception as exc:  # yourdfpy raises many kinds for malformed descriptions
+        raise InputError(f"{path}: not a valid URDF: {exc}") from None
+
+
+def _element_lines(path: Path) -> dict[tuple[str, str], int]:
+    """Line of every named link, joint and mesh; a strict parse, so syntax errors are located."""
+    from lxml import etree
+
+    try:
+        tree = etree.parse(str(path), etree.XMLParser(remove_blank_text=True))
+    except etree.XMLSyntaxError as exc:
+        line, column = exc.position
+        raise InputError(f"{path}:{line}:{column}: XML syntax error: {exc.msg}") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the URDF file: {exc}") from None
+    lines: dict[tuple[str, str], int] = {}
+    for element in tree.getroot().iter("link", "joint", "mesh"):
+        key = element.get("filename" if element.tag == "mesh" else "name")
+        if key is not None and element.sourceline is not None:
+            lines.setdefault((str(element.tag), key), int(element.sourceline))
+    return lines
+
+
+def _known(src: _Source, tag: str, name: str, field: str) -> None:
+    names = src.links if tag == "link" else src.joints
+    if name in names:
+        return
+    close = difflib.get_close_matches(name, list(names), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else f" (it has {len(names)} {tag}s)"
+    raise InputError(f"{field}: {src.path} has no {tag} named {name!r}{hint}")
+
+
+def _moves(joint: Any) -> bool:
+    return str(joint.type) in ("revolute", "continuous", "prismatic")
+
+
+def _drives(src: _Source, model: UrdfHandModel) -> dict[str, _Drive]:
+    """The value of every moving joint below the root, as a function of the fingers' β."""
+    explicit: dict[str, _Drive] = {}
+    for index, f in enumerate(model.fingers):
+        _known(src, "link", f.tip_link, f"hand.fingers[{index}].tip_link")
+        chain = {j.name for j in src.chain(model.urdf.root, f.tip_link)}
+        for name, drive in f.joints.items():
+            field = f"hand.fingers[{index}].joints.{name}"
+            _known(src, "joint", name, field)
+            if name not in chain:
+                raise InputError(
+                    f"{field}: joint {name!r} is not on the chain from {model.urdf.root!r} to "
+                    f"{f.tip_link!r}; a finger drives joints of its own chain"
+                )
+            if not _moves(src.joints[name]):
+                raise src.fail(
+                    "joint",
+                    name,
+                    f"{field}: joint {name!r} is {src.joints[name].type}; only revolute, "
+                    "continuous and prismatic joints can be driven",
+                )
+            if name in explicit:
+                raise InputError(f"{field}: joint {name!r} is driven by two fingers")
+            explicit[name] = _Drive(index, drive.gain, drive.offset)
+    hand = set(src.below(model.urdf.root))
+    drives: dict[str, _Drive] = {}
+    for joint in src.robot.joints:
+        if joint.child in hand and joint.parent in hand and _moves(joint):
+            drives[joint.name] = _resolve(src, joint.name, explicit, [])
+    for name, resolved in drives.items():
+        _check_limits(src, src.joints[name], resolved, model.fingers)
+    return drives
+
+
+def _resolve(src: _Source, name: str, explicit: dict[str, _Drive], seen: list[str]) -> _Drive:
+    """A joint's drive: the scenario's, else its mimic's (recursively), else the constant 0."""
+    if name in explicit:
+        return explicit[name]
+    joint = src.joints[name]
+    mimic = joint.mimic
+    if mimic is None:
+        return _Drive(None, 0.0, 0.0)
+    if name in seen:
+        loop = " -> ".join([*seen[seen.index(name) :], name])
+        raise src.fail("joint", name, f"mimic joints follow each other in a loop: {loop}")
+    if mimic.joint not in src.joints:
+        raise src.fail(
+            "joint", name, f"joint {name!r} mimics {mimic.joint!r}, which the URDF does not have"
+        )
+    leader = _resolve(src, mimic.joint, explicit, [*seen, name])
+    multiplier = 1.0 if mimic.multiplier is None else float(mimic.multiplier)
+    offset = 0.0 if mimic.offset is None else float(mimic.offset)
+    return _Drive(leader.finger, multiplier * leader.gain, multiplier * leader.offset + offset)
+
+
+def _check_limits(src: _Source, joint: Any, drive: _Drive, fingers: list[UrdfFingerModel]) -> None:
+    """The joint's values over its finger's β bounds must lie within its URDF limits."""
+    limit = joint.limit
+    if str(joint.type) == "continuous" or limit is None:
+        return
+    lower = -math.inf if limit.lower is None else float(limit.lower)
+    upper = math.inf if limit.upper is None else float(limit.upper)
+    if drive.finger is None:
+        values = [drive.offset]
+        what = "stays at"
+    else:
+        beta = fingers[drive.finger].beta
+        values = [drive.gain * beta.lo + drive.offset, drive.gain * beta.hi + drive.offset]
+        what = f"takes, over finger {fingers[drive.finger].name!r}'s β in [{beta.lo}, {beta.hi}],"
+    lo, hi = min(values), max(values)
+    if lo < lower - LIMIT_SLACK or hi > upper + LIMIT_SLACK:
+        shown = f"{lo:.6g}" if lo == hi else f"[{lo:.6g}, {hi:.6g}]"
+        raise src.fail(
+            "joint",
+            joint.name,
+            f"joint {joint.name!r} {what} {shown}, outside its limits [{lower:.6g}, {upper:.6g}]: "
+            "narrow the finger's beta bounds or change the joint's gain and offset",
+        )
+
+
+def _matrix(position: Any, rpy: Any) -> FloatArray:
+    out = np.eye(4)
+    out[:3, :3] = matrix_from_rpy(np.asarray(rpy, dtype=np.float64))
+    out[:3, 3] = np.asarray(position, dtype=np.float64)
+    return out
+
+
+def _origin(src: _Source, tag: str, name: str, origin: Any) -> FloatArray:
+    """A URDF origin (4, 4); NaN or infinite entries are refused."""
+    matrix = np.eye(4) if origin is None else np.asarray(origin, dtype=np.float64)
+    if not np.all(np.isfinite(matrix)):
+        raise src.fail(tag, name, f"the origin of {tag} {name!r} has a non-finite value")
+    return matrix
+
+
+def _chain_joints(
+    src: _Source, urdf_joints: list[Any], drives: dict[str, _Drive], base: FloatArray
+) -> tuple[Joint, ...]:
+    """URDF joints as a chain in H: fixed joints folded into the next joint's origin; a
+    trailing fixed transform becomes a fixed joint. ``base`` is the root link in H."""
+    out = []
+    pending = base
+    for j in urdf_joints:
+        pending = pending @ _origin(src, "joint", j.name, j.origin)
+        if not _moves(j):
+            continue
+        axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        if not np.all(np.isfinite(axis)) or np.linalg.norm(axis) == 0:
+            raise src.fail("joint", j.name, f"joint {j.name!r} needs a finite, nonzero axis")
+        d = drives[j.name]
+        kind = "prismatic" if str(j.type) == "prismatic" else "revolute"
+        out.append(
+            Joint(j.name, kind, pending[:3, 3].copy(), pending[:3, :3].copy(), unit(axis),
+                  d.gain, d.offset)
+        )  # fmt: skip
+        pending = np.eye(4)
+    if not np.allclose(pending, np.eye(4), rtol=0.0, atol=0.0):
+        out.append(Joint("", "fixed", pending[:3, 3].copy(), pending[:3, :3].copy(),
+                         np.array([1.0, 0.0, 0.0]), 0.0, 0.0))  # fmt: skip
+    return tuple(out)
+
+
+def _finger(
+    src: _Source,
+    model: UrdfHandModel,
+    index: int,
+    f: UrdfFingerModel,
+    drives: dict[str, _Drive],
+    base: FloatArray,
+    packages: dict[str, Path],
+) -> Finger:
+    chain = src.chain(model.urdf.root, f.tip_link)
+    for j in chain:
+        d = drives.get(j.name)
+        if d is not None and d.finger not in (None, index):
+            other = model.fingers[d.finger].name
+            raise InputError(
+                f"hand.fingers[{index}]: joint {j.name!r} on the chain of finger {f.name!r} is "
+                f"driven by finger {other!r}; a joint shared by two fingers cannot follow both"
+            )
+    if f.tip is not None:
+        from grasp_cli.problem import shape_part
+
+        tip = shape_part(f.tip, f"{f.name} tip")
+    else:
+        tip = _tip_shape(src, f, packages)
+    return Finger(
+        name=f.name,
+        joints=_chain_joints(src, chain, drives, base),
+        tip_shape=tip,
+        approach=None if f.approach is None else unit(np.array(f.approach)),
+        beta_lo=f.beta.lo,
+        beta_hi=f.beta.hi,
+    )
+
+
+def _tip_shape(src: _Source, f: UrdfFingerModel, packages: dict[str, Path]) -> ConvexPart:
+    """The tip link's collision geometry as one convex part (several: their hull)."""
+    shapes = _link_shapes(src, f.tip_link, f"{f.name} tip")
+    if not shapes:
+        raise src.fail(
+            "link",
+            f.tip_link,
+            f"tip link {f.tip_link!r} of finger {f.name!r} has no collision geometry: add a "
+            "<collision> to it, or give the fingertip with tip: in the scenario",
+        )
+    if len(shapes) == 1:
+        return shapes[0]
+    if not all(isinstance(s, Polytope) for s in shapes):
+        raise src.fail(
+            "link",
+            f.tip_link,
+            f"tip link {f.tip_link!r} has {len(shapes)} collision elements, not all boxes or "
+            "meshes, so their hull is not one of the convex shapes: give the fingertip with tip:",
+        )
+    points = np.vstack([s.position + s.vertices @ s.rotation.T for s in shapes])  # type: ignore[attr-defined]
+    return Polytope(name=f"{f.name} tip", vertices=points)
+
+
+def _link_shapes(src: _Source, link_name: str, name: str) -> list[ConvexPart]:
+    """A link's collision elements as convex parts in its frame."""
+    out: list[ConvexPart] = []
+    for k, collision in enumerate(src.links[link_name].collisions):
+        origin = _origin(src, "link", link_name, collision.origin)
+        placed: dict[str, Any] = {
+            "name": name if k == 0 else f"{name}.{k + 1}",
+            "position": origin[:3, 3].copy(),
+            "rotation": origin[:3, :3].copy(),
+        }
+        g = collision.geometry
+        if g.box is not None:
+            half = 0.5 * np.asarray(g.box.size, dtype=np.float64)
+            corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+            out.append(Polytope(vertices=corners * half, **placed))
+        elif g.sphere is not None:
+            out.append(Sphere(radius=float(g.sphere.radius), **placed))
+        elif g.cylinder is not None:
+            half_length, radius = 0.5 * float(g.cylinder.length), float(g.cylinder.radius)
+            out.append(
+                Frustum(heights=(-half_length, half_length), radii=(radius, radius), **placed)
+            )
+        elif g.mesh is not None:
+            out.append(Polytope(vertices=_mesh_vertices(src, link_name, g.mesh), **placed))
+        else:
+            raise src.fail("link", link_name, f"link {link_name!r} has an empty <geometry>")
+    return out
+
+
+def _mesh_vertices(src: _Source, link_name: str, mesh: Any) -> FloatArray:
+    from grasp_cli.geometry.mesh import load_vertices_faces
+
+    resolved = Path(src.handler(mesh.filename))
+    if not resolved.is_file():
+        line = src.lines.get(("mesh", mesh.filename))
+        where = f"{src.path}:{line}: " if line else src.where("link", link_name)
+        raise InputError(
+            f"{where}mesh {mesh.filename!r} of link {link_name!r} not found (looked for "
+            f"{str(resolved)!r}); for package:// paths, say where the package is with "
+            "hand.urdf.packages"
+        )
+    scale = 1.0 if mesh.scale is None else np.asarray(mesh.scale, dtype=np.float64)
+    vertices, _ = load_vertices_faces(resolved, 1.0)
+    return np.asarray(vertices * scale, dtype=np.float64)
+
+
+def _bodies(
+    src: _Source,
+    model: UrdfHandModel,
+    drives: dict[str, _Drive],
+    base: FloatArray,
+    packages: dict[str, Path],
+) -> list[Body]:
+    """Every link below the root with collision geometry, moving with the one finger that moves
+    it (or rigid with the palm)."""
+    out = []
+    for link in src.below(model.urdf.root):
+        shapes = _link_shapes(src, link, link)
+        if not shapes:
+            continue
+        chain = src.chain(model.urdf.root, link)
+        movers = {drives[j.name].finger for j in chain if _moves(j)} - {None}
+        if len(movers) > 1:
+            names = sorted(model.fingers[i].name for i in movers if i is not None)
+            raise src.fail(
+                "link",
+                link,
+                f"link {link!r} moves with several fingers ({', '.join(names)}); each link may "
+                "follow one finger's β",
+            )
+        finger = next(iter(movers)) if movers else None
+        out.append(Body(link, finger, _chain_joints(src, chain, drives, base), tuple(shapes)))
+    return out
