@@ -204,7 +204,7 @@ def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> 
     if isinstance(model, UrdfHandModel):
         from grasp_cli.hand.urdf import urdf_hand
 
-        loaded = urdf_hand(model, scn.base_dir)
+        loaded = urdf_hand(model, scn.base_dir, scn.where)
         fingers, bodies, drives = loaded.fingers, loaded.bodies, loaded.drives
         root_pose = loaded.root_pose
     else:

@@ -446,6 +446,14 @@ class UrdfSource(_Model):
         "searched beside the URDF and in the folders above it",
     )
 
+    @model_validator(mode="after")
+    def _exists(self, info: ValidationInfo) -> UrdfSource:
+        path = Path((info.context or {}).get("base_dir", ".")) / self.file
+        if not path.is_file():
+            what = "is a folder, not a file" if path.is_dir() else "does not exist"
+            raise ValueError(f"the URDF file {str(path)!r} {what}")
+        return self
+
 
 class JointDriveModel(_Model):
     """How β drives one joint: ``q = gain · β + offset``."""
@@ -487,7 +495,9 @@ class UrdfHandModel(_HandBase):
 
 
 def _hand_kind(value: Any) -> str:
-    return "urdf hand" if isinstance(value, dict) and "urdf" in value else "chain hand"
+    """Which hand a mapping (when validating) or a model (when dumping) is: by its ``urdf``."""
+    urdf = "urdf" in value if isinstance(value, dict) else hasattr(value, "urdf")
+    return "urdf hand" if urdf else "chain hand"
 
 
 HandModel = Annotated[
@@ -711,6 +721,12 @@ class Scenario(_Model):
         return self
 
     _base_dir: Path = PrivateAttr(default_factory=Path.cwd)
+    _source: str = PrivateAttr(default="")
+    _marks: Marks = PrivateAttr(default_factory=dict)
+
+    def where(self, *path: str | int) -> str:
+        """``file:line:col: field.path: `` for a field of the scenario (a message prefix)."""
+        return f"{_where(self._source, self._marks, path)}{_dotted(path)}: "
 
     @property
     def base_dir(self) -> Path:
@@ -768,6 +784,7 @@ def parse_scenario(data: Any, marks: Marks, source: str, base_dir: Path | None =
     except ValidationError as exc:
         raise ScenarioError(source, describe_errors(exc, data, marks, source, Scenario)) from None
     scenario._base_dir = base_dir or Path.cwd()
+    scenario._source, scenario._marks = source, marks
     return scenario
 
 

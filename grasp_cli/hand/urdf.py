@@ -31,6 +31,9 @@ from grasp_cli.scenario import UrdfFingerModel, UrdfHandModel
 
 log = logging.getLogger(__name__)
 
+#: a scenario field's location for messages: ``where("hand", "fingers", 0)`` -> "file:3:5: ..."
+Where = Callable[..., str]
+
 #: joint limits are met when the driven range is inside them up to this (rad or length)
 LIMIT_SLACK = 1e-9
 
@@ -104,23 +107,21 @@ class _Source:
         return out
 
 
-def urdf_hand(model: UrdfHandModel, base_dir: Path) -> UrdfHand:
-    """Fingers, bodies and drives of a URDF hand section (paths relative to ``base_dir``)."""
+def urdf_hand(model: UrdfHandModel, base_dir: Path, where: Where) -> UrdfHand:
+    """Fingers, bodies and drives of a URDF hand section (paths relative to ``base_dir``;
+    ``where`` locates a scenario field for messages)."""
     path = base_dir / model.urdf.file
-    if not path.is_file():
-        what = "is a folder" if path.is_dir() else "does not exist"
-        raise InputError(f"hand.urdf.file: the URDF file {str(path)!r} {what}")
     packages = {name: base_dir / folder for name, folder in model.urdf.packages.items()}
     src = _Source(path, packages)
     root = model.urdf.root
-    _known(src, "link", root, "hand.urdf.root")
-    drives = _drives(src, model)
+    _known(src, "link", root, where("hand", "urdf", "root"))
+    drives = _drives(src, model, where)
     h_from_root = np.asarray(np.linalg.inv(_matrix(model.frame.position, model.frame.rpy)))
     fingers = [
-        _finger(src, model, i, f, drives, h_from_root, packages)
+        _finger(src, model, i, f, drives, h_from_root, where)
         for i, f in enumerate(model.fingers)
     ]
-    bodies = _bodies(src, model, drives, h_from_root, packages)
+    bodies = _bodies(src, model, drives, h_from_root)
     reported = [
         JointDrive(name, d.finger, d.gain, d.offset)
         for name, d in drives.items()
@@ -182,41 +183,47 @@ def _element_lines(path: Path) -> dict[tuple[str, str], int]:
 
 
 def _known(src: _Source, tag: str, name: str, field: str) -> None:
+    """``field`` is the message prefix that locates the name in the scenario."""
     names = src.links if tag == "link" else src.joints
     if name in names:
         return
-    close = difflib.get_close_matches(name, list(names), n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else f" (it has {len(names)} {tag}s)"
-    raise InputError(f"{field}: {src.path} has no {tag} named {name!r}{hint}")
+    close = difflib.get_close_matches(name, sorted(names), n=3)
+    hint = (
+        f"; did you mean {' or '.join(repr(c) for c in close)}?"
+        if close
+        else f" (it has {len(names)} {tag}s)"
+    )
+    raise InputError(f"{field}{src.path} has no {tag} named {name!r}{hint}")
 
 
 def _moves(joint: Any) -> bool:
     return str(joint.type) in ("revolute", "continuous", "prismatic")
 
 
-def _drives(src: _Source, model: UrdfHandModel) -> dict[str, _Drive]:
+def _drives(src: _Source, model: UrdfHandModel, where: Where) -> dict[str, _Drive]:
     """The value of every moving joint below the root, as a function of the fingers' β."""
-    explicit: dict[str, _Drive] = {}
+    chains = []
     for index, f in enumerate(model.fingers):
-        _known(src, "link", f.tip_link, f"hand.fingers[{index}].tip_link")
-        chain = {j.name for j in src.chain(model.urdf.root, f.tip_link)}
+        _known(src, "link", f.tip_link, where("hand", "fingers", index, "tip_link"))
+        chains.append({j.name for j in src.chain(model.urdf.root, f.tip_link)})
+    explicit: dict[str, _Drive] = {}
+    for index, (f, chain) in enumerate(zip(model.fingers, chains, strict=True)):
         for name, drive in f.joints.items():
-            field = f"hand.fingers[{index}].joints.{name}"
+            field = where("hand", "fingers", index, "joints", name)
             _known(src, "joint", name, field)
             if name not in chain:
                 raise InputError(
-                    f"{field}: joint {name!r} is not on the chain from {model.urdf.root!r} to "
+                    f"{field}joint {name!r} is not on the chain from {model.urdf.root!r} to "
                     f"{f.tip_link!r}; a finger drives joints of its own chain"
                 )
             if not _moves(src.joints[name]):
-                raise src.fail(
-                    "joint",
-                    name,
-                    f"{field}: joint {name!r} is {src.joints[name].type}; only revolute, "
-                    "continuous and prismatic joints can be driven",
+                raise InputError(
+                    f"{field}joint {name!r} ({src.where('joint', name)[:-2]}) is "
+                    f"{src.joints[name].type}; only revolute, continuous and prismatic joints "
+                    "can be driven"
                 )
             if name in explicit:
-                raise InputError(f"{field}: joint {name!r} is driven by two fingers")
+                raise InputError(f"{field}joint {name!r} is driven by two fingers")
             explicit[name] = _Drive(index, drive.gain, drive.offset)
     hand = set(src.below(model.urdf.root))
     drives: dict[str, _Drive] = {}
@@ -323,7 +330,7 @@ def _finger(
     f: UrdfFingerModel,
     drives: dict[str, _Drive],
     base: FloatArray,
-    packages: dict[str, Path],
+    where: Where,
 ) -> Finger:
     chain = src.chain(model.urdf.root, f.tip_link)
     for j in chain:
@@ -331,15 +338,16 @@ def _finger(
         if d is not None and d.finger not in (None, index):
             other = model.fingers[d.finger].name
             raise InputError(
-                f"hand.fingers[{index}]: joint {j.name!r} on the chain of finger {f.name!r} is "
-                f"driven by finger {other!r}; a joint shared by two fingers cannot follow both"
+                f"{where('hand', 'fingers', index)}joint {j.name!r} on the chain of finger "
+                f"{f.name!r} is driven by finger {other!r}; a joint shared by two fingers cannot "
+                "follow both"
             )
     if f.tip is not None:
         from grasp_cli.problem import shape_part
 
         tip = shape_part(f.tip, f"{f.name} tip")
     else:
-        tip = _tip_shape(src, f, packages)
+        tip = _tip_shape(src, f)
     return Finger(
         name=f.name,
         joints=_chain_joints(src, chain, drives, base),
@@ -350,7 +358,7 @@ def _finger(
     )
 
 
-def _tip_shape(src: _Source, f: UrdfFingerModel, packages: dict[str, Path]) -> ConvexPart:
+def _tip_shape(src: _Source, f: UrdfFingerModel) -> ConvexPart:
     """The tip link's collision geometry as one convex part (several: their hull)."""
     shapes = _link_shapes(src, f.tip_link, f"{f.name} tip")
     if not shapes:
@@ -424,7 +432,6 @@ def _bodies(
     model: UrdfHandModel,
     drives: dict[str, _Drive],
     base: FloatArray,
-    packages: dict[str, Path],
 ) -> list[Body]:
     """Every link below the root with collision geometry, moving with the one finger that moves
     it (or rigid with the palm)."""
