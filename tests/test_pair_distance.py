@@ -243,3 +243,40 @@ def test_box_pad_flat_on_a_face_reports_a_point_of_the_patch() -> None:
         assert res.part_point[0, 2] == pytest.approx(2.0, abs=1e-12)
         assert abs(res.part_point[0, 0] - 0.7) <= 0.5 + 1e-9
         assert abs(res.part_point[0, 1] + 0.4) <= 0.5 + 1e-9
+
+
+def _random_polytope(rng: np.random.Generator, count: int) -> Polytope:
+    points = rng.normal(size=(count, 3)) * rng.uniform(0.5, 2.0, 3)
+    return Polytope(vertices=points, position=rng.normal(size=3) * 3.0)
+
+
+def test_shallow_overlaps_without_depth_match_epa_on_polytope_pairs() -> None:
+    """With depth=False a shallow overlap must still come out exact. Edge and corner contacts
+    turn the normal a little at every moving-apart pass; an unsettled pass used to be taken as
+    is, off by about t·|Δn|² (3e-7 where EPA gives 5e-10 on a gripper pad), which broke the
+    root search's refinement. Pairs are brought to contact along random directions, then moved
+    by ±1e-9 and ±1e-7."""
+    rng = np.random.default_rng(5)
+    pad = Polytope(vertices=BOX * [1.0, 0.2, 1.0])
+    worst = 0.0
+    for _ in range(16):
+        part = _random_polytope(rng, 24)
+        rotation = matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3))[None]
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        far = part.position + 10.0 * u
+
+        def rho(t: float) -> float:
+            return float(pair_distance(part, pad, rotation, (far - t * u)[None]).rho[0])
+
+        lo, hi = 0.0, 10.0  # bisect the move along u for contact
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if rho(mid) > 0 else (lo, mid)
+        for step in (-1e-7, -1e-9, 1e-9, 1e-7):
+            position = (far - (lo + step) * u)[None]
+            fast = pair_distance(part, pad, rotation, position, depth=False).rho[0]
+            exact = pair_distance(part, pad, rotation, position).rho[0]
+            assert np.isfinite(fast)
+            worst = max(worst, abs(fast - exact))
+    assert worst < 1e-11

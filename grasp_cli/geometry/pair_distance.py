@@ -142,16 +142,18 @@ def _general(
     ext_part, ext_tip = part.extension, tip.extension
     core_cutoff = np.broadcast_to(np.asarray(cutoff, dtype=np.float64), (len(position),))
     support = _pair_support(part, tip, rotation, position)
-    start = part.position - (position + rotation @ tip.position)
+    start = _centre_offset(part, tip, rotation, position)
     core_cutoff = core_cutoff + ext_part + ext_tip
-    rho, normal, a, b, overlap, far = gjk(support, start, core_cutoff)
+    rho, normal, a, b, overlap, far, converged = gjk(support, start, core_cutoff)
     if sign_only:
         rho[overlap] = -np.inf
     else:
         for r in np.flatnonzero(overlap) if depth else []:
             rho[r], normal[r], a[r], b[r] = epa(support, int(r))
         unknown = overlap & (not depth)
-        _near_contact(part, tip, rotation, position, rho, normal, a, b, overlap, unknown, far)
+        _near_contact(
+            part, tip, rotation, position, rho, normal, a, b, overlap, unknown, far, converged
+        )
         rho[overlap & np.isnan(rho)] = -np.inf
     return PairDistance(
         rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
@@ -170,16 +172,21 @@ def _near_contact(
     overlap: BoolArray,
     unknown: BoolArray,
     far: BoolArray,
+    converged: BoolArray,
 ) -> None:
     """Near contact GJK converges slowly (curved sets) and the direction of the tiny gap vector
     is rounding noise: distance and geometry are taken again with the tip moved apart along the
     normal (a few times, each along the previous result's normal), which keeps touching points
-    touching and makes overlaps exact too (EPA converges slowly on curved sets; its result is
-    kept where the passes do not settle). ``unknown`` overlaps (depth not computed) are tried
-    as shallow ones along the line between the origins; those that moving apart does not
-    separate are deep, and get ρ = NaN. Updates ρ, normal, a, b in place (n rows)."""
+    touching and makes overlaps exact too (EPA converges slowly on curved sets). ``unknown``
+    overlaps (depth not computed) are tried as shallow ones along the line between the centres;
+    those that moving apart does not separate are deep, and get ρ = NaN.
+
+    Where the passes do not settle (an edge or a corner near contact turns the normal a little
+    at every pass), a moved result is off by about t·|Δn|²: such a row keeps GJK's own result
+    when GJK converged, or EPA's depth when the sets overlap. Updates ρ, normal, a, b in place
+    (n rows)."""
     shift = CONTACT_SHIFT * _size(tip)
-    start = part.position - (position + rotation @ tip.position)
+    start = _centre_offset(part, tip, rotation, position)
     guess = _first_guess(normal, start, unknown)
     near = np.flatnonzero(((np.abs(rho) < shift) & ~far) | overlap)
     if len(near) == 0:
@@ -193,16 +200,36 @@ def _near_contact(
         shift - np.where(unknown[near], 0.0, rho[near]),
         not np.any(unknown),
     )
-    # a row still turning after the passes is within t·|Δn|² of exact: good enough near
-    # contact, not to replace the EPA depth of a deep overlap
-    ok = moved[4] & (moved[5] | (np.abs(rho[near]) < shift) | unknown[near])
+    apart, settled = moved[4], moved[5]
+    # a row still turning after the passes is within t·|Δn|² of exact: good enough only where
+    # nothing exact is at hand (GJK stopped short of converging on a curved set)
+    fallback = ~overlap[near] & ~converged[near] & (np.abs(rho[near]) < shift)
+    ok = apart & (settled | fallback)
     rows = near[ok]
     rho[rows], normal[rows], a[rows], b[rows] = (x[ok] for x in moved[:4])
-    rho[near[~ok & unknown[near]]] = np.nan
+    depth_needed = near[apart & ~settled & unknown[near]]
+    support = _pair_support(part, tip, rotation, position)
+    for r in depth_needed:
+        rho[r], normal[r], a[r], b[r] = epa(support, int(r))
+    rho[near[~apart & unknown[near]]] = np.nan
+
+
+def _centre(part: ConvexPart) -> FloatArray:
+    """The centre of the part's bounding box (its own frame of reference). (3,)"""
+    h = part.support(np.vstack([np.eye(3), -np.eye(3)]))
+    return np.asarray(0.5 * (h[:3] - h[3:]))
+
+
+def _centre_offset(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> FloatArray:
+    """From the placed tip's centre to the part's (bounding-box centres: a mesh piece's own
+    origin may lie far outside it). -> (n, 3)"""
+    return np.asarray(_centre(part) - (position + rotation @ _centre(tip)))
 
 
 def _first_guess(normal: FloatArray, start: FloatArray, overlap: BoolArray) -> FloatArray:
-    """A direction to move overlapping pairs apart along: from the part's origin towards the
+    """A direction to move overlapping pairs apart along: from the part's centre towards the
     tip's. normal, start (n, 3) -> (n, 3)"""
     norm = np.linalg.norm(start, axis=1, keepdims=True)
     guess = np.where(norm > 0, -start / np.where(norm > 0, norm, 1.0), [0.0, 0.0, 1.0])
@@ -232,7 +259,7 @@ def _apart(
     rotation (n,3,3), position (n,3), normal (n,3), move (n,) -> ρ, normal, a, b, whether the
     moved cores were apart (else the row is not valid), and whether its normal settled
     """
-    start = part.position - (position + rotation @ tip.position)
+    start = _centre_offset(part, tip, rotation, position)
     apart = np.ones(len(move), dtype=bool)
     settled = np.zeros(len(move), dtype=bool)
     rho = np.zeros(len(move))
@@ -240,7 +267,7 @@ def _apart(
     todo = np.arange(len(move))
     for _ in range(APART_PASSES):
         u, t = normal[todo], move[todo]
-        dist, moved_normal, a[todo], b_moved, still, _ = gjk(
+        dist, moved_normal, a[todo], b_moved, still, _, _ = gjk(
             _pair_support(part, tip, rotation[todo], position[todo] + t[:, None] * u),
             start[todo] - t[:, None] * u,
             np.full(len(todo), np.inf),
@@ -411,7 +438,7 @@ def _project(w: FloatArray, count: IntArray) -> tuple[FloatArray, FloatArray]:
 
 def gjk(
     support: SupportPairs, start: FloatArray, cutoff: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, BoolArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, BoolArray, BoolArray]:
     """Distance between the cores by GJK, for n pairs at once.
 
     support : ``(z (k,3), rows (k,)) -> (part points, tip points)``, the support points of the
@@ -420,7 +447,8 @@ def gjk(
     cutoff  : (n,) a pair stops as soon as its distance is proven to be at least this (and
               positive); its distance is then that lower bound
     returns : distance (n,), normal (n, 3), part point (n, 3), tip point (n, 3), overlap (n,)
-              (the origin enclosed; distance 0), far (n,) (proven beyond the cutoff)
+              (the origin enclosed; distance 0), far (n,) (proven beyond the cutoff), converged
+              (n,) (the distance within GJK_GAP of its lower bound)
     """
     n = len(start)
     first = np.where(np.linalg.norm(start, axis=1)[:, None] > 0, -start, [1.0, 0.0, 0.0])
@@ -481,7 +509,8 @@ def gjk(
     normal = np.where((best > 0)[:, None], (b_pt - a_pt) / safe[:, None], [0.0, 0.0, 1.0])
     far = (bound >= cutoff) & (bound > 0.0)
     dist = np.where(overlap, 0.0, np.where(far, bound, best))
-    return dist, normal, a_pt, b_pt, overlap, far
+    converged = ~overlap & (best - bound <= GJK_GAP * (1.0 + best))
+    return dist, normal, a_pt, b_pt, overlap, far, converged
 
 
 def epa(support: SupportPairs, row: int) -> tuple[float, FloatArray, FloatArray, FloatArray]:

@@ -118,8 +118,7 @@ def urdf_hand(model: UrdfHandModel, base_dir: Path, where: Where) -> UrdfHand:
     drives = _drives(src, model, where)
     h_from_root = np.asarray(np.linalg.inv(_matrix(model.frame.position, model.frame.rpy)))
     fingers = [
-        _finger(src, model, i, f, drives, h_from_root, where)
-        for i, f in enumerate(model.fingers)
+        _finger(src, model, i, f, drives, h_from_root, where) for i, f in enumerate(model.fingers)
     ]
     bodies = _bodies(src, model, drives, h_from_root)
     reported = [
