@@ -265,14 +265,11 @@ def test_shallow_overlaps_without_depth_match_epa_on_polytope_pairs() -> None:
         u = rng.normal(size=3)
         u /= np.linalg.norm(u)
         far = part.position + 10.0 * u
-
-        def rho(t: float) -> float:
-            return float(pair_distance(part, pad, rotation, (far - t * u)[None]).rho[0])
-
         lo, hi = 0.0, 10.0  # bisect the move along u for contact
         for _ in range(50):
             mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if rho(mid) > 0 else (lo, mid)
+            gap = pair_distance(part, pad, rotation, (far - mid * u)[None]).rho[0]
+            lo, hi = (mid, hi) if gap > 0 else (lo, mid)
         for step in (-1e-7, -1e-9, 1e-9, 1e-7):
             position = (far - (lo + step) * u)[None]
             fast = pair_distance(part, pad, rotation, position, depth=False).rho[0]
