@@ -277,3 +277,45 @@ def test_shallow_overlaps_without_depth_match_epa_on_polytope_pairs() -> None:
             assert np.isfinite(fast)
             worst = max(worst, abs(fast - exact))
     assert worst < 1e-11
+
+
+def test_coal_and_the_own_gjk_agree_on_polytope_pairs() -> None:
+    """Polytope pairs go to coal; the project's GJK/EPA (kept for curved parts) must give the
+    same distances, normals and nearest-point gaps, apart and overlapping."""
+    from grasp_cli.geometry.pair_distance import _general
+
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        part = _random_polytope(rng, 20)
+        tip = Polytope(vertices=rng.normal(size=(10, 3)), extension=rng.uniform(0, 0.3))
+        n = 30
+        rotation = np.stack([matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3)) for _ in range(n)])
+        position = part.position + rng.normal(size=(n, 3)) * 2.5
+        fast = pair_distance(part, tip, rotation, position)
+        own = _general(part, tip, rotation, position, True, np.inf, False)
+        assert np.any(fast.rho < 0) and np.any(fast.rho > 0)
+        assert fast.rho == pytest.approx(own.rho, abs=1e-9)
+        assert fast.normal == pytest.approx(own.normal, abs=1e-6)
+        gap = np.einsum("ni,ni->n", fast.tip_point - fast.part_point, fast.normal)
+        assert gap == pytest.approx(fast.rho, abs=1e-9)
+
+
+def test_an_unconfirmed_coal_answer_is_taken_again(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With its tolerance too tight coal's GJK stops early and reports 0 for a box pad 0.45 from
+    a polytope (seen while choosing the tolerance); the support-function check catches it and
+    the own GJK answers."""
+    from grasp_cli.geometry import coal_distance
+
+    monkeypatch.setattr(coal_distance, "COAL_TOLERANCE", 1e-15)
+    tip, part = TIPS["box pad"], PARTS[PART_NAMES.index("random polytope")]
+    rng = np.random.default_rng(zlib.crc32(b"box pad 7 outside"))
+    rotation, position = poses(part, tip, rng, "outside", 3)
+    raw = coal_distance.polytope_distance(part, tip, rotation, position)
+    checked = pair_distance(part, tip, rotation, position).rho
+    expected = np.array(
+        [generic_rho(part, tip, r, p)[0] for r, p in zip(rotation, position, strict=True)]
+    )
+    assert checked == pytest.approx(expected, abs=1e-7)
+    wrong = np.abs(raw[0] - expected) > 1e-6
+    assert np.any(wrong)  # the tight tolerance does make coal fail here
+    assert not np.any(raw[4] & wrong)  # and every wrong raw answer was flagged

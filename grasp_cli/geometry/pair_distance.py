@@ -9,6 +9,8 @@ iterations below work on the unrounded cores, where polytopes stay polytopes. Th
 
 - a ball on either side reduces to the closed-form distance from a point (its centre) to the
   other set;
+- two polytopes go to coal's C++ GJK/EPA (:mod:`grasp_cli.geometry.coal_distance`), exact and
+  far quicker per pair;
 - otherwise GJK on the Minkowski difference ``D = P − F``, from support points alone and
   vectorised over many poses: it gives the exact distance and the nearest points when the cores
   are apart, and proves overlap when its simplex encloses the origin;
@@ -28,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
-from grasp_cli.geometry.parts import ConvexPart, Sphere
+from grasp_cli.geometry.parts import ConvexPart, Polytope, Sphere
 from grasp_cli.geometry.support_distance import fibonacci_directions
 
 #: GJK stops when the gap between the distance and its lower bound is below this (a length)
@@ -104,7 +106,30 @@ def pair_distance(
         return _ball_tip(part, tip, rotation, position)
     if isinstance(part, Sphere):
         return _ball_part(part, tip, rotation, position)
+    if isinstance(part, Polytope) and isinstance(tip, Polytope):
+        return _polytopes(part, tip, rotation, position)
     return _general(part, tip, rotation, position, depth, cutoff, sign_only)
+
+
+def _polytopes(
+    part: Polytope, tip: Polytope, rotation: FloatArray, position: FloatArray
+) -> PairDistance:
+    """Two polytopes: coal, with the rare answer the support functions do not confirm taken
+    again by the project's own GJK/EPA."""
+    from grasp_cli.geometry.coal_distance import polytope_distance
+
+    rho, normal, a, b, confirmed = polytope_distance(part, tip, rotation, position)
+    ext_part, ext_tip = part.extension, tip.extension
+    redo = np.flatnonzero(~confirmed)
+    if len(redo):
+        again = _general(part, tip, rotation[redo], position[redo], True, np.inf, False)
+        rho[redo] = again.rho + ext_part + ext_tip
+        normal[redo] = again.normal
+        a[redo] = again.part_point - ext_part * again.normal
+        b[redo] = again.tip_point + ext_tip * again.normal
+    return PairDistance(
+        rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
+    )
 
 
 def _ball_tip(

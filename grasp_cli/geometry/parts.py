@@ -220,6 +220,11 @@ class Polytope(ConvexPart):
         object.__setattr__(self, "_planes", np.asarray(hull.equations))
         object.__setattr__(self, "_hull_vertices", verts[hull.vertices])
 
+    @property
+    def hull_vertices(self) -> FloatArray:
+        """The vertices of the hull (part frame). (v, 3)"""
+        return self._hull_vertices
+
     def _local_support(self, z: FloatArray) -> FloatArray:
         return np.asarray(np.max(z @ self._hull_vertices.T, axis=1), dtype=np.float64)
 
