@@ -5,6 +5,12 @@ A contact i at point r_i with inward normal n_i and tangents o_i, t_i carries th
 the pyramid of l_i edges ``s_ih = f_iU (n_i + μ_i cos(2πh/l_i) o_i + μ_i sin(2πh/l_i) t_i)``,
 h = 1..l_i, scaled so that a unit weight on an edge is a normal force at the contact's limit. The
 edge's wrench on the object, about the origin of O, is ``w_ih = (s_ih, r_i × s_ih)``.
+
+A soft contact (a pad) also resists a moment about its normal, ``|τ_i| ≤ γ_i f_in`` with γ_i its
+torsion length: two more edges ``(f_iU n_i, r_i × f_iU n_i ± γ_i f_iU n_i)``. They share the
+contact's weight budget with the pyramid, so tangential force and torsion draw on one normal force
+(an inner approximation of the decoupled limits, as the pyramid is of the cone). A frictionless
+contact is a point contact with μ = 0.
 """
 
 from __future__ import annotations
@@ -13,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 
 
@@ -25,12 +31,21 @@ class Friction:
     force_limit: FloatArray  # (c,)
     edges: tuple[int, ...]  # (c,)
     bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
+    torsion: FloatArray | None = None  # (c,) soft contacts' torsion lengths (0: a point contact)
+
+    @property
+    def torsions(self) -> FloatArray:
+        return np.zeros(len(self.mu)) if self.torsion is None else self.torsion
 
     def of(self, bodies: tuple[str, ...]) -> Friction:
         """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
         rows = [self.bodies.index(b) for b in bodies]
         return Friction(
-            self.mu[rows], self.force_limit[rows], tuple(self.edges[i] for i in rows), bodies
+            self.mu[rows],
+            self.force_limit[rows],
+            tuple(self.edges[i] for i in rows),
+            bodies,
+            self.torsions[rows],
         )
 
 
@@ -39,7 +54,7 @@ class EdgeWrenches:
     """The edge wrenches of all contacts of a grasp, side by side."""
 
     matrix: FloatArray  # (6, Σ l_i)
-    owner: FloatArray  # (Σ l_i,) int: which contact each column belongs to
+    owner: IntArray  # (Σ l_i [+ 2 per soft contact],): which contact each column belongs to
     contacts: int
     diagnosis: str | None = None  # why these contacts cannot balance every wrench, if known
 
@@ -78,19 +93,41 @@ def edge_wrenches(
         columns = (starts[group][:, None] + np.arange(count)).ravel()
         matrix[:3, columns] = force.reshape(-1, 3).T
         matrix[3:, columns] = moment.reshape(-1, 3).T
+    owner: IntArray = np.repeat(np.arange(len(points)), edges)
+    soft: IntArray = np.flatnonzero(friction.torsions > 0)
+    if len(soft):
+        matrix, owner = _torsion_edges(matrix, owner, points, normals, friction, soft)
     return EdgeWrenches(
         matrix=matrix,
-        owner=np.repeat(np.arange(len(points)), edges),
+        owner=owner,
         contacts=len(points),
         diagnosis=diagnose(points, friction),
     )
+
+
+def _torsion_edges(
+    matrix: FloatArray,
+    owner: IntArray,
+    points: FloatArray,
+    normals: FloatArray,
+    friction: Friction,
+    soft: IntArray,
+) -> tuple[FloatArray, IntArray]:
+    """Append the two torsion edges of each soft contact. matrix (6, k) -> (6, k + 2·soft)"""
+    force = friction.force_limit[soft, None] * normals[soft]  # (s, 3)
+    moment = np.cross(points[soft], force)
+    twist = friction.torsions[soft, None] * force
+    columns = np.concatenate(
+        [np.vstack([force, force]).T, np.vstack([moment + twist, moment - twist]).T], axis=0
+    )
+    return np.hstack([matrix, columns]), np.r_[owner, soft, soft]
 
 
 def diagnose(points: FloatArray, friction: Friction) -> str | None:
     """A reason these contacts cannot balance every wrench, when it shows in their layout."""
     spread = points - points.mean(axis=0)
     scale = max(float(np.abs(spread).max()), 1e-300)
-    if np.linalg.matrix_rank(spread, tol=1e-9 * scale) <= 1:
+    if np.linalg.matrix_rank(spread, tol=1e-9 * scale) <= 1 and not np.any(friction.torsions > 0):
         return "all contacts lie on one line: no moment about that line can be resisted"
     if np.all(friction.mu == 0) and len(points) < 7:
         return "without friction, fewer than 7 contacts cannot resist every wrench"

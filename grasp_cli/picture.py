@@ -33,6 +33,7 @@ class HandPose:
     chains: list[FloatArray]  # per finger (k, 3)
     axle: FloatArray  # (2, 3) hand origin to palm centre
     tips: dict[str, tuple[FloatArray, FloatArray]]  # finger -> tip mesh in O (vertices, triangles)
+    links: dict[str, tuple[FloatArray, FloatArray]]  # link body shape -> mesh in O
 
 
 def hand_pose(
@@ -60,8 +61,28 @@ def hand_pose(
                 v, t = part_mesh(f.tip_shape)
                 tips[f.name] = (p + (link_pos[0] + v @ link_rot[0].T) @ r.T, t)
         palm = family.point[rows[0]]
-        return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips)
+        beta = np.array([joints.get(n, 0.0) for n in problem.hand.finger_names])
+        links = link_meshes(problem, r, p, beta)
+        return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips, links)
     return None
+
+
+def link_meshes(
+    problem: Problem, rotation: FloatArray, position: FloatArray, beta: FloatArray
+) -> dict[str, tuple[FloatArray, FloatArray]]:
+    """Every collision shape of the hand's links as a mesh in O, for a hand pose and β.
+
+    rotation (3, 3), position (3,) the hand frame in O; beta (m,)"""
+    from grasp_cli.hand.collision import body_poses
+
+    out = {}
+    for body in problem.hand.bodies:
+        rot, pos = body_poses(body, beta[None, :], rotation[None], position[None])
+        for k, shape in enumerate(body.shapes):
+            v, t = part_mesh(shape, 400)
+            name = body.name if len(body.shapes) == 1 else f"{body.name}.{k + 1}"
+            out[name] = (pos[0] + v @ rot[0].T, t)
+    return out
 
 
 def tip_meshes(
@@ -115,7 +136,10 @@ def render_png(
     meshes = [part_mesh(p) for p in problem.object.parts]
     object_points = np.vstack([v for v, _ in meshes] + [grasp.points])
     size = float(np.max(np.ptp(object_points, axis=0)))
-    everything = np.vstack([object_points] + (pose.chains + [pose.axle] if pose else []))
+    links = list(pose.links.values()) if pose else []
+    everything = np.vstack(
+        [object_points] + (pose.chains + [pose.axle] if pose else []) + [v for v, _ in links]
+    )
     palette = itertools.cycle(("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"))
     for (vertices, triangles), colour in zip(meshes, palette, strict=False):  # palette cycles
         ax.add_collection3d(
@@ -124,6 +148,10 @@ def render_png(
     for v, t in tips.values():
         ax.add_collection3d(
             Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
+        )
+    for v, t in links:
+        ax.add_collection3d(
+            Poly3DCollection(v[t], facecolor="#8a8a8a", edgecolor="none", alpha=0.35)
         )
     if pose is not None:
         _draw_palm(ax, pose, size)
@@ -272,6 +300,10 @@ def render_glb(
                 _arrow(point, end, size * 0.01, [214, 39, 40, 255]), geom_name=f"force {k} {body}"
             )
     if pose is not None:
+        for name, (v, t) in pose.links.items():
+            link = trimesh.Trimesh(v, t, process=False)
+            link.visual.face_colors = [138, 138, 138, 150]
+            scene.add_geometry(link, geom_name=f"link {name}")
         for i, chain in enumerate(pose.chains):
             for j in range(len(chain) - 1):
                 scene.add_geometry(

@@ -5,12 +5,14 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
+from grasp_cli.errors import InputError
 from grasp_cli.geometry.mesh import convex_pieces
 from grasp_cli.geometry.parts import (
     ConvexPart,
@@ -327,16 +329,31 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
     return out
 
 
+def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
+    """μ, force limit, edges and torsion of the contacts of ``body`` (a finger or "palm"):
+    its override in ``friction.contacts``, else the default. A frictionless contact has μ = 0,
+    a point or frictionless one no torsion."""
+    d = scn.friction.default
+    o = scn.friction.contacts.get(body)
+
+    def pick(name: str) -> Any:
+        value = None if o is None else getattr(o, name)
+        return getattr(d, name) if value is None else value
+
+    model = pick("model")
+    mu = 0.0 if model == "frictionless" else pick("mu")
+    torsion = pick("torsion") if model == "soft" else 0.0
+    if model == "soft" and not torsion > 0:
+        raise InputError(
+            f"{scn.where('friction', 'contacts', body)}a soft contact needs torsion > 0"
+        )
+    return float(mu), float(pick("force_limit")), int(pick("edges")), float(torsion)
+
+
 def _friction(scn: Scenario) -> Friction:
     contacts = [f.name for f in scn.hand.fingers] + ["palm"]
-    d = scn.friction.default
-    mu, limit, edges = [], [], []
-    for name in contacts:
-        o = scn.friction.contacts.get(name)
-        mu.append(d.mu if o is None or o.mu is None else o.mu)
-        limit.append(d.force_limit if o is None or o.force_limit is None else o.force_limit)
-        edges.append(d.edges if o is None or o.edges is None else o.edges)
-    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts))
+    mu, limit, edges, torsion = zip(*(contact_params(scn, name) for name in contacts), strict=True)
+    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
 
 
 def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:

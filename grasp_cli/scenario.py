@@ -506,16 +506,37 @@ HandModel = Annotated[
 ]
 
 
+ContactKind = Literal["point", "frictionless", "soft"]
+
+
+def _soft_needs_torsion(model: str | None, torsion: float | None) -> None:
+    if model == "soft" and not (torsion or 0) > 0:
+        raise ValueError("a soft contact needs torsion > 0 (a length: |τ| ≤ torsion · f_n)")
+
+
 class FrictionParams(_Model):
     mu: NonNegative = Field(description="Coulomb friction coefficient")
     force_limit: Positive = Field(description="upper bound f_U on the normal force")
     edges: int = Field(ge=3, description="edges l of the inscribed friction pyramid")
+    model: ContactKind = Field(
+        "point",
+        description="point (Coulomb friction), frictionless (normal force only) or soft (also "
+        "a moment about the normal, |τ| ≤ torsion · f_n: a pad)",
+    )
+    torsion: NonNegative = Field(0.0, description="a soft contact's torsion length")
+
+    @model_validator(mode="after")
+    def _torsion(self) -> FrictionParams:
+        _soft_needs_torsion(self.model, self.torsion)
+        return self
 
 
 class FrictionOverride(_Model):
     mu: NonNegative | None = None
     force_limit: Positive | None = None
     edges: int | None = Field(None, ge=3)
+    model: ContactKind | None = None
+    torsion: NonNegative | None = None
 
 
 class FrictionModel(_Model):

@@ -9,7 +9,7 @@ import numpy as np
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
 from grasp_cli.grasps_file import GraspRecord
-from grasp_cli.problem import TaskSamples
+from grasp_cli.problem import TaskSamples, contact_params
 from grasp_cli.quality import SigmaProgram, task_quality
 from grasp_cli.scenario import Scenario
 
@@ -55,25 +55,15 @@ class Scored:
 
 def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
     """Contacts and their friction: the record's values, else its body's entry, else the default."""
-    default = scn.friction.default
     out = []
     for record in records:
-        mu, limit, edges, bodies = [], [], [], []
+        mu, limit, edges, torsion, bodies = [], [], [], [], []
         for k, c in enumerate(record.contacts):
-            entry = scn.friction.contacts.get(c.body or "")
-            pick = [
-                getattr(c, name)
-                if getattr(c, name) is not None
-                else (
-                    getattr(entry, name)
-                    if entry and getattr(entry, name) is not None
-                    else getattr(default, name)
-                )
-                for name in ("mu", "force_limit", "edges")
-            ]
-            mu.append(pick[0])
-            limit.append(pick[1])
-            edges.append(int(pick[2]))
+            base = contact_params(scn, c.body or "")
+            mu.append(base[0] if c.mu is None else c.mu)
+            limit.append(base[1] if c.force_limit is None else c.force_limit)
+            edges.append(base[2] if c.edges is None else int(c.edges))
+            torsion.append(base[3])
             bodies.append(c.body or f"contact {k + 1}")
         normals = np.array([c.normal for c in record.contacts], dtype=np.float64)
         length = np.linalg.norm(normals, axis=1, keepdims=True)
@@ -90,7 +80,9 @@ def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
                 points=np.array([c.point for c in record.contacts], dtype=np.float64),
                 normals=normals,
                 tangents=tangents,
-                friction=Friction(np.array(mu), np.array(limit), tuple(edges)),
+                friction=Friction(
+                    np.array(mu), np.array(limit), tuple(edges), tuple(bodies), np.array(torsion)
+                ),
             )
         )
     return out
