@@ -64,8 +64,18 @@ def test_forward_kinematics_matches_yourdfpy(name: str) -> None:
     scn = load_scenario(SCENARIOS / name)
     hand = build_problem(scn).hand
     model = scn.hand
-    urdf = yourdfpy.URDF.load(
-        str(scn.base_dir / model.urdf.file),  # type: ignore[union-attr]
+    # a joint the scenario drives follows the scenario, not its <mimic>: yourdfpy must see it
+    # as actuated to be given its value
+    from lxml import etree
+
+    tree = etree.parse(str(scn.base_dir / model.urdf.file))  # type: ignore[union-attr]
+    driven = {j for f in model.fingers for j in f.joints}  # type: ignore[union-attr]
+    for joint in tree.getroot().iter("joint"):
+        for mimic in joint.findall("mimic"):
+            if joint.get("name") in driven:
+                joint.remove(mimic)
+    urdf = yourdfpy.URDF(
+        robot=yourdfpy.URDF._parse_robot(xml_element=tree.getroot()),
         build_scene_graph=True,
         load_meshes=False,
     )

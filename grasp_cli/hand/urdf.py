@@ -223,7 +223,8 @@ def _drives(src: _Source, model: UrdfHandModel, where: Where) -> dict[str, _Driv
                 )
             if name in explicit:
                 raise InputError(f"{field}joint {name!r} is driven by two fingers")
-            explicit[name] = _Drive(index, drive.gain, drive.offset)
+            # a drive with gain 0 holds the joint still: it moves with no finger
+            explicit[name] = _Drive(index if drive.gain else None, drive.gain, drive.offset)
     hand = set(src.below(model.urdf.root))
     drives: dict[str, _Drive] = {}
     for joint in src.robot.joints:
