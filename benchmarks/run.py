@@ -161,6 +161,66 @@ def bench_plans() -> None:
         )
 
 
+def bench_pairs() -> None:
+    """Polytope pairs: coal's GJK/EPA against the own vectorised GJK (with and without EPA)."""
+    from grasp_cli.geometry.coal_distance import polytope_distance
+    from grasp_cli.geometry.pair_distance import _general
+    from grasp_cli.geometry.parts import Polytope
+    from grasp_cli.geometry.transforms import matrix_from_rpy
+
+    rng = np.random.default_rng(0)
+    part = Polytope(vertices=rng.normal(size=(32, 3)))
+    box = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    tip = Polytope(vertices=box * [0.1, 0.02, 0.1])
+    n = 5000
+    rotation = np.stack([matrix_from_rpy(rng.uniform(-3, 3, 3)) for _ in range(n)])
+    direction = rng.normal(size=(n, 3))
+    position = direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    position *= rng.uniform(0.5, 3.0, (n, 1))
+    own = median_time(lambda: _general(part, tip, rotation, position, False, np.inf, False), 3)
+    own_epa = median_time(lambda: _general(part, tip, rotation, position, True, np.inf, False), 1)
+    fast = median_time(lambda: polytope_distance(part, tip, rotation, position), 3)
+    diff = np.max(
+        np.abs(
+            polytope_distance(part, tip, rotation, position)[0]
+            - _general(part, tip, rotation, position, True, np.inf, False).rho
+        )
+    )
+    print(
+        f"polytope pairs ({n}, 32 vertices against a box): own GJK {own / n * 1e6:.1f} us/pair, "
+        f"own GJK + EPA {own_epa / n * 1e6:.1f}, coal {fast / n * 1e6:.1f} "
+        f"({own / fast:.1f}x and {own_epa / fast:.0f}x; max difference {diff:.1e})"
+    )
+
+
+def bench_hands() -> None:
+    """The URDF hands: whole plans, and what the link-body checks add to the search."""
+    from dataclasses import replace
+
+    from grasp_cli.feasible import search
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    for name in ("gripper", "mug_two_link"):
+        path = ROOT / "scenarios" / f"{name}.yaml"
+        problem = build_problem(load_scenario(path))  # decomposition cached
+        bare = replace(problem.hand, bodies=())
+
+        def run(hand: object, problem: object = problem) -> object:
+            p = problem
+            return search(p.object, hand, p.families, p.joint_samples)  # type: ignore[attr-defined,arg-type]
+
+        full = problem.hand
+        with_bodies = median_time(lambda full=full: run(full), 3)  # type: ignore[misc]
+        without = median_time(lambda bare=bare: run(bare), 3)  # type: ignore[misc]
+        walls = [run_plan(path)[0] for _ in range(3)]
+        print(
+            f"grasp plan scenarios/{name}.yaml: median {statistics.median(walls):.2f} s wall; "
+            f"search {with_bodies:.2f} s with link bodies, {without:.2f} s without "
+            f"(collision checks add {with_bodies / without - 1:.0%})"
+        )
+
+
 def _scaled_bulb(folder: Path, lat: str, lon: str, samples: int = 500, fingers: int = 3) -> Path:
     text = BULB.read_text()
     text = text.replace("step: pi/8}", f"step: {lat}}}")
@@ -223,6 +283,8 @@ def main() -> None:
     bench_quality()
     bench_search()
     bench_plans()
+    bench_pairs()
+    bench_hands()
     bench_scaling(args.quick)
 
 
