@@ -210,17 +210,26 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
         tasks.add_column(col)
     for t in problem.tasks:
         tasks.add_row(t.name, t.kind, str(len(t.wrenches)))
+    bodies = Table(title="link bodies (checked against the object and each other)")
+    for col in ("body", "moves with", "shapes"):
+        bodies.add_column(col)
+    names = problem.hand.finger_names
+    for b in problem.hand.bodies:
+        mover = "palm" if b.finger is None else names[b.finger]
+        bodies.add_row(b.name, mover, ", ".join(_tip(s) for s in b.shapes))
     total = sum(len(f) for f in problem.families)
     c = problem.hand.coupling
     tail = (
         f"palm offset {problem.hand.palm_offset:g}, palm contact "
         f"{'yes' if problem.hand.palm_contact else 'no'}; coupling: {len(c.rhs)} equalities within "
-        f"{c.tolerance:g}\n{total} placements × {len(problem.hand.fingers)} fingers × "
+        f"{c.tolerance:g}; collision tolerance {problem.hand.collision_tolerance:.3g}\n"
+        f"{total} placements × {len(problem.hand.fingers)} fingers × "
         f"{problem.joint_samples} joint samples = "
         f"{total * len(problem.hand.fingers) * problem.joint_samples:,} distance evaluations "
         "to bracket the contacts\nvalid"
     )
-    return [parts, fingers, places, tasks, tail]
+    tables = [parts, fingers, places, tasks]
+    return [*tables, bodies, tail] if problem.hand.bodies else [*tables, tail]
 
 
 def _tip(tip: ConvexPart) -> str:

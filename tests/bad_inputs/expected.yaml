@@ -136,3 +136,15 @@ wrench_unknown_name.yaml:
   message: unknown name 'x'
 yaml_syntax.yaml:
   message: YAML syntax error
+soft_without_torsion.yaml:
+  message: 'friction.default: a soft contact needs torsion > 0'
+standoff_negative.yaml:
+  message: 'placements[0]: standoff distances must be ≥ 0, got from=-5.0'
+tip_link_in_chain_hand.yaml:
+  message: 'hand.fingers[0].tip_link: unknown key'
+urdf_file_missing.yaml:
+  message: "no_such_hand.urdf' does not exist"
+link_shape_unknown_kind.yaml:
+  message: "hand.fingers[0].joints[0].link[0]: Input tag 'cone' found using 'kind' does not match"
+urdf_finger_unknown_key.yaml:
+  message: "hand.fingers[0].tip_lnk: unknown key; did you mean 'tip_link'?"
