@@ -119,17 +119,13 @@ def _polytopes(
     from grasp_cli.geometry.coal_distance import polytope_distance
 
     rho, normal, a, b, confirmed = polytope_distance(part, tip, rotation, position)
-    ext_part, ext_tip = part.extension, tip.extension
+    out = _rounded(part, tip, rho, normal, a, b)
     redo = np.flatnonzero(~confirmed)
     if len(redo):
         again = _general(part, tip, rotation[redo], position[redo], True, np.inf, False)
-        rho[redo] = again.rho + ext_part + ext_tip
-        normal[redo] = again.normal
-        a[redo] = again.part_point - ext_part * again.normal
-        b[redo] = again.tip_point + ext_tip * again.normal
-    return PairDistance(
-        rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
-    )
+        for field in ("rho", "normal", "part_point", "tip_point"):
+            getattr(out, field)[redo] = getattr(again, field)
+    return out
 
 
 def _ball_tip(
@@ -180,6 +176,19 @@ def _general(
             part, tip, rotation, position, rho, normal, a, b, overlap, unknown, far, converged
         )
         rho[overlap & np.isnan(rho)] = -np.inf
+    return _rounded(part, tip, rho, normal, a, b)
+
+
+def _rounded(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rho: FloatArray,
+    normal: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+) -> PairDistance:
+    """The rounded sets' distance and surface points from their cores'."""
+    ext_part, ext_tip = part.extension, tip.extension
     return PairDistance(
         rho - ext_part - ext_tip, normal, a + ext_part * normal, b - ext_tip * normal
     )
