@@ -105,6 +105,14 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         f"[bold]{plan.problem.name}[/]: {s.feasible} feasible grasps from {s.placements} palm "
         f"placements (coupling tolerance {plan.problem.hand.coupling.tolerance:g})"
     )
+    hits = s.collisions
+    if hits.rejected:
+        worst = sorted(hits.by_body.items(), key=lambda kv: (-kv[1], kv[0]))[:3]
+        head += (
+            f"; {hits.rejected} more ruled out by the links' bodies (most by "
+            + ", ".join(f"{name} {count}" for name, count in worst)
+            + ")"
+        )
     table = Table(title="Optimal grasp per task (Q: smaller is better, > 1 exceeds a limit)")
     table.add_column("task")
     table.add_column("grasp", justify="right")

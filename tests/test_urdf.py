@@ -306,3 +306,31 @@ def test_bad_urdf_gives_a_clean_error(case: str, tmp_path: Path) -> None:
     assert "Traceback" not in result.output
     assert re.search(pattern, " ".join(result.output.split())), result.output
     assert not out.exists()
+
+
+def test_mesh_tips_resolve_package_paths_and_scale(tmp_path: Path) -> None:
+    """A tip link whose collision is a mesh (package:// path, per-axis scale) becomes the convex
+    hull of the scaled mesh; the package folder comes from hand.urdf.packages."""
+    import trimesh
+
+    (tmp_path / "pads" / "meshes").mkdir(parents=True)
+    trimesh.creation.box(extents=[2.0, 6.0, 6.0]).export(tmp_path / "pads" / "meshes" / "pad.stl")
+    urdf = GOOD_URDF.replace(
+        '<box size="2 6 6"/>',
+        '<mesh filename="package://pads/meshes/pad.stl" scale="1 0.5 2"/>',
+        1,
+    )
+    scenario = GOOD_SCENARIO.replace(
+        "urdf: {file: pinch.urdf, root: base}",
+        "urdf: {file: pinch.urdf, root: base, packages: {pads: pads}}",
+    )
+    problem = build_problem(load_scenario(_write(tmp_path, urdf, scenario)))
+    left = problem.hand.fingers[0].tip_shape
+    h = left.support(np.vstack([np.eye(3), -np.eye(3)]))
+    assert h == pytest.approx([1.0, 1.5, 6.0, 1.0, 1.5, 6.0])  # the box scaled by (1, 0.5, 2)
+    right = problem.hand.fingers[1].tip_shape  # still the URDF's box primitive
+    assert right.support(np.eye(3)) == pytest.approx([1.0, 3.0, 3.0])
+    # without the packages entry the package is searched beside the URDF: found there too
+    plain = GOOD_SCENARIO  # pads/ is beside pinch.urdf
+    problem = build_problem(load_scenario(_write(tmp_path, urdf, plain)))
+    assert problem.hand.fingers[0].tip_shape.support(np.eye(3)) == pytest.approx([1.0, 1.5, 6.0])

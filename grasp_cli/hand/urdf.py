@@ -139,11 +139,25 @@ def _handler(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:
             package, _, rest = name[len("package://") :].partition("/")
             if package in packages:
                 return str(packages[package] / rest)
+            found = _find_package(path.parent, package, rest)
+            if found is not None:
+                return str(found)
         if name.startswith("file://"):
             return name[len("file://") :]
         return str(yourdfpy.filename_handler_magic(name, dir=str(path.parent)))
 
     return resolve
+
+
+def _find_package(start: Path, package: str, rest: str) -> Path | None:
+    """``package://package/rest`` the way ROS tools find it without an index: a folder named
+    after the package that holds the URDF, or one beside it or beside any folder above it."""
+    for folder in [start.resolve(), *start.resolve().parents]:
+        roots = [folder, folder / package] if folder.name == package else [folder / package]
+        for root in roots:
+            if (root / rest).exists():
+                return root / rest
+    return None
 
 
 def _parse(path: Path, resolve: Callable[[str], str]) -> Any:
