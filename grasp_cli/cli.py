@@ -84,8 +84,11 @@ def plan_command(
 ) -> None:
     """Find every feasible grasp, score it for each task, pick each task's optimum.
 
-    Writes [bold]plan.json[/] (every grasp: placement, joints, contacts, quality per task; each
-    task's optimum) and [bold]grasps.csv[/] (one row per grasp) into the output folder.
+    Writes [bold]plan.json[/] (every grasp: placement, joints, the hand's
+    pose and every joint's value, contacts, quality per task; each task's
+    optimum) and [bold]grasps.csv[/] (one row per grasp) into the output folder.
+    Grasps where a link of the hand would pass through the object (or
+    through another finger) are ruled out and counted.
 
     Example: [cyan]grasp plan scenarios/bulb.yaml -o out/bulb[/]
     """
@@ -220,7 +223,8 @@ def show_command(
 ) -> None:
     """Draw a grasp beside σ over a task (PNG), and write a 3D scene of it (GLB).
 
-    The picture shows the object, fingertips, palm and fingers, the contact normals and the
+    The picture shows the object, the fingertips, the hand's link bodies at
+    the planned pose, the palm and fingers, the contact normals and the
     contact forces where σ peaks; any glTF viewer opens the scene.
 
     Example: [cyan]grasp show grasp-out/bulb/plan.json -s scenarios/bulb.yaml -t b -o b.png[/]
