@@ -142,9 +142,9 @@ def _handler(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:
             found = _find_package(path.parent, package, rest)
             if found is not None:
                 return str(found)
-        if name.startswith("file://"):
-            return name[len("file://") :]
-        return str(yourdfpy.filename_handler_magic(name, dir=str(path.parent)))
+            return str(yourdfpy.filename_handler_magic(name, dir=str(path.parent)))
+        plain = Path(name[len("file://") :] if name.startswith("file://") else name)
+        return str(plain if plain.is_absolute() else path.parent / plain)
 
     return resolve
 
@@ -431,10 +431,14 @@ def _mesh_vertices(src: _Source, link_name: str, mesh: Any) -> FloatArray:
     if not resolved.is_file():
         line = src.lines.get(("mesh", mesh.filename))
         where = f"{src.path}:{line}: " if line else src.where("link", link_name)
+        hint = (
+            "; say where the package is with hand.urdf.packages"
+            if str(mesh.filename).startswith("package://")
+            else ""
+        )
         raise InputError(
             f"{where}mesh {mesh.filename!r} of link {link_name!r} not found (looked for "
-            f"{str(resolved)!r}); for package:// paths, say where the package is with "
-            "hand.urdf.packages"
+            f"{str(resolved)!r}){hint}"
         )
     scale = 1.0 if mesh.scale is None else np.asarray(mesh.scale, dtype=np.float64)
     vertices, _ = load_vertices_faces(resolved, 1.0)
