@@ -319,3 +319,27 @@ def test_an_unconfirmed_coal_answer_is_taken_again(monkeypatch: pytest.MonkeyPat
     wrong = np.abs(raw[0] - expected) > 1e-6
     assert np.any(wrong)  # the tight tolerance does make coal fail here
     assert not np.any(raw[4] & wrong)  # and every wrong raw answer was flagged
+
+
+@pytest.mark.parametrize("tip_name", sorted(TIPS))
+def test_separation_bound_is_a_lower_bound_and_cutoffs_keep_near_pairs_exact(
+    tip_name: str,
+) -> None:
+    """The support-function bound never exceeds ρ; with a cutoff every pair nearer than it is
+    still exact, and every other pair reports a value at least the cutoff."""
+    from grasp_cli.geometry.pair_distance import separation_bound
+
+    tip = TIPS[tip_name]
+    rng = np.random.default_rng(zlib.crc32(tip_name.encode()))
+    for part in PARTS:
+        rotation, position = poses(part, tip, rng, "outside", 12)
+        position = position + rng.normal(size=position.shape) * 2.0
+        exact = pair_distance(part, tip, rotation, position).rho
+        bound, direction = separation_bound(part, tip, rotation, position)
+        assert np.all(bound <= exact + 1e-9)
+        assert np.linalg.norm(direction, axis=1) == pytest.approx(1.0)
+        cutoff = float(np.median(exact))
+        cut = pair_distance(part, tip, rotation, position, cutoff=cutoff).rho
+        near = exact < cutoff
+        assert cut[near] == pytest.approx(exact[near], abs=1e-9)
+        assert np.all(cut[~near] >= cutoff - 1e-9)

@@ -106,9 +106,70 @@ def pair_distance(
         return _ball_tip(part, tip, rotation, position)
     if isinstance(part, Sphere):
         return _ball_part(part, tip, rotation, position)
+    limit = np.broadcast_to(np.asarray(cutoff, dtype=np.float64), (len(position),))
+    if not np.any(np.isfinite(limit)):
+        return _exact(part, tip, rotation, position, depth, limit, sign_only)
+    # a cheap proof of separation beyond the cutoff spares most far pairs the iterations
+    bound, direction = separation_bound(part, tip, rotation, position)
+    far = (bound >= limit) & (bound > 0.0)
+    if np.all(far):
+        return _bounded(part, bound, direction)
+    out = _bounded(part, bound, direction)
+    near = np.flatnonzero(~far)
+    found = _exact(part, tip, rotation[near], position[near], depth, limit[near], sign_only)
+    for name in ("rho", "normal", "part_point", "tip_point"):
+        getattr(out, name)[near] = getattr(found, name)
+    return out
+
+
+def _exact(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    depth: bool,
+    cutoff: FloatArray,
+    sign_only: bool,
+) -> PairDistance:
     if isinstance(part, Polytope) and isinstance(tip, Polytope):
         return _polytopes(part, tip, rotation, position)
     return _general(part, tip, rotation, position, depth, cutoff, sign_only)
+
+
+def separation_bound(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """A lower bound on ρ from a few directions u: ``−(h_part(u) + h_tip(−u))`` is at most ρ
+    for every unit u (equal at the optimum). The directions: from the part's centre to the
+    tip's, and each of the part's frame axes and the tip's, turned toward the tip.
+
+    rotation (n, 3, 3), position (n, 3) -> bound (n,), the direction that gave it (n, 3)
+    """
+    offset = -_centre_offset(part, tip, rotation, position)  # part centre -> tip centre
+    length = np.linalg.norm(offset, axis=1, keepdims=True)
+    candidates = [np.where(length > 0, offset / np.where(length > 0, length, 1.0), [0, 0, 1.0])]
+    tip_axes = rotation @ tip.rotation
+    for k in range(3):
+        for axis in (np.broadcast_to(part.rotation[:, k], offset.shape), tip_axes[:, :, k]):
+            side = np.where(np.einsum("ni,ni->n", offset, axis) < 0, -1.0, 1.0)[:, None]
+            candidates.append(side * axis)
+    u = np.stack(candidates)  # (k, n, 3), all directions in one support call per set
+    k, n = u.shape[:2]
+    h_part = part.support(u.reshape(-1, 3)).reshape(k, n)
+    local = np.einsum("nji,knj->kni", rotation, -u).reshape(-1, 3)
+    h_tip = tip.support(local).reshape(k, n) - np.einsum("kni,ni->kn", u, position)
+    bounds = -(h_part + h_tip)
+    best = np.argmax(bounds, axis=0)
+    rows = np.arange(n)
+    return bounds[best, rows], u[best, rows]
+
+
+def _bounded(part: ConvexPart, bound: FloatArray, direction: FloatArray) -> PairDistance:
+    """Pairs known only to be at least ``bound`` apart along ``direction`` (points approximate)."""
+    on_part = part.support_point(direction)
+    return PairDistance(
+        bound.copy(), direction.copy(), on_part, on_part + bound[:, None] * direction
+    )
 
 
 def _polytopes(
