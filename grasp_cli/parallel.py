@@ -29,9 +29,15 @@ def available_cores() -> int:
 
 
 def _worker_start() -> None:
-    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool."""
+    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool, and run BLAS on
+    one thread: the pool already has a process per core, and BLAS threads of forked workers
+    fighting over the cores made two workers no faster than one (the gripper's search: 8.1 s
+    with one worker, 8.1 s with two; 4.1 s with two single-threaded)."""
+    from threadpoolctl import threadpool_limits
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    threadpool_limits(limits=1, user_api="blas")
 
 
 def _call(item: Any) -> Any:

@@ -58,8 +58,8 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
 
 #: below this many LP right-hand sides (grasps × samples over all tasks) one process is faster
 PARALLEL_THRESHOLD = 50_000
-#: below this many grid evaluations (placements × fingers × joint samples) the search stays in
-#: one process
+#: below this many grid evaluations (placements × fingers × joint samples × object parts) the
+#: search stays in one process
 PARALLEL_SEARCH = 2_000_000
 #: grasps per unit of work handed to a worker process
 WORK_UNIT = 8
@@ -168,7 +168,8 @@ def plan(
     if workers is None:
         cores = available_cores()
         grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
-        search_workers = cores if grid * problem.joint_samples >= PARALLEL_SEARCH else 1
+        work = grid * problem.joint_samples * len(problem.object.parts)  # a part per distance
+        search_workers = cores if work >= PARALLEL_SEARCH else 1
     else:
         search_workers = workers
     grasps, stats = search(

@@ -19,6 +19,7 @@ import numpy as np
 from grasp_cli import __version__
 from grasp_cli.arrays import FloatArray
 from grasp_cli.feasible import Grasp
+from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planner import Plan
 from grasp_cli.problem import TaskSamples
 from grasp_cli.scoring import Scored
@@ -103,10 +104,7 @@ def plan_document(plan: Plan) -> dict[str, Any]:
 def pose_entry(matrix: FloatArray) -> dict[str, list[float]]:
     """A rigid pose as ``matrix`` (4×4, row-major), ``position`` and ``quaternion`` [w, x, y, z]
     (w ≥ 0)."""
-    from scipy.spatial.transform import Rotation
-
-    q = Rotation.from_matrix(matrix[:3, :3]).as_quat(scalar_first=True)
-    q = -q if q[0] < 0 else q
+    q = quaternion_from_matrix(matrix[:3, :3])
     return {"matrix": _vector(matrix), "position": _vector(matrix[:3, 3]), "quaternion": _vector(q)}
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from grasp_cli.geometry.parts import Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles, matrix_from_rpy
@@ -112,3 +113,26 @@ def test_bulb_grid_has_the_papers_320_placements(bulb_problem: Problem) -> None:
     assert sorted(set(np.round(family.values[:, 0] / (np.pi / 8), 9))) == [0, 1, 2, 3, 4]
     assert len(set(np.round(family.values[:, 1], 9))) == 8
     assert np.isclose(family.values[:, 2].max(), 7 * np.pi / 12)
+
+
+def test_quaternions_from_matrices_match_scipy() -> None:
+    """Against scipy's Rotation on random rotations and the awkward ones (half turns about each
+    axis and about diagonals, where the trace is -1 and the w component vanishes)."""
+    from scipy.spatial.transform import Rotation
+
+    from grasp_cli.geometry.transforms import quaternion_from_matrix
+
+    rng = np.random.default_rng(2)
+    turns = [
+        Rotation.from_rotvec(np.pi * np.array(a) / np.linalg.norm(a))
+        for a in ([1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0], [0, 1, 1], [1, 1, 1], [1, -2, 0.5])
+    ]
+    rotations = list(Rotation.random(200, random_state=3)) + turns + [Rotation.identity()]
+    rotations += [Rotation.from_rotvec(rng.normal(size=3) * 1e-9)]
+    for r in rotations:
+        ours = quaternion_from_matrix(r.as_matrix())
+        theirs = r.as_quat(scalar_first=True)
+        theirs = -theirs if theirs[0] < 0 else theirs
+        if abs(theirs[0]) < 1e-12:  # a half turn: q and -q are the same rotation
+            theirs = theirs if np.dot(theirs, ours) >= 0 else -theirs
+        assert ours == pytest.approx(theirs, abs=1e-12)

@@ -48,6 +48,29 @@ def matrices_from_axis_angles(axis: FloatArray, angles: FloatArray) -> FloatArra
     return out
 
 
+def quaternion_from_matrix(rotation: FloatArray) -> FloatArray:
+    """Unit quaternion [w, x, y, z] with w ≥ 0 of a rotation matrix (Shepperd's method: the
+    largest of the four squared components is taken from the trace or a diagonal entry, so no
+    division is by a small number). rotation : (3, 3) -> (4,)"""
+    m = np.asarray(rotation, dtype=np.float64)
+    trace = m[0, 0] + m[1, 1] + m[2, 2]
+    squares = np.array([trace, m[0, 0], m[1, 1], m[2, 2]])
+    k = int(np.argmax(squares))
+    if k == 0:
+        r = np.sqrt(1.0 + trace)
+        q = np.array([r * r, m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / (2 * r)
+    else:
+        i, j, n = k - 1, k % 3, (k + 1) % 3
+        r = np.sqrt(1.0 + m[i, i] - m[j, j] - m[n, n])
+        q = np.zeros(4)
+        q[0] = (m[n, j] - m[j, n]) / (2 * r)
+        q[1 + i] = r / 2
+        q[1 + j] = (m[j, i] + m[i, j]) / (2 * r)
+        q[1 + n] = (m[n, i] + m[i, n]) / (2 * r)
+    q /= np.linalg.norm(q)
+    return np.asarray(-q if q[0] < 0 else q)
+
+
 def unit(v: FloatArray) -> FloatArray:
     """Normalise along the last axis. v : (..., 3) -> (..., 3)"""
     return np.asarray(v / np.linalg.norm(v, axis=-1, keepdims=True), dtype=np.float64)
