@@ -197,6 +197,8 @@ def bench_hands() -> None:
     """The URDF hands: whole plans, and what the link-body checks add to the search."""
     from dataclasses import replace
 
+    from threadpoolctl import threadpool_limits
+
     from grasp_cli.feasible import search
     from grasp_cli.problem import build_problem
     from grasp_cli.scenario import load_scenario
@@ -211,8 +213,9 @@ def bench_hands() -> None:
             return search(p.object, hand, p.families, p.joint_samples)  # type: ignore[attr-defined,arg-type]
 
         full = problem.hand
-        with_bodies = median_time(lambda full=full: run(full), 3)  # type: ignore[misc]
-        without = median_time(lambda bare=bare: run(bare), 3)  # type: ignore[misc]
+        with threadpool_limits(limits=1, user_api="blas"):  # as in the planner's workers
+            with_bodies = median_time(lambda full=full: run(full), 3)  # type: ignore[misc]
+            without = median_time(lambda bare=bare: run(bare), 3)  # type: ignore[misc]
         walls = [run_plan(path)[0] for _ in range(3)]
         print(
             f"grasp plan scenarios/{name}.yaml: median {statistics.median(walls):.2f} s wall; "
