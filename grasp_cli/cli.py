@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import logging
 import signal
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated, NoReturn
+from typing import Annotated, Any, NoReturn
 
 import typer
 from rich.console import Console
@@ -107,8 +108,9 @@ def plan_command(
         problem = build_problem(scn, coupling_tolerance)
         budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
-            result = plan(problem, best_only=best_only, progress=progress)
+            result = plan(problem, best_only=best_only, progress=_Checked(progress))
         folder = output if output is not None else Path("grasp-out") / scn.name
+        _check_interrupt()
         paths = write_plan(result, folder)
         if plot:
             from grasp_cli.picture import draw_optima
@@ -312,13 +314,53 @@ def _fail(exc: Exception, debug: bool) -> NoReturn:
     raise typer.Exit(code)
 
 
+_interrupted = False
+
+
 def _terminate(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt  # unwind like Ctrl-C, so temporary files are removed
+    """Ctrl-C and SIGTERM: unwind (so temporary files are removed), and remember it, since a
+    KeyboardInterrupt raised while a finaliser runs is printed and dropped by Python; the
+    command checks again before it writes anything."""
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def _check_interrupt() -> None:
+    """Raise the interruption a finaliser swallowed, if any (before reports are written)."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
+def _unraisable(info: Any) -> None:
+    """An interruption that landed in a finaliser is kept for :func:`_check_interrupt` (not
+    printed as an ignored exception); anything else goes to Python's own hook."""
+    if isinstance(info.exc_value, KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(info)
+
+
+class _Checked:
+    """Planner progress that also raises an interruption a finaliser swallowed."""
+
+    def __init__(self, inner: Any) -> None:
+        self._inner = inner
+
+    def start(self, phase: str, total: int) -> None:
+        _check_interrupt()
+        self._inner.start(phase, total)
+
+    def advance(self, amount: int = 1) -> None:
+        _check_interrupt()
+        self._inner.advance(amount)
 
 
 def main() -> None:
     """Console-script entry point."""
+    sys.unraisablehook = _unraisable
     signal.signal(signal.SIGTERM, _terminate)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _terminate)
     try:
         app()
     except KeyboardInterrupt:

@@ -29,15 +29,9 @@ def available_cores() -> int:
 
 
 def _worker_start() -> None:
-    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool, and run BLAS on
-    one thread: the pool already has a process per core, and BLAS threads of forked workers
-    fighting over the cores made two workers no faster than one (the gripper's search: 8.1 s
-    with one worker, 8.1 s with two; 4.1 s with two single-threaded)."""
-    from threadpoolctl import threadpool_limits
-
+    """Workers leave Ctrl-C (and SIGTERM) to the parent, which stops the pool."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    threadpool_limits(limits=1, user_api="blas")
 
 
 def _call(item: Any) -> Any:
@@ -56,9 +50,18 @@ def ordered_map(
         for item in items:
             yield function(payload, item)
         return
+    from threadpoolctl import threadpool_limits
+
     _PAYLOAD, _FUNCTION = payload, function
+    # BLAS on one thread while the pool runs, set before the fork so the workers inherit it: the
+    # pool has a process per core already, and the BLAS threads of forked workers fighting over
+    # the cores made two workers no faster than one (the gripper's search: 8.1 s with one worker
+    # and with two; 4.0 s with two single-threaded)
     try:
-        with multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start) as pool:
+        with (
+            threadpool_limits(limits=1, user_api="blas"),
+            multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start) as pool,
+        ):
             yield from pool.imap(_call, items)
     finally:
         _PAYLOAD = _FUNCTION = None

@@ -52,8 +52,34 @@ def test_interrupt_midway_keeps_the_previous_report(tmp_path: Path, sig: signal.
     assert process.poll() is None, "the plan finished before it could be interrupted"
     process.send_signal(sig)
     _, stderr = process.communicate(timeout=60)
-    assert process.returncode == 130
+    assert process.returncode == 130, stderr[-2000:]
     assert "Traceback" not in stderr
     assert "interrupted" in stderr
     assert (out / "plan.json").read_text() == previous
     assert sorted(p.name for p in out.iterdir()) == ["plan.json"]  # no partial or temporary file
+
+
+def test_an_interrupt_swallowed_by_a_finaliser_is_not_lost(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Python prints and drops a KeyboardInterrupt raised while a finaliser runs (the signal
+    handler can fire there); the command remembers it, prints nothing, and stops before it
+    writes any report."""
+    import sys
+
+    from grasp_cli import cli
+
+    monkeypatch.setattr(cli, "_interrupted", False)
+    monkeypatch.setattr(sys, "unraisablehook", cli._unraisable)
+    printed: list[str] = []
+    monkeypatch.setattr(sys, "__unraisablehook__", lambda info: printed.append(str(info)))
+
+    class Finalised:
+        def __del__(self) -> None:
+            cli._terminate(signal.SIGTERM, None)
+
+    Finalised()  # dropped at once: the interruption happens inside __del__
+    assert cli._interrupted
+    assert printed == []
+    with pytest.raises(KeyboardInterrupt):
+        cli._check_interrupt()
+    with pytest.raises(KeyboardInterrupt):
+        cli._Checked(type("Quiet", (), {"advance": lambda self, n=1: None})()).advance(1)
