@@ -206,7 +206,8 @@ def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> 
     if isinstance(model, UrdfHandModel):
         from grasp_cli.hand.urdf import urdf_hand
 
-        loaded = urdf_hand(model, scn.base_dir, scn.where)
+        tips = {f.name: shape_part(f.tip, f"{f.name} tip") for f in model.fingers if f.tip}
+        loaded = urdf_hand(model, scn.base_dir, scn.where, tips)
         fingers, bodies, drives = loaded.fingers, loaded.bodies, loaded.drives
         root_pose = loaded.root_pose
     else:

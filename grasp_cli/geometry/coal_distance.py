@@ -99,16 +99,15 @@ def _confirmed(
     b: FloatArray,
 ) -> BoolArray:
     """Which answers agree with the support functions (see :func:`polytope_distance`)."""
+    from grasp_cli.geometry.pair_distance import support_gap
+
     size = float(np.ptp(part.hull_vertices, axis=0).max() + np.ptp(tip.hull_vertices, axis=0).max())
     unit = np.linalg.norm(normal, axis=1)
     ok = np.isfinite(rho) & (np.abs(unit - 1.0) < 1e-9)
     n = normal / np.where(ok, unit, 1.0)[:, None]
-    h_part = np.max((n @ part.rotation) @ part.hull_vertices.T, axis=1) + n @ part.position
-    local = np.einsum("nji,nj->ni", rotation @ tip.rotation, -n)
-    h_tip = np.max(local @ tip.hull_vertices.T, axis=1) - np.einsum(
-        "ni,ni->n", n, position + rotation @ tip.position
-    )
-    ok &= np.abs(rho + h_part + h_tip) <= CHECK * size
+    # the support functions include the extensions, ρ here is the cores'
+    gap = support_gap(part, tip, rotation, position, n) + part.extension + tip.extension
+    ok &= np.abs(rho - gap) <= CHECK * size
     apart = rho > CHECK * size
     ok &= ~apart | (np.abs(np.linalg.norm(b - a, axis=1) - rho) <= CHECK * size)
     return np.asarray(ok)

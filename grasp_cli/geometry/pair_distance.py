@@ -74,6 +74,13 @@ class PairDistance:
     part_point: FloatArray
     tip_point: FloatArray
 
+    def put(self, rows: IntArray, other: PairDistance) -> None:
+        """Take ``other``'s values (one per row of ``rows``) into those rows, in place."""
+        self.rho[rows] = other.rho
+        self.normal[rows] = other.normal
+        self.part_point[rows] = other.part_point
+        self.tip_point[rows] = other.tip_point
+
 
 def placed_tip_support(
     tip: ConvexPart, rotation: FloatArray, position: FloatArray, z: FloatArray
@@ -116,9 +123,7 @@ def pair_distance(
         return _bounded(part, bound, direction)
     out = _bounded(part, bound, direction)
     near = np.flatnonzero(~far)
-    found = _exact(part, tip, rotation[near], position[near], depth, limit[near], sign_only)
-    for name in ("rho", "normal", "part_point", "tip_point"):
-        getattr(out, name)[near] = getattr(found, name)
+    out.put(near, _exact(part, tip, rotation[near], position[near], depth, limit[near], sign_only))
     return out
 
 
@@ -154,14 +159,25 @@ def separation_bound(
             side = np.where(np.einsum("ni,ni->n", offset, axis) < 0, -1.0, 1.0)[:, None]
             candidates.append(side * axis)
     u = np.stack(candidates)  # (k, n, 3), all directions in one support call per set
-    k, n = u.shape[:2]
-    h_part = part.support(u.reshape(-1, 3)).reshape(k, n)
-    local = np.einsum("nji,knj->kni", rotation, -u).reshape(-1, 3)
-    h_tip = tip.support(local).reshape(k, n) - np.einsum("kni,ni->kn", u, position)
-    bounds = -(h_part + h_tip)
+    bounds = support_gap(part, tip, rotation, position, u)
     best = np.argmax(bounds, axis=0)
-    rows = np.arange(n)
+    rows = np.arange(len(position))
     return bounds[best, rows], u[best, rows]
+
+
+def support_gap(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray, u: FloatArray
+) -> FloatArray:
+    """``−(h_part(u) + h_tip(−u))`` of the rounded sets, the tip placed at n poses: a lower
+    bound on ρ for every unit u, equal to it at the optimum.
+
+    rotation (n, 3, 3), position (n, 3), u (..., n, 3) unit -> (..., n)
+    """
+    shape = u.shape[:-1]
+    h_part = part.support(u.reshape(-1, 3)).reshape(shape)
+    local = np.einsum("nji,...nj->...ni", rotation, -u).reshape(-1, 3)
+    h_tip = tip.support(local).reshape(shape) - np.einsum("...ni,ni->...n", u, position)
+    return np.asarray(-(h_part + h_tip))
 
 
 def _bounded(part: ConvexPart, bound: FloatArray, direction: FloatArray) -> PairDistance:
@@ -183,9 +199,7 @@ def _polytopes(
     out = _rounded(part, tip, rho, normal, a, b)
     redo = np.flatnonzero(~confirmed)
     if len(redo):
-        again = _general(part, tip, rotation[redo], position[redo], True, np.inf, False)
-        for field in ("rho", "normal", "part_point", "tip_point"):
-            getattr(out, field)[redo] = getattr(again, field)
+        out.put(redo, _general(part, tip, rotation[redo], position[redo], True, np.inf, False))
     return out
 
 
@@ -311,8 +325,8 @@ def _near_contact(
 
 def _centre(part: ConvexPart) -> FloatArray:
     """The centre of the part's bounding box (its own frame of reference). (3,)"""
-    h = part.support(np.vstack([np.eye(3), -np.eye(3)]))
-    return np.asarray(0.5 * (h[:3] - h[3:]))
+    lo, hi = part.bounding_box()
+    return np.asarray(0.5 * (lo + hi))
 
 
 def _centre_offset(
@@ -333,8 +347,8 @@ def _first_guess(normal: FloatArray, start: FloatArray, overlap: BoolArray) -> F
 
 def _size(part: ConvexPart) -> float:
     """Half the diagonal of the part's bounding box (a length scale of the part itself)."""
-    h = part.support(np.vstack([np.eye(3), -np.eye(3)]))
-    return max(0.5 * float(np.linalg.norm(h[:3] + h[3:])), 1e-300)
+    lo, hi = part.bounding_box()
+    return max(0.5 * float(np.linalg.norm(hi - lo)), 1e-300)
 
 
 def _apart(

@@ -44,6 +44,12 @@ class ConvexPart(ABC):
         h = z @ self.position + self._local_support(local)
         return np.asarray(h + self.extension * np.linalg.norm(z, axis=1), dtype=np.float64)
 
+    def bounding_box(self) -> tuple[FloatArray, FloatArray]:
+        """The axis-aligned bounding box (from the support function in ±x, ±y, ±z), in the
+        part's frame of reference. returns lo (3,), hi (3,)"""
+        h = self.support(np.vstack([np.eye(3), -np.eye(3)]))
+        return -h[3:], h[:3]
+
     def support_point(self, z: FloatArray) -> FloatArray:
         """A point of the part where ``z·x`` is largest (the middle of a face or edge when the
         maximum is not unique). z : (n, 3) nonzero -> (n, 3), object frame"""

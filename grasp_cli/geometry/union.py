@@ -13,11 +13,9 @@ from grasp_cli.geometry.parts import ConvexPart
 
 
 def bounding_ball(part: ConvexPart) -> tuple[FloatArray, float]:
-    """A ball containing the part: around its axis-aligned bounding box (from the support
-    function in ±x, ±y, ±z). returns centre (3,), radius"""
-    axes = np.vstack([np.eye(3), -np.eye(3)])
-    h = part.support(axes)
-    hi, lo = h[:3], -h[3:]
+    """A ball containing the part: around its axis-aligned bounding box. returns centre (3,),
+    radius"""
+    lo, hi = part.bounding_box()
     return 0.5 * (hi + lo), float(0.5 * np.linalg.norm(hi - lo))
 
 
@@ -114,9 +112,9 @@ class UnionObject:
     @property
     def bounding_radius(self) -> float:
         """Half the diagonal of the union's axis-aligned bounding box (a size of the object)."""
-        axes = np.vstack([np.eye(3), -np.eye(3)])
-        h = np.max([p.support(axes) for p in self.parts], axis=0)
-        return float(0.5 * np.linalg.norm(h[:3] + h[3:]))
+        boxes = [p.bounding_box() for p in self.parts]
+        lo, hi = np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+        return float(0.5 * np.linalg.norm(hi - lo))
 
     def support_point(self, z: FloatArray, parts: list[int] | None = None) -> FloatArray:
         """Where the hull of the union (or of ``parts``) touches its support plane normal to z.

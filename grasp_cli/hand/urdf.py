@@ -107,9 +107,12 @@ class _Source:
         return out
 
 
-def urdf_hand(model: UrdfHandModel, base_dir: Path, where: Where) -> UrdfHand:
+def urdf_hand(
+    model: UrdfHandModel, base_dir: Path, where: Where, tips: dict[str, ConvexPart]
+) -> UrdfHand:
     """Fingers, bodies and drives of a URDF hand section (paths relative to ``base_dir``;
-    ``where`` locates a scenario field for messages)."""
+    ``where`` locates a scenario field for messages; ``tips``: the fingertips the scenario gives
+    itself, by finger, instead of the tip links' geometry)."""
     path = base_dir / model.urdf.file
     packages = {name: base_dir / folder for name, folder in model.urdf.packages.items()}
     src = _Source(path, packages)
@@ -118,7 +121,8 @@ def urdf_hand(model: UrdfHandModel, base_dir: Path, where: Where) -> UrdfHand:
     drives = _drives(src, model, where)
     h_from_root = np.asarray(np.linalg.inv(_matrix(model.frame.position, model.frame.rpy)))
     fingers = [
-        _finger(src, model, i, f, drives, h_from_root, where) for i, f in enumerate(model.fingers)
+        _finger(src, model, i, f, drives, h_from_root, where, tips.get(f.name))
+        for i, f in enumerate(model.fingers)
     ]
     bodies = _bodies(src, model, drives, h_from_root)
     reported = [
@@ -331,7 +335,7 @@ def _chain_joints(
                   d.gain, d.offset)
         )  # fmt: skip
         pending = np.eye(4)
-    if not np.allclose(pending, np.eye(4), rtol=0.0, atol=0.0):
+    if not np.array_equal(pending, np.eye(4)):
         out.append(Joint("", "fixed", pending[:3, 3].copy(), pending[:3, :3].copy(),
                          np.array([1.0, 0.0, 0.0]), 0.0, 0.0))  # fmt: skip
     return tuple(out)
@@ -345,6 +349,7 @@ def _finger(
     drives: dict[str, _Drive],
     base: FloatArray,
     where: Where,
+    tip: ConvexPart | None,
 ) -> Finger:
     chain = src.chain(model.urdf.root, f.tip_link)
     for j in chain:
@@ -356,16 +361,10 @@ def _finger(
                 f"{f.name!r} is driven by finger {other!r}; a joint shared by two fingers cannot "
                 "follow both"
             )
-    if f.tip is not None:
-        from grasp_cli.problem import shape_part
-
-        tip = shape_part(f.tip, f"{f.name} tip")
-    else:
-        tip = _tip_shape(src, f)
     return Finger(
         name=f.name,
         joints=_chain_joints(src, chain, drives, base),
-        tip_shape=tip,
+        tip_shape=_tip_shape(src, f) if tip is None else tip,
         approach=None if f.approach is None else unit(np.array(f.approach)),
         beta_lo=f.beta.lo,
         beta_hi=f.beta.hi,
