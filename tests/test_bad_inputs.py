@@ -18,7 +18,7 @@ runner = CliRunner()
 
 
 def test_the_corpus_is_large_and_complete() -> None:
-    files = {p.name for p in CORPUS.iterdir() if p.name != "expected.yaml"}
+    files = {p.name for p in CORPUS.iterdir() if p.is_file() and p.name != "expected.yaml"}
     assert files == set(EXPECTED)
     assert len(files) >= 40
 
@@ -37,5 +37,6 @@ def test_bad_input_gives_a_clear_error(name: str, tmp_path: Path) -> None:
     assert "Traceback" not in result.output
     assert case["message"] in result.output, result.output
     if name not in ("grasps_other_scenario.yaml", "grid_too_large.yaml"):
-        assert str(path) in result.output  # the message names the file
+        # the message names the file at fault: the scenario, or the URDF it loads
+        assert str(CORPUS / case.get("file", name)) in result.output
     assert not out.exists()  # nothing written

@@ -148,3 +148,30 @@ link_shape_unknown_kind.yaml:
   message: "hand.fingers[0].joints[0].link[0]: Input tag 'cone' found using 'kind' does not match"
 urdf_finger_unknown_key.yaml:
   message: "hand.fingers[0].tip_lnk: unknown key; did you mean 'tip_link'?"
+urdf_xml_syntax.yaml:
+  message: 'XML syntax error'
+  file: hands/urdf_xml_syntax.urdf
+urdf_unknown_tip_link.yaml:
+  message: "no link named 'lefft'; did you mean 'left'?"
+urdf_unknown_joint.yaml:
+  message: "no joint named 'slide_1'; did you mean"
+urdf_root_not_above_tip.yaml:
+  message: "root link 'left' is not above link 'right'"
+  file: hands/urdf_root_not_above_tip.urdf
+urdf_tip_without_collision.yaml:
+  message: "tip link 'left' of finger 'left' has no collision geometry"
+  file: hands/urdf_tip_without_collision.urdf
+urdf_mimic_loop.yaml:
+  message: 'mimic joints follow each other in a loop: aux_a -> aux_b -> aux_a'
+  file: hands/urdf_mimic_loop.urdf
+urdf_beta_outside_limits.yaml:
+  message: 'outside its limits [0, 20]'
+  file: hands/urdf_beta_outside_limits.urdf
+urdf_nan_origin.yaml:
+  message: "the origin of joint 'mount' has a non-finite value"
+  file: hands/urdf_nan_origin.urdf
+urdf_missing_mesh.yaml:
+  message: "mesh 'pads/left.stl' of link 'left' not found"
+  file: hands/urdf_missing_mesh.urdf
+urdf_fixed_joint_driven.yaml:
+  message: 'is fixed; only revolute, continuous and prismatic joints can be driven'
