@@ -71,6 +71,14 @@ def plan_command(
         bool,
         typer.Option("--plot", help="Also draw each task's optimum (optimal-TASK.png)."),
     ] = False,
+    verify: Annotated[
+        bool,
+        typer.Option(
+            "--verify",
+            help="Then test each task's optimum under its task in the MuJoCo simulator "
+            "(verify.json, verify.csv; see grasp verify).",
+        ),
+    ] = False,
     yes: Annotated[
         bool,
         typer.Option(
@@ -122,6 +130,19 @@ def plan_command(
             result, {k: str(v) for k, v in paths.items()}, time.perf_counter() - started
         ):
             console.print(item)
+    if verify and any(s.optimal is not None for s in result.selections.values()):
+        _verify(
+            str(paths["plan"]),
+            str(scenario),
+            [],
+            [],
+            False,
+            False,
+            str(folder),
+            quiet,
+            debug,
+            own_task=True,
+        )
     nothing = not result.grasps or all(s.optimal is None for s in result.selections.values())
     if nothing:
         err.print(
@@ -196,6 +217,105 @@ def score_command(
     if not quiet:
         for item in score_summary(run.document, run.paths):
             Console().print(item)
+
+
+@app.command("verify")
+def verify_command(
+    grasps: Annotated[
+        Path, typer.Argument(help="A plan.json (grasps with their hand poses).", show_default=False)
+    ],
+    scenario: Annotated[
+        Path, typer.Option("--scenario", "-s", help="The scenario the plan was made for.")
+    ],
+    task: Annotated[
+        list[str] | None, typer.Option("--task", "-t", help="Only this task (repeatable).")
+    ] = None,
+    grasp: Annotated[
+        list[str] | None,
+        typer.Option("--grasp", "-g", help="Only this grasp id (repeatable)."),
+    ] = None,
+    optimal: Annotated[
+        bool,
+        typer.Option("--optimal", help="Only the grasps the plan names as a task's optimum."),
+    ] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="Verify even if the plan came from another scenario.")
+    ] = False,
+    output: Annotated[
+        Path | None,
+        typer.Option(
+            "-o",
+            "--output",
+            help="Folder for verify.json and verify.csv (default: grasp-out/NAME).",
+        ),
+    ] = None,
+    quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
+) -> None:
+    """Test planned grasps in the MuJoCo physics simulator under their tasks.
+
+    The object is free, the hand fixed at the planned pose; each finger
+    (and the palm) closes on a servo whose force is capped so that no
+    contact presses harder than its force limit. After the grip settles,
+    the task's wrenches are applied to the object one sample (or box
+    vertex) after another, slowly enough to be static. A grasp is [bold]held[/]
+    when the object moves less than [cyan]simulation.displacement[/] of its
+    size and turns less than [cyan]simulation.rotation[/] (the scenario's
+    [cyan]simulation[/] section; object.mass or object.density sets the mass).
+
+    The cross check of a plan's optima (each optimum under every task):
+    [cyan]grasp verify grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
+    """
+    _logging(debug)
+    _verify(
+        str(grasps),
+        str(scenario),
+        task or [],
+        grasp or [],
+        optimal,
+        force,
+        None if output is None else str(output),
+        quiet,
+        debug,
+    )
+
+
+def _verify(
+    grasps: str,
+    scenario: str,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal: bool,
+    force: bool,
+    output: str | None,
+    quiet: bool,
+    debug: bool,
+    own_task: bool = False,
+) -> None:
+    from grasp_cli.sim.verify import verify_file
+    from grasp_cli.view import ProgressView, verify_summary
+
+    console = Console()
+    with (
+        _guard(debug),
+        ProgressView(console, enabled=not quiet and console.is_terminal) as progress,
+    ):
+        run = verify_file(
+            grasps,
+            scenario,
+            tasks,
+            grasp_ids,
+            optimal,
+            force,
+            output,
+            own_task,
+            _Checked(progress),
+        )
+    for warning in run.warnings:
+        err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
+    if not quiet:
+        for item in verify_summary(run.document, run.paths):
+            console.print(item)
 
 
 @app.command("show")

@@ -146,3 +146,22 @@ def check_origin(
     if not force:
         raise InputError(message + "; pass --force to use it anyway")
     return [message + "; going on (--force)"]
+
+
+def select_grasps(
+    doc: GraspsDocument, grasps_path: str, optimal_only: bool, grasp_ids: list[str]
+) -> list[GraspRecord]:
+    """The grasps a command works on: every one, a plan's optima, and/or the ids asked for."""
+    records = list(doc.grasps)
+    if optimal_only:
+        wanted = {str(v.get("optimal")) for v in doc.tasks.values() if v.get("optimal") is not None}
+        if not wanted:
+            raise InputError(f"{grasps_path} names no optimal grasps (is it a plan.json?)")
+        records = [r for r in records if str(r.id) in wanted]
+    if grasp_ids:
+        known = {str(r.id) for r in records}
+        missing = [g for g in grasp_ids if g not in known]
+        if missing:
+            raise InputError(f"no grasp with id {', '.join(missing)} in {grasps_path}")
+        records = [r for r in records if str(r.id) in set(grasp_ids)]
+    return records

@@ -62,6 +62,7 @@ class TaskSamples:
     kind: str  # "trajectory" or "box"
     wrenches: FloatArray  # (K, 6) in O: forces, then moments about O's origin
     times: FloatArray | None  # (K,) for trajectories
+    gravity: FloatArray | None = None  # (3,) m/s²: the wrenches include the weight under it
 
 
 @dataclass(frozen=True)
@@ -313,11 +314,12 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
     """The scenario's tasks as the wrenches to balance."""
     out = []
     for task in scn.tasks:
+        gravity = None if task.gravity is None else np.array(task.gravity, dtype=np.float64)
         if isinstance(task, BoxTask):
             corners = {
                 tuple(c) for c in itertools.product(*zip(task.lower, task.upper, strict=True))
             }
-            out.append(TaskSamples(task.name, "box", np.array(sorted(corners)), None))
+            out.append(TaskSamples(task.name, "box", np.array(sorted(corners)), None, gravity))
             continue
         times: FloatArray = np.arange(task.samples, dtype=np.float64) * (task.period / task.samples)
         columns = [
@@ -326,8 +328,19 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
             )
             for e in task.wrench
         ]
-        out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times))
+        out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times, gravity))
     return out
+
+
+def select_tasks(
+    tasks: list[TaskSamples], names: list[str], scenario_path: str
+) -> list[TaskSamples]:
+    """The tasks named (all of them when none is), checking every name exists."""
+    known = [t.name for t in tasks]
+    for name in names:
+        if name not in known:
+            raise InputError(f"no task {name!r} in {scenario_path}; its tasks are {known}")
+    return [t for t in tasks if not names or t.name in names]
 
 
 def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:

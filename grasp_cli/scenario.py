@@ -273,13 +273,22 @@ Part = Annotated[
 
 
 class ObjectModel(_Model):
-    """The object: a union of convex parts."""
+    """The object: a union of convex parts (and, for ``grasp verify``, its mass)."""
 
     parts: list[Part] = Field(min_length=1)
+    mass: Positive | None = Field(
+        None, description="kg, for the simulator (grasp verify); spread by volume over the parts"
+    )
+    density: Positive | None = Field(
+        None,
+        description="kg/m³, for the simulator when mass is not given (default 1000, water)",
+    )
 
     @model_validator(mode="after")
     def _unique(self) -> ObjectModel:
         _require_unique([p.name for p in self.parts], "part")
+        if self.mass is not None and self.density is not None:
+            raise ValueError("give mass or density, not both")
         return self
 
 
@@ -672,6 +681,11 @@ class TrajectoryTask(_Model):
         WrenchExpression,
         WrenchExpression,
     ]
+    gravity: Vec3 | None = Field(
+        None,
+        description="m/s² in the object frame: the task's wrenches include the object's weight "
+        "under this gravity (grasp verify turns gravity on and applies the rest)",
+    )
 
 
 class BoxTask(_Model):
@@ -681,6 +695,11 @@ class BoxTask(_Model):
     name: str = Field(min_length=1)
     lower: Wrench
     upper: Wrench
+    gravity: Vec3 | None = Field(
+        None,
+        description="m/s² in the object frame: the task's wrenches include the object's weight "
+        "under this gravity (grasp verify turns gravity on and applies the rest)",
+    )
 
     @model_validator(mode="after")
     def _order(self) -> BoxTask:
@@ -699,6 +718,44 @@ class SearchModel(_Model):
     )
 
 
+class SimulationModel(_Model):
+    """How ``grasp verify`` tests a grasp in MuJoCo (SI units; sizes relative to the diameter of
+    the object's bounding ball)."""
+
+    timestep: Positive = Field(0.001, description="s, the simulator's fixed time step")
+    settle: Positive = Field(0.2, description="s of grip before any load")
+    sample_time: Positive = Field(
+        0.02, description="s from one sample of a trajectory task to the next"
+    )
+    ramp: Positive = Field(0.05, description="s to bring a load on (a box vertex, a first sample)")
+    hold: Positive = Field(0.1, description="s a box vertex's wrench is held")
+    closing: Positive = Field(
+        0.005,
+        description="how far past its contact each finger (and the palm) is driven, relative "
+        "to the object's size; the servo's force reaches its cap at the contact",
+    )
+    displacement: Positive = Field(
+        0.02, description="held: the object moves less than this, relative to its size"
+    )
+    rotation: Positive = Field(0.05, description="held: and turns by less than this (rad)")
+    finger_frequency: Positive = Field(
+        30.0, description="Hz, natural frequency of a finger on its servo (critically damped)"
+    )
+    hand_density: Positive = Field(1000.0, description="kg/m³ of the hand's links")
+
+    @model_validator(mode="after")
+    def _steps(self) -> SimulationModel:
+        for name in ("settle", "sample_time", "ramp", "hold"):
+            if getattr(self, name) < self.timestep:
+                raise ValueError(f"{name} is shorter than one time step ({self.timestep} s)")
+        if 2.0 * self.finger_frequency * self.timestep > 0.25:
+            raise ValueError(
+                "finger_frequency is too high for the time step: keep it below "
+                f"{0.125 / self.timestep:g} Hz (8 steps per period)"
+            )
+        return self
+
+
 class Scenario(_Model):
     """A grasp planning scenario: object, hand, friction, palm placements and tasks."""
 
@@ -714,6 +771,7 @@ class Scenario(_Model):
     placements: list[Placement] = Field(min_length=1)
     tasks: list[Task] = Field(min_length=1)
     search: SearchModel = SearchModel()
+    simulation: SimulationModel = SimulationModel()
 
     @model_validator(mode="after")
     def _references(self) -> Scenario:
@@ -757,7 +815,11 @@ class Scenario(_Model):
     def fingerprint(self) -> str:
         """SHA-256 of what defines the grasps and their mechanics (object, hand, friction; a
         mesh by its file's content)."""
-        core = self.model_dump(mode="json", include={"object", "hand", "friction"})
+        core = self.model_dump(
+            mode="json",
+            include={"object", "hand", "friction"},
+            exclude={"object": {"mass", "density"}},  # the simulator's, not the grasps'
+        )
         for part, dumped in zip(self.object.parts, core["object"]["parts"], strict=True):
             if isinstance(part, MeshPart):
                 dumped["file"] = hashlib.sha256(

@@ -147,33 +147,16 @@ def score_file(
     """Load, check, score and write: the whole of ``grasp score``."""
     from pathlib import Path
 
-    from grasp_cli.errors import InputError
-    from grasp_cli.grasps_file import check_origin, load_grasps
-    from grasp_cli.problem import task_samples
+    from grasp_cli.grasps_file import check_origin, load_grasps, select_grasps
+    from grasp_cli.problem import select_tasks, task_samples
     from grasp_cli.report import score_document, write_score
     from grasp_cli.scenario import load_scenario
 
     scn = load_scenario(scenario_path)
     doc = load_grasps(grasps_path)
     warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
-    all_tasks = task_samples(scn)
-    names = [t.name for t in all_tasks]
-    for name in tasks:
-        if name not in names:
-            raise InputError(f"no task {name!r} in {scenario_path}; its tasks are {names}")
-    chosen_tasks = [t for t in all_tasks if not tasks or t.name in tasks]
-    records = list(doc.grasps)
-    if optimal_only:
-        wanted = {str(v.get("optimal")) for v in doc.tasks.values() if v.get("optimal") is not None}
-        if not wanted:
-            raise InputError(f"{grasps_path} names no optimal grasps (is it a plan.json?)")
-        records = [r for r in records if str(r.id) in wanted]
-    if grasp_ids:
-        known = {str(r.id) for r in records}
-        missing = [g for g in grasp_ids if g not in known]
-        if missing:
-            raise InputError(f"no grasp with id {', '.join(missing)} in {grasps_path}")
-        records = [r for r in records if str(r.id) in set(grasp_ids)]
+    chosen_tasks = select_tasks(task_samples(scn), tasks, scenario_path)
+    records = select_grasps(doc, grasps_path, optimal_only, grasp_ids)
     sets = contact_sets(records, scn)
     scored = score(sets, chosen_tasks, detail)
     document = score_document(

@@ -30,7 +30,11 @@ from grasp_cli.planner import Plan
 from grasp_cli.problem import Problem
 from grasp_cli.scenario import Scenario
 
-_PHASES = {"search": "Searching placements", "quality": "Scoring grasps × tasks"}
+_PHASES = {
+    "search": "Searching placements",
+    "quality": "Scoring grasps × tasks",
+    "verify": "Simulating grasps × tasks",
+}
 
 
 class ProgressView:
@@ -182,6 +186,49 @@ def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
                 f"grasp {g['id']}, task {t}: σ peaks at sample {d['peak_sample']}{when}: "
                 f"{d['sigma']:.4f}; loads {loads}; limited by {', '.join(d['limiting']) or '—'}"
             )
+    out.append("wrote " + "  ".join(paths.values()))
+    return out
+
+
+def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
+    """The grasp × task table of ``grasp verify``."""
+    results = document["results"]
+    limits = document["settings"]["held_if"]
+    table = Table(
+        title=f"{len(results)} simulated trials: held = moved under "
+        f"{limits['displacement']:.3g} ({document['settings']['displacement']:.1%} of the "
+        f"object's size) and turned under {math.degrees(limits['rotation']):.2g}°"
+    )
+    for col, justify in (
+        ("grasp", "left"),
+        ("task", "left"),
+        ("planned Q", "right"),
+        ("held", "left"),
+        ("moved", "right"),
+        ("turned", "right"),
+        ("slipped at", "right"),
+    ):
+        table.add_column(col, justify=justify)  # type: ignore[arg-type]
+    for r in results[:MAX_ROWS]:
+        held = "[green]yes[/]" if r["held"] else "[red]no[/]"
+        moved = r["relative_displacement"]
+        slip = "—" if r["slip_sample"] is None else f"sample {r['slip_sample']}"
+        if not r["settled"]:
+            slip = "settling (no load)"
+        table.add_row(
+            str(r["grasp"]),
+            r["task"],
+            f"{r['quality']:.4f}",
+            held,
+            "—" if moved is None else f"{moved:.2%}",
+            f"{math.degrees(r['rotation']):.2f}°",
+            slip,
+        )
+    out: list[Table | str] = [table]
+    if len(results) > MAX_ROWS:
+        out.append(f"… and {len(results) - MAX_ROWS} more trials in {paths['table']}")
+    summary = document["summary"]
+    out.append(f"held {summary['held']} of {summary['trials']} trials")
     out.append("wrote " + "  ".join(paths.values()))
     return out
 

@@ -1,0 +1,1 @@
+"""Checking planned grasps in a physics simulator (MuJoCo): the model and the test."""

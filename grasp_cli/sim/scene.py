@@ -1,0 +1,469 @@
+"""A planned grasp as a MuJoCo model: the object free, the hand fixed at its pose, the fingers
+closing on position servos whose force is capped at what the contact's force limit allows.
+
+Frames: the world is the object frame O (the object starts at the identity). Lengths are converted
+to metres (``Units.length``) and forces to newtons, so MuJoCo's defaults (contact softness,
+tolerances) are used at the scale they were made for.
+
+Each finger is one degree of freedom, as in the planner: its driving joint (the first moving joint
+of the tip's chain) carries a position actuator with gear ``1/gain``, so the actuator's length is β
+(up to a constant) and its force the generalised force along β; every other moving joint of the
+finger follows through a joint equality ``q = offset + gain · β``. The servo's target lies past
+the contact, where the tip would sink ``closing`` (a length) into the object, and its force is
+capped at ``F = f_max · |n · ∂p/∂β|`` (n the contact normal, p the contact point on the tip): by
+virtual work, a finger stalled on its contact then presses with the normal force ``f_max``, and
+less only when the object gives way towards it. The stiffness is chosen so that the force reaches
+the cap exactly at the planned contact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.errors import InputError
+from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.transforms import quaternion_from_matrix
+from grasp_cli.hand.chains import Finger, Hand, Joint
+from grasp_cli.problem import Problem
+from grasp_cli.scoring import ContactSet
+from grasp_cli.sim.geoms import GeomShape, geom_shape
+from grasp_cli.sim.settings import SimSettings
+
+#: a finger whose friction could jam it (v_n ≤ μ |v_t|) still pushes with this share of f_max v_n
+MIN_LEVER = 0.1
+
+#: collision groups: hand geoms collide with the object's and with nothing else
+HAND_TYPE, OBJECT_TYPE = 2, 1
+
+
+@dataclass(frozen=True)
+class Drive:
+    """The servo of one finger (or of the palm): its actuator, the control that sets its target
+    past the contact, and its force cap (the generalised force along β, SI)."""
+
+    name: str
+    actuator: int
+    target: float
+    force_cap: float
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The compiled model and where its parts are."""
+
+    model: Any  # mujoco.MjModel
+    object_body: int
+    qpos0: FloatArray  # (nq,) the planned configuration
+    drives: tuple[Drive, ...]
+    size: float  # m: diameter of the object's bounding ball
+    mass: float  # kg
+    centre_of_mass: FloatArray  # (3,) m, in O at the planned pose
+
+
+def hand_frame(hand: Hand, hand_pose: FloatArray) -> FloatArray:
+    """The hand frame H in O, from the root link's pose in O. (4, 4) -> (4, 4)"""
+    return np.asarray(hand_pose @ np.linalg.inv(hand.root_pose))
+
+
+@dataclass(frozen=True)
+class _Surface:
+    """Friction of one body's geoms: μ, torsion (a length, 0 for none), and MuJoCo's condim."""
+
+    mu: float
+    torsion: float
+
+    @property
+    def condim(self) -> int:
+        if self.mu == 0.0:
+            return 1
+        return 4 if self.torsion > 0.0 else 3
+
+
+def build_scene(
+    problem: Problem,
+    grasp: ContactSet,
+    pose: FloatArray,
+    beta: FloatArray,
+    settings: SimSettings,
+) -> Scene:
+    """The MuJoCo model of ``grasp`` with the hand frame at ``pose`` (H in O, (4, 4)) and the
+    fingers at ``beta`` (m,)."""
+    import mujoco
+
+    s = settings.length_scale
+    hand = problem.hand
+    size = 2.0 * problem.object.bounding_radius * s
+    spec = mujoco.MjSpec()
+    spec.modelname = problem.name
+    _options(spec, settings)
+    shapes = [
+        geom_shape(part, f"object.{part.name or k + 1}", s)
+        for k, part in enumerate(problem.object.parts)
+    ]
+    volume = sum(g.volume for g in shapes)
+    density = settings.density if settings.mass is None else settings.mass / volume
+    body = spec.worldbody.add_body(name="object")
+    body.add_freejoint(name="object")
+    for shape in shapes:
+        _add_geom(spec, body, shape, OBJECT_TYPE, float(density or 0.0), None)
+    hand_body = spec.worldbody.add_body(
+        name="hand", pos=pose[:3, 3] * s, quat=quaternion_from_matrix(pose[:3, :3])
+    )
+    surfaces = _surfaces(problem, grasp, s)
+    drives: list[Drive] = []
+    joints: dict[str, float] = {}
+    palm_parts = [
+        (f"{b.name}.{k + 1}", part)
+        for b in hand.bodies
+        if b.finger is None
+        for k, part in enumerate(b.shapes)
+    ]
+    if hand.palm_contact:  # the palm's shapes ride on a pad whose force is capped, as a finger's
+        pad, disc = _add_palm(hand_body, hand, problem.object.bounding_radius, s)
+        _add_geom(spec, pad, disc, HAND_TYPE, settings.hand_density, surfaces["palm"])
+        servo = _palm_servo(problem, grasp, settings, size)
+        drives.append(_add_actuator(spec, "palm", "palm", 1.0, 0.0, servo, settings, len(drives)))
+        joints["palm"] = 0.0
+    for name, part in palm_parts:
+        carrier = pad if hand.palm_contact else hand_body
+        geom = geom_shape(part, name, s)
+        _add_geom(spec, carrier, geom, HAND_TYPE, settings.hand_density, surfaces["palm"])
+    for i, finger in enumerate(hand.fingers):
+        tree = _FingerTree(spec, hand_body, finger, s)
+        for b in hand.bodies:
+            if b.finger == i:
+                tree.attach(b.joints, b.shapes, b.name, settings, surfaces[finger.name])
+        tip = (finger.tip_shape,)
+        tree.attach(finger.joints, tip, f"{finger.name}.tip", settings, surfaces[finger.name])
+        tree.couple()
+        servo = _finger_servo(problem, grasp, pose, finger, float(beta[i]), settings, size)
+        g_d, o_d, _ = tree.moving[tree.driving]
+        drives.append(
+            _add_actuator(
+                spec,
+                finger.name,
+                tree.driving,
+                tree.gear(),
+                o_d / g_d,
+                servo,
+                settings,
+                len(drives),
+            )
+        )
+        joints.update(tree.values(float(beta[i])))
+    model = _compile(spec, problem.name)
+    qpos0 = model.qpos0.copy()
+    for name, value in joints.items():
+        qpos0[model.jnt_qposadr[model.joint(name).id]] = value
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_kinematics(model, data)
+    obj = model.body("object").id
+    return Scene(
+        model=model,
+        object_body=obj,
+        qpos0=qpos0,
+        drives=tuple(drives),
+        size=size,
+        mass=float(model.body_mass[obj]),
+        centre_of_mass=np.array(data.xipos[obj]),
+    )
+
+
+def _options(spec: Any, settings: SimSettings) -> None:
+    """Fixed solver settings (determinism), exact friction cones, no gravity (a task that
+    includes the weight turns it on)."""
+    import mujoco
+
+    opt = spec.option
+    opt.timestep = settings.timestep
+    opt.gravity = [0.0, 0.0, 0.0]
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.iterations = 100
+    opt.tolerance = 1e-10
+    opt.noslip_iterations = 20
+    opt.impratio = 10.0
+    # stiff contacts: MuJoCo's softness is relative to the bodies' masses, and a task may load a
+    # light object with many times its weight; the stiffest the time step allows
+    spec.default.geom.solref = [2.0 * settings.timestep, 1.0]
+    spec.default.geom.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
+    # bodies without geometry (intermediate joints of a chain) get a token mass
+    spec.compiler.boundmass = 1e-6
+    spec.compiler.boundinertia = 1e-12
+
+
+def _surfaces(problem: Problem, grasp: ContactSet, scale: float) -> dict[str, _Surface]:
+    """Friction per finger and for the palm (torsion in metres): the grasp's contact entry when
+    it has one (a grasps file may override the scenario's), else the scenario's."""
+    f = problem.friction
+    out = {
+        b: _Surface(float(m), float(t) * scale)
+        for b, m, t in zip(f.bodies, f.mu, f.torsions, strict=True)
+    }
+    g = grasp.friction
+    for b, m, t in zip(grasp.bodies, g.mu, g.torsions, strict=True):
+        out[b] = _Surface(float(m), float(t) * scale)
+    return out
+
+
+def _add_geom(
+    spec: Any, body: Any, shape: GeomShape, group: int, density: float, surface: _Surface | None
+) -> None:
+    import mujoco
+
+    kinds = {
+        "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+        "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+        "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        "box": mujoco.mjtGeom.mjGEOM_BOX,
+        "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+        "mesh": mujoco.mjtGeom.mjGEOM_MESH,
+    }
+    geom = body.add_geom(
+        name=shape.name,
+        type=kinds[shape.kind],
+        pos=shape.position,
+        quat=shape.quaternion,
+        size=shape.size,
+        density=density,
+    )
+    if shape.vertices is not None:
+        spec.add_mesh(name=shape.name, uservert=shape.vertices.ravel().tolist())
+        geom.meshname = shape.name
+    if group == OBJECT_TYPE:
+        geom.contype, geom.conaffinity, geom.priority = OBJECT_TYPE, HAND_TYPE, 0
+        return
+    geom.contype, geom.conaffinity, geom.priority = HAND_TYPE, OBJECT_TYPE, 1
+    assert surface is not None
+    # the hand's geom has priority: the contact takes its friction and its condim
+    geom.friction = [surface.mu, surface.torsion, 0.0]
+    geom.condim = surface.condim
+
+
+def _add_palm(
+    hand_body: Any, hand: Hand, object_radius: float, scale: float
+) -> tuple[Any, GeomShape]:
+    """The palm pad: a body that slides along H's z axis (joint ``palm``) carrying a disc whose
+    face is the palm plane (z = offset), as wide as the ring of the fingers' first joints (a
+    quarter of the object's bounding radius without one). returns the pad's body and disc"""
+    import mujoco
+
+    bases = [
+        float(np.hypot(*f.chain_points(0.5 * (f.beta_lo + f.beta_hi))[0, :2]))
+        for f in hand.fingers
+        if len(f.chain_points(f.beta_lo)) > 1
+    ]
+    radius = max(bases, default=0.0) or 0.25 * object_radius
+    thickness = 0.5 * radius
+    centre = np.array([0.0, 0.0, hand.palm_offset - 0.5 * thickness]) * scale
+    size = np.array([radius, 0.5 * thickness, 0.0]) * scale
+    volume = float(np.pi * size[0] ** 2 * 2.0 * size[1])
+    pad = hand_body.add_body(name="palm")
+    pad.add_joint(name="palm", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
+    disc = GeomShape("palm", "cylinder", centre, np.array([1.0, 0.0, 0.0, 0.0]), size, None, volume)
+    return pad, disc
+
+
+@dataclass(frozen=True)
+class _Servo:
+    """A servo in its own length (β, or the palm's travel) and force: the target, how far past
+    the contact it lies, and the force cap."""
+
+    target: float
+    delta: float
+    cap: float
+
+    @property
+    def kp(self) -> float:
+        """The stiffness that reaches the cap exactly at the planned contact."""
+        return self.cap / self.delta
+
+
+def _limit(problem: Problem, grasp: ContactSet, body: str) -> tuple[int | None, float]:
+    """The row of ``body``'s contact in the grasp (None when it touches nothing) and its force
+    limit."""
+    rows = [k for k, b in enumerate(grasp.bodies) if b == body]
+    if rows:
+        return rows[0], float(grasp.friction.force_limit[rows[0]])
+    return None, float(problem.friction.force_limit[problem.friction.bodies.index(body)])
+
+
+def _palm_servo(problem: Problem, grasp: ContactSet, settings: SimSettings, size: float) -> _Servo:
+    """The palm pad pushes along its own normal: its travel is the normal displacement."""
+    _, limit = _limit(problem, grasp, "palm")
+    delta = settings.closing * size
+    return _Servo(delta, delta, limit * settings.force_scale)
+
+
+def _finger_servo(
+    problem: Problem,
+    grasp: ContactSet,
+    pose: FloatArray,
+    finger: Finger,
+    beta: float,
+    settings: SimSettings,
+    size: float,
+) -> _Servo:
+    """Target and force cap of ``finger``'s servo, from how its contact point moves with β."""
+    s = settings.length_scale
+    rotation, origin = pose[:3, :3], pose[:3, 3]
+    k, limit = _limit(problem, grasp, finger.name)
+    if k is not None:
+        point, normal, mu = grasp.points[k], grasp.normals[k], float(grasp.friction.mu[k])
+    else:  # a finger that touches nothing: it pushes along its motion
+        centre, _ = finger.tip(np.array([beta]))
+        point, normal, mu = origin + rotation @ centre[0], None, 0.0
+    local = rotation.T @ (point - origin)
+    velocity = rotation @ finger.closing_velocity(np.array([beta]), local[None])[0]
+    speed = float(np.linalg.norm(velocity))
+    along = speed if normal is None else float(normal @ velocity)
+    reach = max(abs(along), 1e-9 * max(speed, 1e-300)) * s  # m per β, into the object
+    # f · v = F at a stalled finger: f_n v_n + f_t · v_t = F with |f_t| ≤ μ f_n, so a cap of
+    # f_max (v_n − μ |v_t|) keeps f_n ≤ f_max whichever way friction acts
+    slide = float(np.sqrt(max(speed**2 - along**2, 0.0))) * s
+    lever = max(reach - mu * slide, MIN_LEVER * reach)
+    delta = settings.closing * size / reach
+    sign = 1.0 if along >= 0.0 else -1.0
+    return _Servo(beta + sign * delta, delta, limit * settings.force_scale * lever)
+
+
+class _FingerTree:
+    """One finger's bodies: every chain of the finger (its tip's and its links') merged into a
+    tree of MuJoCo bodies, one per joint, below the hand's body."""
+
+    def __init__(self, spec: Any, root: Any, finger: Finger, scale: float) -> None:
+        self.spec, self.finger, self.scale = spec, finger, scale
+        self.nodes: dict[tuple[str, ...], Any] = {(): root}
+        self.moving: dict[str, tuple[float, float, float]] = {}  # name -> gain, offset, unit
+        driving = [j for j in finger.joints if j.kind != "fixed" and j.gain != 0.0]
+        if not driving:
+            raise InputError(
+                f"finger {finger.name!r} has no joint that moves with β: the simulator cannot "
+                "close it"
+            )
+        self.driving = self._name(driving[0])
+
+    def _name(self, joint: Joint) -> str:
+        return f"{self.finger.name}.{joint.name}"
+
+    def attach(
+        self,
+        joints: tuple[Joint, ...],
+        parts: tuple[ConvexPart, ...],
+        name: str,
+        settings: SimSettings,
+        surface: _Surface,
+    ) -> None:
+        """Add the chain ``joints`` (sharing bodies with chains already added) and put ``parts``
+        (in the chain's last frame) on its last body."""
+        import mujoco
+
+        path: tuple[str, ...] = ()
+        for joint in joints:
+            parent = self.nodes[path]
+            path = (*path, joint.name)
+            if path in self.nodes:
+                continue
+            rotation, position = joint.origin_rotation, joint.origin_position * self.scale
+            still = joint.kind == "fixed" or joint.gain == 0.0
+            if still and joint.kind == "revolute":
+                rotation = rotation @ _axis_angle(joint.axis, joint.offset)
+            elif still and joint.kind == "prismatic":
+                position = position + rotation @ joint.axis * joint.offset * self.scale
+            body = parent.add_body(
+                name=f"{self.finger.name}.{'.'.join(path)}",
+                pos=position,
+                quat=quaternion_from_matrix(rotation),
+            )
+            if not still:
+                unit = 1.0 if joint.kind == "revolute" else self.scale
+                kind = mujoco.mjtJoint.mjJNT_HINGE if unit == 1.0 else mujoco.mjtJoint.mjJNT_SLIDE
+                if joint.kind == "prismatic":
+                    kind = mujoco.mjtJoint.mjJNT_SLIDE
+                body.add_joint(name=self._name(joint), type=kind, axis=joint.axis)
+                self.moving[self._name(joint)] = (joint.gain, joint.offset, unit)
+            self.nodes[path] = body
+        for k, part in enumerate(parts):
+            label = name if len(parts) == 1 else f"{name}.{k + 1}"
+            geom = geom_shape(part, label, self.scale)
+            _add_geom(self.spec, self.nodes[path], geom, HAND_TYPE, settings.hand_density, surface)
+
+    def gear(self) -> float:
+        """d q_driving / d β (SI)."""
+        gain, _, unit = self.moving[self.driving]
+        return gain * unit
+
+    def couple(self) -> None:
+        """Every moving joint other than the driving one follows it: ``q = a0 + a1 q_d``."""
+        import mujoco
+
+        g_d, o_d, u_d = self.moving[self.driving]
+        for name, (gain, offset, unit) in self.moving.items():
+            if name == self.driving:
+                continue
+            a1 = unit * gain / (u_d * g_d)
+            a0 = unit * (offset - gain * o_d / g_d)
+            equality = self.spec.add_equality(
+                name=f"{name}.follows",
+                type=mujoco.mjtEq.mjEQ_JOINT,
+                objtype=mujoco.mjtObj.mjOBJ_JOINT,
+                name1=name,
+                name2=self.driving,
+            )
+            data = np.zeros(len(equality.data))  # the polynomial's coefficients come first
+            data[:2] = a0, a1
+            equality.data = data
+
+    def values(self, beta: float) -> dict[str, float]:
+        """Each moving joint's value (SI) at ``beta``."""
+        return {n: u * (g * beta + o) for n, (g, o, u) in self.moving.items()}
+
+
+def _axis_angle(axis: FloatArray, angle: float) -> FloatArray:
+    from grasp_cli.geometry.transforms import matrices_from_axis_angles
+
+    return np.asarray(matrices_from_axis_angles(axis, np.array([angle]))[0])
+
+
+def _add_actuator(
+    spec: Any,
+    name: str,
+    joint_name: str,
+    gear: float,
+    shift: float,
+    servo: _Servo,
+    settings: SimSettings,
+    index: int,
+) -> Drive:
+    """A position servo on ``joint_name`` whose length is the servo's own variable plus
+    ``shift`` (gear ``1/gear``, ``gear`` = d q / d variable), with the inertia and damping on
+    that joint that make it a critically damped oscillator at ``finger_frequency``."""
+    import mujoco
+
+    omega = 2.0 * np.pi * settings.finger_frequency
+    joint = spec.joint(joint_name)
+    joint.armature = servo.kp / (omega**2 * gear**2)
+    joint.damping = [2.0 * servo.kp / (omega * gear**2), 0.0, 0.0]  # the linear term only
+    actuator = spec.add_actuator(
+        name=f"{name}.servo",
+        trntype=mujoco.mjtTrn.mjTRN_JOINT,
+        target=joint_name,
+        gear=[1.0 / gear, 0, 0, 0, 0, 0],
+    )
+    actuator.set_to_position(kp=servo.kp)
+    actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    actuator.forcerange = [-servo.cap, servo.cap]
+    return Drive(name, index, servo.target + shift, servo.cap)
+
+
+def _compile(spec: Any, name: str) -> Any:
+    try:
+        return spec.compile()
+    except Exception as exc:  # MuJoCo reports a model it cannot build as a plain exception
+        raise InputError(f"the simulator cannot build a model of {name!r}: {exc}") from None

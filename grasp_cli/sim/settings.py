@@ -1,0 +1,80 @@
+"""The simulator's settings, from a scenario: its ``simulation`` section, the object's mass, and
+the scenario's units (the simulator works in SI, so it must know what a length and a force are)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from grasp_cli.errors import InputError
+from grasp_cli.scenario import Scenario
+
+#: metres per unit of length the simulator understands in ``units.length``
+LENGTHS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "um": 1e-6, "in": 0.0254, "ft": 0.3048}
+#: newtons per unit of force in ``units.force``
+FORCES = {"N": 1.0, "mN": 0.001, "kN": 1000.0}
+#: kg/m³ of an object whose scenario gives neither mass nor density (water)
+DEFAULT_DENSITY = 1000.0
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The simulation's settings (SI units; relative ones as fractions of the object's size)."""
+
+    length_scale: float  # metres per length unit of the scenario
+    force_scale: float  # newtons per force unit
+    density: float | None  # kg/m³ of the object, when its mass is not given
+    mass: float | None  # kg
+    hand_density: float  # kg/m³ of the hand's bodies
+    timestep: float  # s
+    settle: float  # s of grip before any load
+    sample_time: float  # s per sample of a trajectory task
+    ramp: float  # s to bring a box vertex's wrench on
+    hold: float  # s to hold it
+    closing: float  # how far past the contact the tips are driven (fraction of the size)
+    displacement: float  # held: the object's origin moves less than this fraction of its size
+    rotation: float  # ... and it turns by less than this (rad)
+    finger_frequency: float  # Hz: natural frequency of a finger on its servo
+
+
+def _unit(scn: Scenario, key: str, table: dict[str, float], default: str) -> tuple[float, str]:
+    name = scn.units.get(key)
+    if name is None:
+        return table[default], f"{default} (assumed: the scenario's units name no {key})"
+    if name not in table:
+        raise InputError(
+            f"{scn.where('units', key)}the simulator needs to know the {key} unit; {name!r} is "
+            f"not one of {sorted(table)}"
+        )
+    return table[name], name
+
+
+def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
+    """The settings, and the units as the simulator read them (for the report)."""
+    length, length_name = _unit(scn, "length", LENGTHS, "m")
+    force, force_name = _unit(scn, "force", FORCES, "N")
+    sim = scn.simulation
+    obj = scn.object
+    density = None if obj.mass is not None else (obj.density or DEFAULT_DENSITY)
+    settings = SimSettings(
+        length_scale=length,
+        force_scale=force,
+        density=density,
+        mass=obj.mass,
+        hand_density=sim.hand_density,
+        timestep=sim.timestep,
+        settle=sim.settle,
+        sample_time=sim.sample_time,
+        ramp=sim.ramp,
+        hold=sim.hold,
+        closing=sim.closing,
+        displacement=sim.displacement,
+        rotation=sim.rotation,
+        finger_frequency=sim.finger_frequency,
+    )
+    return settings, {"length": length_name, "force": force_name}
+
+
+def settings_entry(settings: SimSettings) -> dict[str, Any]:
+    """The settings as written into verify.json."""
+    return asdict(settings)

@@ -1,0 +1,264 @@
+"""``grasp verify``: planned grasps tested in MuJoCo under their tasks, written to verify.json and
+verify.csv."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from grasp_cli import __version__
+from grasp_cli.arrays import FloatArray
+from grasp_cli.errors import InputError
+from grasp_cli.grasps_file import GraspRecord
+from grasp_cli.problem import Problem, TaskSamples
+from grasp_cli.report import json_text, number, write_files
+from grasp_cli.scoring import ContactSet
+from grasp_cli.sim.scene import build_scene, hand_frame
+from grasp_cli.sim.settings import SimSettings, settings_entry
+from grasp_cli.sim.trial import Trial, run_trial
+
+VERIFY_FORMAT = "grasp-verify/1"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One grasp to test: its contacts, hand frame H in O (4, 4) and the fingers' β (m,)."""
+
+    record: GraspRecord
+    contacts: ContactSet
+    pose: FloatArray
+    beta: FloatArray
+
+
+def grasp_cases(
+    problem: Problem, records: list[GraspRecord], contacts: list[ContactSet], source: str
+) -> list[Case]:
+    """Check every grasp carries what the simulator needs (a finite rigid hand pose, every
+    finger's β) before anything runs."""
+    out = []
+    for record, cs in zip(records, contacts, strict=True):
+        where = f"{source}: grasp {record.id}"
+        if record.hand_pose is None or "matrix" not in record.hand_pose:
+            raise InputError(
+                f"{where} has no hand_pose: the simulator puts the hand where the plan did "
+                "(grasps from grasp plan carry it)"
+            )
+        values = record.hand_pose["matrix"]
+        if len(values) != 16 or not all(math.isfinite(v) for v in values):
+            raise InputError(f"{where}: hand_pose.matrix must be 16 finite numbers (a 4×4 pose)")
+        pose = np.array(values, dtype=np.float64).reshape(4, 4)
+        rotation = pose[:3, :3]
+        rigid = np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) and np.allclose(
+            pose[3], [0.0, 0.0, 0.0, 1.0]
+        )
+        if not rigid or np.linalg.det(rotation) < 0:
+            raise InputError(f"{where}: hand_pose.matrix is not a rigid transform (a rotation)")
+        names = problem.hand.finger_names
+        missing = [n for n in names if n not in record.joints]
+        if missing:
+            raise InputError(f"{where} gives no β for finger {', '.join(missing)} (joints)")
+        beta = np.array([record.joints[n] for n in names], dtype=np.float64)
+        if not np.all(np.isfinite(beta)):
+            raise InputError(f"{where}: its joints must be finite numbers")
+        out.append(Case(record, cs, hand_frame(problem.hand, pose), beta))
+    return out
+
+
+@dataclass(frozen=True)
+class Result:
+    """One grasp under one task: the planned quality and what the simulator showed."""
+
+    grasp: int | str
+    task: str
+    quality: float
+    trial: Trial
+
+
+def verify(
+    problem: Problem,
+    cases: list[Case],
+    pairs: list[tuple[int, TaskSamples]],
+    settings: SimSettings,
+    qualities: dict[tuple[int, str], float],
+    advance: Callable[[], None] = lambda: None,
+) -> tuple[list[Result], dict[str, float]]:
+    """Run each (case index, task) pair; a grasp's model is built once for all its tasks.
+    returns the results and the object's simulated mass properties"""
+    results = []
+    built: dict[int, Any] = {}
+    facts: dict[str, float] = {}
+    for index, task in pairs:
+        case = cases[index]
+        if index not in built:
+            built = {index: build_scene(problem, case.contacts, case.pose, case.beta, settings)}
+        scene = built[index]
+        facts = {"mass": scene.mass, "size": scene.size}
+        trial = run_trial(scene, task, settings, task.gravity)
+        q = qualities[(index, task.name)]
+        results.append(Result(case.record.id, task.name, q, trial))
+        advance()
+    return results, facts
+
+
+def verify_document(
+    results: list[Result],
+    settings: SimSettings,
+    units: dict[str, str],
+    facts: dict[str, float],
+    scenario: dict[str, str],
+    source: str,
+) -> dict[str, Any]:
+    """The content of verify.json: lengths in the scenario's unit, and relative to the size."""
+    import mujoco
+
+    size = facts.get("size", 0.0)
+    scale = settings.length_scale
+    entries = []
+    for r in results:
+        t = r.trial
+        entries.append(
+            {
+                "grasp": r.grasp,
+                "task": r.task,
+                "quality": number(r.quality),
+                "held": t.held,
+                "displacement": number(t.displacement / scale),
+                "relative_displacement": number(t.displacement / size) if size else None,
+                "rotation": number(t.rotation),
+                "slip_sample": t.slip_sample,
+                "settled": t.settled,
+                "settled_displacement": number(t.settled_displacement / scale),
+                "steps": t.steps,
+            }
+        )
+    held = sum(1 for r in results if r.trial.held)
+    return {
+        "format": VERIFY_FORMAT,
+        "generator": f"grasp {__version__}",
+        "scenario": scenario,
+        "grasps_file": source,
+        "simulator": {"engine": "MuJoCo", "version": mujoco.__version__},
+        "settings": settings_entry(settings)
+        | {
+            "units": units,
+            "object_size": number(size / scale) if size else None,
+            "object_mass": number(facts["mass"]) if "mass" in facts else None,
+            "held_if": {
+                "displacement": number(settings.displacement * size / scale) if size else None,
+                "rotation": number(settings.rotation),
+            },
+        },
+        "summary": {"trials": len(results), "held": held},
+        "results": entries,
+    }
+
+
+def verify_table(document: dict[str, Any]) -> str:
+    """verify.csv: one row per grasp and task."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    columns = ["grasp", "task", "quality", "held", "displacement", "rotation", "slip_sample"]
+    writer.writerow(columns)
+    for r in document["results"]:
+        writer.writerow(
+            [
+                r["grasp"],
+                r["task"],
+                repr(r["quality"]),
+                "true" if r["held"] else "false",
+                repr(r["displacement"]),
+                repr(r["rotation"]),
+                "" if r["slip_sample"] is None else r["slip_sample"],
+            ]
+        )
+    return buffer.getvalue()
+
+
+def write_verify(document: dict[str, Any], directory: Path) -> dict[str, Path]:
+    """Write verify.json and verify.csv into ``directory``."""
+    return write_files(
+        directory,
+        {
+            "verify": ("verify.json", json_text(document, flat_below=2)),
+            "table": ("verify.csv", verify_table(document)),
+        },
+    )
+
+
+@dataclass
+class VerifyRun:
+    """What ``grasp verify`` did: the document written and where, and any warning."""
+
+    document: dict[str, Any]
+    paths: dict[str, str]
+    warnings: list[str]
+
+
+def verify_file(
+    grasps_path: str,
+    scenario_path: str,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal_only: bool,
+    force: bool,
+    output: str | None,
+    own_task: bool = False,
+    progress: Any = None,
+) -> VerifyRun:
+    """Load, check, simulate and write: the whole of ``grasp verify``. With ``own_task``, each
+    grasp is tested only under the tasks it is the plan's optimum for."""
+    from grasp_cli.grasps_file import check_origin, load_grasps, select_grasps
+    from grasp_cli.problem import build_problem, select_tasks
+    from grasp_cli.scenario import load_scenario
+    from grasp_cli.scoring import contact_sets, score
+    from grasp_cli.sim.settings import sim_settings
+
+    scn = load_scenario(scenario_path)
+    settings, units = sim_settings(scn)
+    problem = build_problem(scn)
+    doc = load_grasps(grasps_path)
+    warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
+    chosen = select_tasks(problem.tasks, tasks, scenario_path)
+    records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
+    contacts = contact_sets(records, scn)
+    cases = grasp_cases(problem, records, contacts, grasps_path)
+    optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
+    pairs = [
+        (i, t)
+        for i, case in enumerate(cases)
+        for t in chosen
+        if not own_task or optimum.get(t.name) == str(case.record.id)
+    ]
+    qualities = {
+        (i, name): q
+        for i, scored in enumerate(score(contacts, chosen, detail=False))
+        for name, q in scored.quality.items()
+    }
+    if progress is not None:
+        progress.start("verify", len(pairs))
+    results, facts = verify(
+        problem,
+        cases,
+        pairs,
+        settings,
+        qualities,
+        (lambda: progress.advance()) if progress is not None else (lambda: None),
+    )
+    document = verify_document(
+        results,
+        settings,
+        units,
+        facts,
+        {"name": scn.name, "fingerprint": scn.fingerprint()},
+        Path(grasps_path).name,
+    )
+    folder = Path(output) if output else Path("grasp-out") / scn.name
+    paths = write_verify(document, folder)
+    return VerifyRun(document, {k: str(v) for k, v in paths.items()}, warnings)
