@@ -731,8 +731,15 @@ class SimulationModel(_Model):
     hold: Positive = Field(0.1, description="s a box vertex's wrench is held")
     closing: Positive = Field(
         0.005,
-        description="how far past its contact each finger (and the palm) is driven, relative "
-        "to the object's size; the servo's force reaches its cap at the contact",
+        description="a servo's compliance: how far its tip would travel past the contact for "
+        "its force to reach the cap, relative to the object's size",
+    )
+    preload: float = Field(
+        1.0,
+        gt=0,
+        le=1,
+        description="the share of its cap each servo (finger or palm) presses with at the "
+        "planned contact: 1 grips as hard as the force limits allow",
     )
     displacement: Positive = Field(
         0.02, description="held: the object moves less than this, relative to its size"

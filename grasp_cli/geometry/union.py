@@ -151,6 +151,8 @@ def _nearest_parts(
                nearest part (n,), and where the value is a bound of a part not evaluated
     """
     n = bounds.shape[1]
+    if n == 0:  # nothing asked (np.median of no columns would warn)
+        return np.zeros(0), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=bool)
     cols = np.arange(n)
     which = np.argmin(bounds, axis=0)
     value = bounds[which, cols].copy()  # lower bounds until a part is evaluated

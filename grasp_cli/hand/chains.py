@@ -88,6 +88,7 @@ class Finger:
     approach: FloatArray | None  # (3,) unit, in the last link's frame; None: the closing motion
     beta_lo: float
     beta_hi: float
+    tip_body: str | None = None  # the link body whose collision geometry the tip is, if any
 
     @property
     def ball_radius(self) -> float | None:

@@ -368,6 +368,7 @@ def _finger(
         approach=None if f.approach is None else unit(np.array(f.approach)),
         beta_lo=f.beta.lo,
         beta_hi=f.beta.hi,
+        tip_body=f.tip_link if tip is None else None,
     )
 
 

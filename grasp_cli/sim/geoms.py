@@ -22,7 +22,7 @@ from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 
 #: directions sampled for a part that has no exact MuJoCo counterpart
-MESH_DIRECTIONS = 2000
+MESH_DIRECTIONS = 800
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,7 @@ class GeomShape:
     size: FloatArray  # (3,)
     vertices: FloatArray | None
     volume: float
+    width: float  # the least distance between two parallel planes enclosing the geom
 
 
 def geom_shape(part: ConvexPart, name: str, scale: float) -> GeomShape:
@@ -62,7 +63,14 @@ def _primitive(part: ConvexPart, name: str, scale: float) -> GeomShape | None:
     if isinstance(part, Sphere):
         radius = part.radius * scale + r
         return GeomShape(
-            name, "sphere", pos, _unit_quat(), np.array([radius, 0, 0]), None, _ball(radius)
+            name,
+            "sphere",
+            pos,
+            _unit_quat(),
+            np.array([radius, 0, 0]),
+            None,
+            _ball(radius),
+            2.0 * radius,
         )
     if isinstance(part, Segment):
         if r <= 0.0:
@@ -74,15 +82,14 @@ def _primitive(part: ConvexPart, name: str, scale: float) -> GeomShape | None:
         return _capsule(name, a, b, r)
     if isinstance(part, EllipsoidPatch) and r == 0.0 and _whole(part):
         axes = np.array([part.a, part.a if part.a_y is None else part.a_y, part.b]) * scale
-        return GeomShape(
-            name, "ellipsoid", pos, quat, axes, None, float(4.0 / 3.0 * np.pi * np.prod(axes))
-        )
+        volume = float(4.0 / 3.0 * np.pi * np.prod(axes))
+        return GeomShape(name, "ellipsoid", pos, quat, axes, None, volume, 2.0 * float(axes.min()))
     if isinstance(part, Polytope) and r == 0.0:
         half = _box_half_sizes(part.hull_vertices)
         if half is not None:
-            return GeomShape(
-                name, "box", pos, quat, half * scale, None, float(8.0 * np.prod(half * scale))
-            )
+            sides = half * scale
+            volume = float(8.0 * np.prod(sides))
+            return GeomShape(name, "box", pos, quat, sides, None, volume, 2.0 * float(sides.min()))
     return None
 
 
@@ -106,7 +113,8 @@ def _capsule(name: str, a: FloatArray, b: FloatArray, radius: float) -> GeomShap
     length = float(np.linalg.norm(axis))
     volume = _ball(radius) + np.pi * radius**2 * length
     if length <= 1e-12 * radius:
-        return GeomShape(name, "sphere", a, _unit_quat(), np.array([radius, 0, 0]), None, volume)
+        size = np.array([radius, 0.0, 0.0])
+        return GeomShape(name, "sphere", a, _unit_quat(), size, None, volume, 2.0 * radius)
     return GeomShape(
         name,
         "capsule",
@@ -115,6 +123,7 @@ def _capsule(name: str, a: FloatArray, b: FloatArray, radius: float) -> GeomShap
         np.array([radius, 0.5 * length, 0.0]),
         None,
         volume,
+        2.0 * radius,
     )
 
 
@@ -129,8 +138,11 @@ def _mesh(name: str, points: FloatArray, part: ConvexPart) -> GeomShape:
             f"{part.name or name} is flat or degenerate: the simulator needs a solid with volume"
         ) from None
     vertices = points[hull.vertices]
+    # the width is the least extent along a facet normal (exact for a polytope's hull)
+    extents = vertices @ hull.equations[:, :3].T
+    width = float(np.min(extents.max(axis=0) - extents.min(axis=0)))
     return GeomShape(
-        name, "mesh", np.zeros(3), _unit_quat(), np.zeros(3), vertices, float(hull.volume)
+        name, "mesh", np.zeros(3), _unit_quat(), np.zeros(3), vertices, float(hull.volume), width
     )
 
 

@@ -36,6 +36,10 @@ from grasp_cli.sim.settings import SimSettings
 #: a finger whose friction could jam it (v_n ≤ μ |v_t|) still pushes with this share of f_max v_n
 MIN_LEVER = 0.1
 
+#: the least thickness of a hand geom, relative to the object's size: thinner ones (a flat pad)
+#: let the object's soft contacts pass through them
+MIN_WIDTH = 1e-3
+
 #: collision groups: hand geoms collide with the object's and with nothing else
 HAND_TYPE, OBJECT_TYPE = 2, 1
 
@@ -124,18 +128,18 @@ def build_scene(
     ]
     if hand.palm_contact:  # the palm's shapes ride on a pad whose force is capped, as a finger's
         pad, disc = _add_palm(hand_body, hand, problem.object.bounding_radius, s)
-        _add_geom(spec, pad, disc, HAND_TYPE, settings.hand_density, surfaces["palm"])
+        _add_geom(spec, pad, disc, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
         servo = _palm_servo(problem, grasp, settings, size)
         drives.append(_add_actuator(spec, "palm", "palm", 1.0, 0.0, servo, settings, len(drives)))
         joints["palm"] = 0.0
     for name, part in palm_parts:
         carrier = pad if hand.palm_contact else hand_body
         geom = geom_shape(part, name, s)
-        _add_geom(spec, carrier, geom, HAND_TYPE, settings.hand_density, surfaces["palm"])
+        _add_geom(spec, carrier, geom, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
     for i, finger in enumerate(hand.fingers):
-        tree = _FingerTree(spec, hand_body, finger, s)
+        tree = _FingerTree(spec, hand_body, finger, s, size)
         for b in hand.bodies:
-            if b.finger == i:
+            if b.finger == i and b.name != finger.tip_body:  # the tip stands for that link
                 tree.attach(b.joints, b.shapes, b.name, settings, surfaces[finger.name])
         tip = (finger.tip_shape,)
         tree.attach(finger.joints, tip, f"{finger.name}.tip", settings, surfaces[finger.name])
@@ -213,8 +217,16 @@ def _surfaces(problem: Problem, grasp: ContactSet, scale: float) -> dict[str, _S
 
 
 def _add_geom(
-    spec: Any, body: Any, shape: GeomShape, group: int, density: float, surface: _Surface | None
+    spec: Any,
+    body: Any,
+    shape: GeomShape,
+    group: int,
+    density: float,
+    surface: _Surface | None,
+    size: float | None = None,
 ) -> None:
+    """One geom on ``body``; a hand geom (``group`` HAND_TYPE) takes ``surface``'s friction and
+    must be at least ``MIN_WIDTH`` × ``size`` (the object's, m) thick."""
     import mujoco
 
     kinds = {
@@ -240,7 +252,13 @@ def _add_geom(
         geom.contype, geom.conaffinity, geom.priority = OBJECT_TYPE, HAND_TYPE, 0
         return
     geom.contype, geom.conaffinity, geom.priority = HAND_TYPE, OBJECT_TYPE, 1
-    assert surface is not None
+    assert surface is not None and size is not None
+    if shape.width < MIN_WIDTH * size:
+        raise InputError(
+            f"the hand's shape {shape.name!r} is {shape.width:.3g} m thick, too thin for the "
+            f"simulator to collide it with the object (at least {MIN_WIDTH * size:.3g} m, "
+            f"{MIN_WIDTH:g} of the object's size): give it thickness or a rounding (extension)"
+        )
     # the hand's geom has priority: the contact takes its friction and its condim
     geom.friction = [surface.mu, surface.torsion, 0.0]
     geom.condim = surface.condim
@@ -266,14 +284,15 @@ def _add_palm(
     volume = float(np.pi * size[0] ** 2 * 2.0 * size[1])
     pad = hand_body.add_body(name="palm")
     pad.add_joint(name="palm", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
-    disc = GeomShape("palm", "cylinder", centre, np.array([1.0, 0.0, 0.0, 0.0]), size, None, volume)
+    quat = np.array([1.0, 0.0, 0.0, 0.0])
+    disc = GeomShape("palm", "cylinder", centre, quat, size, None, volume, 2.0 * size[1])
     return pad, disc
 
 
 @dataclass(frozen=True)
 class _Servo:
     """A servo in its own length (β, or the palm's travel) and force: the target, how far past
-    the contact it lies, and the force cap."""
+    the contact the force would reach the cap, and the cap."""
 
     target: float
     delta: float
@@ -281,7 +300,7 @@ class _Servo:
 
     @property
     def kp(self) -> float:
-        """The stiffness that reaches the cap exactly at the planned contact."""
+        """The stiffness that reaches the cap ``delta`` short of the target's full travel."""
         return self.cap / self.delta
 
 
@@ -298,7 +317,7 @@ def _palm_servo(problem: Problem, grasp: ContactSet, settings: SimSettings, size
     """The palm pad pushes along its own normal: its travel is the normal displacement."""
     _, limit = _limit(problem, grasp, "palm")
     delta = settings.closing * size
-    return _Servo(delta, delta, limit * settings.force_scale)
+    return _Servo(delta * settings.preload, delta, limit * settings.force_scale)
 
 
 def _finger_servo(
@@ -330,15 +349,16 @@ def _finger_servo(
     lever = max(reach - mu * slide, MIN_LEVER * reach)
     delta = settings.closing * size / reach
     sign = 1.0 if along >= 0.0 else -1.0
-    return _Servo(beta + sign * delta, delta, limit * settings.force_scale * lever)
+    target = beta + sign * delta * settings.preload
+    return _Servo(target, delta, limit * settings.force_scale * lever)
 
 
 class _FingerTree:
     """One finger's bodies: every chain of the finger (its tip's and its links') merged into a
     tree of MuJoCo bodies, one per joint, below the hand's body."""
 
-    def __init__(self, spec: Any, root: Any, finger: Finger, scale: float) -> None:
-        self.spec, self.finger, self.scale = spec, finger, scale
+    def __init__(self, spec: Any, root: Any, finger: Finger, scale: float, size: float) -> None:
+        self.spec, self.finger, self.scale, self.size = spec, finger, scale, size
         self.nodes: dict[tuple[str, ...], Any] = {(): root}
         self.moving: dict[str, tuple[float, float, float]] = {}  # name -> gain, offset, unit
         driving = [j for j in finger.joints if j.kind != "fixed" and j.gain != 0.0]
@@ -392,7 +412,8 @@ class _FingerTree:
         for k, part in enumerate(parts):
             label = name if len(parts) == 1 else f"{name}.{k + 1}"
             geom = geom_shape(part, label, self.scale)
-            _add_geom(self.spec, self.nodes[path], geom, HAND_TYPE, settings.hand_density, surface)
+            density = settings.hand_density
+            _add_geom(self.spec, self.nodes[path], geom, HAND_TYPE, density, surface, self.size)
 
     def gear(self) -> float:
         """d q_driving / d β (SI)."""

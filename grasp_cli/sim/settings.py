@@ -31,7 +31,8 @@ class SimSettings:
     sample_time: float  # s per sample of a trajectory task
     ramp: float  # s to bring a box vertex's wrench on
     hold: float  # s to hold it
-    closing: float  # how far past the contact the tips are driven (fraction of the size)
+    closing: float  # travel past the contact at which a servo's force reaches its cap (of size)
+    preload: float  # the share of its cap each servo presses with at the planned contact
     displacement: float  # held: the object's origin moves less than this fraction of its size
     rotation: float  # ... and it turns by less than this (rad)
     finger_frequency: float  # Hz: natural frequency of a finger on its servo
@@ -68,6 +69,7 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
         ramp=sim.ramp,
         hold=sim.hold,
         closing=sim.closing,
+        preload=sim.preload,
         displacement=sim.displacement,
         rotation=sim.rotation,
         finger_frequency=sim.finger_frequency,

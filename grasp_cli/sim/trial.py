@@ -79,13 +79,21 @@ def applied_wrench(data: Any, body: int, wrench: FloatArray, weight: FloatArray)
     weight the simulator already applies, with the moment moved to the centre of mass.
 
     wrench (6,) SI; weight (3,) the gravity force m g, N -> (6,)"""
-    origin = np.asarray(data.xpos[body])
-    centre = np.asarray(data.xipos[body])
+    lever = data.xipos[body] - data.xpos[body]  # origin to centre of mass
     force = wrench[:3] - weight
-    # the task's moment about O's origin includes the weight's (centre − origin) × m g
-    moment = wrench[3:] - np.cross(centre - origin, weight)
-    out: FloatArray = np.r_[force, moment + np.cross(origin - centre, force)]
+    # the task's moment about O's origin includes the weight's lever × m g; about the centre of
+    # mass, a force at the origin adds −lever × force
+    out: FloatArray = np.empty(6)
+    out[:3] = force
+    out[3:] = wrench[3:] - _cross(lever, weight) - _cross(lever, force)
     return out
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a × b for two 3-vectors (np.cross costs ten times as much on so small a pair)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def run_trial(

@@ -1,5 +1,6 @@
 # Each bad input and the message it must give (exit code 2, no traceback, no output).
-# command: plan (default) or score (against scenarios/bulb.yaml).
+# command: plan (default); score or verify (the file is a grasps file, against scenarios/bulb.yaml);
+# verify-scenario (the bulb's plan verified against the file).
 approach_zero.yaml:
   message: approach must not be the zero vector
 axis_empty.yaml:
@@ -175,3 +176,22 @@ urdf_missing_mesh.yaml:
   file: hands/urdf_missing_mesh.urdf
 urdf_fixed_joint_driven.yaml:
   message: 'is fixed; only revolute, continuous and prismatic joints can be driven'
+mass_and_density.yaml:
+  message: 'object: give mass or density, not both'
+simulation_finger_too_fast.yaml:
+  message: finger_frequency is too high for the time step
+verify_no_hand_pose.yaml:
+  command: verify
+  message: 'grasp 5 has no hand_pose: the simulator puts the hand where the plan did'
+verify_pose_not_rigid.yaml:
+  command: verify
+  message: 'grasp 5: hand_pose.matrix is not a rigid transform'
+verify_missing_joints.yaml:
+  command: verify
+  message: grasp 5 gives no β for finger f1, f2, f3
+verify_pose_nan.json:
+  command: verify
+  message: 'grasp 5: hand_pose.matrix must be 16 finite numbers'
+verify_unit_unknown.yaml:
+  command: verify-scenario
+  message: 'units.length: the simulator needs to know the length unit; ''furlong'' is not one of'

@@ -1,0 +1,302 @@
+"""grasp verify: the MuJoCo model of a grasp, the loaded test, and the command."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from grasp_cli.cli import app
+from grasp_cli.grasps_file import load_grasps
+from grasp_cli.problem import build_problem
+from grasp_cli.scenario import load_scenario
+from grasp_cli.scoring import contact_sets
+from grasp_cli.sim.scene import build_scene
+from grasp_cli.sim.settings import sim_settings
+from grasp_cli.sim.trial import applied_wrench, task_wrenches
+from grasp_cli.sim.verify import grasp_cases
+
+HERE = Path(__file__).resolve().parent
+SCENARIOS = HERE.parent / "scenarios"
+runner = CliRunner()
+
+MU = 0.8
+LIMIT = 20.0  # N per pad
+
+
+def _jaws(tmp_path: Path, mu: float, load: float) -> Path:
+    """tests/gripper_pads.yaml as a pure pinch: no palm, the jaws closing along x on the
+    block's side faces from one placement, and a task that pulls the block down (along the
+    faces) with ``load`` newtons. Two pads hold at most 2 μ f_max = 32 N."""
+    text = (HERE / "gripper_pads.yaml").read_text()
+    text = text.replace("palm: {offset: h, contact: true}", "palm: {offset: h, contact: false}")
+    text = text.replace(
+        "  default: {mu: 0.5, force_limit: 20, edges: 8}",
+        f"  default: {{mu: {mu}, force_limit: {LIMIT}, edges: 8}}",
+    )
+    for axis in ("rho", "psi", "theta"):  # one placement: the palm above the block's centre
+        text = re.sub(
+            rf"\{{name: {axis}, .*\}}", f"{{name: {axis}, from: 0, to: 0, step: 1}}", text
+        )
+    text = text.replace(
+        "    lower: [-1, -1, -5, -20, -20, -20]\n    upper: [1, 1, 5, 20, 20, 20]",
+        f"    lower: [0, 0, {-load}, 0, 0, 0]\n    upper: [0, 0, {-load}, 0, 0, 0]",
+    )
+    path = tmp_path / f"jaws-{mu}-{load}.yaml"
+    path.write_text(text)
+    return path
+
+
+def _plan_and_verify(tmp_path: Path, scenario: Path, *extra: str) -> dict:
+    out = tmp_path / scenario.stem
+    result = runner.invoke(app, ["plan", str(scenario), "-o", str(out), "-q"])
+    assert result.exit_code in (0, 1), result.output
+    result = runner.invoke(
+        app, ["verify", str(out / "plan.json"), "-s", str(scenario), "-o", str(out), "-q", *extra]
+    )
+    assert result.exit_code == 0, result.output
+    return json.loads((out / "verify.json").read_text())
+
+
+@pytest.mark.parametrize(
+    ("mu", "load", "held"),
+    [
+        (MU, 5.0, True),  # a small load, friction holds it
+        (0.0, 5.0, False),  # no friction: it drops
+        (MU, 24.0, True),  # Q = 0.75
+        (MU, 48.0, False),  # twice that: more than the pads' force limit allows
+    ],
+)
+def test_a_parallel_jaw_pinch_holds_what_its_force_limit_allows(
+    tmp_path: Path, mu: float, load: float, held: bool
+) -> None:
+    doc = _plan_and_verify(tmp_path, _jaws(tmp_path, mu, load))
+    (result,) = doc["results"]  # one placement, one grasp, one task
+    expected_q = -1.0 if mu == 0 else load / (2 * mu * LIMIT)
+    if mu > 0:  # the pyramid's edge points along the load: no loss from linearising the cone
+        assert result["quality"] == pytest.approx(expected_q, rel=1e-6)
+    else:
+        assert result["quality"] == -1.0
+    assert result["held"] is held
+    if held:
+        assert result["slip_sample"] is None
+        assert result["relative_displacement"] < doc["settings"]["displacement"]
+    elif mu > 0:  # too heavy: the pads grip, then the load pulls the block out
+        assert result["settled"] is True
+        assert result["slip_sample"] == 0
+    else:  # frictionless pads cannot even fix the block along their faces
+        assert result["slip_sample"] in (None, 0)
+
+
+def _bulb_scene(bulb_plan_file: Path, grasp: int) -> tuple:
+    scn = load_scenario(SCENARIOS / "bulb.yaml")
+    problem = build_problem(scn)
+    doc = load_grasps(bulb_plan_file)
+    records = [r for r in doc.grasps if r.id == grasp]
+    contacts = contact_sets(records, scn)
+    (case,) = grasp_cases(problem, records, contacts, "plan.json")
+    settings, _ = sim_settings(scn)
+    return (
+        problem,
+        case,
+        settings,
+        build_scene(problem, case.contacts, case.pose, case.beta, settings),
+    )
+
+
+@pytest.fixture(scope="module")
+def bulb_plan_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("bulb")
+    result = runner.invoke(app, ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(out), "-q"])
+    assert result.exit_code == 0, result.output
+    return out / "plan.json"
+
+
+@pytest.mark.parametrize("gravity", [None, np.array([0.0, 0.0, -9.81])])
+def test_the_wrench_on_the_object_is_the_tasks(bulb_plan_file: Path, gravity: object) -> None:
+    """Read back from MuJoCo: the generalised force the applied wrench (and the weight) puts on
+    the object's free joint equals that of the task's wrench applied at O's origin (computed
+    by mj_applyFT), at a pose away from the planned one."""
+    problem, _, settings, scene = _bulb_scene(bulb_plan_file, 5)
+    model = scene.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = scene.qpos0
+    data.qpos[:3] += [0.002, -0.001, 0.003]  # moved and turned, so origin ≠ centre of mass
+    data.qpos[3:7] = [np.cos(0.2), np.sin(0.2) * 0.6, 0.0, np.sin(0.2) * 0.8]
+    model.opt.gravity[:] = np.zeros(3) if gravity is None else gravity
+    mujoco.mj_forward(model, data)
+    body = scene.object_body
+    weight = np.zeros(3) if gravity is None else scene.mass * np.asarray(gravity)
+    dofs = slice(0, 6)
+    for wrench in task_wrenches(problem.tasks[0], settings)[::97]:
+        data.xfrc_applied[body] = applied_wrench(data, body, wrench, weight)
+        mujoco.mj_forward(model, data)
+        simulated = np.zeros(model.nv)
+        mujoco.mj_applyFT(
+            model,
+            data,
+            data.xfrc_applied[body][:3].copy(),
+            data.xfrc_applied[body][3:].copy(),
+            data.xipos[body].copy(),
+            body,
+            simulated,
+        )
+        if gravity is not None:  # the weight, at the centre of mass
+            mujoco.mj_applyFT(
+                model, data, weight, np.zeros(3), data.xipos[body].copy(), body, simulated
+            )
+        task = np.zeros(model.nv)
+        mujoco.mj_applyFT(
+            model, data, wrench[:3].copy(), wrench[3:].copy(), data.xpos[body].copy(), body, task
+        )
+        assert np.allclose(simulated[dofs], task[dofs], rtol=1e-12, atol=1e-12)
+        # and the force read from MuJoCo's data is the task's, less the weight
+        assert np.allclose(data.xfrc_applied[body][:3] + weight, wrench[:3], atol=1e-12)
+
+
+def test_no_contact_presses_harder_than_its_limit(bulb_plan_file: Path) -> None:
+    """At rest on the settled grip, every finger and the palm press with nearly their force
+    limit (the servos are stalled at their caps) and never more."""
+    problem, case, settings, scene = _bulb_scene(bulb_plan_file, 5)
+    model = scene.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = scene.qpos0
+    for drive in scene.drives:
+        data.ctrl[drive.actuator] = drive.target
+    for _ in range(round(settings.settle / settings.timestep)):
+        mujoco.mj_step(model, data)
+    pressing: dict[str, float] = {}
+    for k in range(data.ncon):
+        contact = data.contact[k]
+        force = np.zeros(6)
+        mujoco.mj_contactForce(model, data, k, force)
+        names = {model.geom(g).name for g in contact.geom}
+        hand = next(n for n in names if not n.startswith("object"))
+        owner = hand.split(".")[0]
+        pressing[owner] = pressing.get(owner, 0.0) + force[0]
+    assert set(pressing) == {"palm", "f1", "f2", "f3"}
+    limit = problem.friction.force_limit[0]
+    for owner, normal in pressing.items():
+        assert normal <= limit * (1 + 1e-3), owner
+        assert normal >= 0.7 * limit, owner
+
+
+def test_bulb_optima_hold_their_own_task_and_slip_under_the_other(
+    bulb_plan_file: Path, tmp_path: Path
+) -> None:
+    """Each optimum (Q ≈ 0.77) holds under its task; under the other task its Q is above 1
+    (a contact would need more than its limit) and the object slips."""
+    result = runner.invoke(
+        app,
+        [
+            "verify",
+            str(bulb_plan_file),
+            "-s",
+            str(SCENARIOS / "bulb.yaml"),
+            "--optimal",
+            "-o",
+            str(tmp_path),
+            "-q",
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads((tmp_path / "verify.json").read_text())
+    assert len(doc["results"]) == 4
+    for r in doc["results"]:
+        assert r["held"] is (r["quality"] < 1.0), r
+        assert (r["slip_sample"] is None) is r["held"]
+    first = (tmp_path / "verify.json").read_bytes()
+    again = runner.invoke(
+        app,
+        [
+            "verify",
+            str(bulb_plan_file),
+            "-s",
+            str(SCENARIOS / "bulb.yaml"),
+            "--optimal",
+            "-o",
+            str(tmp_path),
+            "-q",
+        ],
+    )
+    assert again.exit_code == 0
+    assert (tmp_path / "verify.json").read_bytes() == first  # same input, same bytes
+
+
+def _verify_args(plan: Path, scenario: Path, out: Path, *extra: str) -> list[str]:
+    return ["verify", str(plan), "-s", str(scenario), "-o", str(out), *extra]
+
+
+def test_unknown_grasp_ids_are_refused(bulb_plan_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    result = runner.invoke(
+        app, _verify_args(bulb_plan_file, SCENARIOS / "bulb.yaml", out, "-g", "5", "-g", "9999")
+    )
+    assert result.exit_code == 2
+    assert "no grasp with id 9999" in result.output
+    assert not out.exists()
+
+
+def test_a_hand_too_thin_to_simulate_is_refused(bulb_plan_file: Path, tmp_path: Path) -> None:
+    """A fingertip the planner can use (a pad 1e-4 mm thick) but the simulator cannot: the
+    object's soft contacts would pass through it."""
+    text = (SCENARIOS / "bulb.yaml").read_text()
+    pad = (
+        "tip: {kind: polytope, vertices: [[-3, -3, 60], [3, -3, 60], [-3, 3, 60], [3, 3, 60],"
+        " [-3, -3, 60.0001], [3, -3, 60.0001], [-3, 3, 60.0001], [3.5, 3, 60.0001]]}"
+    )
+    text = text.replace("tip: {kind: ball, center: [0, 0, L], radius: r}", pad, 1)
+    scenario = tmp_path / "thin.yaml"
+    scenario.write_text(text)
+    out = tmp_path / "out"
+    result = runner.invoke(app, _verify_args(bulb_plan_file, scenario, out, "--force"))
+    assert result.exit_code == 2, result.output
+    assert "too thin for the simulator" in result.output
+    assert "f1.tip" in result.output
+    assert not out.exists()
+
+
+def test_plan_verify_tests_each_optimum_under_its_own_task(tmp_path: Path) -> None:
+    result = runner.invoke(
+        app, ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(tmp_path), "--verify"]
+    )
+    assert result.exit_code == 0, result.output
+    doc = json.loads((tmp_path / "verify.json").read_text())
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    pairs = {(r["grasp"], r["task"]) for r in doc["results"]}
+    assert pairs == {(v["optimal"], name) for name, v in plan["tasks"].items()}
+    assert all(r["held"] for r in doc["results"])
+    assert "held 2 of 2 trials" in result.output
+
+
+@pytest.mark.parametrize("mass", [None, 0.05])
+def test_the_objects_mass_comes_from_its_volume_or_the_scenario(
+    bulb_plan_file: Path, tmp_path: Path, mass: float | None
+) -> None:
+    """Default: water's density over the parts' volumes (closed forms here: a ball and a
+    frustum, in m³); or the scenario's mass."""
+    text = (SCENARIOS / "bulb.yaml").read_text()
+    if mass is not None:
+        text = text.replace("object:\n  parts:", f"object:\n  mass: {mass}\n  parts:")
+    path = tmp_path / "bulb.yaml"
+    path.write_text(text)
+    scn = load_scenario(path)
+    problem = build_problem(scn)
+    records = [r for r in load_grasps(bulb_plan_file).grasps if r.id == 5]
+    (case,) = grasp_cases(problem, records, contact_sets(records, scn), "plan.json")
+    settings, units = sim_settings(scn)
+    assert units == {"length": "mm", "force": "N"}
+    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings)
+    r0, alpha = 0.020, -np.pi / 6
+    r1 = r0 * np.cos(alpha)
+    r2 = r1 + 0.018 * np.tan(alpha)
+    ball = 4 / 3 * np.pi * r0**3
+    frustum = np.pi * 0.018 / 3 * (r1 * r1 + r1 * r2 + r2 * r2)
+    expected = 1000.0 * (ball + frustum) if mass is None else mass
+    # the frustum is a mesh of support points: its volume is within 0.1 %
+    assert scene.mass == pytest.approx(expected, rel=1e-3)
