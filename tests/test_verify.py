@@ -19,7 +19,7 @@ from grasp_cli.scoring import contact_sets
 from grasp_cli.sim.scene import build_scene
 from grasp_cli.sim.settings import sim_settings
 from grasp_cli.sim.trial import applied_wrench, task_wrenches
-from grasp_cli.sim.verify import grasp_cases
+from grasp_cli.sim.verify import grasp_cases, verify
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE.parent / "scenarios"
@@ -300,3 +300,43 @@ def test_the_objects_mass_comes_from_its_volume_or_the_scenario(
     expected = 1000.0 * (ball + frustum) if mass is None else mass
     # the frustum is a mesh of support points: its volume is within 0.1 %
     assert scene.mass == pytest.approx(expected, rel=1e-3)
+
+
+def test_a_hand_from_urdf_verifies_as_the_same_hand_written_as_chains(
+    bulb_plan_file: Path, tmp_path: Path
+) -> None:
+    """scenarios/bulb_urdf.yaml is bulb.yaml's hand in a URDF: the same trials, the same
+    verdicts, the same motions (the model differs in nothing the physics sees)."""
+    out = {}
+    for name in ("bulb", "bulb_urdf"):
+        folder = tmp_path / name
+        assert (
+            runner.invoke(
+                app, ["plan", str(SCENARIOS / f"{name}.yaml"), "-o", str(folder), "-q"]
+            ).exit_code
+            == 0
+        )
+        result = runner.invoke(
+            app,
+            _verify_args(
+                folder / "plan.json", SCENARIOS / f"{name}.yaml", folder, "--optimal", "-q"
+            ),
+        )
+        assert result.exit_code == 0, result.output
+        out[name] = json.loads((folder / "verify.json").read_text())["results"]
+    assert out["bulb"] == out["bulb_urdf"]
+
+
+def test_grasps_spread_over_processes_give_the_same_results(bulb_plan_file: Path) -> None:
+    scn = load_scenario(SCENARIOS / "bulb.yaml")
+    problem = build_problem(scn)
+    records = [r for r in load_grasps(bulb_plan_file).grasps if r.id in (1, 5, 9)]
+    cases = grasp_cases(problem, records, contact_sets(records, scn), "plan.json")
+    settings, _ = sim_settings(scn)
+    task = problem.tasks[1]
+    pairs = [(i, task) for i in range(len(cases))]
+    qualities = {(i, task.name): 0.0 for i in range(len(cases))}
+    serial, _ = verify(problem, cases, pairs, settings, qualities, workers=1)
+    parallel, _ = verify(problem, cases, pairs, settings, qualities, workers=2)
+    assert serial == parallel
+    assert [r.grasp for r in serial] == [r.id for r in records]

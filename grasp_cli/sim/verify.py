@@ -81,29 +81,54 @@ class Result:
     trial: Trial
 
 
+def _verify_grasp(
+    payload: tuple[Problem, list[Case], SimSettings, dict[tuple[int, str], float]],
+    item: tuple[int, list[TaskSamples]],
+) -> tuple[list[Result], dict[str, float]]:
+    """One grasp under each of its tasks (its model is built once)."""
+    problem, cases, settings, qualities = payload
+    index, tasks = item
+    case = cases[index]
+    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings)
+    results = [
+        Result(
+            case.record.id,
+            task.name,
+            qualities[(index, task.name)],
+            run_trial(scene, task, settings, task.gravity),
+        )
+        for task in tasks
+    ]
+    return results, {"mass": scene.mass, "size": scene.size}
+
+
 def verify(
     problem: Problem,
     cases: list[Case],
     pairs: list[tuple[int, TaskSamples]],
     settings: SimSettings,
     qualities: dict[tuple[int, str], float],
-    advance: Callable[[], None] = lambda: None,
+    advance: Callable[[int], None] = lambda n: None,
+    workers: int | None = None,
 ) -> tuple[list[Result], dict[str, float]]:
-    """Run each (case index, task) pair; a grasp's model is built once for all its tasks.
-    returns the results and the object's simulated mass properties"""
-    results = []
-    built: dict[int, Any] = {}
-    facts: dict[str, float] = {}
+    """Run each (case index, task) pair, in order, grasps spread over ``workers`` processes
+    (default: the cores, when there is more than one grasp).
+    returns the results and the object's simulated mass and size"""
+    from grasp_cli.parallel import available_cores, ordered_map
+
+    groups: dict[int, list[TaskSamples]] = {}
     for index, task in pairs:
-        case = cases[index]
-        if index not in built:
-            built = {index: build_scene(problem, case.contacts, case.pose, case.beta, settings)}
-        scene = built[index]
-        facts = {"mass": scene.mass, "size": scene.size}
-        trial = run_trial(scene, task, settings, task.gravity)
-        q = qualities[(index, task.name)]
-        results.append(Result(case.record.id, task.name, q, trial))
-        advance()
+        groups.setdefault(index, []).append(task)
+    items = list(groups.items())
+    if workers is None:
+        workers = available_cores() if len(items) > 1 else 1
+    results: list[Result] = []
+    facts: dict[str, float] = {}
+    payload = (problem, cases, settings, qualities)
+    for found, measured in ordered_map(_verify_grasp, payload, items, workers):
+        results += found
+        facts = measured  # the same object in every grasp's model
+        advance(len(found))
     return results, facts
 
 
@@ -164,7 +189,16 @@ def verify_table(document: dict[str, Any]) -> str:
     """verify.csv: one row per grasp and task."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    columns = ["grasp", "task", "quality", "held", "displacement", "rotation", "slip_sample"]
+    columns = [
+        "grasp",
+        "task",
+        "quality",
+        "held",
+        "displacement",
+        "rotation",
+        "slip_sample",
+        "settled",
+    ]
     writer.writerow(columns)
     for r in document["results"]:
         writer.writerow(
@@ -176,6 +210,7 @@ def verify_table(document: dict[str, Any]) -> str:
                 repr(r["displacement"]),
                 repr(r["rotation"]),
                 "" if r["slip_sample"] is None else r["slip_sample"],
+                "true" if r["settled"] else "false",
             ]
         )
     return buffer.getvalue()
@@ -249,7 +284,7 @@ def verify_file(
         pairs,
         settings,
         qualities,
-        (lambda: progress.advance()) if progress is not None else (lambda: None),
+        progress.advance if progress is not None else (lambda n: None),
     )
     document = verify_document(
         results,
