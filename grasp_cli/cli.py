@@ -134,21 +134,12 @@ def plan_command(
         _verify(
             str(paths["plan"]),
             str(scenario),
-            [],
-            [],
-            False,
-            False,
-            str(folder),
-            quiet,
-            debug,
+            output=str(folder),
+            plot=plot,
+            quiet=quiet,
+            debug=debug,
             own_task=True,
         )
-    nothing = not result.grasps or all(s.optimal is None for s in result.selections.values())
-    if nothing:
-        err.print(
-            "[yellow]No feasible grasp balances any task[/] (the report says what was tried)."
-        )
-        raise typer.Exit(1)
 
 
 @app.command("score")
@@ -249,6 +240,14 @@ def verify_command(
             help="Folder for verify.json and verify.csv (default: grasp-out/NAME).",
         ),
     ] = None,
+    plot: Annotated[
+        bool,
+        typer.Option(
+            "--plot",
+            help="Also draw each trial: the object's motion at each sample beside the planned σ "
+            "(verify-GRASP-TASK.png).",
+        ),
+    ] = False,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -270,26 +269,29 @@ def verify_command(
     _verify(
         str(grasps),
         str(scenario),
-        task or [],
-        grasp or [],
-        optimal,
-        force,
-        None if output is None else str(output),
-        quiet,
-        debug,
+        tasks=task or [],
+        grasp_ids=grasp or [],
+        optimal=optimal,
+        force=force,
+        output=None if output is None else str(output),
+        plot=plot,
+        quiet=quiet,
+        debug=debug,
     )
 
 
 def _verify(
     grasps: str,
     scenario: str,
-    tasks: list[str],
-    grasp_ids: list[str],
-    optimal: bool,
-    force: bool,
-    output: str | None,
-    quiet: bool,
-    debug: bool,
+    *,
+    tasks: list[str] | None = None,
+    grasp_ids: list[str] | None = None,
+    optimal: bool = False,
+    force: bool = False,
+    output: str | None = None,
+    plot: bool = False,
+    quiet: bool = False,
+    debug: bool = False,
     own_task: bool = False,
 ) -> None:
     from grasp_cli.sim.verify import verify_file
@@ -303,13 +305,14 @@ def _verify(
         run = verify_file(
             grasps,
             scenario,
-            tasks,
-            grasp_ids,
+            tasks or [],
+            grasp_ids or [],
             optimal,
             force,
             output,
             own_task,
             _Checked(progress),
+            plot,
         )
     for warning in run.warnings:
         err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)

@@ -193,11 +193,13 @@ def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
 def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
     """The grasp × task table of ``grasp verify``."""
     results = document["results"]
-    limits = document["settings"]["held_if"]
+    settings = document["settings"]
+    limits = settings["held_if"]
     table = Table(
         title=f"{len(results)} simulated trials: held = moved under "
-        f"{limits['displacement']:.3g} ({document['settings']['displacement']:.1%} of the "
-        f"object's size) and turned under {math.degrees(limits['rotation']):.2g}°"
+        f"{limits['displacement']:.3g} {settings['units']['length'].split()[0]} "
+        f"({settings['displacement']:.1%} of the object's size) and turned under "
+        f"{math.degrees(limits['rotation']):.2g}°"
     )
     for col, justify in (
         ("grasp", "left"),

@@ -340,3 +340,13 @@ def test_grasps_spread_over_processes_give_the_same_results(bulb_plan_file: Path
     parallel, _ = verify(problem, cases, pairs, settings, qualities, workers=2)
     assert serial == parallel
     assert [r.grasp for r in serial] == [r.id for r in records]
+
+
+def test_plot_draws_each_trial(bulb_plan_file: Path, tmp_path: Path) -> None:
+    args = _verify_args(bulb_plan_file, SCENARIOS / "bulb.yaml", tmp_path, "-g", "5", "--plot")
+    result = runner.invoke(app, [*args, "-q"])
+    assert result.exit_code == 0, result.output
+    for task in ("a", "b"):
+        png = tmp_path / f"verify-5-{task}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert png.stat().st_size > 20_000  # a drawn figure, not an empty canvas

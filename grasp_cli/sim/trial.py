@@ -42,6 +42,9 @@ class Trial:
     slip_sample: int | None  # the sample (or box vertex) at which it first moved too far
     steps: int
     settled: bool = True  # False: the grip alone, before any load, moved it too far
+    #: per sample (or vertex) reached, the largest displacement and rotation, each relative to
+    #: its limit (1: the edge of held); the test stops at the first slip
+    motion: tuple[tuple[float, float], ...] = ()
 
 
 class _Watch:
@@ -53,6 +56,12 @@ class _Watch:
         self.angle_limit = settings.rotation
         self.displacement = 0.0
         self.rotation = 0.0
+        self.peak = (0.0, 0.0)  # since the last ``take_peak``, relative to the limits
+
+    def take_peak(self) -> tuple[float, float]:
+        """The largest relative motion since the last call."""
+        peak, self.peak = self.peak, (0.0, 0.0)
+        return peak
 
     def check(self, data: Any) -> bool:
         """Update the largest motion; True when the object is still held."""
@@ -62,6 +71,10 @@ class _Watch:
         turned = 2.0 * float(np.arccos(w))
         self.displacement = max(self.displacement, moved)
         self.rotation = max(self.rotation, turned)
+        self.peak = (
+            max(self.peak[0], moved / self.limit),
+            max(self.peak[1], turned / self.angle_limit),
+        )
         return moved <= self.limit and turned <= self.angle_limit
 
 
@@ -130,23 +143,31 @@ def run_trial(
     wrenches = task_wrenches(task, settings)
     settled = held = advance(zero, zero, settings.settle)  # no net load: a weight is cancelled
     settled_at = watch.displacement
+    watch.take_peak()
     slip: int | None = None
+    motion: list[tuple[float, float]] = []
     if held and task.kind == "box":
         state = _save(data)
         for k, w in enumerate(wrenches):
             _restore(data, state)
-            if not (advance(zero, w, settings.ramp) and advance(w, w, settings.hold)):
+            ok = advance(zero, w, settings.ramp) and advance(w, w, settings.hold)
+            motion.append(watch.take_peak())
+            if not ok:
                 slip = k
                 break
     elif held:
         previous = zero
         for k, w in enumerate(wrenches):
-            if not advance(previous, w, settings.ramp if k == 0 else settings.sample_time):
+            ok = advance(previous, w, settings.ramp if k == 0 else settings.sample_time)
+            motion.append(watch.take_peak())
+            if not ok:
                 slip = k
                 break
             previous = w
     held = held and slip is None
-    return Trial(held, watch.displacement, watch.rotation, settled_at, slip, steps, settled)
+    return Trial(
+        held, watch.displacement, watch.rotation, settled_at, slip, steps, settled, tuple(motion)
+    )
 
 
 _STATE = ("qpos", "qvel", "act", "qacc_warmstart", "ctrl")

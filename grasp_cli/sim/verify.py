@@ -246,9 +246,11 @@ def verify_file(
     output: str | None,
     own_task: bool = False,
     progress: Any = None,
+    plot: bool = False,
 ) -> VerifyRun:
     """Load, check, simulate and write: the whole of ``grasp verify``. With ``own_task``, each
-    grasp is tested only under the tasks it is the plan's optimum for."""
+    grasp is tested only under the tasks it is the plan's optimum for; with ``plot``, a picture
+    of each trial (``verify-GRASP-TASK.png``)."""
     from grasp_cli.grasps_file import check_origin, load_grasps, select_grasps
     from grasp_cli.problem import build_problem, select_tasks
     from grasp_cli.scenario import load_scenario
@@ -271,11 +273,8 @@ def verify_file(
         for t in chosen
         if not own_task or optimum.get(t.name) == str(case.record.id)
     ]
-    qualities = {
-        (i, name): q
-        for i, scored in enumerate(score(contacts, chosen, detail=False))
-        for name, q in scored.quality.items()
-    }
+    scored = score(contacts, chosen, detail=False)
+    qualities = {(i, name): q for i, sc in enumerate(scored) for name, q in sc.quality.items()}
     if progress is not None:
         progress.start("verify", len(pairs))
     results, facts = verify(
@@ -296,4 +295,20 @@ def verify_file(
     )
     folder = Path(output) if output else Path("grasp-out") / scn.name
     paths = write_verify(document, folder)
+    if plot:
+        from grasp_cli.sim.plot import draw_trial
+
+        rows = {str(case.record.id): i for i, case in enumerate(cases)}
+        kinds = {t.name: t.kind for t in chosen}
+        for r in results:
+            png = folder / f"verify-{_safe(str(r.grasp))}-{_safe(r.task)}.png"
+            sigma = scored[rows[str(r.grasp)]].sigma[r.task]
+            title = f"{scn.name}: grasp {r.grasp}, task {r.task}, Q = {r.quality:.4f}"
+            draw_trial(png, title, r.trial, sigma, kinds[r.task])
+            paths[f"picture {r.grasp} {r.task}"] = png
     return VerifyRun(document, {k: str(v) for k, v in paths.items()}, warnings)
+
+
+def _safe(name: str) -> str:
+    """A file-name-safe form of a grasp id or task name."""
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
