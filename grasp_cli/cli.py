@@ -140,6 +140,12 @@ def plan_command(
             debug=debug,
             own_task=True,
         )
+    nothing = not result.grasps or all(s.optimal is None for s in result.selections.values())
+    if nothing:
+        err.print(
+            "[yellow]No feasible grasp balances any task[/] (the report says what was tried)."
+        )
+        raise typer.Exit(1)
 
 
 @app.command("score")
