@@ -333,6 +333,85 @@ def bench_verify() -> None:
     )
 
 
+def _sphere_mesh(faces: int, folder: Path) -> Path:
+    """A closed lat-long sphere (radius 20) of about ``faces`` triangles, bumped a little so it
+    is not a perfect ball: what a scan or a CAD export of a round part holds."""
+    import trimesh
+
+    n = max(4, int(round((faces / 2) ** 0.5)))  # n segments, n − 1 rings: 2 n (n − 1) faces
+    theta = np.linspace(0.0, np.pi, n + 1)[1:-1]
+    phi = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    ring = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], axis=-1)
+    points = np.vstack([[0.0, 0.0, 1.0], ring.reshape(-1, 3), [0.0, 0.0, -1.0]])
+    points *= 20.0 * (1.0 + 0.05 * np.sin(3 * points[:, :1]) * np.cos(2 * points[:, 1:2]))
+    j = np.arange(n)
+    k = (j + 1) % n
+    south = len(points) - 1
+    tris = [np.stack([np.zeros(n, int), 1 + k, 1 + j], axis=1)]  # the north cap
+    for r in range(n - 2):
+        a, b, c, d = 1 + r * n + j, 1 + (r + 1) * n + j, 1 + r * n + k, 1 + (r + 1) * n + k
+        tris += [np.stack([a, c, b], axis=1), np.stack([b, c, d], axis=1)]
+    last = 1 + (n - 2) * n
+    tris.append(np.stack([np.full(n, south), last + j, last + k], axis=1))
+    mesh = trimesh.Trimesh(points, np.vstack(tris)[:, ::-1], process=False)  # outward
+    path = folder / f"sphere-{len(mesh.faces)}.stl"
+    mesh.export(path)
+    return path
+
+
+def bench_meshes(quick: bool) -> None:
+    """Large meshes: a whole `grasp plan` with `convex: hull` and `decompose` (first run, then
+    cached) on 10k, 100k and 1M faces; the hull reduction's rounding; CoACD's time against the
+    faces it sees (the simplification's effect)."""
+    import json
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from mesh_runs import mesh_scenario, plan_with_peak
+
+    sizes = [10_000, 100_000] + ([] if quick else [1_000_000])
+    print("| faces | hull: wall (s) / peak (MiB) / rounding (mm) | decompose first run | cached |")
+    print("|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for faces in sizes:
+            mesh = _sphere_mesh(faces, folder)
+            hull = mesh_scenario(mesh, "convex: hull", f"{mesh.stem}-hull")
+            _, h_wall, h_peak = plan_with_peak(hull, folder / "h")
+            meshes = json.loads((folder / "h" / "plan.json").read_text())["settings"]["meshes"]
+            error = meshes["mug"]["reduction_error"]
+            dec = mesh_scenario(mesh, "convex: decompose", f"{mesh.stem}-decompose")
+            _, d_wall, d_peak = plan_with_peak(dec, folder / "d")
+            _, c_wall, c_peak = plan_with_peak(dec, folder / "d")
+            count = meshes["mug"]["faces"]
+            print(
+                f"| {count:,} | {h_wall:.1f} / {h_peak:.0f} / {error:.3f} | "
+                f"{d_wall:.1f} s / {d_peak:.0f} MiB | {c_wall:.1f} s / {c_peak:.0f} MiB |",
+                flush=True,
+            )
+    bench_coacd()
+
+
+def bench_coacd() -> None:
+    """CoACD's own time against the faces it is given (the same bumped sphere)."""
+    import coacd
+    import trimesh
+
+    coacd.set_log_level("error")
+    with tempfile.TemporaryDirectory() as tmp:
+        for faces in (2_000, 5_000, 10_000, 20_000):
+            mesh = trimesh.load(_sphere_mesh(faces, Path(tmp)))
+            started = time.perf_counter()
+            coacd.run_coacd(
+                coacd.Mesh(mesh.vertices, mesh.faces),
+                threshold=0.05,
+                max_ch_vertex=32,
+                decimate=True,
+                seed=0,
+            )
+            print(f"CoACD on {len(mesh.faces):,} faces: {time.perf_counter() - started:.1f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true")
@@ -344,6 +423,7 @@ def main() -> None:
     bench_pairs()
     bench_hands()
     bench_verify()
+    bench_meshes(args.quick)
     bench_scaling(args.quick)
 
 

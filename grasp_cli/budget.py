@@ -13,6 +13,9 @@ from grasp_cli.problem import Problem
 SECONDS_PER_DISTANCE = 1.0e-6
 #: ... and one task sample of one grasp, with basis reuse
 SECONDS_PER_SAMPLE = 5.0e-6
+#: a polytope part costs more per distance the more facets it has (the facets a point near it
+#: sees); measured: a 128-vertex hull (252 facets) about 8 µs a distance in the search
+FACETS_PER_UNIT_COST = 32.0
 #: a plan refused above these, unless --yes
 LIMIT_SECONDS = 600.0
 LIMIT_BYTES = 8 * 2**30
@@ -36,11 +39,15 @@ class Estimate:
 
 def estimate(problem: Problem) -> Estimate:
     placements = sum(len(f) for f in problem.families)
-    distances = (
-        placements * len(problem.hand.fingers) * problem.joint_samples * len(problem.object.parts)
+    per_part = placements * len(problem.hand.fingers) * problem.joint_samples
+    distances = per_part * len(problem.object.parts)
+    # a mesh's pieces cost by their facets (after the hull reduction that bounds them)
+    work = per_part * sum(
+        1.0 + len(getattr(part, "triangles", ())) / FACETS_PER_UNIT_COST
+        for part in problem.object.parts
     )
     samples = placements * sum(len(t.wrenches) for t in problem.tasks)
-    seconds = 1.33 * distances * SECONDS_PER_DISTANCE + samples * SECONDS_PER_SAMPLE
+    seconds = 1.33 * work * SECONDS_PER_DISTANCE + samples * SECONDS_PER_SAMPLE
     memory = samples * 8 + 256 * problem.joint_samples * 3 * 8 * 16  # σ kept per sample; one chunk
     return Estimate(placements, distances, samples, seconds, memory)
 
@@ -49,9 +56,10 @@ def check(problem: Problem, go_on: bool) -> Estimate:
     """Refuse a plan that would take longer than LIMIT_SECONDS or more than LIMIT_BYTES."""
     found = estimate(problem)
     if not go_on and (found.seconds > LIMIT_SECONDS or found.bytes > LIMIT_BYTES):
+        meshes = ", a mesh part's max_vertices" if problem.meshes else ""
         raise InputError(
-            f"this plan is large: {found.describe()}. Coarsen the placement grid or the task "
-            "samples, or pass --yes to go on anyway"
+            f"this plan is large: {found.describe()}. Coarsen the placement grid, the task "
+            f"samples or search.joint_samples{meshes}, or pass --yes to go on anyway"
         )
     return found
 

@@ -108,7 +108,7 @@ def plan_command(
     from grasp_cli.scenario import load_scenario
     from grasp_cli.view import ProgressView, summary
 
-    _logging(debug)
+    _logging(debug, quiet)
     console = Console()
     started = time.perf_counter()
     with _guard(debug):
@@ -271,7 +271,7 @@ def verify_command(
     The cross check of a plan's optima (each optimum under every task):
     [cyan]grasp verify grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
     """
-    _logging(debug)
+    _logging(debug, quiet)
     _verify(
         str(grasps),
         str(scenario),
@@ -403,10 +403,20 @@ def validate_command(
         Console().print(item)
 
 
-def _logging(debug: bool) -> None:
+def _logging(debug: bool, quiet: bool = False) -> None:
+    """Warnings (or everything, with --debug) to stderr; and, unless quiet, the progress lines
+    of long steps that have no bar (a mesh decomposition), terminal or log file alike."""
     logging.basicConfig(
         level=logging.DEBUG if debug else logging.WARNING, format="%(name)s: %(message)s"
     )
+    progress = logging.getLogger("grasp.progress")
+    progress.propagate = False
+    progress.handlers.clear()
+    progress.setLevel(logging.WARNING if quiet else logging.INFO)
+    if not quiet:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        progress.addHandler(handler)
 
 
 @contextmanager

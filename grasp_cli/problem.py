@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +13,7 @@ from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.mesh import convex_pieces
+from grasp_cli.geometry.mesh import MeshReport, convex_pieces
 from grasp_cli.geometry.parts import (
     ConvexPart,
     EllipsoidPatch,
@@ -77,6 +77,7 @@ class Problem:
     friction: Friction  # per body: the fingers in order, then the palm
     tasks: list[TaskSamples]
     joint_samples: int
+    meshes: dict[str, MeshReport] = field(default_factory=dict)  # mesh part -> what was done
 
 
 def axis_values(axis: Axis) -> FloatArray:
@@ -128,24 +129,31 @@ def shape_part(model: Shape | BallTip, name: str) -> ConvexPart:
     return Polytope(vertices=np.array(model.vertices), extension=extension, **placed)  # type: ignore[arg-type]
 
 
-def _parts(model: Part, base_dir: Path) -> list[ConvexPart]:
-    """The convex parts of one scenario part (several for a decomposed mesh)."""
+def _parts(model: Part, base_dir: Path) -> tuple[list[ConvexPart], MeshReport | None]:
+    """The convex parts of one scenario part (several for a decomposed mesh), and for a mesh
+    what became of it."""
     if not isinstance(model, MeshPart):
-        return [shape_part(model, model.name)]
+        return [shape_part(model, model.name)], None
     placed = {
         "position": np.array(model.pose.position),
         "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
         "extension": model.extension,
     }
-    pieces = convex_pieces(
+    pieces, report = convex_pieces(
         base_dir / model.file,
         model.scale,
         model.convex == "decompose",
         model.decomposition.model_dump(),
+        model.max_vertices,
     )
     name = model.name
     names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
-    return [Polytope(name=n, vertices=v, **placed) for n, v in zip(names, pieces, strict=True)]  # type: ignore[arg-type]
+    # a reduced hull carries the rounding that makes it contain the exact one
+    parts: list[ConvexPart] = [
+        Polytope(name=n, vertices=v, **(placed | {"extension": model.extension + grow}))  # type: ignore[arg-type]
+        for n, (v, grow) in zip(names, pieces, strict=True)
+    ]
+    return parts, report
 
 
 def _chain_joint(j: JointModel) -> Joint:
@@ -374,10 +382,13 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
     """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
     parts: list[ConvexPart] = []
     groups: dict[str, list[int]] = {}
+    meshes: dict[str, MeshReport] = {}
     for model in scn.object.parts:
-        made = _parts(model, scn.base_dir)
+        made, report = _parts(model, scn.base_dir)
         groups[model.name] = list(range(len(parts), len(parts) + len(made)))
         parts += made
+        if report is not None:
+            meshes[model.name] = report
     obj = UnionObject(tuple(parts))
     return Problem(
         name=scn.name,
@@ -388,4 +399,5 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         friction=_friction(scn),
         tasks=task_samples(scn),
         joint_samples=scn.search.joint_samples,
+        meshes=meshes,
     )

@@ -77,16 +77,22 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             "pruned": len(sel.lower_bounds),
         }
     s = plan.stats
+    settings: dict[str, Any] = {
+        "coupling_tolerance": number(problem.hand.coupling.tolerance),
+        "joint_samples": problem.joint_samples,
+        "best_only": plan.best_only,
+        "collision_tolerance": number(problem.hand.collision_tolerance),
+    }
+    if problem.meshes:  # what each mesh part became: its size, pieces, the hull reduction's error
+        settings["meshes"] = {
+            name: {k: number(v) if isinstance(v, float) else v for k, v in report.entry().items()}
+            for name, report in problem.meshes.items()
+        }
     return {
         "format": FORMAT,
         "generator": f"grasp {__version__}",
         "scenario": {"name": problem.name, "fingerprint": problem.fingerprint},
-        "settings": {
-            "coupling_tolerance": number(problem.hand.coupling.tolerance),
-            "joint_samples": problem.joint_samples,
-            "best_only": plan.best_only,
-            "collision_tolerance": number(problem.hand.collision_tolerance),
-        },
+        "settings": settings,
         "search": {
             "placements": s.placements,
             "placements_all_fingers_touch": s.placements_all_fingers_touch,

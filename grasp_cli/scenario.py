@@ -219,6 +219,13 @@ class Decomposition(_Model):
     )
     iterations: int = Field(60, ge=10, description="tree-search iterations per cut")
     seed: int = Field(0, ge=0)
+    max_faces: int = Field(
+        10000,
+        ge=0,
+        le=2_000_000,
+        description="simplify a mesh with more faces to this many (quadric decimation) before "
+        "decomposing (0: never); CoACD's time grows faster than the face count",
+    )
 
 
 class MeshPart(_ShapeBase, _Named):
@@ -230,11 +237,20 @@ class MeshPart(_ShapeBase, _Named):
     scale: Positive = 1.0
     convex: Literal["hull", "decompose"] = "hull"
     decomposition: Decomposition = Decomposition()
+    max_vertices: int = Field(
+        128,
+        ge=8,
+        le=4096,
+        description="a convex hull (or piece) with more vertices is replaced by a circumscribed "
+        "one with at most this many (it contains the exact one; the distance is reported)",
+    )
 
     @model_validator(mode="after")
     def _exists(self, info: ValidationInfo) -> MeshPart:
         base = Path((info.context or {}).get("base_dir", "."))
         path = base / self.file
+        if path.is_dir():
+            raise ValueError(f"{str(path)!r} is a folder, not a mesh file")
         if not path.is_file():
             raise ValueError(f"mesh file {str(path)!r} does not exist")
         return self
@@ -829,6 +845,12 @@ class Scenario(_Model):
         )
         for part, dumped in zip(self.object.parts, core["object"]["parts"], strict=True):
             if isinstance(part, MeshPart):
+                # bounds added later enter only when set, so older plans keep their stamp
+                if dumped["max_vertices"] == MeshPart.model_fields["max_vertices"].default:
+                    del dumped["max_vertices"]
+                limit = Decomposition.model_fields["max_faces"].default
+                if dumped["decomposition"]["max_faces"] == limit:
+                    del dumped["decomposition"]["max_faces"]
                 dumped["file"] = hashlib.sha256(
                     (self.base_dir / part.file).read_bytes()
                 ).hexdigest()

@@ -117,6 +117,20 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
             + ", ".join(f"{name} {count}" for name, count in worst)
             + ")"
         )
+    notes = [
+        f"{name}: the mesh's hull of {m.hull_vertices:,} vertices is used as {m.vertices} of them "
+        f"rounded by {m.error:.3g}, which contains it (part max_vertices sets the count)"
+        for name, m in plan.problem.meshes.items()
+        if m.error > 0
+    ]
+    notes += [
+        f"{name}: {m.faces:,} faces simplified to {m.simplified_faces:,} before decomposing "
+        "(decomposition.max_faces)"
+        for name, m in plan.problem.meshes.items()
+        if m.simplified_faces is not None
+    ]
+    if notes:
+        head += "\n" + "\n".join(notes)
     table = Table(title="Optimal grasp per task (Q: smaller is better, > 1 exceeds a limit)")
     table.add_column("task")
     table.add_column("grasp", justify="right")

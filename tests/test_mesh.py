@@ -46,8 +46,9 @@ def test_mesh_hull_matches_trimesh(tmp_path: Path) -> None:
     shape.apply_scale([1.0, 0.7, 0.5])
     path = tmp_path / "blob.stl"
     shape.export(path)
-    (pieces,) = [mesh_module.convex_pieces(path, 1.0, False, {})]
-    part = Polytope(vertices=pieces[0])
+    pieces, report = mesh_module.convex_pieces(path, 1.0, False, {}, max_vertices=200)
+    assert report.error == 0.0 and report.hull_vertices == 162  # the exact hull
+    part = Polytope(vertices=pieces[0][0])
     rng = np.random.default_rng(2)
     points = rng.uniform(-14, 14, size=(300, 3))
     ours = part.signed_distance(points)[0]
@@ -71,7 +72,8 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
         "iterations": 20,
         "seed": 0,
     }
-    first = mesh_module.convex_pieces(path, 1.0, True, settings)
+    first, report = mesh_module.convex_pieces(path, 1.0, True, settings)
+    assert report.decomposition_seconds is not None  # decomposed, not read
     assert len(first) >= 3  # a ring is not convex
     cached = list((tmp_path / ".grasp-cache").glob("ring.coacd-*.npz"))
     assert len(cached) == 1
@@ -79,11 +81,12 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     def refuse(*args: object, **kwargs: object) -> None:
         raise AssertionError("decomposed again instead of reading the cache")
 
-    monkeypatch.setattr(mesh_module, "_coacd", refuse)
-    second = mesh_module.convex_pieces(path, 1.0, True, settings)
-    assert all(np.array_equal(a, b) for a, b in zip(first, second, strict=True))
+    monkeypatch.setattr(mesh_module, "_coacd_in_child", refuse)
+    second, again = mesh_module.convex_pieces(path, 1.0, True, settings)
+    assert again.decomposition_seconds is None
+    assert all(np.array_equal(a, b) for (a, _), (b, _) in zip(first, second, strict=True))
     # Every mesh vertex lies in (or on) the union of the pieces; the pieces fill the ring.
-    parts = [Polytope(vertices=v) for v in second]
+    parts = [Polytope(vertices=v) for v, _ in second]
     sd = np.min([p.signed_distance(ring.vertices)[0] for p in parts], axis=0)
     assert np.max(sd) < 0.5
     centre = np.min([p.signed_distance(np.array([[0.0, 0.0, 0.0]]))[0] for p in parts])
@@ -91,7 +94,7 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 
 
 def test_mug_scenario_uses_the_shipped_decomposition(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(mesh_module, "_coacd", lambda *a, **k: pytest.fail("not cached"))
+    monkeypatch.setattr(mesh_module, "_coacd_in_child", lambda *a, **k: pytest.fail("not cached"))
     problem = build_problem(load_scenario(SCENARIOS / "mug.yaml"))
     assert len(problem.object.parts) > 5
     assert all(p.name.startswith("mug.") for p in problem.object.parts)

@@ -1,9 +1,20 @@
 """Mesh files as convex parts: the convex hull, or CoACD's approximate convex decomposition.
 
-Decompositions take seconds, so they are cached next to the mesh, in ``.grasp-cache/`` beside it
-(or, where that folder cannot be written, in ``$GRASP_CACHE``, default ``~/.cache/grasp``): one file
-per decomposition, named by the SHA-256 of the mesh file's bytes, the scale and the settings; a
-second run with the same mesh and settings reads it instead of decomposing.
+Meshes come as users have them (scans and CAD exports of a million faces), so every piece is
+bounded before it becomes a polytope part: a hull with more than ``max_vertices`` vertices is
+replaced by the hull of that many of its vertices, rounded so that it contains the exact hull (a
+collision-free grasp stays collision-free); the rounding, which bounds the Hausdorff distance
+between the two, is reported. A mesh with more than ``max_faces`` faces is simplified (quadric
+decimation) before
+CoACD sees it, since CoACD's time grows faster than its input (2 s at 5k faces, 24 s at 20k).
+
+CoACD runs in a child process: Ctrl-C and SIGTERM stop it within a second, and a progress line is
+logged every few seconds (``grasp.progress``), for a terminal or a log file alike.
+
+Decompositions are cached next to the mesh, in ``.grasp-cache/`` beside it (or, where that folder
+cannot be written, in ``$GRASP_CACHE``, default ``~/.cache/grasp``): one file per decomposition,
+named by the SHA-256 of the mesh file's bytes, the scale and the settings; a second run with the
+same mesh and settings reads it instead of decomposing. Files are written whole or not at all.
 """
 
 from __future__ import annotations
@@ -12,17 +23,54 @@ import hashlib
 import io
 import json
 import logging
+import multiprocessing
 import os
+import signal
 import tempfile
+import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, row_chunks
 from grasp_cli.errors import InputError
+from grasp_cli.geometry.parts import hull_signed_distance
+from grasp_cli.geometry.support_distance import fibonacci_directions
 
 log = logging.getLogger(__name__)
+progress = logging.getLogger("grasp.progress")
+
+#: a scaled mesh smaller than this across (in the scenario's length unit) is refused as degenerate
+MIN_EXTENT = 1e-6
+#: seconds between progress lines while CoACD runs
+PROGRESS_EVERY = 10.0
+
+
+@dataclass(frozen=True)
+class MeshReport:
+    """What became of a mesh file: its size, the pieces, and what the bounds changed."""
+
+    file: str
+    faces: int
+    pieces: int
+    hull_vertices: int  # the most vertices of any piece's exact hull
+    vertices: int  # the most vertices of any piece as used
+    error: float  # the largest rounding of a reduced piece (it bounds the Hausdorff distance)
+    simplified_faces: int | None = None  # the faces CoACD saw, when the mesh was simplified
+    decomposition_seconds: float | None = None  # None: a hull, or read from the cache
+
+    def entry(self) -> dict[str, Any]:
+        return {
+            "file": self.file,
+            "faces": self.faces,
+            "pieces": self.pieces,
+            "hull_vertices": self.hull_vertices,
+            "vertices": self.vertices,
+            "reduction_error": self.error,
+            "simplified_faces": self.simplified_faces,
+        }
 
 
 def cache_dirs(mesh: Path) -> list[Path]:
@@ -36,67 +84,257 @@ def file_digest(path: Path) -> str:
 
 
 def load_vertices_faces(path: Path, scale: float) -> tuple[FloatArray, Any]:
-    """The mesh's vertices (scaled) and faces, through trimesh (scenes are merged)."""
+    """The mesh's vertices (scaled) and faces, through trimesh (scenes are merged); every way a
+    file can fail to be a solid's surface is an InputError that says which."""
     import trimesh
 
+    if path.is_dir():
+        raise InputError(f"{path} is a folder, not a mesh file: name the file (STL, OBJ, PLY, GLB)")
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        with open(path, "rb"):
+            pass
+    except OSError as exc:
+        raise InputError(f"cannot read the mesh {path}: {exc.strerror}") from None
+    try:
+        loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         raise InputError(f"cannot read the mesh {path}: {exc}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
-        raise InputError(f"{path} holds no triangles: give a mesh file (STL, OBJ, PLY, GLB)")
-    return np.asarray(loaded.vertices, dtype=np.float64) * scale, np.asarray(loaded.faces)
+        raise InputError(
+            f"{path} holds no triangles (an empty file, or a scene with no geometry): give a mesh "
+            "file (STL, OBJ, PLY, GLB)"
+        )
+    raw = np.asarray(loaded.vertices, dtype=np.float64)
+    bad = np.flatnonzero(~np.all(np.isfinite(raw), axis=1))
+    if len(bad):
+        x, y, z = raw[bad[0]]
+        raise InputError(
+            f"{path}: vertex {bad[0] + 1} of {len(raw)} is not finite ({x}, {y}, {z})"
+            + (f", and {len(bad) - 1} more" if len(bad) > 1 else "")
+            + "; fix or remove it in the file"
+        )
+    try:
+        mesh = trimesh.Trimesh(raw, loaded.faces, process=True)
+    except Exception as exc:  # bad face indices and the like
+        raise InputError(f"{path}: not a valid triangle mesh: {exc}") from None
+    vertices = np.asarray(mesh.vertices, dtype=np.float64) * scale
+    extent = float(np.max(np.ptp(vertices, axis=0))) if len(vertices) else 0.0
+    if not np.all(np.isfinite(vertices)) or not extent >= MIN_EXTENT:
+        raise InputError(
+            f"{path} scaled by {scale:g} is {extent:.3g} across: too small (or too large) to be "
+            "a solid; check the part's scale"
+        )
+    return vertices, np.asarray(mesh.faces)
+
+
+def reduced_hull(points: FloatArray, max_vertices: int) -> tuple[FloatArray, int, float]:
+    """The convex hull of ``points`` bounded to ``max_vertices`` vertices, and how far to round it
+    so it contains the exact hull.
+
+    A hull with more vertices is replaced by the hull of its support points in near-uniform
+    directions (up to ``max_vertices`` of its own vertices), rounded by e, the largest distance of
+    an exact hull vertex from it: the rounded hull contains the exact one (a collision-free grasp
+    stays collision-free) and the Hausdorff distance between them is at most e.
+    returns the vertices (v, 3), the exact hull's vertex count, and e (0: the hull as it is)"""
+    from scipy.spatial import ConvexHull, QhullError
+
+    if len(points) > 100_000:
+        progress.info("computing the convex hull of %d vertices", len(points))
+    try:
+        hull = ConvexHull(points)
+    except QhullError:
+        raise InputError(
+            "the mesh's vertices lie in a plane (or on a line): it has no volume"
+        ) from None
+    exact = points[hull.vertices]
+    if len(exact) <= max_vertices:
+        return points, len(exact), 0.0  # as given: the part computes the same hull
+    chosen = _support_vertices(exact, max_vertices)
+    inner = ConvexHull(chosen)
+    rounding = 0.0
+    for rows in row_chunks(len(exact), len(inner.equations)):
+        sd, _ = hull_signed_distance(exact[rows], inner.equations, chosen[inner.simplices])
+        rounding = max(rounding, float(sd.max()))
+    return chosen, len(exact), rounding
+
+
+def _support_vertices(vertices: FloatArray, count: int) -> FloatArray:
+    """Up to ``count`` distinct vertices that are the farthest along near-uniform directions.
+    returns (≤ count, 3)"""
+    directions = count
+    best = np.zeros(0, dtype=np.intp)
+    while directions <= 8 * count:
+        z = fibonacci_directions(directions)
+        top = np.empty(directions, dtype=np.intp)
+        for rows in row_chunks(directions, len(vertices)):
+            top[rows] = np.argmax(z[rows] @ vertices.T, axis=1)
+        found = np.unique(top)
+        if len(found) > count:
+            break
+        best = found
+        if len(found) == count:
+            break
+        directions += max(1, count - len(found))
+    return vertices[best]
 
 
 def convex_pieces(
-    path: Path, scale: float, decompose: bool, settings: dict[str, Any]
-) -> list[FloatArray]:
-    """Vertex sets of the convex pieces: one (the hull's) or the decomposition's (cached)."""
+    path: Path, scale: float, decompose: bool, settings: dict[str, Any], max_vertices: int = 128
+) -> tuple[list[tuple[FloatArray, float]], MeshReport]:
+    """The convex pieces (the hull, or the decomposition's pieces, cached), each bounded to
+    ``max_vertices`` vertices: (vertices, rounding) per piece, and what was done."""
     vertices, faces = load_vertices_faces(path, scale)
+    simplified, seconds = None, None
     if not decompose:
-        return [vertices]
+        raw = [vertices]
+    else:
+        raw, simplified, seconds = _decomposition(path, scale, vertices, faces, settings)
+    pieces, hull_counts, errors = [], [], []
+    for piece in raw:
+        reduced, count, error = reduced_hull(piece, max_vertices)
+        pieces.append((reduced, error))
+        hull_counts.append(count)
+        errors.append(error)
+    if max(errors) > 0:
+        log.info(
+            "%s: hulls of up to %d vertices reduced to %d, rounded by up to %.3g",
+            path,
+            max(hull_counts),
+            max_vertices,
+            max(errors),
+        )
+    report = MeshReport(
+        str(path),
+        len(faces),
+        len(pieces),
+        max(hull_counts),
+        max(min(len(p), n) for (p, _), n in zip(pieces, hull_counts, strict=True)),
+        max(errors),
+        simplified,
+        seconds,
+    )
+    return pieces, report
+
+
+def _decomposition(
+    path: Path, scale: float, vertices: FloatArray, faces: Any, settings: dict[str, Any]
+) -> tuple[list[FloatArray], int | None, float | None]:
+    """The cached decomposition, or a new one (simplified first when the mesh is large).
+    returns the pieces, the face count CoACD saw when simplified, and its seconds (None cached)"""
+    max_faces = int(settings.get("max_faces", 0))
+    simplify = 0 < max_faces < len(faces)
     # The key leaves CoACD's version out on purpose: a shipped decomposition stays the geometry of
-    # its scenario whatever CoACD a machine has.
-    identity = {"mesh": file_digest(path), "scale": scale, **settings}
+    # its scenario whatever CoACD a machine has. ``max_faces`` enters only when it acts, so
+    # decompositions of meshes below it keep their keys.
+    core = {k: v for k, v in settings.items() if k != "max_faces"}
+    identity = {"mesh": file_digest(path), "scale": scale, **core}
+    if simplify:
+        identity["max_faces"] = max_faces
     key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:24]
     name = f"{path.stem}.coacd-{key}.npz"
     for folder in cache_dirs(path):
         if (folder / name).is_file():
             with np.load(folder / name) as data:
-                return [data[k] for k in sorted(data.files, key=int)]
-    pieces = _coacd(vertices, faces, settings, path)
+                pieces = [data[k] for k in sorted(data.files, key=int)]
+            return pieces, (max_faces if simplify else None), None
+    seen = len(faces)
+    if simplify:
+        vertices, faces = _simplified(vertices, faces, max_faces)
+        seen = len(faces)
+    started = time.perf_counter()
+    pieces = _coacd_in_child(vertices, faces, settings, path, seen)
+    seconds = time.perf_counter() - started
     for folder in cache_dirs(path):
         try:
             _save(folder / name, pieces)
             break
         except OSError:
             continue
-    return pieces
+    return pieces, (seen if simplify else None), seconds
 
 
-def _coacd(
-    vertices: FloatArray, faces: Any, settings: dict[str, Any], path: Path
+def _simplified(vertices: FloatArray, faces: Any, max_faces: int) -> tuple[FloatArray, Any]:
+    """Quadric decimation to ``max_faces`` faces (fast-simplification, through trimesh)."""
+    import trimesh
+
+    progress.info("simplifying %d faces to %d before decomposing", len(faces), max_faces)
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    small = mesh.simplify_quadric_decimation(face_count=max_faces)
+    return np.asarray(small.vertices, dtype=np.float64), np.asarray(small.faces)
+
+
+def _coacd_in_child(
+    vertices: FloatArray, faces: Any, settings: dict[str, Any], path: Path, count: int
 ) -> list[FloatArray]:
-    try:
-        import coacd
-    except ImportError:  # pragma: no cover - a declared dependency
-        raise InputError("convex decomposition needs CoACD: pip install coacd") from None
-    coacd.set_log_level("error")
-    log.info("decomposing %s with CoACD %s", path, settings)
-    parts = coacd.run_coacd(
-        coacd.Mesh(vertices, faces),
-        threshold=settings["threshold"],
-        max_convex_hull=settings["max_hulls"],
-        preprocess_resolution=settings["resolution"],
-        mcts_iterations=settings["iterations"],
-        decimate=settings["max_vertices"] > 0,
-        max_ch_vertex=max(settings["max_vertices"], 4),
-        seed=settings["seed"],
+    """CoACD in a child process, watched: a progress line every PROGRESS_EVERY seconds, and the
+    child killed if this process is interrupted (CoACD itself cannot be)."""
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(
+        target=_coacd_child, args=(send, vertices, faces, settings), daemon=True
     )
-    pieces = [np.asarray(v, dtype=np.float64) for v, _ in parts]
+    progress.info("decomposing %s (%d faces) with CoACD", path.name, count)
+    started = time.monotonic()
+    child.start()
+    send.close()
+    try:
+        last = started
+        while not receive.poll(0.2):
+            if not child.is_alive() and not receive.poll(0.0):
+                raise InputError(
+                    f"CoACD stopped without a result on {path} (exit code {child.exitcode}); "
+                    "try convex: hull, or other decomposition settings"
+                )
+            now = time.monotonic()
+            if now - last >= PROGRESS_EVERY:
+                progress.info("decomposing %s: %.0f s so far", path.name, now - started)
+                last = now
+        status, result = receive.recv()
+    finally:
+        if child.is_alive():
+            child.terminate()
+            child.join(1.0)
+            if child.is_alive():
+                child.kill()
+        child.join()
+        receive.close()
+    if status != "ok":
+        raise InputError(f"CoACD failed on {path}: {result}")
+    pieces = [np.asarray(v, dtype=np.float64) for v in result]
     if not pieces:
         raise InputError(f"CoACD found no convex pieces in {path}; is the mesh closed?")
+    progress.info(
+        "decomposed %s into %d pieces in %.1f s (cached)",
+        path.name,
+        len(pieces),
+        time.monotonic() - started,
+    )
     return pieces
+
+
+def _coacd_child(send: Any, vertices: FloatArray, faces: Any, settings: dict[str, Any]) -> None:
+    """The child's work: run CoACD, send back ("ok", pieces) or ("error", message)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides; it kills us on Ctrl-C
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    try:
+        import coacd
+
+        coacd.set_log_level("error")
+        parts = coacd.run_coacd(
+            coacd.Mesh(vertices, faces),
+            threshold=settings["threshold"],
+            max_convex_hull=settings["max_hulls"],
+            preprocess_resolution=settings["resolution"],
+            mcts_iterations=settings["iterations"],
+            decimate=settings["max_vertices"] > 0,
+            max_ch_vertex=max(settings["max_vertices"], 4),
+            seed=settings["seed"],
+        )
+        send.send(("ok", [np.asarray(v, dtype=np.float64) for v, _ in parts]))
+    except Exception as exc:  # anything CoACD raises goes back as a message
+        send.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        send.close()
 
 
 def _save(path: Path, pieces: list[FloatArray]) -> None:
@@ -106,6 +344,10 @@ def _save(path: Path, pieces: list[FloatArray]) -> None:
     np.savez(buffer, **arrays)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
     os.chmod(tmp, 0o644)
-    with os.fdopen(fd, "wb") as handle:
-        handle.write(buffer.getvalue())
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(buffer.getvalue())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, row_chunks
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.ellipse import nearest_on_ellipse, nearest_on_ellipsoid
 from grasp_cli.geometry.polygon import polygon_signed_distance
@@ -231,39 +231,32 @@ class Polytope(ConvexPart):
         """The vertices of the hull (part frame). (v, 3)"""
         return self._hull_vertices
 
+    @property
+    def triangles(self) -> FloatArray:
+        """The hull's triangles (part frame). (t, 3, 3)"""
+        return self._triangles
+
     def _local_support(self, z: FloatArray) -> FloatArray:
-        return np.asarray(np.max(z @ self._hull_vertices.T, axis=1), dtype=np.float64)
+        out = np.empty(len(z))
+        for rows in row_chunks(len(z), len(self._hull_vertices)):
+            out[rows] = np.max(z[rows] @ self._hull_vertices.T, axis=1)
+        return out
 
     def _local_support_point(self, z: FloatArray) -> FloatArray:
-        values = z @ self._hull_vertices.T  # (n, v)
-        top = values >= values.max(axis=1, keepdims=True) - tol.vertex_merge
-        return np.asarray((top @ self._hull_vertices) / top.sum(axis=1, keepdims=True))
+        out = np.empty((len(z), 3))
+        for rows in row_chunks(len(z), len(self._hull_vertices)):
+            values = z[rows] @ self._hull_vertices.T  # (n, v)
+            top = values >= values.max(axis=1, keepdims=True) - tol.vertex_merge
+            out[rows] = (top @ self._hull_vertices) / top.sum(axis=1, keepdims=True)
+        return out
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
-        side = points @ self._planes[:, :3].T + self._planes[:, 3]  # (n, facets), > 0 outside
-        rows = np.arange(len(points))
-        deepest = np.argmax(side, axis=1)
-        sd = side[rows, deepest].copy()  # exact inside: the nearest facet plane
-        normal = self._planes[deepest, :3].copy()
-        outside = np.flatnonzero(sd > 0.0)
-        if len(outside) == 0:
-            return sd, normal
-        # Outside, the nearest point lies on a facet the point sees (its plane value is > 0);
-        # only those (point, triangle) pairs are solved.
-        pair_point, pair_tri = np.nonzero(side[outside] > 0.0)
-        query = points[outside[pair_point]]
-        closest = closest_points_on_triangles(query, self._triangles[pair_tri])
-        offset = query - closest
-        dist = np.linalg.norm(offset, axis=1)
-        # pairs come sorted by point: the minimum of each run of equal pair_point
-        starts = np.flatnonzero(np.r_[True, pair_point[1:] != pair_point[:-1]])
-        order = np.lexsort((dist, pair_point))
-        best = order[starts]
-        d = dist[best]
-        sd[outside] = d
-        far = d > tol.zero_length
-        safe = np.where(far, d, 1.0)
-        normal[outside] = np.where(far[:, None], offset[best] / safe[:, None], normal[outside])
+        """In row blocks, so no array grows with points × facets at once."""
+        sd, normal = np.empty(len(points)), np.empty((len(points), 3))
+        for rows in row_chunks(len(points), len(self._planes)):
+            sd[rows], normal[rows] = hull_signed_distance(
+                points[rows], self._planes, self._triangles
+            )
         return sd, normal
 
 
@@ -469,3 +462,37 @@ class EllipsoidPatch(ConvexPart):
         px = np.where(inside, x, np.copysign(edge[:, 0], x))
         py = np.where(inside, y, np.copysign(edge[:, 1], y))
         return np.stack([px, py, np.full(len(points), z_k)], axis=1)
+
+
+def hull_signed_distance(
+    points: FloatArray, planes: FloatArray, triangles: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Signed distance to a convex hull given by its facet planes (f, 4) (outward normal,
+    offset) and triangles (t, 3, 3), and the outward normal there; exact.
+    points : (n, 3) -> (n,), (n, 3). Memory grows with n × f: callers pass row blocks
+    (:func:`row_chunks`)."""
+    side = points @ planes[:, :3].T + planes[:, 3]  # (n, facets), > 0 outside
+    rows = np.arange(len(points))
+    deepest = np.argmax(side, axis=1)
+    sd = side[rows, deepest].copy()  # exact inside: the nearest facet plane
+    normal = planes[deepest, :3].copy()
+    outside = np.flatnonzero(sd > 0.0)
+    if len(outside) == 0:
+        return sd, normal
+    # Outside, the nearest point lies on a facet the point sees (its plane value is > 0);
+    # only those (point, triangle) pairs are solved.
+    pair_point, pair_tri = np.nonzero(side[outside] > 0.0)
+    query = points[outside[pair_point]]
+    closest = closest_points_on_triangles(query, triangles[pair_tri])
+    offset = query - closest
+    dist = np.linalg.norm(offset, axis=1)
+    # pairs come sorted by point: the minimum of each run of equal pair_point
+    starts = np.flatnonzero(np.r_[True, pair_point[1:] != pair_point[:-1]])
+    order = np.lexsort((dist, pair_point))
+    best = order[starts]
+    d = dist[best]
+    sd[outside] = d
+    far = d > tol.zero_length
+    safe = np.where(far, d, 1.0)
+    normal[outside] = np.where(far[:, None], offset[best] / safe[:, None], normal[outside])
+    return sd, normal

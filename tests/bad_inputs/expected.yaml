@@ -195,3 +195,18 @@ verify_pose_nan.json:
 verify_unit_unknown.yaml:
   command: verify-scenario
   message: 'units.length: the simulator needs to know the length unit; ''furlong'' is not one of'
+mesh_nan_vertex.yaml:
+  message: 'vertex 3 of 4 is not finite (nan, 1.0, 0.0)'
+  file: meshes/nan_vertex.obj
+mesh_directory.yaml:
+  message: 'is a folder, not a mesh file'
+mesh_empty_scene.yaml:
+  message: holds no triangles (an empty file, or a scene with no geometry)
+  file: meshes/empty_scene.gltf
+mesh_scale_degenerate.yaml:
+  message: 'scaled by 1e-09 is 1e-08 across: too small (or too large) to be a solid'
+  file: meshes/cube.stl
+mesh_max_vertices_absurd.yaml:
+  message: 'object.parts[0].max_vertices: Input should be greater than or equal to 8'
+mesh_max_faces_negative.yaml:
+  message: 'object.parts[0].decomposition.max_faces: Input should be greater than or equal to 0'
