@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -153,7 +153,7 @@ def _parts(model: Part, base_dir: Path) -> tuple[list[ConvexPart], MeshReport | 
         Polytope(name=n, vertices=v, **(placed | {"extension": model.extension + grow}))  # type: ignore[arg-type]
         for n, (v, grow) in zip(names, pieces, strict=True)
     ]
-    return parts, report
+    return parts, replace(report, file=model.file)  # as the scenario names it, not where it is
 
 
 def _chain_joint(j: JointModel) -> Joint:

@@ -109,6 +109,7 @@ def test_a_large_mesh_plans_in_bounded_memory(tmp_path: Path) -> None:
     import json
 
     meshes = json.loads((tmp_path / "plan.json").read_text())["settings"]["meshes"]
+    assert meshes["mug"]["file"] == "ball.stl"  # as the scenario names it: same bytes anywhere
     assert meshes["mug"]["faces"] == 327680
     assert meshes["mug"]["vertices"] <= 128 < meshes["mug"]["hull_vertices"]
     assert 0 < meshes["mug"]["reduction_error"] < 1.0
