@@ -32,15 +32,23 @@ app = typer.Typer(
 err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap them
 
 
+def _print_version(value: bool) -> None:
+    """--version: acts while the options are parsed, so no command is needed."""
+    if value:
+        typer.echo(f"grasp {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
 def _root(
     version: Annotated[
-        bool, typer.Option("--version", help="Print the version and exit.", is_eager=True)
+        bool,
+        typer.Option(
+            "--version", help="Print the version and exit.", is_eager=True, callback=_print_version
+        ),
     ] = False,
 ) -> None:
-    if version:
-        typer.echo(f"grasp {__version__}")
-        raise typer.Exit()
+    """The options before a command."""
 
 
 @app.command("plan")

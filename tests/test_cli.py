@@ -153,3 +153,12 @@ def test_help_teaches() -> None:
     assert result.exit_code == 0
     for option in ("--output", "--best-only", "--coupling-tolerance", "--quiet"):
         assert option in result.output
+
+
+def test_version_prints_the_version() -> None:
+    """`grasp --version`, listed in `grasp --help`, needs no command."""
+    from grasp_cli import __version__
+
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0, result.output
+    assert result.output.strip() == f"grasp {__version__}"
