@@ -42,8 +42,10 @@ from grasp_cli.geometry.support_distance import fibonacci_directions
 log = logging.getLogger(__name__)
 progress = logging.getLogger("grasp.progress")
 
-#: a scaled mesh smaller than this across (in the scenario's length unit) is refused as degenerate
+#: a scaled mesh smaller than this across (in the scenario's length unit) is refused as degenerate,
+#: and one larger than MAX_EXTENT (its squared distances would lose all precision, or overflow)
 MIN_EXTENT = 1e-6
+MAX_EXTENT = 1e9
 #: seconds between progress lines while CoACD runs
 PROGRESS_EVERY = 10.0
 
@@ -119,7 +121,7 @@ def load_vertices_faces(path: Path, scale: float) -> tuple[FloatArray, Any]:
         raise InputError(f"{path}: not a valid triangle mesh: {exc}") from None
     vertices = np.asarray(mesh.vertices, dtype=np.float64) * scale
     extent = float(np.max(np.ptp(vertices, axis=0))) if len(vertices) else 0.0
-    if not np.all(np.isfinite(vertices)) or not extent >= MIN_EXTENT:
+    if not np.all(np.isfinite(vertices)) or not MIN_EXTENT <= extent <= MAX_EXTENT:
         raise InputError(
             f"{path} scaled by {scale:g} is {extent:.3g} across: too small (or too large) to be "
             "a solid; check the part's scale"
@@ -191,7 +193,10 @@ def convex_pieces(
         raw, simplified, seconds = _decomposition(path, scale, vertices, faces, settings)
     pieces, hull_counts, errors = [], [], []
     for piece in raw:
-        reduced, count, error = reduced_hull(piece, max_vertices)
+        try:
+            reduced, count, error = reduced_hull(piece, max_vertices)
+        except InputError as exc:
+            raise InputError(f"{path}: {exc}") from None
         pieces.append((reduced, error))
         hull_counts.append(count)
         errors.append(error)

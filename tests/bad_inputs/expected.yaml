@@ -210,3 +210,9 @@ mesh_max_vertices_absurd.yaml:
   message: 'object.parts[0].max_vertices: Input should be greater than or equal to 8'
 mesh_max_faces_negative.yaml:
   message: 'object.parts[0].decomposition.max_faces: Input should be greater than or equal to 0'
+mesh_scale_huge.yaml:
+  message: 'scaled by 1e+300 is 1e+301 across: too small (or too large) to be a solid'
+  file: meshes/cube.stl
+mesh_flat.yaml:
+  message: "the mesh's vertices lie in a plane (or on a line): it has no volume"
+  file: meshes/flat.obj
