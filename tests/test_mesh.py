@@ -82,8 +82,10 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
         raise AssertionError("decomposed again instead of reading the cache")
 
     monkeypatch.setattr(mesh_module, "_coacd_in_child", refuse)
+    monkeypatch.setattr(mesh_module, "load_vertices_faces", refuse)  # the cache knows the size
     second, again = mesh_module.convex_pieces(path, 1.0, True, settings)
     assert again.decomposition_seconds is None
+    assert again.faces == report.faces == len(ring.faces)
     assert all(np.array_equal(a, b) for (a, _), (b, _) in zip(first, second, strict=True))
     # Every mesh vertex lies in (or on) the union of the pieces; the pieces fill the ring.
     parts = [Polytope(vertices=v) for v, _ in second]

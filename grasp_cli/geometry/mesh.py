@@ -185,12 +185,17 @@ def convex_pieces(
 ) -> tuple[list[tuple[FloatArray, float]], MeshReport]:
     """The convex pieces (the hull, or the decomposition's pieces, cached), each bounded to
     ``max_vertices`` vertices: (vertices, rounding) per piece, and what was done."""
-    vertices, faces = load_vertices_faces(path, scale)
     simplified, seconds = None, None
-    if not decompose:
-        raw = [vertices]
+    found = _cached(path, scale, settings) if decompose else None
+    if found is not None:  # a cache that knows the mesh's size: the mesh need not be read
+        raw, faces, simplified = found
     else:
-        raw, simplified, seconds = _decomposition(path, scale, vertices, faces, settings)
+        vertices, triangles = load_vertices_faces(path, scale)
+        faces = len(triangles)
+        if not decompose:
+            raw = [vertices]
+        else:
+            raw, simplified, seconds = _decomposition(path, scale, vertices, triangles, settings)
     pieces, hull_counts, errors = [], [], []
     for piece in raw:
         try:
@@ -210,7 +215,7 @@ def convex_pieces(
         )
     report = MeshReport(
         str(path),
-        len(faces),
+        faces,
         len(pieces),
         max(hull_counts),
         max(min(len(p), n) for (p, _), n in zip(pieces, hull_counts, strict=True)),
@@ -221,6 +226,49 @@ def convex_pieces(
     return pieces, report
 
 
+def _cache_name(path: Path, scale: float, settings: dict[str, Any], simplify: bool) -> str:
+    """The cache file's name. The key leaves CoACD's version out on purpose: a shipped
+    decomposition stays the geometry of its scenario whatever CoACD a machine has.
+    ``max_faces`` enters only when it acts, so decompositions of meshes below it keep their
+    keys."""
+    core = {k: v for k, v in settings.items() if k != "max_faces"}
+    identity = {"mesh": file_digest(path), "scale": scale, **core}
+    if simplify:
+        identity["max_faces"] = int(settings["max_faces"])
+    key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:24]
+    return f"{path.stem}.coacd-{key}.npz"
+
+
+def _read(path: Path) -> tuple[list[FloatArray], int | None, int | None]:
+    """A cache file: the pieces, and (when it records them) the mesh's faces and the faces CoACD
+    saw after simplifying (-1: not simplified)."""
+    with np.load(path) as data:
+        pieces = [data[k] for k in sorted((f for f in data.files if f.isdigit()), key=int)]
+        faces = int(data["faces"]) if "faces" in data.files else None
+        seen = int(data["simplified"]) if "simplified" in data.files else None
+    return pieces, faces, seen
+
+
+def _cached(
+    path: Path, scale: float, settings: dict[str, Any]
+) -> tuple[list[FloatArray], int, int | None] | None:
+    """A cached decomposition found without reading the mesh (the cache records its face count
+    and settles which key applies), else None."""
+    if not path.is_file():
+        return None
+    max_faces = int(settings.get("max_faces", 0))
+    for simplify in (False, True) if max_faces > 0 else (False,):
+        name = _cache_name(path, scale, settings, simplify)
+        for folder in cache_dirs(path):
+            if not (folder / name).is_file():
+                continue
+            pieces, faces, seen = _read(folder / name)
+            if faces is None or simplify != (0 < max_faces < faces):
+                continue  # an older file, or one made under another rule: read the mesh
+            return pieces, faces, (None if seen is None or seen < 0 else seen)
+    return None
+
+
 def _decomposition(
     path: Path, scale: float, vertices: FloatArray, faces: Any, settings: dict[str, Any]
 ) -> tuple[list[FloatArray], int | None, float | None]:
@@ -228,21 +276,13 @@ def _decomposition(
     returns the pieces, the face count CoACD saw when simplified, and its seconds (None cached)"""
     max_faces = int(settings.get("max_faces", 0))
     simplify = 0 < max_faces < len(faces)
-    # The key leaves CoACD's version out on purpose: a shipped decomposition stays the geometry of
-    # its scenario whatever CoACD a machine has. ``max_faces`` enters only when it acts, so
-    # decompositions of meshes below it keep their keys.
-    core = {k: v for k, v in settings.items() if k != "max_faces"}
-    identity = {"mesh": file_digest(path), "scale": scale, **core}
-    if simplify:
-        identity["max_faces"] = max_faces
-    key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:24]
-    name = f"{path.stem}.coacd-{key}.npz"
+    name = _cache_name(path, scale, settings, simplify)
     for folder in cache_dirs(path):
         if (folder / name).is_file():
-            with np.load(folder / name) as data:
-                pieces = [data[k] for k in sorted(data.files, key=int)]
+            pieces, _, _ = _read(folder / name)
             return pieces, (max_faces if simplify else None), None
-    seen = len(faces)
+    total = len(faces)
+    seen = total
     if simplify:
         vertices, faces = _simplified(vertices, faces, max_faces)
         seen = len(faces)
@@ -251,7 +291,7 @@ def _decomposition(
     seconds = time.perf_counter() - started
     for folder in cache_dirs(path):
         try:
-            _save(folder / name, pieces)
+            _save(folder / name, pieces, total, seen if simplify else -1)
             break
         except OSError:
             continue
@@ -342,10 +382,13 @@ def _coacd_child(send: Any, vertices: FloatArray, faces: Any, settings: dict[str
         send.close()
 
 
-def _save(path: Path, pieces: list[FloatArray]) -> None:
+def _save(path: Path, pieces: list[FloatArray], faces: int, simplified: int) -> None:
+    """The pieces, with the mesh's face count and what CoACD saw (-1: the mesh as it is), so a
+    later run can use the file without reading the mesh."""
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
     arrays: dict[str, Any] = {str(i): p for i, p in enumerate(pieces)}
+    arrays |= {"faces": np.array(faces), "simplified": np.array(simplified)}
     np.savez(buffer, **arrays)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
     os.chmod(tmp, 0o644)
