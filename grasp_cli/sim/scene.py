@@ -1,19 +1,20 @@
 """A planned grasp as a MuJoCo model: the object free, the hand fixed at its pose, the fingers
-closing on position servos whose force is capped at what the contact's force limit allows.
+and the palm pressing on servos whose force is capped at what the contact's force limit allows.
 
 Frames: the world is the object frame O (the object starts at the identity). Lengths are converted
-to metres (``Units.length``) and forces to newtons, so MuJoCo's defaults (contact softness,
-tolerances) are used at the scale they were made for.
+to metres (``SimSettings.length_scale``) and forces to newtons, so MuJoCo's own scales (contact
+softness widths, tolerances) mean what they were made for.
 
 Each finger is one degree of freedom, as in the planner: its driving joint (the first moving joint
-of the tip's chain) carries a position actuator with gear ``1/gain``, so the actuator's length is β
-(up to a constant) and its force the generalised force along β; every other moving joint of the
-finger follows through a joint equality ``q = offset + gain · β``. The servo's target lies past
-the contact, where the tip would sink ``closing`` (a length) into the object, and its force is
-capped at ``F = f_max · |n · ∂p/∂β|`` (n the contact normal, p the contact point on the tip): by
-virtual work, a finger stalled on its contact then presses with the normal force ``f_max``, and
-less only when the object gives way towards it. The stiffness is chosen so that the force reaches
-the cap exactly at the planned contact.
+of the tip's chain) carries a position actuator with gear ``1/(dq/dβ)``, so the actuator's length
+is β (up to a constant) and its force the generalised force along β; every other moving joint of
+the finger follows through a joint equality ``q = offset + gain · β``. By virtual work a stalled
+finger satisfies ``F = f · ∂p/∂β`` (p the contact point on the tip), so the cap
+``F = f_max (v_n − μ |v_t|)`` keeps the contact's normal force at most ``f_max`` whichever way
+friction acts. The servo's stiffness makes the force reach the cap ``closing`` × the object's size
+past the contact; its target lies ``preload`` of that distance past the contact, so at
+``preload: 1`` a stalled finger presses with its limit, and less only when the object gives way
+towards it. The palm is a pad on a servo of its own along its normal, capped the same way.
 """
 
 from __future__ import annotations
