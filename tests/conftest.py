@@ -1,4 +1,4 @@
-"""Shared fixtures: the shipped bulb scenario, planned once per test session."""
+"""Shared fixtures: the shipped bulb scenario, planned once per test session, and its plan.json."""
 
 from __future__ import annotations
 
@@ -22,3 +22,11 @@ def bulb_problem() -> Problem:
 @pytest.fixture(scope="session")
 def bulb_plan(bulb_problem: Problem) -> Plan:
     return plan(bulb_problem)
+
+
+@pytest.fixture(scope="session")
+def bulb_plan_file(bulb_plan: Plan, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The bulb's plan.json, as `grasp plan scenarios/bulb.yaml` writes it (read only)."""
+    from grasp_cli.report import write_plan
+
+    return write_plan(bulb_plan, tmp_path_factory.mktemp("bulb-plan"))["plan"]

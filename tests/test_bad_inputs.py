@@ -23,13 +23,6 @@ def test_the_corpus_is_large_and_complete() -> None:
     assert len(files) >= 40
 
 
-@pytest.fixture(scope="module")
-def bulb_plan_json(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("bulb")
-    assert runner.invoke(app, ["plan", str(BULB), "-o", str(out), "-q"]).exit_code == 0
-    return out / "plan.json"
-
-
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_bad_input_gives_a_clear_error(
     name: str, tmp_path: Path, request: pytest.FixtureRequest
@@ -43,7 +36,7 @@ def test_bad_input_gives_a_clear_error(
     elif command == "verify":  # a bad grasps file, verified against the bulb
         args = ["verify", str(path), "-s", str(BULB), "-o", str(out)]
     elif command == "verify-scenario":  # the bulb's plan, verified against a bad scenario
-        plan = request.getfixturevalue("bulb_plan_json")
+        plan = request.getfixturevalue("bulb_plan_file")
         args = ["verify", str(plan), "-s", str(path), "-o", str(out)]
     else:
         args = ["score", str(path), "-s", str(BULB), "-o", str(out)]

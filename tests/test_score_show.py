@@ -20,14 +20,6 @@ SCENARIOS = ROOT / "scenarios"
 runner = CliRunner()
 
 
-@pytest.fixture(scope="module")
-def bulb_plan_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("plan")
-    result = runner.invoke(app, ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(out), "-q"])
-    assert result.exit_code == 0, result.output
-    return out / "plan.json"
-
-
 def score(args: list[str], out: Path) -> dict:
     result = runner.invoke(app, ["score", *args, "-o", str(out)])
     assert result.exit_code == 0, result.output

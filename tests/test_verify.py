@@ -109,14 +109,6 @@ def _bulb_scene(bulb_plan_file: Path, grasp: int) -> tuple:
     )
 
 
-@pytest.fixture(scope="module")
-def bulb_plan_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("bulb")
-    result = runner.invoke(app, ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(out), "-q"])
-    assert result.exit_code == 0, result.output
-    return out / "plan.json"
-
-
 @pytest.mark.parametrize("gravity", [None, np.array([0.0, 0.0, -9.81])])
 def test_the_wrench_on_the_object_is_the_tasks(bulb_plan_file: Path, gravity: object) -> None:
     """Read back from MuJoCo: the generalised force the applied wrench (and the weight) puts on
@@ -191,19 +183,8 @@ def test_bulb_optima_hold_their_own_task_and_slip_under_the_other(
 ) -> None:
     """Each optimum (Q ≈ 0.77) holds under its task; under the other task its Q is above 1
     (a contact would need more than its limit) and the object slips."""
-    result = runner.invoke(
-        app,
-        [
-            "verify",
-            str(bulb_plan_file),
-            "-s",
-            str(SCENARIOS / "bulb.yaml"),
-            "--optimal",
-            "-o",
-            str(tmp_path),
-            "-q",
-        ],
-    )
+    args = _verify_args(bulb_plan_file, SCENARIOS / "bulb.yaml", tmp_path, "--optimal", "-q")
+    result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     doc = json.loads((tmp_path / "verify.json").read_text())
     assert len(doc["results"]) == 4
@@ -211,19 +192,7 @@ def test_bulb_optima_hold_their_own_task_and_slip_under_the_other(
         assert r["held"] is (r["quality"] < 1.0), r
         assert (r["slip_sample"] is None) is r["held"]
     first = (tmp_path / "verify.json").read_bytes()
-    again = runner.invoke(
-        app,
-        [
-            "verify",
-            str(bulb_plan_file),
-            "-s",
-            str(SCENARIOS / "bulb.yaml"),
-            "--optimal",
-            "-o",
-            str(tmp_path),
-            "-q",
-        ],
-    )
+    again = runner.invoke(app, args)
     assert again.exit_code == 0
     assert (tmp_path / "verify.json").read_bytes() == first  # same input, same bytes
 

@@ -226,13 +226,15 @@ def convex_pieces(
     return pieces, report
 
 
-def _cache_name(path: Path, scale: float, settings: dict[str, Any], simplify: bool) -> str:
+def _cache_name(
+    path: Path, digest: str, scale: float, settings: dict[str, Any], simplify: bool
+) -> str:
     """The cache file's name. The key leaves CoACD's version out on purpose: a shipped
     decomposition stays the geometry of its scenario whatever CoACD a machine has.
     ``max_faces`` enters only when it acts, so decompositions of meshes below it keep their
     keys."""
     core = {k: v for k, v in settings.items() if k != "max_faces"}
-    identity = {"mesh": file_digest(path), "scale": scale, **core}
+    identity = {"mesh": digest, "scale": scale, **core}
     if simplify:
         identity["max_faces"] = int(settings["max_faces"])
     key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:24]
@@ -257,8 +259,9 @@ def _cached(
     if not path.is_file():
         return None
     max_faces = int(settings.get("max_faces", 0))
+    digest = file_digest(path)
     for simplify in (False, True) if max_faces > 0 else (False,):
-        name = _cache_name(path, scale, settings, simplify)
+        name = _cache_name(path, digest, scale, settings, simplify)
         for folder in cache_dirs(path):
             if not (folder / name).is_file():
                 continue
@@ -276,7 +279,7 @@ def _decomposition(
     returns the pieces, the face count CoACD saw when simplified, and its seconds (None cached)"""
     max_faces = int(settings.get("max_faces", 0))
     simplify = 0 < max_faces < len(faces)
-    name = _cache_name(path, scale, settings, simplify)
+    name = _cache_name(path, file_digest(path), scale, settings, simplify)
     for folder in cache_dirs(path):
         if (folder / name).is_file():
             pieces, _, _ = _read(folder / name)

@@ -47,13 +47,12 @@ HAND_TYPE, OBJECT_TYPE = 2, 1
 
 @dataclass(frozen=True)
 class Drive:
-    """The servo of one finger (or of the palm): its actuator, the control that sets its target
-    past the contact, and its force cap (the generalised force along β, SI)."""
+    """The servo of one finger (or of the palm): its actuator, and the control that sets its
+    target past the contact (the cap lives in the actuator's force range)."""
 
     name: str
     actuator: int
     target: float
-    force_cap: float
 
 
 @dataclass(frozen=True)
@@ -66,7 +65,6 @@ class Scene:
     drives: tuple[Drive, ...]
     size: float  # m: diameter of the object's bounding ball
     mass: float  # kg
-    centre_of_mass: FloatArray  # (3,) m, in O at the planned pose
 
 
 def hand_frame(hand: Hand, hand_pose: FloatArray) -> FloatArray:
@@ -164,9 +162,6 @@ def build_scene(
     qpos0 = model.qpos0.copy()
     for name, value in joints.items():
         qpos0[model.jnt_qposadr[model.joint(name).id]] = value
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos0
-    mujoco.mj_kinematics(model, data)
     obj = model.body("object").id
     return Scene(
         model=model,
@@ -175,7 +170,6 @@ def build_scene(
         drives=tuple(drives),
         size=size,
         mass=float(model.body_mass[obj]),
-        centre_of_mass=np.array(data.xipos[obj]),
     )
 
 
@@ -273,11 +267,8 @@ def _add_palm(
     quarter of the object's bounding radius without one). returns the pad's body and disc"""
     import mujoco
 
-    bases = [
-        float(np.hypot(*f.chain_points(0.5 * (f.beta_lo + f.beta_hi))[0, :2]))
-        for f in hand.fingers
-        if len(f.chain_points(f.beta_lo)) > 1
-    ]
+    chains = [f.chain_points(0.5 * (f.beta_lo + f.beta_hi)) for f in hand.fingers]
+    bases = [float(np.hypot(*c[0, :2])) for c in chains if len(c) > 1]  # first moving joint
     radius = max(bases, default=0.0) or 0.25 * object_radius
     thickness = 0.5 * radius
     centre = np.array([0.0, 0.0, hand.palm_offset - 0.5 * thickness]) * scale
@@ -403,10 +394,9 @@ class _FingerTree:
                 quat=quaternion_from_matrix(rotation),
             )
             if not still:
-                unit = 1.0 if joint.kind == "revolute" else self.scale
-                kind = mujoco.mjtJoint.mjJNT_HINGE if unit == 1.0 else mujoco.mjtJoint.mjJNT_SLIDE
-                if joint.kind == "prismatic":
-                    kind = mujoco.mjtJoint.mjJNT_SLIDE
+                revolute = joint.kind == "revolute"
+                unit = 1.0 if revolute else self.scale
+                kind = mujoco.mjtJoint.mjJNT_HINGE if revolute else mujoco.mjtJoint.mjJNT_SLIDE
                 body.add_joint(name=self._name(joint), type=kind, axis=joint.axis)
                 self.moving[self._name(joint)] = (joint.gain, joint.offset, unit)
             self.nodes[path] = body
@@ -481,7 +471,7 @@ def _add_actuator(
     actuator.set_to_position(kp=servo.kp)
     actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     actuator.forcerange = [-servo.cap, servo.cap]
-    return Drive(name, index, servo.target + shift, servo.cap)
+    return Drive(name, index, servo.target + shift)
 
 
 def _compile(spec: Any, name: str) -> Any:

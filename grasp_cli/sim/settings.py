@@ -3,8 +3,7 @@ the scenario's units (the simulator works in SI, so it must know what a length a
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import dataclass
 
 from grasp_cli.errors import InputError
 from grasp_cli.scenario import Scenario
@@ -54,29 +53,14 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
     """The settings, and the units as the simulator read them (for the report)."""
     length, length_name = _unit(scn, "length", LENGTHS, "m")
     force, force_name = _unit(scn, "force", FORCES, "N")
-    sim = scn.simulation
     obj = scn.object
     density = None if obj.mass is not None else (obj.density or DEFAULT_DENSITY)
+    # the simulation section's fields are the settings' own names
     settings = SimSettings(
         length_scale=length,
         force_scale=force,
         density=density,
         mass=obj.mass,
-        hand_density=sim.hand_density,
-        timestep=sim.timestep,
-        settle=sim.settle,
-        sample_time=sim.sample_time,
-        ramp=sim.ramp,
-        hold=sim.hold,
-        closing=sim.closing,
-        preload=sim.preload,
-        displacement=sim.displacement,
-        rotation=sim.rotation,
-        finger_frequency=sim.finger_frequency,
+        **scn.simulation.model_dump(),
     )
     return settings, {"length": length_name, "force": force_name}
-
-
-def settings_entry(settings: SimSettings) -> dict[str, Any]:
-    """The settings as written into verify.json."""
-    return asdict(settings)

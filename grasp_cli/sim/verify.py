@@ -7,7 +7,7 @@ import csv
 import io
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +21,7 @@ from grasp_cli.problem import Problem, TaskSamples
 from grasp_cli.report import json_text, number, write_files
 from grasp_cli.scoring import ContactSet
 from grasp_cli.sim.scene import build_scene, hand_frame
-from grasp_cli.sim.settings import SimSettings, settings_entry
+from grasp_cli.sim.settings import SimSettings
 from grasp_cli.sim.trial import Trial, run_trial
 
 VERIFY_FORMAT = "grasp-verify/1"
@@ -170,7 +170,7 @@ def verify_document(
         "scenario": scenario,
         "grasps_file": source,
         "simulator": {"engine": "MuJoCo", "version": mujoco.__version__},
-        "settings": settings_entry(settings)
+        "settings": asdict(settings)
         | {
             "units": units,
             "object_size": number(size / scale) if size else None,
