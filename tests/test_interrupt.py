@@ -83,3 +83,40 @@ def test_an_interrupt_swallowed_by_a_finaliser_is_not_lost(monkeypatch: pytest.M
         cli._check_interrupt()
     with pytest.raises(KeyboardInterrupt):
         cli._Checked(type("Quiet", (), {"advance": lambda self, n=1: None})()).advance(1)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_long_verify_stops_when_asked(
+    bulb_plan_file: Path, tmp_path: Path, sig: signal.Signals
+) -> None:
+    """Every bulb grasp in MuJoCo (288 trials, over worker processes, about 20 s): the signal
+    stops it within a few seconds, exit 130, and no verify.json or partial file is written."""
+    out = tmp_path / "out"
+    command = [
+        sys.executable,
+        "-c",
+        "from grasp_cli.cli import main; main()",
+        "verify",
+        str(bulb_plan_file),
+        "-s",
+        str(ROOT / "scenarios" / "bulb.yaml"),
+        "-o",
+        str(out),
+        "-q",
+    ]
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    time.sleep(4.0)
+    assert process.poll() is None, "the verification finished before it could be interrupted"
+    sent = time.monotonic()
+    process.send_signal(sig)
+    _, stderr = process.communicate(timeout=60)
+    assert time.monotonic() - sent < 5.0
+    assert process.returncode == 130, stderr[-2000:]
+    assert "Traceback" not in stderr
+    assert not out.exists()
