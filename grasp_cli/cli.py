@@ -138,7 +138,7 @@ def plan_command(
             result, {k: str(v) for k, v in paths.items()}, time.perf_counter() - started
         ):
             console.print(item)
-    if verify and any(s.optimal is not None for s in result.selections.values()):
+    if verify and result.has_optimum:
         _verify(
             str(paths["plan"]),
             str(scenario),
@@ -148,8 +148,7 @@ def plan_command(
             debug=debug,
             own_task=True,
         )
-    nothing = not result.grasps or all(s.optimal is None for s in result.selections.values())
-    if nothing:
+    if not result.has_optimum:
         err.print(
             "[yellow]No feasible grasp balances any task[/] (the report says what was tried)."
         )
@@ -333,6 +332,101 @@ def _verify(
     if not quiet:
         for item in verify_summary(run.document, run.paths):
             console.print(item)
+
+
+@app.command("batch")
+def batch_command(
+    batch: Annotated[
+        Path,
+        typer.Argument(
+            help="The batch file (YAML): a template scenario and the mesh files.",
+            show_default=False,
+        ),
+    ],
+    output: Annotated[
+        Path | None,
+        typer.Option("-o", "--output", help="Folder for the results (default: grasp-out/NAME)."),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            "--workers",
+            "-w",
+            min=1,
+            help="Worker processes on this machine (default: one per core).",
+        ),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="Plan on a Dask cluster instead: its scheduler's address (tcp://HOST:8786) or "
+            "scheduler file. Workers need grasp installed and the meshes at the same paths; "
+            "results come back here.",
+        ),
+    ] = None,
+    force: Annotated[
+        bool, typer.Option("--force", help="Plan every object again, even those already done.")
+    ] = False,
+    best_only: Annotated[
+        bool,
+        typer.Option(
+            "--best-only", help="Only find each task's optimum (as grasp plan --best-only)."
+        ),
+    ] = False,
+    yes: Annotated[
+        bool,
+        typer.Option("--yes", "-y", help="Plan objects whose estimate says they are large."),
+    ] = False,
+    quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
+) -> None:
+    """Plan one hand and task set on every mesh of a folder: the template scenario with its
+    object replaced by each mesh in turn.
+
+    Writes [bold]OUT/OBJECT/[/] (plan.json and grasps.csv as grasp plan writes them, the
+    object's scenario.yaml, its record object.json) and [bold]summary.csv[/] and
+    [bold]summary.json[/] (one row per object: status, feasible grasps, each task's optimum,
+    times). Run it again to resume: objects done with the same template, settings and mesh
+    content are skipped. A mesh that fails is recorded and the rest go on. Exit status 0 when
+    every object planned, 1 when some found no grasp or failed, 2 for a bad batch file.
+
+    Example: [cyan]grasp batch parts.yaml -o out/parts[/]; on a cluster:
+    [cyan]grasp batch parts.yaml -o out/parts --scheduler tcp://head:8786[/]
+    """
+    from grasp_cli.batch.run import run_batch
+    from grasp_cli.batch.spec import load_batch
+    from grasp_cli.parallel import available_cores
+    from grasp_cli.view import BatchProgressView, batch_summary
+
+    _logging(debug, quiet)
+    console = Console()
+    with _guard(debug):
+        loaded = load_batch(batch)
+        folder = output if output is not None else Path("grasp-out") / batch.stem
+        with BatchProgressView(console, enabled=not quiet and console.is_terminal) as progress:
+            run = run_batch(
+                loaded,
+                folder,
+                workers=workers or available_cores(),
+                scheduler=scheduler,
+                force=force,
+                best_only=best_only,
+                go_on=yes,
+                progress=progress if console.is_terminal and not quiet else None,
+            )
+    if not quiet:
+        paths = {k: str(v) for k, v in run.paths.items()}
+        for item in batch_summary(run.records, run.resumed, run.seconds, paths):
+            console.print(item)
+    if run.interrupted:
+        err.print(
+            "interrupted: finished objects are in place; run the same command again to resume",
+            style="yellow",
+        )
+        raise typer.Exit(130)
+    if any(r["status"] != "planned" for r in run.records):
+        raise typer.Exit(1)
 
 
 @app.command("show")

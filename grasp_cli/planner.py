@@ -46,6 +46,11 @@ class Plan:
     timings: dict[str, float] = field(default_factory=dict)
     counts: SolverCounts = field(default_factory=SolverCounts)
 
+    @property
+    def has_optimum(self) -> bool:
+        """Some task has an optimum (a feasible grasp that balances it)."""
+        return any(s.optimal is not None for s in self.selections.values())
+
 
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each

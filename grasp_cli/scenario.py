@@ -228,6 +228,17 @@ class Decomposition(_Model):
     )
 
 
+HullVertices = Annotated[
+    int,
+    Field(
+        ge=8,
+        le=4096,
+        description="a convex hull (or piece) with more vertices is replaced by a circumscribed "
+        "one with at most this many (it contains the exact one; the distance is reported)",
+    ),
+]
+
+
 class MeshPart(_ShapeBase, _Named):
     """A triangle mesh file (STL, OBJ, PLY, GLB...), used as its convex hull or split into convex
     pieces by an approximate convex decomposition (cached). ``file`` is relative to the scenario."""
@@ -237,13 +248,7 @@ class MeshPart(_ShapeBase, _Named):
     scale: Positive = 1.0
     convex: Literal["hull", "decompose"] = "hull"
     decomposition: Decomposition = Decomposition()
-    max_vertices: int = Field(
-        128,
-        ge=8,
-        le=4096,
-        description="a convex hull (or piece) with more vertices is replaced by a circumscribed "
-        "one with at most this many (it contains the exact one; the distance is reported)",
-    )
+    max_vertices: HullVertices = 128
 
     @model_validator(mode="after")
     def _exists(self, info: ValidationInfo) -> MeshPart:
@@ -952,8 +957,8 @@ def describe_errors(
 
 
 def _data_path(loc: tuple[Any, ...], data: Any) -> tuple[tuple[Any, ...], Any]:
-    """The part of a pydantic location that exists in the data (union tags are dropped); a missing
-    field's name is kept at the end."""
+    """The part of a pydantic location that exists in the data (union tags, phrases such as
+    "chain hand", are dropped); a missing field's name is kept at the end."""
     path: list[Any] = []
     node = data
     for i, item in enumerate(loc):
@@ -962,7 +967,11 @@ def _data_path(loc: tuple[Any, ...], data: Any) -> tuple[tuple[Any, ...], Any]:
         if in_dict or in_list:
             node = node[item]
             path.append(item)
-        elif i == len(loc) - 1 and not (isinstance(node, dict) and node.get("kind") == item):
+        elif (
+            i == len(loc) - 1
+            and " " not in str(item)
+            and not (isinstance(node, dict) and node.get("kind") == item)
+        ):
             path.append(item)
     return tuple(path), node
 

@@ -1,10 +1,11 @@
-"""JSON Schemas of the scenario and grasps files, generated from the pydantic models."""
+"""JSON Schemas of the scenario, grasps and batch files, generated from the pydantic models."""
 
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
+from grasp_cli.batch.spec import BatchModel
 from grasp_cli.grasps_file import GraspsDocument
 from grasp_cli.report import json_text, write_atomic
 from grasp_cli.scenario import Scenario
@@ -18,6 +19,7 @@ def schemas() -> dict[str, dict[str, Any]]:
     for name, model, title in (
         ("scenario.schema.json", Scenario, "grasp scenario"),
         ("grasps.schema.json", GraspsDocument, "grasp grasps file"),
+        ("batch.schema.json", BatchModel, "grasp batch file"),
     ):
         schema = model.model_json_schema(by_alias=True, mode="validation")
         out[name] = {

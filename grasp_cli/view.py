@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -331,3 +332,81 @@ def _size(part: ConvexPart) -> str:
     if isinstance(part, Segment):
         return f"length {float(np.linalg.norm(part.ends[1] - part.ends[0])):.4g}"
     return ""
+
+
+class BatchProgressView:
+    """A bar over a batch's objects with the running counts (a no-op when quiet)."""
+
+    def __init__(self, console: Console, enabled: bool) -> None:
+        self._progress = (
+            Progress(
+                TextColumn("Planning objects"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[counts]}"),
+                TimeElapsedColumn(),
+                console=console,
+            )
+            if enabled
+            else None
+        )
+        self._task: TaskID | None = None
+        self._counts = {"planned": 0, "no_grasp": 0, "error": 0}
+
+    def __enter__(self) -> BatchProgressView:
+        if self._progress is not None:
+            self._progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+    def start(self, total: int, done: list[dict[str, Any]]) -> None:
+        for record in done:
+            self._counts[record["status"]] += 1
+        if self._progress is not None:
+            self._task = self._progress.add_task(
+                "objects", total=total, completed=len(done), counts=self._text()
+            )
+
+    def advance(self, record: dict[str, Any]) -> None:
+        self._counts[record["status"]] += 1
+        if self._progress is not None and self._task is not None:
+            self._progress.update(self._task, advance=1, counts=self._text())
+
+    def _text(self) -> str:
+        c = self._counts
+        failed = f"[red]{c['error']} failed[/]" if c["error"] else "0 failed"
+        return f"{c['planned']} planned · {c['no_grasp']} no grasp · {failed}"
+
+
+def batch_summary(
+    records: list[dict[str, Any]], resumed: int, seconds: float, paths: dict[str, str]
+) -> list[Table | str]:
+    """The end of ``grasp batch``: counts by status, time per phase, the failures."""
+    from grasp_cli.batch.records import PHASES, counts
+
+    found = counts(records)
+    table = Table(title=f"{len(records)} objects in {seconds:.1f} s ({resumed} already done)")
+    for col in ("status", "objects", *(f"{p} (s)" for p in PHASES)):
+        table.add_column(col, justify="left" if col == "status" else "right")
+    for status, label in (
+        ("planned", "planned"),
+        ("no_grasp", "no grasp"),
+        ("error", "[red]failed[/]"),
+        ("pending", "[yellow]not finished[/]"),
+    ):
+        if not found[status]:
+            continue
+        rows = [r for r in records if r["status"] == status]
+        times = [sum(r.get("seconds", {}).get(p, 0.0) for r in rows) for p in PHASES]
+        table.add_row(label, str(found[status]), *(f"{t:.1f}" for t in times))
+    out: list[Table | str] = [table]
+    failed = [r for r in records if r["status"] == "error"]
+    for r in failed[:MAX_ROWS]:
+        out.append(f"[red]failed[/] {r['object']} ({r['source']}): {escape(r['message'])}")
+    if len(failed) > MAX_ROWS:
+        out.append(f"… and {len(failed) - MAX_ROWS} more failures in {paths['table']}")
+    out.append("wrote " + "  ".join(paths.values()))
+    return out

@@ -38,6 +38,8 @@ def test_bad_input_gives_a_clear_error(
     elif command == "verify-scenario":  # the bulb's plan, verified against a bad scenario
         plan = request.getfixturevalue("bulb_plan_file")
         args = ["verify", str(plan), "-s", str(path), "-o", str(out)]
+    elif command == "batch":  # a bad batch file, or a bad template
+        args = ["batch", str(path), "-o", str(out)]
     else:
         args = ["score", str(path), "-s", str(BULB), "-o", str(out)]
     result = runner.invoke(app, args)

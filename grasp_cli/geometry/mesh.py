@@ -316,13 +316,23 @@ def _coacd_in_child(
 ) -> list[FloatArray]:
     """CoACD in a child process, watched: a progress line every PROGRESS_EVERY seconds, and the
     child killed if this process is interrupted (CoACD itself cannot be)."""
+    progress.info("decomposing %s (%d faces) with CoACD", path.name, count)
+    started = time.monotonic()
+    if multiprocessing.current_process().daemon:
+        # a daemonic process (a Dask worker by default) may not start children: CoACD runs here,
+        # and the worker's nanny is what stops it
+        try:
+            found = _run_coacd(vertices, faces, settings)
+        except Exception as exc:
+            raise InputError(f"CoACD failed on {path}: {type(exc).__name__}: {exc}") from None
+        pieces = _checked(found, path)
+        progress.info("decomposed %s in %.1f s (cached)", path.name, time.monotonic() - started)
+        return pieces
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
     child = context.Process(
         target=_coacd_child, args=(send, vertices, faces, settings), daemon=True
     )
-    progress.info("decomposing %s (%d faces) with CoACD", path.name, count)
-    started = time.monotonic()
     child.start()
     send.close()
     try:
@@ -348,9 +358,7 @@ def _coacd_in_child(
         receive.close()
     if status != "ok":
         raise InputError(f"CoACD failed on {path}: {result}")
-    pieces = [np.asarray(v, dtype=np.float64) for v in result]
-    if not pieces:
-        raise InputError(f"CoACD found no convex pieces in {path}; is the mesh closed?")
+    pieces = _checked(result, path)
     progress.info(
         "decomposed %s into %d pieces in %.1f s (cached)",
         path.name,
@@ -360,29 +368,40 @@ def _coacd_in_child(
     return pieces
 
 
+def _checked(pieces: list[FloatArray], path: Path) -> list[FloatArray]:
+    if not pieces:
+        raise InputError(f"CoACD found no convex pieces in {path}; is the mesh closed?")
+    return [np.asarray(v, dtype=np.float64) for v in pieces]
+
+
 def _coacd_child(send: Any, vertices: FloatArray, faces: Any, settings: dict[str, Any]) -> None:
     """The child's work: run CoACD, send back ("ok", pieces) or ("error", message)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides; it kills us on Ctrl-C
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
-        import coacd
-
-        coacd.set_log_level("error")
-        parts = coacd.run_coacd(
-            coacd.Mesh(vertices, faces),
-            threshold=settings["threshold"],
-            max_convex_hull=settings["max_hulls"],
-            preprocess_resolution=settings["resolution"],
-            mcts_iterations=settings["iterations"],
-            decimate=settings["max_vertices"] > 0,
-            max_ch_vertex=max(settings["max_vertices"], 4),
-            seed=settings["seed"],
-        )
-        send.send(("ok", [np.asarray(v, dtype=np.float64) for v, _ in parts]))
+        send.send(("ok", _run_coacd(vertices, faces, settings)))
     except Exception as exc:  # anything CoACD raises goes back as a message
         send.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
         send.close()
+
+
+def _run_coacd(vertices: FloatArray, faces: Any, settings: dict[str, Any]) -> list[FloatArray]:
+    """CoACD's pieces (their vertices) with the scenario's settings."""
+    import coacd
+
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(
+        coacd.Mesh(vertices, faces),
+        threshold=settings["threshold"],
+        max_convex_hull=settings["max_hulls"],
+        preprocess_resolution=settings["resolution"],
+        mcts_iterations=settings["iterations"],
+        decimate=settings["max_vertices"] > 0,
+        max_ch_vertex=max(settings["max_vertices"], 4),
+        seed=settings["seed"],
+    )
+    return [np.asarray(v, dtype=np.float64) for v, _ in parts]
 
 
 def _save(path: Path, pieces: list[FloatArray], faces: int, simplified: int) -> None:

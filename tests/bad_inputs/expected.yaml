@@ -216,3 +216,32 @@ mesh_scale_huge.yaml:
 mesh_flat.yaml:
   message: "the mesh's vertices lie in a plane (or on a line): it has no volume"
   file: meshes/flat.obj
+batch_unknown_key.yaml:
+  command: batch
+  message: "objects.scael: unknown key; did you mean 'scale'?"
+batch_fit_zero.yaml:
+  command: batch
+  message: 'batch_fit_zero.yaml:4:16: objects.scale.fit: Input should be greater than 0'
+batch_scale_negative.yaml:
+  command: batch
+  message: 'batch_scale_negative.yaml:4:10: objects.scale: Input should be greater than 0'
+batch_convex_unknown.yaml:
+  command: batch
+  message: "objects.convex: Input should be 'hull' or 'decompose'"
+batch_no_match.yaml:
+  command: batch
+  message: "objects.files ['meshes/**/*.nothing'] matches no file"
+batch_list.yaml:
+  command: batch
+  message: expected a mapping at the top level
+batch_template_missing.yaml:
+  command: batch
+  message: "batch_template_missing.yaml:1:11: template: the scenario"
+batch_template_invalid.yaml:
+  command: batch
+  message: 'gripper_mu_negative.yaml:43:17: friction.default.mu: Input should be greater than or equal to 0'
+  file: templates/gripper_mu_negative.yaml
+batch_template_part.yaml:
+  command: batch
+  message: 'bulb.yaml:71:11: placements[0].part: in a batch every object is one mesh part'
+  file: ../../scenarios/bulb.yaml

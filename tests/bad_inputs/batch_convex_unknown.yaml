@@ -1,0 +1,2 @@
+template: ../../scenarios/gripper.yaml
+objects: {files: meshes/cube.stl, convex: voxels}

@@ -1,0 +1,4 @@
+template: ../../scenarios/gripper.yaml
+objects:
+  files: meshes/cube.stl
+  scale: {fit: 0}

@@ -1,0 +1,1 @@
+- template: ../../scenarios/gripper.yaml

@@ -1,0 +1,2 @@
+template: no_such_template.yaml
+objects: {files: meshes/cube.stl}
