@@ -3,6 +3,7 @@ two workers, where the time goes, peak memory per worker, a resumed run.
 
     python benchmarks/batch.py                 # 200 objects, both hands (about an hour on 2 cores)
     python benchmarks/batch.py --count 30      # a quick look
+    python benchmarks/batch.py --keep DIR      # keep the objects and every run's summary.json
 
 For each hand: a first run with an empty decomposition cache (two workers), then with the cache
 warm one worker (the baseline) and two workers (--force), then the same command again (a resume:
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -71,13 +73,29 @@ def peaks(summary: dict[str, object], share: float = 0.1) -> tuple[float, float]
     return max(values[:k]), max(values[-k:])
 
 
+def keep(out: Path, name: str) -> None:
+    """Keep a run's summary beside the others (the next run replaces summary.json)."""
+    (out / f"summary-{name}.json").write_bytes((out / "summary.json").read_bytes())
+
+
+def families(summary: dict[str, object]) -> dict[str, list[dict[str, object]]]:
+    """The planned rows by object family (the folder below the objects' root)."""
+    out: dict[str, list[dict[str, object]]] = {}
+    for row in summary["rows"]:  # type: ignore[union-attr]
+        if row.get("seconds"):
+            out.setdefault(row["object"].split("__")[0], []).append(row)
+    return dict(sorted(out.items()))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=200)
     parser.add_argument("--hand", choices=["gripper", "mug"], action="append")
+    parser.add_argument("--keep", type=Path, help="work here and keep everything")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
+        folder = args.keep or Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
         objects = folder / "objects"
         make_objects(objects, args.count)
         for label, (template, size) in HANDS.items():
@@ -86,8 +104,11 @@ def main() -> None:
             batch = batch_file(folder, objects, template, size)
             out = folder / Path(template).stem
             cold, first = run(batch, out, 2)
+            keep(out, "cold")
             one, single = run(batch, out, 1, "--force")
+            keep(out, "one")
             two, double = run(batch, out, 2, "--force")
+            keep(out, "two")
             resumed, again = run(batch, out, 2)
             n = args.count
             cold_phases, warm = phases(first), phases(single)
@@ -115,6 +136,16 @@ def main() -> None:
                 f"\nWorker peak memory (2 workers, warm): {low:.0f} MiB over the first 10 % of "
                 f"objects, {high:.0f} MiB over the last 10 %."
             )
+            print("\nDecomposition with an empty cache, by family (median and largest, s):\n")
+            print("| family | objects | median | largest | pieces (median) |")
+            print("|---|---|---|---|---|")
+            for family, rows in families(first).items():
+                times = [r["seconds"]["decomposition"] for r in rows]
+                pieces = [r["pieces"] for r in rows]
+                print(
+                    f"| {family} | {len(rows)} | {statistics.median(times):.2f} | "
+                    f"{max(times):.2f} | {statistics.median(pieces):.0f} |"
+                )
             counts = double["counts"]
             print(f"Outcome: {counts}; resumed run skipped {again['resumed']} of {n}.")
             failed = [r for r in double["rows"] if r["status"] == "error"]  # type: ignore[union-attr]

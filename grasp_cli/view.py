@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from types import TracebackType
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 from rich.console import Console
@@ -38,25 +38,18 @@ _PHASES = {
 }
 
 
-class ProgressView:
-    """Rich progress bars, one per planner phase (a no-op when quiet)."""
+class _Bars:
+    """A rich Progress that is started and stopped with the view (nothing at all when quiet)."""
 
-    def __init__(self, console: Console, enabled: bool) -> None:
+    def __init__(self, console: Console, enabled: bool, *columns: Any) -> None:
         self._progress = (
-            Progress(
-                TextColumn("{task.description:<24}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=console,
-                transient=False,
-            )
+            Progress(*columns, TimeElapsedColumn(), console=console, transient=False)
             if enabled
             else None
         )
         self._task: TaskID | None = None
 
-    def __enter__(self) -> ProgressView:
+    def __enter__(self) -> Self:
         if self._progress is not None:
             self._progress.start()
         return self
@@ -69,6 +62,19 @@ class ProgressView:
     ) -> None:
         if self._progress is not None:
             self._progress.stop()
+
+
+class ProgressView(_Bars):
+    """Rich progress bars, one per planner phase (a no-op when quiet)."""
+
+    def __init__(self, console: Console, enabled: bool) -> None:
+        super().__init__(
+            console,
+            enabled,
+            TextColumn("{task.description:<24}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+        )
 
     def start(self, phase: str, total: int) -> None:
         if self._progress is not None:
@@ -334,33 +340,19 @@ def _size(part: ConvexPart) -> str:
     return ""
 
 
-class BatchProgressView:
+class BatchProgressView(_Bars):
     """A bar over a batch's objects with the running counts (a no-op when quiet)."""
 
     def __init__(self, console: Console, enabled: bool) -> None:
-        self._progress = (
-            Progress(
-                TextColumn("Planning objects"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn("{task.fields[counts]}"),
-                TimeElapsedColumn(),
-                console=console,
-            )
-            if enabled
-            else None
+        super().__init__(
+            console,
+            enabled,
+            TextColumn("Planning objects"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[counts]}"),
         )
-        self._task: TaskID | None = None
         self._counts = {"planned": 0, "no_grasp": 0, "error": 0}
-
-    def __enter__(self) -> BatchProgressView:
-        if self._progress is not None:
-            self._progress.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._progress is not None:
-            self._progress.stop()
 
     def start(self, total: int, done: list[dict[str, Any]]) -> None:
         for record in done:
