@@ -77,6 +77,51 @@ def bench_quality() -> None:
     )
 
 
+def bench_exact() -> None:
+    """A 500-sample exact-cone Q of one grasp (the bulb's optimum for task a) against the LP
+    path: the 10-edge pyramid with basis reuse, and the 720-edge pyramid that stood in for the
+    cone before; and the cone program rebuilt for every sample (no in-place update)."""
+    from grasp_cli.conic import ConicProgram
+    from grasp_cli.contact import EXACT, Friction, edge_wrenches
+    from grasp_cli.planner import plan
+    from grasp_cli.problem import build_problem
+    from grasp_cli.quality import SigmaProgram, task_quality
+    from grasp_cli.scenario import load_scenario
+
+    problem = build_problem(load_scenario(BULB))
+    result = plan(problem, workers=1)
+    g = result.grasps[result.selections["a"].optimal]
+    w = problem.tasks[0].wrenches
+    base = problem.friction.of(g.bodies)
+    c = len(base.mu)
+
+    def edged(count: int) -> Friction:
+        return Friction(base.mu, base.force_limit, (count,) * c, base.bodies, base.torsions)
+
+    args = (g.points, g.normals, g.tangents)
+
+    def pyramid(count: int) -> Callable[[], float]:
+        return lambda: task_quality(SigmaProgram(edge_wrenches(*args, edged(count))), w).quality
+
+    def cone() -> float:
+        return task_quality(ConicProgram(*args, edged(EXACT)), w).quality
+
+    def rebuilt() -> float:
+        return max(ConicProgram(*args, edged(EXACT)).sigmas(wk[None])[0] for wk in w)
+
+    times = {
+        "LP, 10 edges (shipped)": median_time(pyramid(10), 15),
+        "LP, 720 edges": median_time(pyramid(720), 3),
+        "cone program (edges: exact)": median_time(cone, 5),
+        "cone program rebuilt per sample": median_time(rebuilt, 3),
+    }
+    values = {"10": pyramid(10)(), "720": pyramid(720)(), "exact": cone(), "rebuilt": rebuilt()}
+    print(f"exact cones, one grasp, {len(w)} samples (median s, and × the 10-edge LP):")
+    for name, t in times.items():
+        print(f"  {name:34s} {t:8.4f} s  {t / times['LP, 10 edges (shipped)']:7.1f}×")
+    print("  Q: " + ", ".join(f"{k} {v:.6f}" for k, v in values.items()))
+
+
 def bench_search() -> None:
     from scipy.optimize import brentq
 
@@ -418,6 +463,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     bench_quality()
+    bench_exact()
     bench_search()
     bench_plans()
     bench_pairs()

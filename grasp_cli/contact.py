@@ -22,6 +22,9 @@ import numpy as np
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 
+#: the edge count that stands for an exact friction cone (``edges: exact``; see conic.py)
+EXACT = 0
+
 
 @dataclass(frozen=True)
 class Friction:
@@ -29,7 +32,7 @@ class Friction:
 
     mu: FloatArray  # (c,)
     force_limit: FloatArray  # (c,)
-    edges: tuple[int, ...]  # (c,)
+    edges: tuple[int, ...]  # (c,) pyramid edges, or EXACT
     bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
     torsion: FloatArray | None = None  # (c,) soft contacts' torsion lengths (0: a point contact)
 
@@ -39,14 +42,22 @@ class Friction:
 
     def of(self, bodies: tuple[str, ...]) -> Friction:
         """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
-        rows = [self.bodies.index(b) for b in bodies]
+        return self.rows(np.array([self.bodies.index(b) for b in bodies], dtype=np.intp))
+
+    def rows(self, rows: IntArray) -> Friction:
+        """The entries at ``rows``, in that order."""
         return Friction(
             self.mu[rows],
             self.force_limit[rows],
             tuple(self.edges[i] for i in rows),
-            bodies,
+            tuple(self.bodies[i] for i in rows) if self.bodies else (),
             self.torsions[rows],
         )
+
+    @property
+    def exact(self) -> bool:
+        """Some contact has an exact friction cone (``edges: exact``)."""
+        return EXACT in self.edges
 
 
 @dataclass(frozen=True)

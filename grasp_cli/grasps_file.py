@@ -26,7 +26,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.scenario import Scenario, describe_errors
+from grasp_cli.scenario import Edges, Scenario, describe_errors
 from grasp_cli.yaml_source import load_yaml_with_marks
 
 Vec3 = tuple[float, float, float]
@@ -46,7 +46,7 @@ class ContactRecord(_Model):
     part: str | None = None
     mu: float | None = Field(None, ge=0)
     force_limit: float | None = Field(None, gt=0)
-    edges: int | None = Field(None, ge=3)
+    edges: Edges | None = Field(None, description="pyramid edges, or exact (the true cone)")
 
     @model_validator(mode="after")
     def _finite_unit(self) -> ContactRecord:

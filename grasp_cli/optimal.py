@@ -17,7 +17,7 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
 from grasp_cli.quality import (
     INFEASIBLE,
-    SigmaProgram,
+    Program,
     TaskQuality,
     task_quality,
     unbalanced_reason,
@@ -45,7 +45,7 @@ def best_of(qualities: Sequence[float]) -> int | None:
 
 
 def select_pruned(
-    programs: Sequence[SigmaProgram],
+    programs: Sequence[Program],
     wrenches: FloatArray,
     advance: Callable[[], None] | None = None,
 ) -> Selection:

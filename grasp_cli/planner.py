@@ -8,12 +8,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from grasp_cli.contact import edge_wrenches
 from grasp_cli.feasible import Grasp, SearchStats, search
 from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.problem import Problem
-from grasp_cli.quality import SigmaProgram, SolverCounts, TaskQuality, task_quality
+from grasp_cli.quality import Program, SolverCounts, TaskQuality, program_for, task_quality
 
 log = logging.getLogger(__name__)
 
@@ -52,12 +51,11 @@ class Plan:
         return any(s.optimal is not None for s in self.selections.values())
 
 
-def make_programs(problem: Problem, grasps: list[Grasp]) -> list[SigmaProgram]:
+def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
     grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
     return [
-        SigmaProgram(edge_wrenches(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)))
-        for g in grasps
+        program_for(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps
     ]
 
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import Friction
+from grasp_cli.contact import EXACT, Friction
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.mesh import MeshReport, convex_pieces
 from grasp_cli.geometry.parts import (
@@ -34,6 +34,7 @@ from grasp_cli.placement import (
     with_standoff,
 )
 from grasp_cli.scenario import (
+    NO_CONE,
     Axis,
     BallTip,
     BoxShape,
@@ -369,7 +370,15 @@ def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
         raise InputError(
             f"{scn.where('friction', 'contacts', body)}a soft contact needs torsion > 0"
         )
-    return float(mu), float(pick("force_limit")), int(pick("edges")), float(torsion)
+    edges = pick("edges")
+    if model == "frictionless" and edges == "exact":
+        raise InputError(f"{scn.where('friction', 'contacts', body)}{NO_CONE}")
+    return float(mu), float(pick("force_limit")), edge_count(edges), float(torsion)
+
+
+def edge_count(edges: int | str) -> int:
+    """A pyramid's edge count, or EXACT for ``edges: exact``."""
+    return EXACT if edges == "exact" else int(edges)
 
 
 def _friction(scn: Scenario) -> Friction:

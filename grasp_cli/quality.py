@@ -19,14 +19,15 @@ HiGHS (warm-started from its last basis) is called only for samples no known bas
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import highspy
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
-from grasp_cli.contact import EdgeWrenches
+from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
 from grasp_cli.errors import SolverError
 from grasp_cli.tolerances import tol
 
@@ -124,7 +125,7 @@ class SolverCounts:
         )
 
     @staticmethod
-    def of(programs: list[SigmaProgram]) -> SolverCounts:
+    def of(programs: Sequence[Program]) -> SolverCounts:
         return sum(
             (SolverCounts(p.lp_solves, p.pivots, p.basis_checks) for p in programs),
             SolverCounts(),
@@ -135,6 +136,7 @@ class SigmaProgram:
     """σ_min for one grasp and any number of wrenches, reusing optimal bases."""
 
     def __init__(self, edges: EdgeWrenches) -> None:
+        self.edges = edges
         self.a = constraint_matrix(edges)
         self.contacts = edges.contacts
         self.diagnosis = edges.diagnosis
@@ -222,6 +224,15 @@ class SigmaProgram:
             return sigma, np.zeros(n)
         values = np.asarray(self._model().getSolution().col_value, dtype=np.float64)
         return sigma, np.maximum(values[:n], 0.0)
+
+    def contact_forces(self, rhs: FloatArray) -> tuple[float, FloatArray]:
+        """σ_min and the contact forces (object frame) of one optimal solution for one
+        right-hand side (−w). rhs : (6,) -> σ, forces (c, 3); zero forces when infeasible"""
+        sigma, weights = self.solve_with_weights(rhs)
+        forces = np.zeros((self.contacts, 3))
+        owner = self.edges.owner.astype(np.intp)
+        np.add.at(forces, owner, self.edges.matrix[:3].T * weights[:, None])
+        return sigma, forces
 
     def _keep_basis(self, basis: highspy.HighsBasis) -> None:
         kb = highspy.HighsBasisStatus.kBasic
@@ -323,6 +334,34 @@ class SigmaProgram:
         return pending
 
 
+class Program(Protocol):
+    """What scoring needs of a grasp's σ_min program: the LP (pyramids) or the cone program."""
+
+    contacts: int
+    diagnosis: str | None
+    lp_solves: int
+    pivots: int
+    basis_checks: int
+
+    def sigmas(self, wrenches: FloatArray, stop_at_infeasible: bool = True) -> FloatArray: ...
+
+    def contact_forces(self, rhs: FloatArray) -> tuple[float, FloatArray]: ...
+
+    def release(self) -> None: ...
+
+
+def program_for(
+    points: FloatArray, normals: FloatArray, hints: FloatArray, friction: Friction
+) -> Program:
+    """The σ_min program of a grasp: the LP over pyramid edges, or, when some contact has an
+    exact friction cone, the second-order cone program (conic.py)."""
+    if friction.exact:
+        from grasp_cli.conic import ConicProgram
+
+        return ConicProgram(points, normals, hints, friction)
+    return SigmaProgram(edge_wrenches(points, normals, hints, friction))
+
+
 @dataclass(frozen=True)
 class TaskQuality:
     """Quality of one grasp for one task: Q, the sample where σ peaks, and σ per sample."""
@@ -343,7 +382,7 @@ def unbalanced_reason(sample: int, diagnosis: str | None) -> str:
     return f"{why} ({diagnosis})" if diagnosis else why
 
 
-def task_quality(program: SigmaProgram, wrenches: FloatArray) -> TaskQuality:
+def task_quality(program: Program, wrenches: FloatArray) -> TaskQuality:
     """Q = max over samples of σ_min, or −1 (with the first infeasible sample as the peak and the
     reason), or NaN with the reason when the solver failed."""
     try:

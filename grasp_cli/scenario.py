@@ -544,10 +544,36 @@ def _soft_needs_torsion(model: str | None, torsion: float | None) -> None:
         raise ValueError("a soft contact needs torsion > 0 (a length: |τ| ≤ torsion · f_n)")
 
 
+#: the message for ``edges: exact`` on a contact without a friction cone
+NO_CONE = (
+    "edges: exact needs a friction cone, and a frictionless contact has none (it carries a "
+    "normal force only): give edges a number, or choose the point or soft model"
+)
+
+
+def _exact_needs_a_cone(model: str | None, edges: int | str | None) -> None:
+    if model == "frictionless" and edges == "exact":
+        raise ValueError(NO_CONE)
+
+
+def _edges_kind(value: Any) -> str:
+    return "the word exact" if isinstance(value, str) else "a number of edges"
+
+
+Edges = Annotated[
+    Annotated[int, Field(ge=3), Tag("a number of edges")]
+    | Annotated[Literal["exact"], Tag("the word exact")],
+    Discriminator(_edges_kind),
+]
+
+
 class FrictionParams(_Model):
     mu: NonNegative = Field(description="Coulomb friction coefficient")
     force_limit: Positive = Field(description="upper bound f_U on the normal force")
-    edges: int = Field(ge=3, description="edges l of the inscribed friction pyramid")
+    edges: Edges = Field(
+        description="edges l of the inscribed friction pyramid, or exact: the true cone (a "
+        "second-order cone program)"
+    )
     model: ContactKind = Field(
         "point",
         description="point (Coulomb friction), frictionless (normal force only) or soft (also "
@@ -558,13 +584,14 @@ class FrictionParams(_Model):
     @model_validator(mode="after")
     def _torsion(self) -> FrictionParams:
         _soft_needs_torsion(self.model, self.torsion)
+        _exact_needs_a_cone(self.model, self.edges)
         return self
 
 
 class FrictionOverride(_Model):
     mu: NonNegative | None = None
     force_limit: Positive | None = None
-    edges: int | None = Field(None, ge=3)
+    edges: Edges | None = None
     model: ContactKind | None = None
     torsion: NonNegative | None = None
 

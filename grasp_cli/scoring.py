@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
+from grasp_cli.contact import Friction
 from grasp_cli.grasps_file import GraspRecord
-from grasp_cli.problem import TaskSamples, contact_params
-from grasp_cli.quality import SigmaProgram, task_quality
+from grasp_cli.problem import TaskSamples, contact_params, edge_count
+from grasp_cli.quality import Program, program_for, task_quality
 from grasp_cli.scenario import Scenario
 
 #: a contact limits the grasp when its load is within this fraction of σ
@@ -62,7 +62,7 @@ def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
             base = contact_params(scn, c.body or "")
             mu.append(base[0] if c.mu is None else c.mu)
             limit.append(base[1] if c.force_limit is None else c.force_limit)
-            edges.append(base[2] if c.edges is None else int(c.edges))
+            edges.append(base[2] if c.edges is None else edge_count(c.edges))
             torsion.append(base[3])
             bodies.append(c.body or f"contact {k + 1}")
         normals = np.array([c.normal for c in record.contacts], dtype=np.float64)
@@ -88,13 +88,8 @@ def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
     return out
 
 
-def _peak_detail(
-    program: SigmaProgram, edges: EdgeWrenches, grasp: ContactSet, task: TaskSamples, peak: int
-) -> PeakDetail:
-    sigma, weights = program.solve_with_weights(-task.wrenches[peak])
-    c = edges.contacts
-    forces = np.zeros((c, 3))
-    np.add.at(forces, edges.owner.astype(np.intp), edges.matrix[:3].T * weights[:, None])
+def _peak_detail(program: Program, grasp: ContactSet, task: TaskSamples, peak: int) -> PeakDetail:
+    sigma, forces = program.contact_forces(-task.wrenches[peak])
     normal_forces = np.einsum("ij,ij->i", forces, grasp.normals)
     loads = normal_forces / grasp.friction.force_limit
     limiting = tuple(
@@ -110,8 +105,7 @@ def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> l
     """Every grasp's quality for every task; with ``detail``, the forces at each peak."""
     out = []
     for grasp in grasps:
-        edges = edge_wrenches(grasp.points, grasp.normals, grasp.tangents, grasp.friction)
-        program = SigmaProgram(edges)
+        program = program_for(grasp.points, grasp.normals, grasp.tangents, grasp.friction)
         result = Scored(grasp.id)
         for task in tasks:
             q = task_quality(program, task.wrenches)
@@ -120,7 +114,7 @@ def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> l
             if q.reason:
                 result.notes[task.name] = q.reason
             if detail and q.balanced:
-                result.detail[task.name] = _peak_detail(program, edges, grasp, task, q.peak)
+                result.detail[task.name] = _peak_detail(program, grasp, task, q.peak)
         out.append(result)
     return out
 

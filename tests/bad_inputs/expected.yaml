@@ -245,3 +245,9 @@ batch_template_part.yaml:
   command: batch
   message: 'bulb.yaml:71:11: placements[0].part: in a batch every object is one mesh part'
   file: ../../scenarios/bulb.yaml
+exact_frictionless.yaml:
+  message: 'exact_frictionless.yaml:67:12: friction.default: edges: exact needs a friction cone, and a frictionless contact has none'
+exact_frictionless_palm.yaml:
+  message: 'exact_frictionless_palm.yaml:69:11: friction.contacts.palm: edges: exact needs a friction cone'
+edges_not_exact.yaml:
+  message: "edges_not_exact.yaml:67:46: friction.default.edges: Input should be 'exact' (found 'exactly')"
