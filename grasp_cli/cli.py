@@ -32,6 +32,25 @@ app = typer.Typer(
 err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap them
 
 
+#: the classic metrics (metrics.METRICS), named here so that --help needs no numerical import
+METRIC_HELP = (
+    "Also compute this classic metric for every grasp (repeatable): epsilon_l1 (Ferrari–Canny ε: "
+    "the largest ball about the origin in the hull of unit contact forces' wrenches), volume (of "
+    "that grasp wrench space), min_singular (of the grasp matrix). In plan.json / score.json "
+    "under metrics, and as metric_NAME columns."
+)
+MetricOption = Annotated[list[str] | None, typer.Option("--metric", "-m", help=METRIC_HELP)]
+TorqueOption = Annotated[
+    float | None,
+    typer.Option(
+        "--torque-length",
+        min=0.0,
+        help="The metrics' torque scale, a length: moments are divided by it (default: the "
+        "largest distance from the object frame's origin to the object; stated in the report).",
+    ),
+]
+
+
 def _print_version(value: bool) -> None:
     """--version: acts while the options are parsed, so no command is needed."""
     if value:
@@ -96,6 +115,8 @@ def plan_command(
             "(over 10 min) or need much memory (over 8 GiB).",
         ),
     ] = False,
+    metric: MetricOption = None,
+    torque_length: TorqueOption = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -124,7 +145,13 @@ def plan_command(
         problem = build_problem(scn, coupling_tolerance)
         budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
-            result = plan(problem, best_only=best_only, progress=_Checked(progress))
+            result = plan(
+                problem,
+                best_only=best_only,
+                progress=_Checked(progress),
+                metrics=tuple(metric or ()),
+                torque_length=torque_length,
+            )
         folder = output if output is not None else Path("grasp-out") / scn.name
         _check_interrupt()
         paths = write_plan(result, folder)
@@ -193,6 +220,8 @@ def score_command(
             "-o", "--output", help="Folder for score.json and score.csv (default: grasp-out/NAME)."
         ),
     ] = None,
+    metric: MetricOption = None,
+    torque_length: TorqueOption = None,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -215,6 +244,8 @@ def score_command(
             detail,
             force,
             None if output is None else str(output),
+            tuple(metric or ()),
+            torque_length,
         )
     for warning in run.warnings:
         err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)

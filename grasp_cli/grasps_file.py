@@ -74,6 +74,9 @@ class GraspRecord(_Model):
     )
     quality: dict[str, float | None] = Field(default_factory=dict)
     lower_bound: dict[str, float] = Field(default_factory=dict)
+    metrics: dict[str, float] = Field(
+        default_factory=dict, description="classic metrics of a plan (grasp plan --metric)"
+    )
     notes: dict[str, str] = Field(
         default_factory=dict, description="why a quality is -1 or missing"
     )

@@ -44,6 +44,8 @@ class Plan:
     best_only: bool
     timings: dict[str, float] = field(default_factory=dict)
     counts: SolverCounts = field(default_factory=SolverCounts)
+    metrics: list[dict[str, float]] = field(default_factory=list)  # per grasp, when asked for
+    torque_length: float | None = None  # the metrics' torque scale
 
     @property
     def has_optimum(self) -> bool:
@@ -158,11 +160,15 @@ def plan(
     best_only: bool = False,
     progress: Progress | None = None,
     workers: int | None = None,
+    metrics: tuple[str, ...] = (),
+    torque_length: float | None = None,
 ) -> Plan:
     """Search, score and select.
 
-    best_only : prune grasps that cannot be optimal (sequential by nature: one process)
-    workers   : processes for scoring; None chooses by the amount of work and the cores
+    best_only     : prune grasps that cannot be optimal (sequential by nature: one process)
+    workers       : processes for scoring; None chooses by the amount of work and the cores
+    metrics       : classic metrics to compute for every grasp (metrics.METRICS)
+    torque_length : their torque scale; None: the largest distance from the origin to the object
     """
     progress = progress or _Silent()
     timings: dict[str, float] = {}
@@ -196,6 +202,19 @@ def plan(
     else:
         selections, counts = score_all(problem, grasps, workers, progress)
     timings["quality"] = time.perf_counter() - t1
+    per_grasp: list[dict[str, float]] = []
+    if metrics:
+        from grasp_cli import metrics as classic
+
+        t2 = time.perf_counter()
+        if torque_length is None:
+            torque_length = classic.torque_length(problem.object)
+        per_grasp = classic.metrics_of(
+            [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
+            metrics,
+            torque_length,
+        )
+        timings["metrics"] = time.perf_counter() - t2
     return Plan(
         problem=problem,
         grasps=grasps,
@@ -204,4 +223,6 @@ def plan(
         best_only=best_only,
         timings=timings,
         counts=counts,
+        metrics=per_grasp,
+        torque_length=torque_length if metrics else None,
     )

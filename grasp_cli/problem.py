@@ -387,8 +387,11 @@ def _friction(scn: Scenario) -> Friction:
     return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
 
 
-def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
-    """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
+def build_object(
+    scn: Scenario,
+) -> tuple[UnionObject, dict[str, list[int]], dict[str, MeshReport]]:
+    """The object's convex parts; each scenario part's indices among them; what became of each
+    mesh part."""
     parts: list[ConvexPart] = []
     groups: dict[str, list[int]] = {}
     meshes: dict[str, MeshReport] = {}
@@ -398,7 +401,12 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         parts += made
         if report is not None:
             meshes[model.name] = report
-    obj = UnionObject(tuple(parts))
+    return UnionObject(tuple(parts)), groups, meshes
+
+
+def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
+    """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
+    obj, groups, meshes = build_object(scn)
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),

@@ -62,6 +62,8 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             entry["lower_bound"] = bounds
         if notes:
             entry["notes"] = notes
+        if plan.metrics:
+            entry["metrics"] = {k: number(v) for k, v in plan.metrics[index].items()}
         grasps.append(entry)
     tasks = {}
     for samples in problem.tasks:
@@ -83,6 +85,8 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         "best_only": plan.best_only,
         "collision_tolerance": number(problem.hand.collision_tolerance),
     }
+    if plan.torque_length is not None:
+        settings["metrics"] = metrics_settings(plan.torque_length)
     if problem.meshes:  # what each mesh part became: its size, pieces, the hull reduction's error
         settings["meshes"] = {
             name: {k: number(v) if isinstance(v, float) else v for k, v in report.entry().items()}
@@ -105,6 +109,17 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         "tasks": tasks,
         "grasps": grasps,
     }
+
+
+def metrics_settings(length: float) -> dict[str, Any]:
+    """How the classic metrics were computed (their torque scale), for a report."""
+    from grasp_cli.metrics import EXACT_EDGES
+
+    return {"torque_length": number(length), "edges_for_exact_cones": EXACT_EDGES}
+
+
+def _metric_names(grasps: list[dict[str, Any]]) -> list[str]:
+    return list(grasps[0].get("metrics", {})) if grasps else []
 
 
 def pose_entry(matrix: FloatArray) -> dict[str, list[float]]:
@@ -157,6 +172,8 @@ def grasps_table(document: dict[str, Any]) -> str:
     ]
     if pruned:
         header += [f"lower_bound_{t}" for t in tasks]
+    metrics = _metric_names(grasps)
+    header += [f"metric_{m}" for m in metrics]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
@@ -169,6 +186,7 @@ def grasps_table(document: dict[str, Any]) -> str:
         row += [_cell(g["quality"][t]) for t in tasks]
         if pruned:
             row += [_cell(g.get("lower_bound", {}).get(t)) for t in tasks]
+        row += [_cell(g["metrics"][m]) for m in metrics]
         writer.writerow(row)
     return buffer.getvalue()
 
@@ -254,6 +272,7 @@ def score_document(
     scenario: dict[str, str],
     source: str,
     bodies: dict[int | str, tuple[str, ...]],
+    torque_length: float | None = None,
 ) -> dict[str, Any]:
     """The content of ``score.json``."""
     from grasp_cli.optimal import best_of
@@ -273,6 +292,8 @@ def score_document(
             "id": s.id,
             "quality": {k: number(v) for k, v in s.quality.items()},
         }
+        if s.metrics:
+            entry["metrics"] = {k: number(v) for k, v in s.metrics.items()}
         if s.detail:
             entry["detail"] = {
                 name: {
@@ -295,14 +316,17 @@ def score_document(
                 for name, d in s.detail.items()
             }
         grasps.append(entry)
-    return {
+    document: dict[str, Any] = {
         "format": SCORE_FORMAT,
         "generator": f"grasp {__version__}",
         "scenario": scenario,
         "grasps_file": source,
         "tasks": summary,
-        "grasps": grasps,
     }
+    if torque_length is not None:
+        document["metrics"] = metrics_settings(torque_length)
+    document["grasps"] = grasps
+    return document
 
 
 def score_table(document: dict[str, Any]) -> str:
@@ -310,9 +334,11 @@ def score_table(document: dict[str, Any]) -> str:
     tasks = list(document["tasks"])
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["id", *(f"quality_{t}" for t in tasks)])
+    metrics = _metric_names(document["grasps"])
+    writer.writerow(["id", *(f"quality_{t}" for t in tasks), *(f"metric_{m}" for m in metrics)])
     for g in document["grasps"]:
-        writer.writerow([g["id"], *(_cell(g["quality"][t]) for t in tasks)])
+        qualities = [_cell(g["quality"][t]) for t in tasks]
+        writer.writerow([g["id"], *qualities, *(_cell(g["metrics"][m]) for m in metrics)])
     return buffer.getvalue()
 
 

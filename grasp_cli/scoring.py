@@ -51,6 +51,7 @@ class Scored:
     sigma: dict[str, FloatArray] = field(default_factory=dict)
     detail: dict[str, PeakDetail] = field(default_factory=dict)
     notes: dict[str, str] = field(default_factory=dict)  # why a quality is −1 or missing
+    metrics: dict[str, float] = field(default_factory=dict)  # classic metrics, when asked for
 
 
 def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
@@ -137,6 +138,8 @@ def score_file(
     detail: bool,
     force: bool,
     output: str | None,
+    metrics: tuple[str, ...] = (),
+    torque_length: float | None = None,
 ) -> ScoreRun:
     """Load, check, score and write: the whole of ``grasp score``."""
     from pathlib import Path
@@ -153,12 +156,24 @@ def score_file(
     records = select_grasps(doc, grasps_path, optimal_only, grasp_ids)
     sets = contact_sets(records, scn)
     scored = score(sets, chosen_tasks, detail)
+    if metrics:
+        from grasp_cli import metrics as classic
+        from grasp_cli.problem import build_object
+
+        if torque_length is None:
+            torque_length = classic.torque_length(build_object(scn)[0])
+        values = classic.metrics_of(
+            [(s.points, s.normals, s.tangents, s.friction) for s in sets], metrics, torque_length
+        )
+        for result, found in zip(scored, values, strict=True):
+            result.metrics = found
     document = score_document(
         scored,
         chosen_tasks,
         {"name": scn.name, "fingerprint": scn.fingerprint()},
         Path(grasps_path).name,
         {s.id: s.bodies for s in sets},
+        torque_length if metrics else None,
     )
     folder = Path(output) if output else Path("grasp-out") / scn.name
     paths = write_score(document, folder)
