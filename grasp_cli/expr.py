@@ -269,3 +269,117 @@ def evaluate_constant(text: str, constants: Mapping[str, float] | None = None) -
     if not math.isfinite(value):
         raise ExpressionError(f"evaluates to {value}, not a finite number", text, 0)
     return value
+
+
+# --- derivatives -------------------------------------------------------------------------------
+
+_ZERO, _ONE = Node("num", value=0.0), Node("num", value=1.0)
+
+
+def _num(value: float) -> Node:
+    return Node("num", value=value)
+
+
+def _add(a: Node, b: Node) -> Node:
+    if a == _ZERO:
+        return b
+    if b == _ZERO:
+        return a
+    return Node("+", args=(a, b))
+
+
+def _sub(a: Node, b: Node) -> Node:
+    if b == _ZERO:
+        return a
+    return Node("neg", args=(b,)) if a == _ZERO else Node("-", args=(a, b))
+
+
+def _mul(a: Node, b: Node) -> Node:
+    if _ZERO in (a, b):
+        return _ZERO
+    if a == _ONE:
+        return b
+    return a if b == _ONE else Node("*", args=(a, b))
+
+
+def _div(a: Node, b: Node) -> Node:
+    return _ZERO if a == _ZERO else Node("/", args=(a, b))
+
+
+def _call(name: str, *args: Node) -> Node:
+    return Node("call", name=name, args=args)
+
+
+def _derivative(node: Node, var: str) -> Node:
+    """d node / d var, as a new tree (constant sub-trees give 0)."""
+    if node.op == "num":
+        return _ZERO
+    if node.op == "var":
+        return _ONE if node.name == var else _ZERO
+    if node.op == "neg":
+        inner = _derivative(node.args[0], var)
+        return _ZERO if inner == _ZERO else Node("neg", args=(inner,))
+    if node.op in ("+", "-"):
+        a, b = (_derivative(x, var) for x in node.args)
+        return _add(a, b) if node.op == "+" else _sub(a, b)
+    if node.op == "*":
+        (u, v), (du, dv) = node.args, [_derivative(x, var) for x in node.args]
+        return _add(_mul(du, v), _mul(u, dv))
+    if node.op == "/":
+        (u, v), (du, dv) = node.args, [_derivative(x, var) for x in node.args]
+        return _div(_sub(_mul(du, v), _mul(u, dv)), Node("**", args=(v, _num(2.0))))
+    if node.op == "**":
+        (u, v), (du, dv) = node.args, [_derivative(x, var) for x in node.args]
+        if dv == _ZERO:  # u^c: c u^(c−1) u'
+            return _mul(_mul(v, Node("**", args=(u, _sub(v, _ONE)))), du)
+        # u^v (v' log u + v u' / u)
+        return _mul(node, _add(_mul(dv, _call("log", u)), _div(_mul(v, du), u)))
+    return _call_derivative(node, var)
+
+
+def _call_derivative(node: Node, var: str) -> Node:
+    """The chain rule through the grammar's functions."""
+    args = node.args
+    grads = [_derivative(a, var) for a in args]
+    if all(g == _ZERO for g in grads):
+        return _ZERO
+    u, du = args[0], grads[0]
+    square = Node("**", args=(u, _num(2.0)))
+    one_minus = Node("-", args=(_ONE, square))
+    outer = {
+        "sin": lambda: _call("cos", u),
+        "cos": lambda: Node("neg", args=(_call("sin", u),)),
+        "tan": lambda: _add(_ONE, Node("**", args=(_call("tan", u), _num(2.0)))),
+        "asin": lambda: _div(_ONE, _call("sqrt", one_minus)),
+        "acos": lambda: Node("neg", args=(_div(_ONE, _call("sqrt", one_minus)),)),
+        "atan": lambda: _div(_ONE, _add(_ONE, square)),
+        "sinh": lambda: _call("cosh", u),
+        "cosh": lambda: _call("sinh", u),
+        "tanh": lambda: _sub(_ONE, Node("**", args=(_call("tanh", u), _num(2.0)))),
+        "exp": lambda: node,
+        "log": lambda: _div(_ONE, u),
+        "sqrt": lambda: _div(_num(0.5), node),
+        "abs": lambda: _call("sign", u),
+        "sign": lambda: _ZERO,  # piecewise constant (its jump has no derivative)
+        "floor": lambda: _ZERO,
+    }
+    if node.name in outer:
+        return _mul(outer[node.name](), du)
+    v, dv = args[1], grads[1]
+    if node.name == "atan2":  # atan2(y, x)' = (x y' − y x') / (x² + y²)
+        top = _sub(_mul(v, du), _mul(u, dv))
+        return _div(top, _add(square, Node("**", args=(v, _num(2.0)))))
+    # min and max: the derivative of the smaller (larger) argument, by sign(u − v)
+    half = _num(0.5)
+    mean = _mul(half, _add(du, dv))
+    jump = _mul(_mul(half, _call("sign", Node("-", args=(u, v)))), _sub(du, dv))
+    return _sub(mean, jump) if node.name == "min" else _add(mean, jump)
+
+
+def derivative(expression: Expression, var: str = "t") -> Expression:
+    """The exact derivative of ``expression`` with respect to ``var`` (symbolic, by the chain
+    rule; where a function has a kink or a jump, the one-sided value its sign picks)."""
+    root = _derivative(expression.root, var)
+    return Expression(
+        text=f"d/d{var}({expression.text})", root=root, variables=expression.variables
+    )

@@ -45,6 +45,7 @@ from grasp_cli.scenario import (
     FrustumShape,
     JointModel,
     MeshPart,
+    MotionTask,
     NormalPlacement,
     Part,
     Scenario,
@@ -60,7 +61,7 @@ class TaskSamples:
     """A task as the wrenches that must all be balanced: time samples or polytope vertices."""
 
     name: str
-    kind: str  # "trajectory" or "box"
+    kind: str  # "trajectory", "box" or "motion"
     wrenches: FloatArray  # (K, 6) in O: forces, then moments about O's origin
     times: FloatArray | None  # (K,) for trajectories
     gravity: FloatArray | None = None  # (3,) m/s²: the wrenches include the weight under it
@@ -323,6 +324,9 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
     """The scenario's tasks as the wrenches to balance."""
     out = []
     for task in scn.tasks:
+        if isinstance(task, MotionTask):
+            out.append(_motion_samples(scn, task))
+            continue
         gravity = None if task.gravity is None else np.array(task.gravity, dtype=np.float64)
         if isinstance(task, BoxTask):
             corners = {
@@ -339,6 +343,24 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
         ]
         out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times, gravity))
     return out
+
+
+def _motion_samples(scn: Scenario, task: MotionTask) -> TaskSamples:
+    """A motion task's wrenches (its weight is among them, turning with the object: no separate
+    gravity for the simulator)."""
+    from grasp_cli.motion import motion_wrenches
+    from grasp_cli.units import unit_scale
+
+    who = f"motion task {task.name!r}"
+    metres = unit_scale(scn, "length", who)[0]
+    newtons = unit_scale(scn, "force", who)[0]
+    body = None
+    if task.density is not None:  # from the object's geometry
+        from grasp_cli.geometry.mass import mass_properties
+
+        body = mass_properties(build_object(scn)[0], task.density, metres)
+    times, wrenches = motion_wrenches(task, scn.constants, metres, newtons, body)
+    return TaskSamples(task.name, "motion", wrenches, times, None)
 
 
 def select_tasks(

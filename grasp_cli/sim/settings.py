@@ -5,13 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasp_cli.errors import InputError
 from grasp_cli.scenario import Scenario
+from grasp_cli.units import unit_scale
 
-#: metres per unit of length the simulator understands in ``units.length``
-LENGTHS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "um": 1e-6, "in": 0.0254, "ft": 0.3048}
-#: newtons per unit of force in ``units.force``
-FORCES = {"N": 1.0, "mN": 0.001, "kN": 1000.0}
 #: kg/m³ of an object whose scenario gives neither mass nor density (water)
 DEFAULT_DENSITY = 1000.0
 
@@ -37,22 +33,10 @@ class SimSettings:
     finger_frequency: float  # Hz: natural frequency of a finger on its servo
 
 
-def _unit(scn: Scenario, key: str, table: dict[str, float], default: str) -> tuple[float, str]:
-    name = scn.units.get(key)
-    if name is None:
-        return table[default], f"{default} (assumed: the scenario's units name no {key})"
-    if name not in table:
-        raise InputError(
-            f"{scn.where('units', key)}the simulator needs to know the {key} unit; {name!r} is "
-            f"not one of {sorted(table)}"
-        )
-    return table[name], name
-
-
 def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
     """The settings, and the units as the simulator read them (for the report)."""
-    length, length_name = _unit(scn, "length", LENGTHS, "m")
-    force, force_name = _unit(scn, "force", FORCES, "N")
+    length, length_name = unit_scale(scn, "length", "the simulator")
+    force, force_name = unit_scale(scn, "force", "the simulator")
     obj = scn.object
     density = None if obj.mass is not None else (obj.density or DEFAULT_DENSITY)
     # the simulation section's fields are the settings' own names

@@ -251,3 +251,9 @@ exact_frictionless_palm.yaml:
   message: 'exact_frictionless_palm.yaml:69:11: friction.contacts.palm: edges: exact needs a friction cone'
 edges_not_exact.yaml:
   message: "edges_not_exact.yaml:67:46: friction.default.edges: Input should be 'exact' (found 'exactly')"
+motion_inertia_not_definite.yaml:
+  message: 'motion_inertia_not_definite.yaml:77:5: tasks[0]: inertia must be positive definite'
+motion_unknown_name.yaml:
+  message: "motion_unknown_name.yaml:83:16: tasks[0].position[0]: unknown name 'omega'"
+motion_units_unknown.yaml:
+  message: "motion_units_unknown.yaml:10:17: units.length: motion task 'carry' needs to know the length unit"
