@@ -87,17 +87,48 @@ def families(summary: dict[str, object]) -> dict[str, list[dict[str, object]]]:
     return dict(sorted(out.items()))
 
 
+def memory_run(folder: Path, objects: Path, first: int = 20, rounds: int = 10) -> None:
+    """The worker's peak memory as the same objects come round again and again: it must stop
+    growing once every kind of object has been planned (no leak from one object to the next)."""
+    repeated = folder / "repeated"
+    sources = sorted(objects.glob("*/*.stl"))[:first]
+    for r in range(rounds):
+        for path in sources:
+            target = repeated / f"round{r:02d}" / path.name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(path.read_bytes())
+    template, size = HANDS["three-fingered hand (mug.yaml)"]
+    batch = batch_file(folder, repeated, template, size)
+    wall, summary = run(batch, folder / "memory", 1)
+    peaks = [r["worker_peak_mib"] for r in summary["rows"]]  # type: ignore[union-attr]
+    marks = ", ".join(
+        f"after {k}: {peaks[k - 1]:.0f} MiB" for k in (first, 2 * first, 5 * first, len(peaks))
+    )
+    print(
+        f"memory run: {len(peaks)} objects ({first} objects × {rounds}), one worker, {wall:.0f} s"
+    )
+    print(f"worker peak memory {marks}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=200)
     parser.add_argument("--hand", choices=["gripper", "mug"], action="append")
     parser.add_argument("--keep", type=Path, help="work here and keep everything")
+    parser.add_argument(
+        "--memory",
+        action="store_true",
+        help="only the memory run: the first 20 objects 10 times over, one worker, mug.yaml",
+    )
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = args.keep or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
         objects = folder / "objects"
         make_objects(objects, args.count)
+        if args.memory:
+            memory_run(folder, objects)
+            return
         for label, (template, size) in HANDS.items():
             if args.hand and Path(template).stem not in args.hand:
                 continue
