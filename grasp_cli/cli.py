@@ -34,10 +34,11 @@ err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap th
 
 #: the classic metrics (metrics.METRICS), named here so that --help needs no numerical import
 METRIC_HELP = (
-    "Also compute this classic metric for every grasp (repeatable): epsilon_l1 (Ferrari–Canny ε: "
-    "the largest ball about the origin in the hull of unit contact forces' wrenches), volume (of "
-    "that grasp wrench space), min_singular (of the grasp matrix). In plan.json / score.json "
-    "under metrics, and as metric_NAME columns."
+    "Also compute this classic metric for every grasp (repeatable): epsilon_l1, epsilon_linf "
+    "(Ferrari–Canny ε: the largest ball about the origin in the wrench space of unit contact "
+    "forces, summed or each at most 1; epsilon_linf takes about a second a grasp), volume (of the "
+    "L1 wrench space), min_singular (of the grasp matrix). In plan.json / score.json under "
+    "metrics, and as metric_NAME columns."
 )
 MetricOption = Annotated[list[str] | None, typer.Option("--metric", "-m", help=METRIC_HELP)]
 TorqueOption = Annotated[

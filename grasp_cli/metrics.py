@@ -10,6 +10,11 @@ contact with ``edges: exact``).
 
 - ``epsilon_l1``: the radius of the largest ball about the origin inside the convex hull of all
   those wrenches (contact normal forces summing to at most 1); 0 when the origin is not inside.
+- ``epsilon_linf``: the same for the L∞ wrench space, the Minkowski sum of the contacts' hulls
+  with the origin (each normal force at most 1). Its vertices are sums of one point per contact,
+  (l + 1)^c of them with half a million facets for four 10-edge contacts, so it is not built:
+  :func:`linf_epsilon` grows an inner hull from support points until its nearest facet supports
+  the whole sum.
 - ``volume``: the 6-volume of the L1 hull (0 when it is flat).
 - ``min_singular``: the smallest singular value of the 6 × k grasp matrix whose columns are each
   contact's unit force directions (n, o, t for friction; n alone without; and the unit torsion
@@ -20,6 +25,7 @@ Qhull (through scipy) builds the hulls; the tests check every value by a second 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,14 +38,12 @@ from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
 
-METRICS = ("epsilon_l1", "volume", "min_singular")
+METRICS = ("epsilon_l1", "epsilon_linf", "volume", "min_singular")
 #: pyramid edges of a contact with an exact cone, for the metrics' wrench spaces
 EXACT_EDGES = 16
 #: Qhull options: exact merging for 6-d hulls (Qx), and Qs: search every point for the first
 #: simplex (wrench sets are often nearly flat along some axes, where Qhull's quick choice fails)
 QHULL = "Qc Qx Qs"
-#: hull points closer than this (relative to the set's size) are merged before Qhull
-MERGE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -107,8 +111,8 @@ def hull_volume(points: FloatArray) -> float:
 
 
 def _hull(points: FloatArray) -> ConvexHull | None:
-    scale = max(float(np.abs(points).max()), 1e-300)
-    unique = np.unique(np.round(points / (scale * MERGE)) * (scale * MERGE), axis=0)
+    """Qhull's hull of the distinct points, or None when they are flat."""
+    unique = np.unique(points, axis=0)
     if len(unique) <= points.shape[1] or np.linalg.matrix_rank(unique - unique[0]) < 6:
         return None
     try:
@@ -117,12 +121,63 @@ def _hull(points: FloatArray) -> ConvexHull | None:
         return None
 
 
+#: facets whose support points join the inner hull at each round of :func:`linf_epsilon`
+NEAREST = 64
+
+
+def linf_epsilon(sets: list[FloatArray], seed: int = 0) -> float:
+    """ε of the Minkowski sum K of the hulls of ``sets`` (each (m_i, 6), the origin among them).
+
+    An inner hull conv(S) ⊆ K (S: support points of K, which are vertices of K) has its nearest
+    facet at distance d ≤ ε along some normal u. K's support value H(u) = Σ_i max_j u·s_ij says
+    whether that facet also supports K: then K lies in u·x ≤ d and ε = d exactly; else K's
+    support point along u (outside the facet) joins S, with those of the next nearest facets,
+    and the hull is built again. Finitely many vertices, so it ends."""
+    rng = np.random.default_rng(seed)
+    directions = np.vstack([np.eye(6), -np.eye(6), rng.normal(size=(100, 6))])
+    points = [_support_sum(sets, u)[1] for u in directions]
+    points += [np.zeros(6), *np.vstack(sets)]
+    found = np.unique(np.array(points), axis=0)
+    scale = float(np.abs(found).max()) or 1.0
+    while True:
+        hull = _hull(found)
+        if hull is None:
+            return 0.0  # K is flat (every support point lies in a hyperplane through them)
+        offsets = -hull.equations[:, -1]
+        order = np.argsort(offsets)[:NEAREST]
+        fresh = []
+        for k, facet in enumerate(order):
+            normal = hull.equations[facet, :-1]
+            value, point = _support_sum(sets, normal)
+            if k == 0 and value <= offsets[facet] + 1e-12 * scale:
+                return max(float(offsets[facet]), 0.0)  # the nearest facet supports K
+            if k == 0 and value <= 0:
+                return 0.0  # K lies on one side of a plane through the origin
+            if value > offsets[facet] + 1e-12 * scale:
+                fresh.append(point)
+        found = np.unique(np.vstack([found, *fresh]), axis=0)
+
+
+def _support_sum(sets: list[FloatArray], u: FloatArray) -> tuple[float, FloatArray]:
+    """K's support value along u and a support point: the best point of each set, summed."""
+    value, point = 0.0, np.zeros(6)
+    for s in sets:
+        j = int(np.argmax(s @ u))
+        value += float(s[j] @ u)
+        point = point + s[j]
+    return value, point
+
+
 def grasp_metrics(wrenches: ContactWrenches, names: tuple[str, ...]) -> dict[str, float]:
     """The metrics ``names`` (from METRICS) of one grasp."""
     out: dict[str, float] = {}
     stacked = np.vstack(wrenches.per_contact)
     if "epsilon_l1" in names:
         out["epsilon_l1"] = hull_epsilon(stacked)[0]
+    if "epsilon_linf" in names:
+        out["epsilon_linf"] = linf_epsilon(
+            [np.vstack([np.zeros((1, 6)), w]) for w in wrenches.per_contact]
+        )
     if "volume" in names:
         out["volume"] = hull_volume(stacked)
     if "min_singular" in names:
@@ -131,18 +186,41 @@ def grasp_metrics(wrenches: ContactWrenches, names: tuple[str, ...]) -> dict[str
     return {name: out[name] for name in METRICS if name in out}
 
 
-def metrics_of(
-    contacts: list[tuple[FloatArray, FloatArray, FloatArray, Friction]],
-    names: tuple[str, ...],
-    length: float,
-) -> list[dict[str, float]]:
-    """The metrics ``names`` of each grasp given as (points, normals, hints, friction)."""
+Contacts = tuple[FloatArray, FloatArray, FloatArray, Friction]  # points, normals, hints, friction
+
+
+def check_request(names: tuple[str, ...], length: float) -> None:
+    """Refuse unknown metric names and a torque length that is not positive."""
     unknown = [n for n in names if n not in METRICS]
     if unknown:
         raise InputError(f"unknown metric {unknown[0]!r}: choose from {', '.join(METRICS)}")
     if not length > 0:
         raise InputError(f"the torque length must be positive (found {length:g})")
-    return [grasp_metrics(contact_wrenches(*c, length), names) for c in contacts]
+
+
+def metrics_of_one(request: tuple[tuple[str, ...], float], contacts: Contacts) -> dict[str, float]:
+    """The metrics of one grasp; ``request`` is (names, torque length)."""
+    names, length = request
+    return grasp_metrics(contact_wrenches(*contacts, length), names)
+
+
+def metrics_of(
+    contacts: list[Contacts],
+    names: tuple[str, ...],
+    length: float,
+    workers: int = 1,
+    advance: Callable[[], None] | None = None,
+) -> list[dict[str, float]]:
+    """The metrics ``names`` of each grasp, over ``workers`` processes (in order)."""
+    from grasp_cli.parallel import ordered_map
+
+    check_request(names, length)
+    out = []
+    for found in ordered_map(metrics_of_one, (names, length), contacts, workers):
+        out.append(found)
+        if advance is not None:
+            advance()
+    return out
 
 
 def torque_length(obj: UnionObject, directions: int = 2000, rounds: int = 50) -> float:

@@ -171,6 +171,7 @@ def plan(
     torque_length : their torque scale; None: the largest distance from the origin to the object
     """
     progress = progress or _Silent()
+    asked = workers  # None: choose per phase
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     progress.start("search", sum(len(f) for f in problem.families))
@@ -209,10 +210,13 @@ def plan(
         t2 = time.perf_counter()
         if torque_length is None:
             torque_length = classic.torque_length(problem.object)
+        progress.start("metrics", len(grasps))
         per_grasp = classic.metrics_of(
             [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
             metrics,
             torque_length,
+            workers=(available_cores() if len(grasps) > 8 else 1) if asked is None else asked,
+            advance=progress.advance,
         )
         timings["metrics"] = time.perf_counter() - t2
     return Plan(

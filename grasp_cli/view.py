@@ -34,6 +34,7 @@ from grasp_cli.scenario import Scenario
 _PHASES = {
     "search": "Searching placements",
     "quality": "Scoring grasps × tasks",
+    "metrics": "Classic metrics",
     "verify": "Simulating grasps × tasks",
 }
 

@@ -24,6 +24,7 @@ from grasp_cli.metrics import (
     grasp_metrics,
     hull_epsilon,
     hull_volume,
+    linf_epsilon,
     metrics_of,
     torque_length,
 )
@@ -194,5 +195,54 @@ def test_an_unknown_metric_is_a_clear_error(tmp_path: Path) -> None:
     result = runner.invoke(app, ["plan", bulb, "-o", str(tmp_path / "o"), "-m", "epsilon_l2"])
     assert result.exit_code == 2
     assert (
-        "unknown metric 'epsilon_l2': choose from epsilon_l1, volume, min_singular" in result.output
+        "unknown metric 'epsilon_l2': choose from epsilon_l1, epsilon_linf, volume, min_singular"
+        in result.output
     )
+
+
+def _linf_radial(sets: list[np.ndarray], u: np.ndarray) -> float:
+    """The radial distance along u in the L∞ wrench space, by linprog: max t with t u = Σ λ p,
+    each contact's weights summing to at most 1."""
+    points = np.vstack(sets)
+    owner = np.repeat(np.arange(len(sets)), [len(s) for s in sets])
+    n = len(points)
+    budget = np.zeros((len(sets), n + 1))
+    budget[owner, np.arange(n)] = 1.0
+    result = linprog(np.r_[np.zeros(n), -1.0], A_ub=budget, b_ub=np.ones(len(sets)),
+                     A_eq=np.hstack([points.T, -u[:, None]]), b_eq=np.zeros(6),
+                     bounds=[(0, None)] * (n + 1), method="highs")  # fmt: skip
+    assert result.status == 0, result.message
+    return float(-result.fun)
+
+
+def test_linf_epsilon_closed_form_the_cube() -> None:
+    """Six segments [−e_k, e_k] (each with the origin) sum to the cube [−1, 1]⁶: ε = 1."""
+    sets = [np.vstack([np.zeros(6), e, -e]) for e in np.eye(6)]
+    assert linf_epsilon(sets) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_linf_epsilon_against_the_whole_minkowski_sum() -> None:
+    """Grasps of 4 contacts with 4-edge pyramids (5⁴ = 625 vertex sums, few enough for Qhull):
+    the grown inner hull gives the hull of every sum's ε; the radial LP (each contact's weights
+    at most 1) agrees along the nearest facet's normal and is never closer; ε_L∞ ≥ ε_L1."""
+    import itertools
+
+    rng = np.random.default_rng(4)
+    checked = 0
+    while checked < 3:
+        points = rng.normal(size=(4, 3))
+        points *= 20 / np.linalg.norm(points, axis=1, keepdims=True)
+        wrenches = contact_wrenches(points, -points / 20, rng.normal(size=(4, 3)),
+                                    _friction(4, mu=0.6, edges=4), 20.0)  # fmt: skip
+        sets = [np.vstack([np.zeros((1, 6)), w]) for w in wrenches.per_contact]
+        sums = np.array([sum(c) for c in itertools.product(*sets)])
+        whole, normal = hull_epsilon(sums)
+        grown = linf_epsilon(sets)
+        assert grown == pytest.approx(whole, rel=1e-9, abs=1e-12)
+        if normal is None:
+            continue
+        checked += 1
+        assert _linf_radial(sets, normal) == pytest.approx(whole, rel=1e-7)
+        for u in rng.normal(size=(100, 6)):
+            assert _linf_radial(sets, u / np.linalg.norm(u)) >= whole * (1 - 1e-7)
+        assert grown >= hull_epsilon(np.vstack(wrenches.per_contact))[0]
