@@ -19,6 +19,7 @@ from rich.progress import (
 )
 from rich.table import Table
 
+from grasp_cli.contact import EXACT
 from grasp_cli.geometry.parts import (
     ConvexPart,
     EllipsoidPatch,
@@ -289,6 +290,17 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
         tasks.add_column(col)
     for t in problem.tasks:
         tasks.add_row(t.name, t.kind, str(len(t.wrenches)))
+    contacts = Table(title="contacts")
+    for col in ("contact", "model", "μ", "force limit", "friction cone"):
+        contacts.add_column(col)
+    friction = problem.friction
+    for k, body in enumerate(friction.bodies):
+        mu, torsion, edges = friction.mu[k], friction.torsions[k], friction.edges[k]
+        model = "frictionless" if mu == 0 else "point"
+        if torsion > 0:
+            model = f"soft (torsion {torsion:g})"
+        cone = "exact" if edges == EXACT else f"pyramid, {edges} edges"
+        contacts.add_row(body, model, f"{mu:g}", f"{friction.force_limit[k]:g}", cone)
     bodies = Table(title="link bodies (checked against the object and each other)")
     for col in ("body", "moves with", "shapes"):
         bodies.add_column(col)
@@ -307,7 +319,7 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
         f"{total * len(problem.hand.fingers) * problem.joint_samples:,} distance evaluations "
         "to bracket the contacts\nvalid"
     )
-    tables = [parts, fingers, places, tasks]
+    tables = [parts, fingers, contacts, places, tasks]
     return [*tables, bodies, tail] if problem.hand.bodies else [*tables, tail]
 
 

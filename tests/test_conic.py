@@ -230,6 +230,12 @@ def test_a_scenario_with_exact_cones_plans_with_them(tmp_path: Path) -> None:
     path.write_text(source.replace("edges: 8", "edges: exact"))
     pyramid = plan(build_problem(load_scenario(ROOT / "tests" / "gripper_pads.yaml")), workers=1)
     exact = plan(build_problem(load_scenario(path)), workers=1)
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    shown = CliRunner().invoke(app, ["validate", str(path)])
+    assert shown.exit_code == 0 and shown.output.count("exact") == 3  # left, right, palm
     assert len(exact.grasps) == len(pyramid.grasps) > 0
     compared = 0
     for name, selection in exact.selections.items():
@@ -240,3 +246,25 @@ def test_a_scenario_with_exact_cones_plans_with_them(tmp_path: Path) -> None:
                 assert q.quality <= q_pyr * (1 + 1e-6)
                 compared += 1
     assert compared > 0
+
+
+def test_the_bottles_exact_quality_is_between_its_pyramid_bounds() -> None:
+    """The bottle's optima under both tasks (wrench boxes): exact Q between the circumscribed
+    10-gon's (the independent LP, every vertex) and the shipped 10-edge value; the values in
+    docs/method.md."""
+    result = plan(build_problem(load_scenario(ROOT / "scenarios" / "bottle.yaml")), workers=1)
+    expected = {("a", "a"): 0.770533, ("a", "b"): 1.038159, ("b", "a"): 1.038159,
+                ("b", "b"): 0.770533}  # fmt: skip
+    for owner, selection in result.selections.items():
+        assert selection.optimal is not None
+        for task in result.problem.tasks:
+            q_exact = _exact_quality(result, selection.optimal, task)
+            assert q_exact == pytest.approx(expected[(owner, task.name)], abs=1e-6)
+            g = result.grasps[selection.optimal]
+            friction = result.problem.friction.of(g.bodies)
+            outer = max(
+                polygon_sigma(g.points, g.normals, g.tangents, friction, w, 10, outer=True)
+                for w in task.wrenches
+            )
+            q_pyr = result.selections[task.name].qualities[selection.optimal].quality
+            assert outer <= q_exact * (1 + 1e-6) <= q_pyr * (1 + 2e-6)

@@ -246,3 +246,44 @@ def test_linf_epsilon_against_the_whole_minkowski_sum() -> None:
         for u in rng.normal(size=(100, 6)):
             assert _linf_radial(sets, u / np.linalg.norm(u)) >= whole * (1 - 1e-7)
         assert grown >= hull_epsilon(np.vstack(wrenches.per_contact))[0]
+
+
+@pytest.mark.parametrize(
+    ("scenario", "expected"),
+    [
+        ("bulb", {"epsilon_l1": 0.096509, "epsilon_linf": 0.361294, "volume": 0.003234,
+                  "min_singular": 1.130188}),
+        ("bottle", {"epsilon_l1": 0.040992, "epsilon_linf": 0.113569, "volume": 0.000479,
+                    "min_singular": 0.58076}),
+    ],
+)  # fmt: skip
+def test_the_papers_optima_metrics(scenario: str, expected: dict[str, float]) -> None:
+    """The values in docs/method.md, each with its second method: ε_L1 = the radial LP along the
+    nearest facet's normal, ε_L∞ ≤ the radial L∞ LP along 200 directions, the volume = the cones
+    over the facets, the singular value = √ of G Gᵀ's smallest eigenvalue."""
+    from grasp_cli.planner import plan as make_plan
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    result = make_plan(build_problem(load_scenario(ROOT / "scenarios" / f"{scenario}.yaml")))
+    length = torque_length(result.problem.object)
+    rng = np.random.default_rng(0)
+    for selection in result.selections.values():
+        g = result.grasps[selection.optimal]
+        friction = result.problem.friction.of(g.bodies)
+        wrenches = contact_wrenches(g.points, g.normals, g.tangents, friction, length)
+        found = grasp_metrics(wrenches, tuple(expected))
+        assert found == pytest.approx(expected, abs=1e-6)
+        stacked = np.vstack(wrenches.per_contact)
+        epsilon, normal = hull_epsilon(stacked)
+        assert normal is not None and radial(stacked, normal) == pytest.approx(epsilon, rel=1e-7)
+        sets = [np.vstack([np.zeros((1, 6)), w]) for w in wrenches.per_contact]
+        for u in rng.normal(size=(200, 6)):
+            assert _linf_radial(sets, u / np.linalg.norm(u)) >= found["epsilon_linf"] * (1 - 1e-7)
+        hull = ConvexHull(stacked, qhull_options=QHULL)
+        cones = sum(abs(np.linalg.det(stacked[s])) for s in hull.simplices) / math.factorial(6)
+        assert found["volume"] == pytest.approx(cones, rel=1e-9)
+        gram = wrenches.grasp_matrix @ wrenches.grasp_matrix.T
+        assert found["min_singular"] == pytest.approx(
+            math.sqrt(np.linalg.eigvalsh(gram)[0]), rel=1e-9
+        )
