@@ -257,3 +257,5 @@ motion_unknown_name.yaml:
   message: "motion_unknown_name.yaml:83:16: tasks[0].position[0]: unknown name 'omega'"
 motion_units_unknown.yaml:
   message: "motion_units_unknown.yaml:10:17: units.length: motion task 'carry' needs to know the length unit"
+torsion_negative.yaml:
+  message: "torsion_negative.yaml:67:72: friction.default.torsion: Input should be greater than or equal to 0"
