@@ -436,7 +436,8 @@ def batch_command(
     with _guard(debug):
         loaded = load_batch(batch)
         folder = output if output is not None else Path("grasp-out") / batch.stem
-        with BatchProgressView(console, enabled=not quiet and console.is_terminal) as progress:
+        bar = not quiet and console.is_terminal  # else a line per object, unless quiet
+        with BatchProgressView(console, enabled=bar) as progress:
             run = run_batch(
                 loaded,
                 folder,
@@ -445,7 +446,7 @@ def batch_command(
                 force=force,
                 best_only=best_only,
                 go_on=yes,
-                progress=progress if console.is_terminal and not quiet else None,
+                progress=progress if bar else None,
             )
     if not quiet:
         paths = {k: str(v) for k, v in run.paths.items()}

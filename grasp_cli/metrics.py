@@ -94,7 +94,10 @@ def hull_epsilon(points: FloatArray) -> tuple[float, FloatArray | None]:
     """The distance from the origin to the boundary of the hull of ``points`` (n, 6) and the
     outward normal of the nearest facet; (0, None) when the origin is not inside or the hull is
     flat."""
-    hull = _hull(points)
+    return _epsilon(_hull(points))
+
+
+def _epsilon(hull: ConvexHull | None) -> tuple[float, FloatArray | None]:
     if hull is None:
         return 0.0, None
     offsets = -hull.equations[:, -1]  # normal · x ≤ offset inside, normals unit
@@ -171,15 +174,15 @@ def _support_sum(sets: list[FloatArray], u: FloatArray) -> tuple[float, FloatArr
 def grasp_metrics(wrenches: ContactWrenches, names: tuple[str, ...]) -> dict[str, float]:
     """The metrics ``names`` (from METRICS) of one grasp."""
     out: dict[str, float] = {}
-    stacked = np.vstack(wrenches.per_contact)
+    l1 = _hull(np.vstack(wrenches.per_contact)) if {"epsilon_l1", "volume"} & set(names) else None
     if "epsilon_l1" in names:
-        out["epsilon_l1"] = hull_epsilon(stacked)[0]
+        out["epsilon_l1"] = _epsilon(l1)[0]
     if "epsilon_linf" in names:
         out["epsilon_linf"] = linf_epsilon(
             [np.vstack([np.zeros((1, 6)), w]) for w in wrenches.per_contact]
         )
     if "volume" in names:
-        out["volume"] = hull_volume(stacked)
+        out["volume"] = 0.0 if l1 is None else float(l1.volume)
     if "min_singular" in names:
         values = np.linalg.svd(wrenches.grasp_matrix, compute_uv=False)
         out["min_singular"] = float(values[-1]) if len(values) == 6 else 0.0

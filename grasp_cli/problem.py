@@ -320,12 +320,13 @@ def _normal_placements(
     )
 
 
-def task_samples(scn: Scenario) -> list[TaskSamples]:
-    """The scenario's tasks as the wrenches to balance."""
+def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamples]:
+    """The scenario's tasks as the wrenches to balance (``obj``: the object's parts, when built
+    already; a motion task with a density needs them)."""
     out = []
     for task in scn.tasks:
         if isinstance(task, MotionTask):
-            out.append(_motion_samples(scn, task))
+            out.append(_motion_samples(scn, task, obj))
             continue
         gravity = None if task.gravity is None else np.array(task.gravity, dtype=np.float64)
         if isinstance(task, BoxTask):
@@ -345,7 +346,7 @@ def task_samples(scn: Scenario) -> list[TaskSamples]:
     return out
 
 
-def _motion_samples(scn: Scenario, task: MotionTask) -> TaskSamples:
+def _motion_samples(scn: Scenario, task: MotionTask, obj: UnionObject | None) -> TaskSamples:
     """A motion task's wrenches (its weight is among them, turning with the object: no separate
     gravity for the simulator)."""
     from grasp_cli.motion import motion_wrenches
@@ -358,7 +359,7 @@ def _motion_samples(scn: Scenario, task: MotionTask) -> TaskSamples:
     if task.density is not None:  # from the object's geometry
         from grasp_cli.geometry.mass import mass_properties
 
-        body = mass_properties(build_object(scn)[0], task.density, metres)
+        body = mass_properties(obj or build_object(scn)[0], task.density, metres)
     times, wrenches = motion_wrenches(task, scn.constants, metres, newtons, body)
     return TaskSamples(task.name, "motion", wrenches, times, None)
 
@@ -436,7 +437,7 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         hand=_hand(scn, obj, coupling_tolerance),
         families=_placements(scn, obj, groups),
         friction=_friction(scn),
-        tasks=task_samples(scn),
+        tasks=task_samples(scn, obj),
         joint_samples=scn.search.joint_samples,
         meshes=meshes,
     )

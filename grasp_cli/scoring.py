@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -121,10 +122,11 @@ def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> l
 
 
 @dataclass
-class ScoreRun:
-    """What ``grasp score`` did: the document written and where, and any warning."""
+class ReportRun:
+    """What ``grasp score`` (or ``grasp verify``) did: the document written and where, and any
+    warning."""
 
-    document: dict[str, object]
+    document: dict[str, Any]
     paths: dict[str, str]
     warnings: list[str]
 
@@ -140,7 +142,7 @@ def score_file(
     output: str | None,
     metrics: tuple[str, ...] = (),
     torque_length: float | None = None,
-) -> ScoreRun:
+) -> ReportRun:
     """Load, check, score and write: the whole of ``grasp score``."""
     from pathlib import Path
 
@@ -177,4 +179,4 @@ def score_file(
     )
     folder = Path(output) if output else Path("grasp-out") / scn.name
     paths = write_score(document, folder)
-    return ScoreRun(document, {k: str(v) for k, v in paths.items()}, warnings)
+    return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from processes import run, start
 
 from grasp_cli.batch.records import OUTPUTS, RECORD
 from grasp_cli.batch.spec import ObjectsModel, find_objects, load_batch
@@ -57,18 +58,6 @@ def _batch(folder: Path, objects: str, grid: int = 12) -> Path:
     path = folder / "batch.yaml"
     path.write_text(f"template: template.yaml\nobjects: {objects}\n")
     return path
-
-
-def _grasp(
-    *args: str, timeout: float = 300, env: dict[str, str] | None = None
-) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-c", "from grasp_cli.cli import main; main()", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env=None if env is None else os.environ | env,
-    )
 
 
 def _rows(out: Path) -> list[dict[str, str]]:
@@ -182,7 +171,7 @@ def test_a_wrong_template_field_is_reported_in_the_template(tmp_path: Path) -> N
 def test_grasp_batch_on_a_bad_file_exits_2_and_writes_nothing(tmp_path: Path) -> None:
     batch = _batch(tmp_path, "{files: 'meshes/*.stl', scale: {fit: -2}}")
     _blobs(tmp_path / "meshes", 1)
-    result = _grasp("batch", str(batch), "-o", str(tmp_path / "out"))
+    result = run("batch", str(batch), "-o", str(tmp_path / "out"))
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr and "objects.scale" in result.stderr
     assert not (tmp_path / "out").exists()
@@ -198,7 +187,7 @@ def local_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     _blobs(folder / "meshes", 6)
     (folder / "meshes" / "broken.stl").write_text("solid nothing\nendsolid\n")
     batch = _batch(folder, "{files: 'meshes/*.stl', scale: {fit: 0.05}, origin: center}")
-    result = _grasp("batch", str(batch), "-o", str(folder / "out"), "--workers", "2")
+    result = run("batch", str(batch), "-o", str(folder / "out"), "--workers", "2")
     assert result.returncode == 1, result.stderr  # one object failed
     assert "Traceback" not in result.stderr and "Warning" not in result.stderr
     return batch, folder / "out"
@@ -243,7 +232,7 @@ def test_a_batch_plan_is_the_plan_of_its_scenario_file(
             continue
         folder = out / row["object"]
         assert sorted(p.name for p in folder.iterdir()) == sorted([*OUTPUTS, RECORD])
-        again = _grasp("plan", str(folder / "scenario.yaml"), "-o", str(tmp_path / row["object"]))
+        again = run("plan", str(folder / "scenario.yaml"), "-o", str(tmp_path / row["object"]))
         assert again.returncode == (0 if row["status"] == "planned" else 1), again.stderr
         for name in ("plan.json", "grasps.csv"):
             assert (folder / name).read_bytes() == (tmp_path / row["object"] / name).read_bytes()
@@ -273,7 +262,7 @@ def test_a_second_run_resumes_and_force_redoes(local_run: tuple[Path, Path]) -> 
     batch, out = local_run
     before = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.parent != out}
     fixed = _fixed(out)
-    again = _grasp("batch", str(batch), "-o", str(out), "-q")
+    again = run("batch", str(batch), "-o", str(out), "-q")
     assert again.returncode == 1, again.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["resumed"] == 6  # the failed object is tried again, the rest skipped
@@ -287,16 +276,16 @@ def test_a_changed_template_or_mesh_plans_again(tmp_path: Path) -> None:
     _blobs(tmp_path / "meshes", 3)
     batch = _batch(tmp_path, "{files: 'meshes/*.stl', scale: {fit: 0.05}}")
     out = tmp_path / "out"
-    assert _grasp("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
+    assert run("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
     _blobs(tmp_path / "meshes", 1, seed=9)  # blob0 is another mesh now
     template = tmp_path / "template.yaml"
-    assert _grasp("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
+    assert run("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
     assert json.loads((out / "summary.json").read_text())["resumed"] == 2
     template.write_text(template.read_text().replace("mu: 0.8", "mu: 0.7"))
-    assert _grasp("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
+    assert run("batch", str(batch), "-o", str(out), "-w", "1", "-q").returncode in (0, 1)
     assert json.loads((out / "summary.json").read_text())["resumed"] == 0
     assert "mu: 0.7" in (out / "blob1" / "scenario.yaml").read_text()
-    forced = _grasp("batch", str(batch), "-o", str(out), "-w", "1", "-q", "--force")
+    forced = run("batch", str(batch), "-o", str(out), "-w", "1", "-q", "--force")
     assert forced.returncode in (0, 1)
     assert json.loads((out / "summary.json").read_text())["resumed"] == 0
 
@@ -348,7 +337,7 @@ def test_a_dask_cluster_gives_the_same_plans_and_summary(
     batch, local = local_run
     remote = tmp_path / "remote"
     scheduler = json.loads(cluster.read_text())["address"]
-    result = _grasp("batch", str(batch), "-o", str(remote), "--scheduler", scheduler)
+    result = run("batch", str(batch), "-o", str(remote), "--scheduler", scheduler)
     assert result.returncode == 1, result.stderr
     assert _fixed(remote) == _fixed(local)
     for row in _rows(local):
@@ -366,11 +355,7 @@ def _killing_a_worker(cluster: Path, tmp_path: Path) -> tuple[subprocess.Popen[s
     _blobs(tmp_path / "meshes", 12, seed=5)
     batch = _batch(tmp_path, "{files: 'meshes/*.stl', scale: {fit: 0.05}}", grid=40)
     out = tmp_path / "out"
-    process = subprocess.Popen(
-        [sys.executable, "-c", "from grasp_cli.cli import main; main()", "batch", str(batch),
-         "-o", str(out), "--scheduler", str(cluster), "-q"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+    process = start("batch", str(batch), "-o", str(out), "--scheduler", str(cluster), "-q")
     deadline = time.monotonic() + 120
     while not list(out.glob(f"*/{RECORD}")):
         assert time.monotonic() < deadline and process.poll() is None, "no object finished"
@@ -407,7 +392,7 @@ def test_an_object_whose_worker_dies_is_recorded_and_retried_on_resume(
     failed = [r for r in rows if r["status"] == "error"]
     assert len(rows) == 12 and len(failed) >= 1
     assert all("worker planning this object died" in r["message"] for r in failed)
-    again = _grasp("batch", str(out.parent / "batch.yaml"), "-o", str(out), "-w", "1", "-q")
+    again = run("batch", str(out.parent / "batch.yaml"), "-o", str(out), "-w", "1", "-q")
     assert again.returncode in (0, 1), again.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["resumed"] == 12 - len(failed) and summary["counts"]["error"] == 0
@@ -417,7 +402,7 @@ def test_an_unreachable_scheduler_is_a_clear_error(tmp_path: Path) -> None:
     _blobs(tmp_path / "meshes", 1)
     batch = _batch(tmp_path, "{files: 'meshes/*.stl'}")
     quick = {"DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "2s"}
-    result = _grasp("batch", str(batch), "-o", str(tmp_path / "out"), "--scheduler",
+    result = run("batch", str(batch), "-o", str(tmp_path / "out"), "--scheduler",
                     "tcp://127.0.0.1:9", env=quick)  # fmt: skip
     assert result.returncode == 2, result.stderr
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in result.stderr
@@ -435,13 +420,7 @@ def test_an_interrupted_batch_keeps_what_finished_and_resumes(
     _blobs(tmp_path / "meshes", 30, seed=7)
     batch = _batch(tmp_path, "{files: 'meshes/*.stl', scale: {fit: 0.05}}", grid=40)
     out = tmp_path / "out"
-    process = subprocess.Popen(
-        [sys.executable, "-c", "from grasp_cli.cli import main; main()", "batch", str(batch),
-         "-o", str(out), "-w", "2"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-        # a shell's background job inherits SIGINT ignored, and Python then keeps ignoring it
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )  # fmt: skip
+    process = start("batch", str(batch), "-o", str(out), "-w", "2", start_new_session=True)
     deadline = time.monotonic() + 120
     while len(list(out.glob(f"*/{RECORD}"))) < 2:
         assert time.monotonic() < deadline and process.poll() is None, "nothing finished"
@@ -461,7 +440,7 @@ def test_an_interrupted_batch_keeps_what_finished_and_resumes(
         record = json.loads((out / row["object"] / RECORD).read_text())
         assert record["status"] == row["status"]
         json.loads((out / row["object"] / "plan.json").read_text())
-    again = _grasp("batch", str(batch), "-o", str(out), "-w", "2", "-q")
+    again = run("batch", str(batch), "-o", str(out), "-w", "2", "-q")
     assert again.returncode in (0, 1), again.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["resumed"] >= len(done) and summary["counts"]["pending"] == 0

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from processes import start
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -30,24 +30,7 @@ def test_interrupt_midway_keeps_the_previous_report(tmp_path: Path, sig: signal.
     out.mkdir()
     previous = '{"previous": true}\n'
     (out / "plan.json").write_text(previous)
-    command = [
-        sys.executable,
-        "-c",
-        "from grasp_cli.cli import main; main()",
-        "plan",
-        str(_slow_scenario(tmp_path)),
-        "-o",
-        str(out),
-        "-q",
-    ]
-    process = subprocess.Popen(
-        command,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        # a shell's background job inherits SIGINT ignored, and Python then keeps ignoring it
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    process = start("plan", str(_slow_scenario(tmp_path)), "-o", str(out), "-q")
     time.sleep(2.0)
     assert process.poll() is None, "the plan finished before it could be interrupted"
     process.send_signal(sig)
@@ -63,7 +46,6 @@ def test_an_interrupt_swallowed_by_a_finaliser_is_not_lost(monkeypatch: pytest.M
     """Python prints and drops a KeyboardInterrupt raised while a finaliser runs (the signal
     handler can fire there); the command remembers it, prints nothing, and stops before it
     writes any report."""
-    import sys
 
     from grasp_cli import cli
 
@@ -92,25 +74,8 @@ def test_a_long_verify_stops_when_asked(
     """Every bulb grasp in MuJoCo (288 trials, over worker processes, about 20 s): the signal
     stops it within a few seconds, exit 130, and no verify.json or partial file is written."""
     out = tmp_path / "out"
-    command = [
-        sys.executable,
-        "-c",
-        "from grasp_cli.cli import main; main()",
-        "verify",
-        str(bulb_plan_file),
-        "-s",
-        str(ROOT / "scenarios" / "bulb.yaml"),
-        "-o",
-        str(out),
-        "-q",
-    ]
-    process = subprocess.Popen(
-        command,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    bulb = str(ROOT / "scenarios" / "bulb.yaml")
+    process = start("verify", str(bulb_plan_file), "-s", bulb, "-o", str(out), "-q")
     time.sleep(4.0)
     assert process.poll() is None, "the verification finished before it could be interrupted"
     sent = time.monotonic()

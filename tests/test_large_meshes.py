@@ -3,10 +3,7 @@ the exact one, bounded memory, and a decomposition that stops when asked."""
 
 from __future__ import annotations
 
-import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -14,6 +11,7 @@ import numpy as np
 import pytest
 import trimesh
 from mesh_runs import mesh_scenario, plan_with_peak
+from processes import start
 
 from grasp_cli.geometry.mesh import convex_pieces, reduced_hull
 from grasp_cli.geometry.parts import Polytope
@@ -122,15 +120,10 @@ def test_a_running_decomposition_stops_when_asked(tmp_path: Path, sig: signal.Si
     _blob(5, 0.1).export(tmp_path / "blob.stl")
     part = "convex: decompose, decomposition: {max_faces: 0}"
     scenario = mesh_scenario(tmp_path / "blob.stl", part, "blob")
-    env = os.environ | {"GRASP_CACHE": str(tmp_path / "user-cache")}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "grasp_cli", "plan", str(scenario), "-o", str(tmp_path / "out")],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    process = start(
+        "plan", str(scenario), "-o", str(tmp_path / "out"),
+        env={"GRASP_CACHE": str(tmp_path / "user-cache")},
+    )  # fmt: skip
     assert process.stderr is not None
     line = process.stderr.readline()  # the progress line: CoACD has started
     assert "decomposing blob.stl (20480 faces) with CoACD" in line, line

@@ -19,6 +19,14 @@ from typing import Any
 
 import yaml
 
+from grasp_cli.batch.spec import (
+    BatchObject,
+    Fit,
+    ObjectsModel,
+    object_part,
+    object_scenario,
+    object_scenario_data,
+)
 from grasp_cli.errors import GraspError
 from grasp_cli.yaml_source import Marks
 
@@ -85,7 +93,6 @@ def plan_object(job: Job) -> Outcome:
 
 def _plan(job: Job, outcome: Outcome) -> None:
     from grasp_cli import budget
-    from grasp_cli.batch.spec import BatchObject, ObjectsModel, object_part, object_scenario
     from grasp_cli.planner import plan
     from grasp_cli.problem import build_problem
     from grasp_cli.report import grasps_table, json_text, plan_document
@@ -117,18 +124,19 @@ def _plan(job: Job, outcome: Outcome) -> None:
     outcome.status = PLANNED if result.has_optimum else NO_GRASP
 
 
-def placement_of(model: Any, path: Path) -> tuple[float, tuple[float, float, float] | None]:
+def placement_of(
+    model: ObjectsModel, path: Path
+) -> tuple[float, tuple[float, float, float] | None]:
     """The mesh's scale and, for ``origin: center``, where its origin goes (both need the mesh's
     bounding box, so the mesh is read; a plain scale with the file's origin reads nothing)."""
-    from grasp_cli.batch.spec import Fit
     from grasp_cli.geometry.mesh import load_vertices_faces
 
-    fit = isinstance(model.scale, Fit)
-    if not fit and model.origin == "file":
-        return float(model.scale), None
+    given = model.scale
+    if not isinstance(given, Fit) and model.origin == "file":
+        return float(given), None
     vertices, _ = load_vertices_faces(path, 1.0)
     low, high = vertices.min(axis=0), vertices.max(axis=0)
-    scale = model.scale.fit / float((high - low).max()) if fit else float(model.scale)
+    scale = given.fit / float((high - low).max()) if isinstance(given, Fit) else float(given)
     if model.origin == "file":
         return scale, None
     centre = (low + high) / 2 * scale
@@ -138,8 +146,6 @@ def placement_of(model: Any, path: Path) -> tuple[float, tuple[float, float, flo
 def scenario_text(job: Job, part: dict[str, Any]) -> str:
     """The object's scenario as a file: plan it again with ``grasp plan`` (same plan.json), or
     hand it to ``grasp score``, ``verify`` and ``show`` with the plan."""
-    from grasp_cli.batch.spec import object_scenario_data
-
     data = object_scenario_data(job.template, part, job.name)
     head = (
         f"# The scenario grasp batch planned for {job.source}: the template\n"

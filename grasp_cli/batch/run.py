@@ -55,6 +55,7 @@ def run_batch(
     started = time.perf_counter()
     records: dict[str, dict[str, Any]] = {}
     jobs = []
+    settings = batch.objects_model.model_dump(mode="json")
     for obj in batch.objects:
         fingerprint = batch.fingerprint(obj, best_only)
         done = None if force else finished(output / obj.name, fingerprint)
@@ -70,7 +71,7 @@ def run_batch(
                 template=batch.template,
                 template_marks=batch.template_marks,
                 template_path=str(batch.template_path),
-                objects=batch.objects_model.model_dump(mode="json"),
+                objects=settings,
                 best_only=best_only,
                 go_on=go_on,
             )

@@ -19,7 +19,7 @@ from grasp_cli.errors import InputError
 from grasp_cli.grasps_file import GraspRecord
 from grasp_cli.problem import Problem, TaskSamples
 from grasp_cli.report import json_text, number, write_files
-from grasp_cli.scoring import ContactSet
+from grasp_cli.scoring import ContactSet, ReportRun
 from grasp_cli.sim.scene import build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
 from grasp_cli.sim.trial import Trial, run_trial
@@ -227,15 +227,6 @@ def write_verify(document: dict[str, Any], directory: Path) -> dict[str, Path]:
     )
 
 
-@dataclass
-class VerifyRun:
-    """What ``grasp verify`` did: the document written and where, and any warning."""
-
-    document: dict[str, Any]
-    paths: dict[str, str]
-    warnings: list[str]
-
-
 def verify_file(
     grasps_path: str,
     scenario_path: str,
@@ -247,7 +238,7 @@ def verify_file(
     own_task: bool = False,
     progress: Any = None,
     plot: bool = False,
-) -> VerifyRun:
+) -> ReportRun:
     """Load, check, simulate and write: the whole of ``grasp verify``. With ``own_task``, each
     grasp is tested only under the tasks it is the plan's optimum for; with ``plot``, a picture
     of each trial (``verify-GRASP-TASK.png``)."""
@@ -306,7 +297,7 @@ def verify_file(
             title = f"{scn.name}: grasp {r.grasp}, task {r.task}, Q = {r.quality:.4f}"
             draw_trial(png, title, r.trial, sigma, kinds[r.task])
             paths[f"picture {r.grasp} {r.task}"] = png
-    return VerifyRun(document, {k: str(v) for k, v in paths.items()}, warnings)
+    return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
 
 
 def _safe(name: str) -> str:
