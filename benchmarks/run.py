@@ -162,6 +162,55 @@ def bench_search() -> None:
     )
 
 
+def _bulb_tips(folder: Path, tip: str) -> Path:
+    text = BULB.read_text().replace("tip: {kind: ball, center: [0, 0, L], radius: r}", tip)
+    path = folder / f"bulb-{abs(hash(tip))}.yaml"
+    path.write_text(text)
+    return path
+
+
+def bench_general() -> None:
+    """The search with non-ball tips (the general contact path) against the ball-tip search on
+    the same grid, and against GJK/EPA alone (the descent allowed no steps)."""
+    from unittest import mock
+
+    import grasp_cli.geometry.pair_distance as pd
+    from grasp_cli.feasible import search
+    from grasp_cli.geometry.surface_descent import descend
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    tips = {
+        "ball (closed form)": "tip: {kind: ball, center: [0, 0, L], radius: r}",
+        "ellipsoid patch a = b = r": (
+            "tip: {kind: ellipsoid_patch, a: r, b: r, pose: {position: [0, 0, L]}}"
+        ),
+        "ellipsoid patch a = 1.5 r, b = r": (
+            "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}"
+        ),
+        "capsule 4 mm long, radius r": (
+            "tip: {kind: capsule, ends: [[0, -2, L], [0, 2, L]], radius: r}"
+        ),
+    }
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, tip in tips.items():
+            p = build_problem(load_scenario(_bulb_tips(Path(tmp), tip)))
+            args = (p.object, p.hand, p.families, p.joint_samples)
+            t = median_time(lambda args=args: search(*args), 5)  # type: ignore[misc]
+            alone = None
+            if "ball" not in name:
+                no_steps = lambda *a, **k: descend(*a, **{**k, "steps": 0})  # noqa: E731
+                with mock.patch.object(pd, "descend", no_steps):
+                    alone = median_time(lambda args=args: search(*args), 1)  # type: ignore[misc]
+            rows.append((name, len(search(*args)[0]), t, alone))
+    ball = rows[0][2]
+    print("search of the bulb (320 placements) by fingertip shape:")
+    for name, count, t, alone in rows:
+        gjk = "" if alone is None else f"; GJK/EPA alone {alone:.2f} s ({alone / t:.0f}x slower)"
+        print(f"  {name:34s} {count:4d} grasps  {t:.3f} s  {t / ball:5.1f}x the ball{gjk}")
+
+
 def run_plan(scenario: Path, extra: tuple[str, ...] = ()) -> tuple[float, float]:
     """Wall time (s) and peak memory (MiB, the largest process) of a whole `grasp plan`."""
     with tempfile.TemporaryDirectory() as out:
@@ -465,6 +514,7 @@ def main() -> None:
     bench_quality()
     bench_exact()
     bench_search()
+    bench_general()
     bench_plans()
     bench_pairs()
     bench_hands()

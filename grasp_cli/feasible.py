@@ -106,15 +106,16 @@ def _set_tip_distance(
     cutoff: float = np.inf,
     depth: bool = True,
     sign_only: bool = False,
+    start: tuple[FloatArray, IntArray] | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
     """ρ of a convex (non-ball) tip at (pose, β) pairs: ρ, normal, object contact point, part.
 
-    rotation (n,3,3), position (n,3), beta (n,)
+    rotation (n,3,3), position (n,3), beta (n,); start as in :meth:`UnionObject.tip_distance`
     """
     link_rot, link_pos = finger.link_poses(beta)
     tip_rot = rotation @ link_rot
     tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
-    return obj.tip_distance(finger.tip_shape, tip_rot, tip_pos, cutoff, depth, sign_only)
+    return obj.tip_distance(finger.tip_shape, tip_rot, tip_pos, cutoff, depth, sign_only, start)
 
 
 def refine_roots(
@@ -123,11 +124,11 @@ def refine_roots(
     hi: FloatArray,
     f_lo: FloatArray,
     f_hi: FloatArray,
-    which: IntArray,
 ) -> FloatArray:
     """Roots of many bracketed scalar functions at once, by the Illinois method.
 
-    ``f(x, which)`` evaluates function ``which[i]`` at ``x[i]``; each bracket has a sign change.
+    ``f(x, rows)`` evaluates the function of bracket ``rows[i]`` at ``x[i]``; each bracket has a
+    sign change.
     A bracket stops when it is narrower than ``tol.root`` or ``f`` vanishes (to rounding) at the
     estimate; a bracket that fails to halve in three steps is bisected once, so progress is never
     slower than bisection. ``lo`` and ``hi`` are left holding the final brackets.
@@ -149,7 +150,7 @@ def refine_roots(
         guess = np.where(bad, 0.5 * (a + b), guess)
         if step % 3 == 2:
             width_before[idx] = b - a
-        fg = f(guess, which[idx])
+        fg = f(guess, idx)
         x[idx] = guess
         left = np.sign(fg) == np.sign(fa)  # the root is in [guess, b]
         # Illinois: when the same end stays twice, halve its value so it is not kept forever.
@@ -189,12 +190,13 @@ def finger_roots(
     rho = flat.reshape(count, samples) - radius
     p_idx, g_idx, z_p, z_g = _sign_changes(rho)
     refined = refine_roots(
-        lambda beta, which: _tip_distance(obj, finger, rotation[which], position[which], beta)[0],
+        lambda beta, rows: _tip_distance(
+            obj, finger, rotation[p_idx[rows]], position[p_idx[rows]], beta
+        )[0],
         grid[g_idx],
         grid[g_idx + 1],
         rho[p_idx, g_idx],
         rho[p_idx, g_idx + 1],
-        p_idx,
     )
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
     rho_root, centre, normal, part = _tip_distance(
@@ -255,26 +257,34 @@ def _set_tip_roots(
     contact comes from the full set-to-set distance at the root."""
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
-    flat_rot = np.repeat(rotation, samples, axis=0)
-    flat_pos = np.repeat(position, samples, axis=0)
-    flat_beta = np.tile(grid, count)
-    rho = _set_tip_distance(
-        obj, finger, flat_rot, flat_pos, flat_beta, GRID_EXACT_MARGIN, sign_only=True
-    )[0].reshape(count, samples)
+    # the link's pose depends on β alone: once per grid value, then placed at every pose
+    link_rot, link_pos = finger.link_poses(grid)  # (G, 3, 3), (G, 3)
+    tip_rot = np.einsum("pij,gjk->pgik", rotation, link_rot).reshape(-1, 3, 3)
+    tip_pos = (position[:, None, :] + np.einsum("pij,gj->pgi", rotation, link_pos)).reshape(-1, 3)
+    rho = obj.tip_distance(finger.tip_shape, tip_rot, tip_pos, GRID_EXACT_MARGIN, sign_only=True)[
+        0
+    ].reshape(count, samples)
     p_idx, g_idx, z_p, z_g = _sign_changes(rho)
     lo, hi = grid[g_idx], grid[g_idx + 1]
     f_lo, f_hi = rho[p_idx, g_idx], rho[p_idx, g_idx + 1]
     outside_hi = f_hi > 0
 
-    def rho_at(beta: FloatArray, which: IntArray) -> FloatArray:
-        return _set_tip_distance(
-            obj, finger, rotation[which], position[which], beta, GRID_EXACT_MARGIN, depth=False
-        )[0]
+    # each bracket's last contact normal and part: the next estimate starts from them
+    normals = np.full((len(p_idx), 3), np.nan)
+    parts = np.full(len(p_idx), -1)
 
-    refined = refine_roots(rho_at, lo, hi, f_lo, f_hi, p_idx)
+    def rho_at(beta: FloatArray, rows: IntArray) -> FloatArray:
+        which = p_idx[rows]
+        rho, normals[rows], _, parts[rows] = _set_tip_distance(
+            obj, finger, rotation[which], position[which], beta, GRID_EXACT_MARGIN,
+            depth=False, start=(normals[rows], parts[rows]),
+        )  # fmt: skip
+        return rho
+
+    refined = refine_roots(rho_at, lo, hi, f_lo, f_hi)
     # A root estimate in a deep overlap (known by sign only) gives way to the bracket's outside
     # end, within tol.root of it.
-    inside = ~np.isfinite(rho_at(refined, p_idx))
+    inside = ~np.isfinite(rho_at(refined, np.arange(len(p_idx))))
     refined[inside] = np.where(outside_hi, hi, lo)[inside]
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
     _, normal, contact, part = _set_tip_distance(

@@ -58,6 +58,44 @@ def test_a_ball_made_as_an_ellipsoid_patch_plans_like_the_ball(tmp_path: Path) -
                 assert b.quality == pytest.approx(a.quality, abs=1e-7)
 
 
+@pytest.mark.parametrize(
+    "tip",
+    [
+        "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}",
+        "tip: {kind: capsule, ends: [[0, -2, L], [0, 2, L]], radius: r}",
+    ],
+)
+def test_the_descent_finds_the_grasps_gjk_finds(
+    tmp_path: Path, tip: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Non-ball tips whose distances the certified descent now takes (the head through the
+    ball-part closed form, the neck by descent): the same grasps, joints, contacts as the search
+    with the descent allowed no steps, where GJK/EPA takes every pair."""
+    import grasp_cli.geometry.pair_distance as pd
+    from grasp_cli.geometry.surface_descent import descend
+
+    problem = build_problem(load_scenario(_bulb_with_tips(tmp_path, tip)))
+    args = (problem.object, problem.hand, problem.families, problem.joint_samples)
+    fast, fast_stats = search(*args)
+    with monkeypatch.context() as m:
+        m.setattr(pd, "descend", lambda *a, **k: descend(*a, **{**k, "steps": 0}))
+        slow, slow_stats = search(*args)
+    assert len(fast) == len(slow) >= 8
+    assert fast_stats.combinations == slow_stats.combinations
+    assert any("neck" in g.parts for g in fast)  # the descent really served contacts
+    for g, h in zip(fast, slow, strict=True):
+        assert g.placement == h.placement and g.parts == h.parts
+        np.testing.assert_allclose(g.beta, h.beta, atol=1e-9)
+        # GJK's points on a curved tip are within its 1e-5 (combinations of support points)
+        np.testing.assert_allclose(g.points, h.points, atol=1e-5)
+        np.testing.assert_allclose(g.normals, h.normals, atol=1e-5)
+        # the descent's are exact: on the object's surface, with its inward normal there
+        fingers = [k for k, b in enumerate(g.bodies) if b != "palm"]
+        sd, outward, _ = problem.object.signed_distance(g.points[fingers])
+        np.testing.assert_allclose(sd, 0.0, atol=1e-10)
+        np.testing.assert_allclose(-outward, g.normals[fingers], atol=1e-8)
+
+
 def test_parallel_gripper_pads_close_on_the_faces() -> None:
     """Prismatic fingers with rounded box pads (core 2 mm thick, rounding 1 mm, centred 35 mm
     out) on a 40 × 30 box: they touch the x faces at β = 35 − 1 − 1 − 20 = 13 and the y faces

@@ -327,3 +327,62 @@ def test_triaxial_formulas_reduce_to_the_spheroid() -> None:
     np.testing.assert_allclose(
         e._triaxial_support_point(z_unit), e._local_support_point(z_unit), atol=1e-9
     )
+
+
+def _bisected_root(n: np.ndarray, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Eberly's root by plain bisection (80 halvings), the method the Newton solver replaced."""
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        value = np.sum((n / (mid[:, None] + r)) ** 2, axis=1) - 1.0
+        lo, hi = np.where(value > 0, mid, lo), np.where(value > 0, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 30.0, 1e7])
+def test_ellipse_root_by_newton_matches_bisection(scale: float) -> None:
+    """The safeguarded Newton root of Eberly's equation equals bisection's to rounding, for
+    points near the centre, near the ellipse (1e-9 off it) and far away."""
+    from grasp_cli.geometry.ellipse import _root
+
+    rng = np.random.default_rng(int(scale * 10) % 2**32)
+    e0, e1 = 7.5, 5.0
+    t = rng.uniform(0, np.pi / 2, 2000)
+    near = np.stack([e0 * np.cos(t), e1 * np.sin(t)], axis=1)
+    near *= 1 + 1e-9 * rng.normal(size=(2000, 1))
+    y = np.concatenate([np.abs(rng.normal(size=(2000, 2))) * scale, np.abs(near)])
+    z0, z1 = y[:, 0] / e0, y[:, 1] / e1
+    g = z0 * z0 + z1 * z1 - 1.0
+    r0 = (e0 / e1) ** 2
+    n = np.stack([r0 * z0, z1], axis=1)
+    lo, hi = z1 - 1.0, np.where(g < 0, 0.0, np.hypot(n[:, 0], z1) - 1.0)
+    newton = _root(r0, z0, z1, g)
+    bisected = _bisected_root(n, np.array([r0, 1.0]), lo, hi)
+    np.testing.assert_allclose(newton, bisected, rtol=0, atol=4e-15 * (1 + np.abs(bisected)).max())
+    residual = np.sum((n / (newton[:, None] + [r0, 1.0])) ** 2, axis=1) - 1.0
+    assert np.abs(residual).max() < 1e-8  # the equation is stiff near the centre, as bisection's
+
+
+def test_normals_of_points_just_off_a_smooth_face_are_the_face_normal() -> None:
+    """A point 1e-12 outside a frustum's side or an ellipsoid patch's band gets the surface's own
+    normal, exact to rounding: the offset to the nearest point has no direction at that size
+    (from the offset it was off by ~1e-4, which stalled the descent's certificate)."""
+    frustum = Frustum(heights=(-10.0, -28.0), radii=(17.320508075688775, 6.928203230275511))
+    side = np.array([12.124355652982141, 0.0, -19.0])  # on the side, half-way down
+    outward = np.array([np.cos(np.pi / 6), 0.0, -np.sin(np.pi / 6)])  # the side leans 30°
+    normal_side = frustum.signed_distance((side + 1e-12 * outward)[None, :])[1][0]
+    np.testing.assert_allclose(normal_side, outward, atol=1e-14)
+    patch = EllipsoidPatch(a=7.5, b=5.0)
+    t = 0.4
+    on = np.array([7.5 * np.cos(t), 0.0, 5.0 * np.sin(t)])
+    grad = np.array([np.cos(t) / 7.5, 0.0, np.sin(t) / 5.0])
+    grad /= np.linalg.norm(grad)
+    np.testing.assert_allclose(
+        patch.signed_distance((on + 1e-12 * grad)[None, :])[1][0], grad, atol=1e-12
+    )
+    tri = EllipsoidPatch(a=7.5, a_y=6.0, b=5.0)
+    on = np.array([7.5 * np.cos(t) * np.cos(0.3), 6.0 * np.cos(t) * np.sin(0.3), 5.0 * np.sin(t)])
+    grad = on / np.array([7.5, 6.0, 5.0]) ** 2
+    grad /= np.linalg.norm(grad)
+    np.testing.assert_allclose(
+        tri.signed_distance((on + 1e-12 * grad)[None, :])[1][0], grad, atol=1e-9
+    )

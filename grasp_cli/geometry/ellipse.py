@@ -2,7 +2,8 @@
 
 Eberly's robust method: in the first quadrant the nearest point on the ellipse x²/e0² + y²/e1² = 1
 (e0 ≥ e1) from (y0, y1) solves a monotone scalar equation in one parameter s, found by bisection;
-it works for points inside and outside the ellipse alike.
+it works for points inside and outside the ellipse alike. The root is found by Newton's method
+with bisection as its safeguard.
 """
 
 from __future__ import annotations
@@ -11,20 +12,55 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 
-_BISECTIONS = 80  # halving a bracket of length ≤ 1e8 this often reaches double precision
+#: safeguarded Newton steps at most (bisections included); each halves the bracket at worst
+_STEPS = 120
+
+
+def _root_of_sum(n: FloatArray, r: FloatArray, lo: FloatArray, hi: FloatArray) -> FloatArray:
+    """The s in [lo, hi] where F(s) = Σ_i (n_i/(s + r_i))² − 1 vanishes.
+
+    F is convex and decreasing on the bracket, so Newton's method from its left end climbs to the
+    root without overshooting; a step that would leave the bracket, or (while F is still far from
+    0) a pair of steps that did not halve it, is a bisection instead: quadratic near the root, a
+    point near the surface takes a handful of steps where bisection took 80.
+    n : (m, k), r : (k,), lo, hi : (m,) with F(lo) ≥ 0 ≥ F(hi) -> (m,)
+    """
+    lo, hi = lo.copy(), hi.copy()
+    s = lo.copy()
+    width = hi - lo
+    active = np.arange(len(s))
+    for step in range(_STEPS):
+        if len(active) == 0:
+            break
+        x, a, b = s[active], lo[active], hi[active]
+        q = n[active] / (x[:, None] + r)
+        total = np.sum(q * q, axis=1)
+        f = total - 1.0
+        slope = -2.0 * np.sum(q * q / (x[:, None] + r), axis=1)
+        a, b = np.where(f > 0, x, a), np.where(f > 0, b, x)
+        # Newton on H = (F + 1)^(-1/2) - 1, which has the same root and is nearly linear far from
+        # the ellipse (where F + 1 falls like 1/s²)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            new = x + 2.0 * total * (1.0 - np.sqrt(total)) / slope
+        # far from the root (Newton climbs slowly there) a pair of steps must halve the bracket
+        halve = (step % 2 == 1) & (b - a > 0.5 * width[active]) & (np.abs(f) > 1e-2)
+        bad = ~((new >= a) & (new <= b)) | halve
+        new = np.where(bad, 0.5 * (a + b), new)
+        if step % 2 == 1:
+            width[active] = b - a
+        exact = np.abs(f) <= 1e-15  # a few rounding units of F + 1 = 1
+        lo[active], hi[active], s[active] = a, b, np.where(exact, x, new)
+        settled = exact | (np.abs(new - x) <= 4.5e-16 * np.abs(x)) | (b <= a)
+        active = active[~settled]
+    return s
 
 
 def _root(r0: float, z0: FloatArray, z1: FloatArray, g: FloatArray) -> FloatArray:
     """The s ∈ [z1 − 1, |(r0 z0, z1)| − 1] where (r0 z0/(s + r0))² + (z1/(s + 1))² = 1."""
-    n0 = r0 * z0
+    n = np.stack([r0 * z0, z1], axis=1)
     lo = z1 - 1.0
-    hi = np.where(g < 0, 0.0, np.hypot(n0, z1) - 1.0)
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        value = (n0 / (mid + r0)) ** 2 + (z1 / (mid + 1.0)) ** 2 - 1.0
-        lo = np.where(value > 0, mid, lo)
-        hi = np.where(value > 0, hi, mid)
-    return 0.5 * (lo + hi)
+    hi = np.where(g < 0, 0.0, np.hypot(n[:, 0], z1) - 1.0)
+    return _root_of_sum(n, np.array([r0, 1.0]), lo, hi)
 
 
 def nearest_on_ellipse(e0: float, e1: float, y0: FloatArray, y1: FloatArray) -> FloatArray:
@@ -65,12 +101,7 @@ def _root3(r: FloatArray, z: FloatArray, g: FloatArray) -> FloatArray:
     n = r * z
     lo = z[:, 2] - 1.0
     hi = np.where(g < 0, 0.0, np.linalg.norm(n, axis=1) - 1.0)
-    for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        value = np.sum((n / (mid[:, None] + r)) ** 2, axis=1) - 1.0
-        lo = np.where(value > 0, mid, lo)
-        hi = np.where(value > 0, hi, mid)
-    return 0.5 * (lo + hi)
+    return _root_of_sum(n, r, lo, hi)
 
 
 def nearest_on_ellipsoid(e: tuple[float, float, float], y: FloatArray) -> FloatArray:

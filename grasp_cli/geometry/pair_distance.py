@@ -11,7 +11,11 @@ iterations below work on the unrounded cores, where polytopes stay polytopes. Th
   other set;
 - two polytopes go to coal's C++ GJK/EPA (:mod:`grasp_cli.geometry.coal_distance`), exact and
   far quicker per pair;
-- otherwise GJK on the Minkowski difference ``D = P − F``, from support points alone and
+- otherwise first alternating nearest points with a certificate
+  (:mod:`grasp_cli.geometry.surface_descent`: the tip's points against the part's closed-form
+  distance, or the reverse, by Newton steps), which settles nearly every pair of a search near
+  contact in a few steps where GJK converges slowly on curved sets; the rows it leaves open go to
+- GJK on the Minkowski difference ``D = P − F``, from support points alone and
   vectorised over many poses: it gives the exact distance and the nearest points when the cores
   are apart, and proves overlap when its simplex encloses the origin;
 - the depth of an overlap comes from EPA: the hull of support points of D, grown at the facet
@@ -32,6 +36,7 @@ import numpy as np
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart, Polytope, Sphere
 from grasp_cli.geometry.support_distance import fibonacci_directions
+from grasp_cli.geometry.surface_descent import descend
 
 #: GJK stops when the gap between the distance and its lower bound is below this (a length)
 GJK_GAP = 1e-14
@@ -98,6 +103,7 @@ def pair_distance(
     depth: bool = True,
     cutoff: float | FloatArray = np.inf,
     sign_only: bool = False,
+    start: FloatArray | None = None,
 ) -> PairDistance:
     """Signed distance between ``part`` and ``tip`` placed at n poses.
 
@@ -107,6 +113,8 @@ def pair_distance(
     ρ are exact). With ``sign_only`` every overlap is −inf and nothing near contact is refined:
     the sign is exact, the value within GJK's convergence. Where ρ is at least ``cutoff`` the result
     may stop at a lower bound that is itself at least ``cutoff`` (the normal is then approximate).
+    ``start``: guesses of the normals (n, 3), NaN rows where there is none (only speed depends
+    on them).
     rotation : (n, 3, 3), position : (n, 3), cutoff : scalar or (n,)
     """
     if isinstance(tip, Sphere):
@@ -115,7 +123,7 @@ def pair_distance(
         return _ball_part(part, tip, rotation, position)
     limit = np.broadcast_to(np.asarray(cutoff, dtype=np.float64), (len(position),))
     if not np.any(np.isfinite(limit)):
-        return _exact(part, tip, rotation, position, depth, limit, sign_only)
+        return _exact(part, tip, rotation, position, depth, limit, sign_only, start)
     # a cheap proof of separation beyond the cutoff spares most far pairs the iterations
     bound, direction = separation_bound(part, tip, rotation, position)
     far = (bound >= limit) & (bound > 0.0)
@@ -123,7 +131,11 @@ def pair_distance(
         return _bounded(part, bound, direction)
     out = _bounded(part, bound, direction)
     near = np.flatnonzero(~far)
-    out.put(near, _exact(part, tip, rotation[near], position[near], depth, limit[near], sign_only))
+    guess = None if start is None else start[near]
+    out.put(
+        near,
+        _exact(part, tip, rotation[near], position[near], depth, limit[near], sign_only, guess),
+    )
     return out
 
 
@@ -135,10 +147,43 @@ def _exact(
     depth: bool,
     cutoff: FloatArray,
     sign_only: bool,
+    start: FloatArray | None,
 ) -> PairDistance:
     if isinstance(part, Polytope) and isinstance(tip, Polytope):
         return _polytopes(part, tip, rotation, position)
-    return _general(part, tip, rotation, position, depth, cutoff, sign_only)
+    return _descent_first(part, tip, rotation, position, depth, cutoff, sign_only, start)
+
+
+def _descent_first(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    depth: bool,
+    cutoff: FloatArray,
+    sign_only: bool,
+    start: FloatArray | None,
+) -> PairDistance:
+    """Alternating nearest points with a certificate (:mod:`surface_descent`), from the guesses
+    in ``start`` or the part's normal at the tip's centre; GJK/EPA for the rows it leaves open."""
+    guess = np.full((len(position), 3), np.nan) if start is None else start.copy()
+    fresh = np.flatnonzero(np.isnan(guess[:, 0]))
+    if len(fresh):
+        centre = position[fresh] + rotation[fresh] @ _centre(tip)
+        guess[fresh] = part.signed_distance(centre)[1]
+    # without depth (or with the sign only) the values are a root search's estimates
+    estimate = sign_only or not depth
+    found = descend(part, tip, rotation, position, guess, cutoff, sign_only, estimate=estimate)
+    out = PairDistance(found.rho, found.normal, found.part_point, found.tip_point)
+    out.rho[found.far] = found.lower[found.far]
+    out.rho[found.inside | (sign_only & found.certified & (found.rho < 0.0))] = -np.inf
+    rest = np.flatnonzero(~(found.certified | found.far | found.inside))
+    if len(rest):
+        out.put(
+            rest,
+            _general(part, tip, rotation[rest], position[rest], depth, cutoff[rest], sign_only),
+        )
+    return out
 
 
 def separation_bound(

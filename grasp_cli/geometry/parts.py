@@ -363,10 +363,13 @@ class EllipsoidPatch(ConvexPart):
         d_out = cand[rows, pick]
         offset = p2 - nearest[rows, pick]
         safe = np.where(d_out > tol.zero_length, d_out, 1.0)
+        # on the arc or inside a cap the surface's own normal (exact however near the point);
+        # only a rim's normal comes from the offset
+        smooth = (pick == 0) | ((pick == 1) & (rho < r_lo)) | ((pick == 2) & (rho < r_hi))
         out_normals = np.where(
-            (d_out > tol.zero_length)[:, None],
+            ((d_out > tol.zero_length) & ~smooth)[:, None],
             offset / safe[:, None],
-            inner_normals[rows, np.where(pick == 0, 0, pick)],
+            inner_normals[rows, pick],
         )
         inside = inside_e & in_strip
         sd = np.where(inside, -depths[rows, which], d_out)
@@ -441,9 +444,18 @@ class EllipsoidPatch(ConvexPart):
         pick = np.argmin(cand, axis=1)
         d_out = cand[rows, pick]
         off = points - np.stack(nearest, axis=1)[rows, pick]
-        fallback = np.stack([grad, down, up], axis=1)[rows, pick]
-        far = d_out > tol.zero_length
-        out_normal = np.where(far[:, None], off / np.where(far, d_out, 1.0)[:, None], fallback)
+        surface = np.stack([grad, down, up], axis=1)[rows, pick]
+        # on the band or inside a cap the surface's own normal; a rim's from the offset
+        x, y = points[:, 0], points[:, 1]
+        cap_inside = [
+            (x / (c * semi[0])) ** 2 + (y / (c * semi[1])) ** 2 < 1.0
+            if c > 0
+            else np.zeros(n, dtype=bool)
+            for c in (float(np.cos(g)) for g in self.latitudes)
+        ]
+        smooth = (pick == 0) | ((pick == 1) & cap_inside[0]) | ((pick == 2) & cap_inside[1])
+        far = (d_out > tol.zero_length) & ~smooth
+        out_normal = np.where(far[:, None], off / np.where(far, d_out, 1.0)[:, None], surface)
         inside = inside_e & (z >= z_lo) & (z <= z_hi)
         sd = np.where(inside, -depths[rows, which], d_out)
         return sd, np.where(inside[:, None], inner, out_normal)

@@ -36,12 +36,16 @@ def polygon_signed_distance(
     deepest = np.argmax(side, axis=1)
     d = np.sqrt(dist2[rows, nearest])
     inside = side[rows, deepest] <= 0.0
-    sd = np.where(inside, side[rows, deepest], d)
-    use_edge = inside | (d < tol.zero_length)
+    # outside, nearest to the inside of an edge: that edge's normal and the distance to its line
+    # (the difference to the nearest point has no direction to speak of when it is tiny)
+    on_edge = ~inside & (frac[rows, nearest] > 0.0) & (frac[rows, nearest] < 1.0)
+    edge = np.where(inside, deepest, nearest)
+    sd = np.where(inside | on_edge, side[rows, edge], d)
+    use_edge = inside | on_edge | (d < tol.zero_length)
     safe = np.where(use_edge, 1.0, d)
     normal = np.where(
         use_edge[:, None],
-        np.stack([nx[deepest], ny[deepest]], axis=1),
+        np.stack([nx[edge], ny[edge]], axis=1),
         np.stack([ox[rows, nearest], oy[rows, nearest]], axis=1) / safe[:, None],
     )
     return sd, normal

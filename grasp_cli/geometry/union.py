@@ -78,6 +78,7 @@ class UnionObject:
         cutoff: float = np.inf,
         depth: bool = True,
         sign_only: bool = False,
+        start: tuple[FloatArray, IntArray] | None = None,
     ) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
         """Signed distance from a convex fingertip at n poses to the union: the least over the
         parts, with the contact normal (out of the object), the object's contact point and the
@@ -85,7 +86,9 @@ class UnionObject:
 
         Parts are culled by bounding balls and the result is exact below ``cutoff`` (a lower
         bound at least ``cutoff`` elsewhere), as in :meth:`signed_distance`. ``depth`` and
-        ``sign_only`` as in :func:`pair_distance`.
+        ``sign_only`` as in :func:`pair_distance`. ``start``: a guess of each row's normal (NaN
+        where there is none) and the part it belongs to (say, from a nearby pose), where the
+        distance is found by descent (only the speed depends on it).
         rotation : (n, 3, 3), position : (n, 3) -> ρ (n,), normal (n, 3), point (n, 3), part (n,)
         """
         n = len(position)
@@ -101,8 +104,11 @@ class UnionObject:
             index: int, need: IntArray, limit: FloatArray
         ) -> tuple[FloatArray, list[FloatArray]]:
             part = self.parts[index]
+            guess = None
+            if start is not None:
+                guess = np.where((start[1][need] == index)[:, None], start[0][need], np.nan)
             found = pair_distance(
-                part, tip, rotation[need], position[need], depth, limit, sign_only
+                part, tip, rotation[need], position[need], depth, limit, sign_only, guess
             )
             return found.rho, [found.normal, found.part_point]
 
