@@ -95,6 +95,68 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert centre > 3.0  # the hole stays a hole
 
 
+def test_an_older_cache_file_learns_the_mesh_size(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A cache file written before the face count was recorded is used (read with the mesh) and
+    then upgraded in place, same pieces, so the next run reads neither the mesh nor CoACD."""
+    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
+    path = tmp_path / "ring.stl"
+    ring.export(path)
+    settings = {"threshold": 0.1, "max_hulls": 8, "resolution": 30, "max_vertices": 16,
+                "iterations": 20, "seed": 0}  # fmt: skip
+    first, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
+    (cached,) = (tmp_path / ".grasp-cache").glob("ring.coacd-*.npz")
+    with np.load(cached) as data:  # rewrite it as the older format: pieces only
+        pieces = {k: data[k] for k in data.files if k.isdigit()}
+    np.savez(cached, **pieces)
+    monkeypatch.setattr(mesh_module, "_coacd_in_child", lambda *a, **k: pytest.fail("CoACD"))
+    second, report = mesh_module.convex_pieces(path, 1.0, True, settings)  # reads the mesh
+    assert report.faces == len(ring.faces)
+    with np.load(cached) as data:
+        assert int(data["faces"]) == len(ring.faces)
+        assert all(np.array_equal(data[k], v) for k, v in pieces.items())
+    monkeypatch.setattr(mesh_module, "load_vertices_faces", lambda *a: pytest.fail("read"))
+    third, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
+    for (a, _), (b, _), (c, _) in zip(first, second, third, strict=True):
+        assert np.array_equal(a, b) and np.array_equal(b, c)
+
+
+def test_polytope_distance_shortcuts_match_the_full_search() -> None:
+    """The two shortcuts of the polytope distance: a point over its farthest facet takes that
+    plane (checked against every visible triangle's nearest point), and a point whose farthest
+    plane is beyond the cutoff stops there (a lower bound ≥ the cutoff; exact below it)."""
+    from grasp_cli.geometry.parts import hull_signed_distance
+    from grasp_cli.geometry.triangles import closest_points_on_triangles
+
+    rng = np.random.default_rng(8)
+    part = Polytope(vertices=rng.normal(size=(40, 3)) * 10)
+    points = rng.normal(size=(3000, 3)) * 14
+    planes, triangles = part._planes, part._triangles
+    sd, normal = hull_signed_distance(points, planes, triangles)
+    # the full search: nearest point over all triangles, sign from the planes
+    brute = np.array(
+        [
+            np.min(np.linalg.norm(closest_points_on_triangles(np.tile(x, (len(triangles), 1)),
+                                                              triangles) - x, axis=1))
+            for x in points
+        ]
+    )  # fmt: skip
+    inside = np.max(points @ planes[:, :3].T + planes[:, 3], axis=1) <= 0
+    np.testing.assert_allclose(sd, np.where(inside, sd, brute), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-12)
+    cut, _ = hull_signed_distance(points, planes, triangles, 3.0)
+    below = sd < 3.0
+    np.testing.assert_allclose(cut[below], sd[below], atol=1e-13)
+    assert np.all(cut[~below] >= 3.0) and np.all(cut <= sd + 1e-12)
+    # per-point cutoffs, as the union passes them
+    limits = rng.uniform(-1, 6, len(points))
+    cut, _ = hull_signed_distance(points, planes, triangles, limits)
+    below = sd < limits
+    np.testing.assert_allclose(cut[below], sd[below], atol=1e-13)
+    assert np.all(cut[~below] >= limits[~below])
+
+
 def test_mug_scenario_uses_the_shipped_decomposition(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(mesh_module, "_coacd_in_child", lambda *a, **k: pytest.fail("not cached"))
     problem = build_problem(load_scenario(SCENARIOS / "mug.yaml"))

@@ -19,6 +19,7 @@ same mesh and settings reads it instead of decomposing. Files are written whole 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
@@ -282,7 +283,12 @@ def _decomposition(
     name = _cache_name(path, file_digest(path), scale, settings, simplify)
     for folder in cache_dirs(path):
         if (folder / name).is_file():
-            pieces, _, _ = _read(folder / name)
+            pieces, known, _ = _read(folder / name)
+            if known is None:
+                # an older file: record the mesh's size so later runs need not read the mesh
+                # (the pieces stay as they are); a read-only cache still serves
+                with contextlib.suppress(OSError):
+                    _save(folder / name, pieces, len(faces), max_faces if simplify else -1)
             return pieces, (max_faces if simplify else None), None
     total = len(faces)
     seen = total

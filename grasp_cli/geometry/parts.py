@@ -68,11 +68,22 @@ class ConvexPart(ABC):
         """Support points of the unplaced, unrounded part, for unit z. (n, 3) -> (n, 3)"""
         raise NotImplementedError(f"{self.kind} parts have no support points")
 
-    def signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Signed distance and outward normal. points : (n, 3) -> sd (n,), normal (n, 3)"""
+    def signed_distance(
+        self, points: FloatArray, cutoff: float | FloatArray = np.inf
+    ) -> tuple[FloatArray, FloatArray]:
+        """Signed distance and outward normal. Where the distance is at least ``cutoff`` (scalar
+        or per point) a part may stop at a lower bound that is itself at least ``cutoff`` (the
+        normal is then that bound's direction). points : (n, 3) -> sd (n,), normal (n, 3)"""
         local = (points - self.position) @ self.rotation
-        sd, normal = self._local_signed_distance(local)
+        limit = np.broadcast_to(np.asarray(cutoff, dtype=np.float64) + self.extension, len(local))
+        sd, normal = self._local_signed_distance_below(local, limit)
         return sd - self.extension, normal @ self.rotation.T
+
+    def _local_signed_distance_below(
+        self, points: FloatArray, cutoff: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """:meth:`_local_signed_distance`, which may stop at lower bounds ≥ ``cutoff`` (n,)."""
+        return self._local_signed_distance(points)
 
     @abstractmethod
     def _local_support(self, z: FloatArray) -> FloatArray:
@@ -200,6 +211,7 @@ class Polytope(ConvexPart):
     _triangles: FloatArray = field(init=False, repr=False)
     _planes: FloatArray = field(init=False, repr=False)
     _hull_vertices: FloatArray = field(init=False, repr=False)
+    _edges: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         verts = np.asarray(self.vertices, dtype=np.float64)
@@ -225,6 +237,7 @@ class Polytope(ConvexPart):
         object.__setattr__(self, "_triangles", verts[hull.simplices])
         object.__setattr__(self, "_planes", np.asarray(hull.equations))
         object.__setattr__(self, "_hull_vertices", verts[hull.vertices])
+        object.__setattr__(self, "_edges", edge_planes(self._triangles, self._planes))
 
     @property
     def hull_vertices(self) -> FloatArray:
@@ -251,11 +264,16 @@ class Polytope(ConvexPart):
         return out
 
     def _local_signed_distance(self, points: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return self._local_signed_distance_below(points, np.full(len(points), np.inf))
+
+    def _local_signed_distance_below(
+        self, points: FloatArray, cutoff: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
         """In row blocks, so no array grows with points × facets at once."""
         sd, normal = np.empty(len(points)), np.empty((len(points), 3))
         for rows in row_chunks(len(points), len(self._planes)):
             sd[rows], normal[rows] = hull_signed_distance(
-                points[rows], self._planes, self._triangles
+                points[rows], self._planes, self._triangles, cutoff[rows], self._edges
             )
         return sd, normal
 
@@ -476,11 +494,32 @@ class EllipsoidPatch(ConvexPart):
         return np.stack([px, py, np.full(len(points), z_k)], axis=1)
 
 
+def edge_planes(triangles: FloatArray, planes: FloatArray) -> FloatArray:
+    """For each facet, the three planes through its edges normal to it, facing inward (unit
+    normal, offset): a point is over the facet when all three are ≥ 0. (t, 3, 3), (t, 4) ->
+    (t, 3, 4)"""
+    normal = planes[:, :3]
+    out = np.empty((len(triangles), 3, 4))
+    for k in range(3):
+        a, b, c = triangles[:, k], triangles[:, (k + 1) % 3], triangles[:, (k + 2) % 3]
+        m = np.cross(normal, b - a)
+        m /= np.maximum(np.linalg.norm(m, axis=1, keepdims=True), 1e-300)
+        m *= np.where(np.einsum("ni,ni->n", m, c - a) < 0, -1.0, 1.0)[:, None]
+        out[:, k, :3], out[:, k, 3] = m, -np.einsum("ni,ni->n", m, a)
+    return out
+
+
 def hull_signed_distance(
-    points: FloatArray, planes: FloatArray, triangles: FloatArray
+    points: FloatArray,
+    planes: FloatArray,
+    triangles: FloatArray,
+    cutoff: FloatArray | float = np.inf,
+    edges: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """Signed distance to a convex hull given by its facet planes (f, 4) (outward normal,
-    offset) and triangles (t, 3, 3), and the outward normal there; exact.
+    offset) and triangles (t, 3, 3), and the outward normal there; exact, except that where the
+    farthest plane is already at least ``cutoff`` (scalar or (n,)) away that plane's distance
+    (a lower bound) is the answer. ``edges`` (:func:`edge_planes`) are computed when not given.
     points : (n, 3) -> (n,), (n, 3). Memory grows with n × f: callers pass row blocks
     (:func:`row_chunks`)."""
     side = points @ planes[:, :3].T + planes[:, 3]  # (n, facets), > 0 outside
@@ -488,7 +527,17 @@ def hull_signed_distance(
     deepest = np.argmax(side, axis=1)
     sd = side[rows, deepest].copy()  # exact inside: the nearest facet plane
     normal = planes[deepest, :3].copy()
-    outside = np.flatnonzero(sd > 0.0)
+    limit = np.broadcast_to(cutoff, len(points))
+    outside = np.flatnonzero((sd > 0.0) & (sd < limit))
+    if len(outside) == 0:
+        return sd, normal
+    # where the point is over its farthest facet (its foot on the plane lies in the facet),
+    # that plane is exact
+    if edges is None:
+        edges = edge_planes(triangles, planes)
+    over = np.einsum("nkj,nj->nk", edges[deepest[outside], :, :3], points[outside])
+    over += edges[deepest[outside], :, 3]
+    outside = outside[~np.all(over >= 0.0, axis=1)]
     if len(outside) == 0:
         return sd, normal
     # Outside, the nearest point lies on a facet the point sees (its plane value is > 0);

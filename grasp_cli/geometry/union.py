@@ -39,9 +39,10 @@ class UnionObject:
         and its zero set are exact).
 
         A part is evaluated only at points where the distance to its bounding ball is below both
-        the best distance found so far and ``cutoff``; so the result is exact wherever it is below
-        ``cutoff``, and elsewhere a lower bound that is at least ``cutoff`` (the normal there is
-        the direction from the nearest bounding ball).
+        the best distance found so far and ``cutoff``, and may stop at a lower bound at least
+        that limit (a polytope: its farthest facet plane); so the result is exact wherever it is
+        below ``cutoff``, and elsewhere a lower bound that is at least ``cutoff`` (the normal
+        there is the direction from the nearest bounding ball, or that facet's normal).
         points : (n, 3) -> sd (n,), normal (n, 3), part (n,) int
         """
         n = len(points)
@@ -61,7 +62,7 @@ class UnionObject:
         def evaluate(
             index: int, need: IntArray, limit: FloatArray
         ) -> tuple[FloatArray, list[FloatArray]]:
-            part_sd, part_normal = self.parts[index].signed_distance(points[need])
+            part_sd, part_normal = self.parts[index].signed_distance(points[need], limit)
             return part_sd, [part_normal]
 
         sd, which, bounded = _nearest_parts(bounds, cutoff, [normal], evaluate)
