@@ -255,6 +255,50 @@ def bench_plans() -> None:
         )
 
 
+def bench_mesh_plans() -> None:
+    """The mesh scenarios' whole `grasp plan` (decomposition cached), against a bare Python
+    start-up; then CoACD's own cost on the mug at its settings and at coarser ones, with how far
+    the mesh's vertices lie outside the pieces (the accuracy that time buys)."""
+    import trimesh
+
+    from grasp_cli.geometry.mesh import _run_coacd, load_vertices_faces
+    from grasp_cli.geometry.parts import Polytope
+
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    bare = time.perf_counter() - t0
+    for name in ("mug", "mug_two_link", "gripper"):
+        runs = [run_plan(ROOT / "scenarios" / f"{name}.yaml") for _ in range(3)]
+        wall = statistics.median(r[0] for r in runs)
+        peak = statistics.median(r[1] for r in runs)
+        print(f"grasp plan scenarios/{name}.yaml: median {wall:.2f} s wall, {peak:.0f} MiB "
+              f"(bare Python start-up {bare:.2f} s)")  # fmt: skip
+    vertices, faces = load_vertices_faces(ROOT / "scenarios" / "meshes" / "mug.stl", 0.6)
+    mesh = trimesh.Trimesh(vertices, faces)
+    base = {"threshold": 0.08, "max_hulls": 16, "resolution": 50, "max_vertices": 32,
+            "iterations": 60, "seed": 0}  # fmt: skip
+    print(f"CoACD on the mug ({len(faces):,} faces, {mesh.extents.max():.0f} mm across):")
+    print("| settings | time (s) | pieces | farthest mesh vertex outside the pieces (mm) |")
+    print("|---|---|---|---|")
+    changes: list[dict[str, float]] = [
+        {},
+        {"threshold": 0.15},
+        {"threshold": 0.3},
+        {"resolution": 30},
+        {"iterations": 20},
+        {"threshold": 0.15, "resolution": 30, "iterations": 20},
+    ]
+    for change in changes:
+        settings = base | change
+        started = time.perf_counter()
+        pieces = _run_coacd(vertices, faces, settings)
+        seconds = time.perf_counter() - started
+        parts = [Polytope(vertices=v) for v in pieces]
+        sd = np.min([q.signed_distance(vertices)[0] for q in parts], axis=0)
+        label = ", ".join(f"{k} {v}" for k, v in change.items()) or "the mug's own (threshold 0.08)"
+        print(f"| {label} | {seconds:.2f} | {len(pieces)} | {max(float(sd.max()), 0.0):.2f} |")
+
+
 def bench_pairs() -> None:
     """Polytope pairs: coal's GJK/EPA against the own vectorised GJK (with and without EPA)."""
     from grasp_cli.geometry.coal_distance import polytope_distance
@@ -518,6 +562,7 @@ def main() -> None:
     bench_plans()
     bench_pairs()
     bench_hands()
+    bench_mesh_plans()
     bench_verify()
     bench_meshes(args.quick)
     bench_scaling(args.quick)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from types import TracebackType
-from typing import Any, Self
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
 from rich.console import Console
@@ -28,9 +28,11 @@ from grasp_cli.geometry.parts import (
     Segment,
     Sphere,
 )
-from grasp_cli.planner import Plan
 from grasp_cli.problem import Problem
 from grasp_cli.scenario import Scenario
+
+if TYPE_CHECKING:  # the planner (and HiGHS) only where a plan is shown, not for validate
+    from grasp_cli.planner import Plan
 
 _PHASES = {
     "search": "Searching placements",
