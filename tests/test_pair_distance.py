@@ -195,12 +195,18 @@ def test_ball_tip_and_ball_part_take_the_closed_forms() -> None:
             np.testing.assert_allclose(general.part_point[out], closed.part_point[out], atol=tol)
 
 
+def apart_and_overlapping(
+    part: ConvexPart, tip: ConvexPart, rng: np.random.Generator, n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """n poses apart, then n overlapping. -> rotation (2n, 3, 3), position (2n, 3)"""
+    rot_out, pos_out = poses(part, tip, rng, "outside", n)
+    rot_in, pos_in = poses(part, tip, rng, "inside", n)
+    return np.concatenate([rot_out, rot_in]), np.concatenate([pos_out, pos_in])
+
+
 def test_sign_only_and_cutoff_keep_the_sign() -> None:
     part, tip = PARTS[2], TIPS["box pad"]
-    rng = np.random.default_rng(3)
-    rot_out, pos_out = poses(part, tip, rng, "outside", 20)
-    rot_in, pos_in = poses(part, tip, rng, "inside", 20)
-    rotation, position = np.concatenate([rot_out, rot_in]), np.concatenate([pos_out, pos_in])
+    rotation, position = apart_and_overlapping(part, tip, np.random.default_rng(3), 20)
     exact = pair_distance(part, tip, rotation, position)
     quick = pair_distance(part, tip, rotation, position, cutoff=1e-6, sign_only=True)
     np.testing.assert_array_equal(np.sign(quick.rho), np.sign(exact.rho))

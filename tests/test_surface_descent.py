@@ -8,11 +8,20 @@ import zlib
 
 import numpy as np
 import pytest
-from test_pair_distance import PAIRS, PART_NAMES, PARTS, TIPS, placed_support, poses
+from test_pair_distance import (
+    PAIRS,
+    PART_NAMES,
+    PARTS,
+    TIPS,
+    apart_and_overlapping,
+    placed_support,
+    poses,
+)
 
 from grasp_cli.geometry.pair_distance import _centre, _general, pair_distance
 from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum
-from grasp_cli.geometry.surface_descent import descend, support_gap
+from grasp_cli.geometry.placed_support import support_gap
+from grasp_cli.geometry.surface_descent import descend
 from grasp_cli.geometry.transforms import matrix_from_rpy
 
 
@@ -123,10 +132,7 @@ def test_stalled_rows_go_to_gjk_and_the_answer_is_unchanged(
 
 def test_sign_only_and_cutoff_stop_early_with_the_right_sign() -> None:
     part, tip = PARTS[2], TIPS["ellipsoid patch"]
-    rng = np.random.default_rng(11)
-    rotation, position = poses(part, tip, rng, "outside", 20)
-    r_in, p_in = poses(part, tip, rng, "inside", 20)
-    rotation, position = np.concatenate([rotation, r_in]), np.concatenate([position, p_in])
+    rotation, position = apart_and_overlapping(part, tip, np.random.default_rng(11), 20)
     exact = _general(part, tip, rotation, position, True, np.inf, False).rho
     centre = position + rotation @ _centre(tip)
     start = part.signed_distance(centre)[1]

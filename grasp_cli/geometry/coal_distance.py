@@ -16,6 +16,7 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.geometry.parts import Polytope
+from grasp_cli.geometry.placed_support import support_gap
 
 #: coal's GJK and EPA stop this close to the optimum (tighter, GJK may stop early and report 0)
 COAL_TOLERANCE = 1e-12
@@ -99,8 +100,6 @@ def _confirmed(
     b: FloatArray,
 ) -> BoolArray:
     """Which answers agree with the support functions (see :func:`polytope_distance`)."""
-    from grasp_cli.geometry.pair_distance import support_gap
-
     size = float(np.ptp(part.hull_vertices, axis=0).max() + np.ptp(tip.hull_vertices, axis=0).max())
     unit = np.linalg.norm(normal, axis=1)
     ok = np.isfinite(rho) & (np.abs(unit - 1.0) < 1e-9)

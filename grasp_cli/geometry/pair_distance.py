@@ -35,6 +35,7 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart, Polytope, Sphere
+from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.surface_descent import descend
 
@@ -85,14 +86,6 @@ class PairDistance:
         self.normal[rows] = other.normal
         self.part_point[rows] = other.part_point
         self.tip_point[rows] = other.tip_point
-
-
-def placed_tip_support(
-    tip: ConvexPart, rotation: FloatArray, position: FloatArray, z: FloatArray
-) -> FloatArray:
-    """Core support points of a tip at n poses. rotation (n,3,3), position (n,3), z (n,3)"""
-    local = np.einsum("nji,nj->ni", rotation, z)
-    return np.asarray(position + np.einsum("nij,nj->ni", rotation, tip.core_support_point(local)))
 
 
 def pair_distance(
@@ -149,23 +142,11 @@ def _exact(
     sign_only: bool,
     start: FloatArray | None,
 ) -> PairDistance:
+    """Two polytopes by coal; otherwise alternating nearest points with a certificate
+    (:mod:`surface_descent`), from the guesses in ``start`` or the part's normal at the tip's
+    centre, and GJK/EPA for the rows it leaves open."""
     if isinstance(part, Polytope) and isinstance(tip, Polytope):
         return _polytopes(part, tip, rotation, position)
-    return _descent_first(part, tip, rotation, position, depth, cutoff, sign_only, start)
-
-
-def _descent_first(
-    part: ConvexPart,
-    tip: ConvexPart,
-    rotation: FloatArray,
-    position: FloatArray,
-    depth: bool,
-    cutoff: FloatArray,
-    sign_only: bool,
-    start: FloatArray | None,
-) -> PairDistance:
-    """Alternating nearest points with a certificate (:mod:`surface_descent`), from the guesses
-    in ``start`` or the part's normal at the tip's centre; GJK/EPA for the rows it leaves open."""
     guess = np.full((len(position), 3), np.nan) if start is None else start.copy()
     fresh = np.flatnonzero(np.isnan(guess[:, 0]))
     if len(fresh):
@@ -208,21 +189,6 @@ def separation_bound(
     best = np.argmax(bounds, axis=0)
     rows = np.arange(len(position))
     return bounds[best, rows], u[best, rows]
-
-
-def support_gap(
-    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray, u: FloatArray
-) -> FloatArray:
-    """``−(h_part(u) + h_tip(−u))`` of the rounded sets, the tip placed at n poses: a lower
-    bound on ρ for every unit u, equal to it at the optimum.
-
-    rotation (n, 3, 3), position (n, 3), u (..., n, 3) unit -> (..., n)
-    """
-    shape = u.shape[:-1]
-    h_part = part.support(u.reshape(-1, 3)).reshape(shape)
-    local = np.einsum("nji,...nj->...ni", rotation, -u).reshape(-1, 3)
-    h_tip = tip.support(local).reshape(shape) - np.einsum("...ni,ni->...n", u, position)
-    return np.asarray(-(h_part + h_tip))
 
 
 def _bounded(part: ConvexPart, bound: FloatArray, direction: FloatArray) -> PairDistance:

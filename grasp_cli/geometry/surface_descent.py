@@ -27,6 +27,7 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
 
 #: the value is exact when the bounds are this close (relative to 1 + |ρ|, a length)
 DESCENT_GAP = 1e-13
@@ -211,22 +212,13 @@ def _map(
     """One step from normals u (n, 3): the next normal, the upper bound on ρ and the two
     surface points it came from."""
     if tip_side:
-        local = np.einsum("nji,nj->ni", rotation, -u)
-        x = position + np.einsum("nij,nj->ni", rotation, tip.core_support_point(local))
+        x = placed_tip_support(tip, rotation, position, -u)
         sd, n_new = part.signed_distance(x)
         return n_new, sd - tip.extension, x - sd[:, None] * n_new, x - tip.extension * n_new
     y = part.core_support_point(u)
     sd, n_tip = tip.signed_distance(np.einsum("nji,nj->ni", rotation, y - position))
     n_new = -np.einsum("nij,nj->ni", rotation, n_tip)
     return n_new, sd - part.extension, y + part.extension * n_new, y + sd[:, None] * n_new
-
-
-def support_gap(
-    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray, u: FloatArray
-) -> FloatArray:
-    """``−(h_part(u) + h_tip(−u))`` of the rounded sets: a lower bound on ρ. u (n, 3) -> (n,)"""
-    h_tip = tip.support(np.einsum("nji,nj->ni", rotation, -u)) - _dot(u, position)
-    return np.asarray(-(part.support(u) + h_tip))
 
 
 def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
