@@ -152,8 +152,8 @@ def _parts(model: Part, base_dir: Path) -> tuple[list[ConvexPart], MeshReport | 
     names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
     # a reduced hull carries the rounding that makes it contain the exact one
     parts: list[ConvexPart] = [
-        Polytope(name=n, vertices=v, **(placed | {"extension": model.extension + grow}))  # type: ignore[arg-type]
-        for n, (v, grow) in zip(names, pieces, strict=True)
+        Polytope(name=n, vertices=v, hull=hull, **(placed | {"extension": model.extension + grow}))  # type: ignore[arg-type]
+        for n, (v, grow, hull) in zip(names, pieces, strict=True)
     ]
     return parts, replace(report, file=model.file)  # as the scenario names it, not where it is
 

@@ -41,7 +41,7 @@ def test_a_reduced_hull_contains_the_mesh_and_its_rounding_bounds_the_distance(
     e) and maximised from the best samples (Nelder–Mead, within 0.1 % of e); the Hausdorff
     distance, seen through the support functions, is at most e."""
     mesh = _blob(subdivisions, noise)
-    vertices, count, e = reduced_hull(np.asarray(mesh.vertices), 128)
+    vertices, count, e, _ = reduced_hull(np.asarray(mesh.vertices), 128)
     assert len(vertices) <= 128 < count
     part = Polytope(vertices=vertices, extension=e)
     sd, _ = part.signed_distance(np.asarray(mesh.vertices))
@@ -77,7 +77,7 @@ def test_a_reduced_hull_contains_the_mesh_and_its_rounding_bounds_the_distance(
 def test_a_small_hull_is_used_as_it_is() -> None:
     box = trimesh.creation.box(extents=[40, 30, 20])
     box = box.subdivide().subdivide().subdivide()  # 1,536 faces, still 8 hull vertices
-    vertices, count, e = reduced_hull(np.asarray(box.vertices), 128)
+    vertices, count, e, _ = reduced_hull(np.asarray(box.vertices), 128)
     assert count == 8 and e == 0.0
     assert len(vertices) == len(box.vertices)  # the points as given
 
@@ -86,7 +86,7 @@ def test_a_flat_face_keeps_its_corners() -> None:
     """A finely meshed cylinder: the reduced hull keeps the rims' extremes, so its flat ends
     stay flat (the support in ±z is exact)."""
     cylinder = trimesh.creation.cylinder(radius=10.0, height=30.0, sections=2000)
-    vertices, count, e = reduced_hull(np.asarray(cylinder.vertices), 64)
+    vertices, count, e, _ = reduced_hull(np.asarray(cylinder.vertices), 64)
     assert count == 4000
     assert np.max(vertices[:, 2]) == pytest.approx(15.0) and np.min(vertices[:, 2]) == -15.0
     assert e < 0.02 * 10.0

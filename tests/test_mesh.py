@@ -3,6 +3,7 @@ outward normal on any part."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -86,9 +87,9 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     second, again = mesh_module.convex_pieces(path, 1.0, True, settings)
     assert again.decomposition_seconds is None
     assert again.faces == report.faces == len(ring.faces)
-    assert all(np.array_equal(a, b) for (a, _), (b, _) in zip(first, second, strict=True))
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(first, second, strict=True))
     # Every mesh vertex lies in (or on) the union of the pieces; the pieces fill the ring.
-    parts = [Polytope(vertices=v) for v, _ in second]
+    parts = [Polytope(vertices=v) for v, _, _ in second]
     sd = np.min([p.signed_distance(ring.vertices)[0] for p in parts], axis=0)
     assert np.max(sd) < 0.5
     centre = np.min([p.signed_distance(np.array([[0.0, 0.0, 0.0]]))[0] for p in parts])
@@ -98,8 +99,9 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 def test_an_older_cache_file_learns_the_mesh_size(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A cache file written before the face count was recorded is used (read with the mesh) and
-    then upgraded in place, same pieces, so the next run reads neither the mesh nor CoACD."""
+    """A cache file written before the face count and the pieces' hulls were recorded is used
+    (read with the mesh) and then upgraded in place, same pieces, so the next run runs neither
+    the mesh reader, CoACD nor Qhull, and builds the same polytopes."""
     ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
     path = tmp_path / "ring.stl"
     ring.export(path)
@@ -116,10 +118,17 @@ def test_an_older_cache_file_learns_the_mesh_size(
     with np.load(cached) as data:
         assert int(data["faces"]) == len(ring.faces)
         assert all(np.array_equal(data[k], v) for k, v in pieces.items())
+        assert all(f"s{k}" in data.files and f"e{k}" in data.files for k in pieces)  # hulls
     monkeypatch.setattr(mesh_module, "load_vertices_faces", lambda *a: pytest.fail("read"))
+    monkeypatch.setattr(mesh_module, "qhull", lambda *a: pytest.fail("Qhull ran"))
     third, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
-    for (a, _), (b, _), (c, _) in zip(first, second, third, strict=True):
-        assert np.array_equal(a, b) and np.array_equal(b, c)
+    for a, b, c in zip(first, second, third, strict=True):
+        assert np.array_equal(a[0], b[0]) and np.array_equal(b[0], c[0])
+        # the cached hull builds the same polytope as Qhull on the same points
+        cached_part, fresh = Polytope(vertices=c[0], hull=c[2]), Polytope(vertices=c[0])
+        np.testing.assert_array_equal(cached_part.triangles, fresh.triangles)
+        np.testing.assert_array_equal(cached_part.facet_planes, fresh.facet_planes)
+        np.testing.assert_array_equal(cached_part.hull_vertices, fresh.hull_vertices)
 
 
 def test_polytope_distance_shortcuts_match_the_full_search() -> None:
@@ -181,3 +190,39 @@ def test_missing_mesh_is_a_located_error(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["validate", str(path)])
     assert result.exit_code == 2
     assert "object.parts[0]: mesh file" in result.output and "cup.stl" in result.output
+
+
+@pytest.mark.parametrize("cutoff", [np.inf, 0.5, 5.0])
+def test_stacked_pieces_answer_as_the_per_piece_route(cutoff: float) -> None:
+    """A union of polytopes (the mug's 16 pieces, which share cut planes) queried with all
+    pieces' facets at once gives the per-piece route's values, pieces and normals, bit for bit:
+    far and near points, inside, and within 1e-9 of a surface (there the normal is one of the
+    surface's); below the cutoff exactly, above it a bound at least the cutoff."""
+    obj = build_problem(load_scenario(SCENARIOS / "mug.yaml")).object
+    assert obj._stack is not None
+    rng = np.random.default_rng(12)
+    lo = np.min([p.bounding_box()[0] for p in obj.parts], axis=0)
+    hi = np.max([p.bounding_box()[1] for p in obj.parts], axis=0)
+    far = rng.uniform(lo - 10, hi + 10, size=(20000, 3))
+    on = obj.parts[3].support_point(rng.normal(size=(2000, 3)))
+    near = on + 1e-9 * rng.normal(size=on.shape)
+    points = np.concatenate([far, near, on])
+    stacked = obj.signed_distance(points, cutoff)
+    per_piece = replace(obj)  # a copy, then made to take the per-piece route
+    object.__setattr__(per_piece, "_stack", None)
+    expected = per_piece.signed_distance(points, cutoff)
+    below = expected[0] < cutoff
+    np.testing.assert_array_equal(stacked[0][below], expected[0][below])
+    np.testing.assert_array_equal(stacked[2][below], expected[2][below])
+    # the normal too, except where the two differ on the surface: at a vertex or an edge several
+    # facets' normals are right and rounding picks one (then it is a support plane there)
+    clear = below & (np.abs(expected[0]) > 1e-6)
+    np.testing.assert_array_equal(stacked[1][clear], expected[1][clear])
+    for k in np.flatnonzero(below & ~clear):
+        if np.array_equal(stacked[1][k], expected[1][k]):
+            continue
+        piece, n = obj.parts[stacked[2][k]], stacked[1][k][None, :]
+        assert piece.support(n)[0] == pytest.approx(float(n[0] @ points[k]), abs=1e-8)
+    assert np.all(stacked[0][~below] >= cutoff)
+    exact = per_piece.signed_distance(points)[0]
+    assert np.all(stacked[0] <= exact + 1e-12)  # a bound never above the distance

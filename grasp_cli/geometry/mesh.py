@@ -37,7 +37,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray, row_chunks
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.parts import hull_signed_distance
+from grasp_cli.geometry.parts import Hull, hull_signed_distance, qhull
 from grasp_cli.geometry.support_distance import fibonacci_directions
 
 log = logging.getLogger(__name__)
@@ -130,7 +130,9 @@ def load_vertices_faces(path: Path, scale: float) -> tuple[FloatArray, Any]:
     return vertices, np.asarray(mesh.faces)
 
 
-def reduced_hull(points: FloatArray, max_vertices: int) -> tuple[FloatArray, int, float]:
+def reduced_hull(
+    points: FloatArray, max_vertices: int, hull: Hull | None = None
+) -> tuple[FloatArray, int, float, Hull | None]:
     """The convex hull of ``points`` bounded to ``max_vertices`` vertices, and how far to round it
     so it contains the exact hull.
 
@@ -138,27 +140,28 @@ def reduced_hull(points: FloatArray, max_vertices: int) -> tuple[FloatArray, int
     directions (up to ``max_vertices`` of its own vertices), rounded by e, the largest distance of
     an exact hull vertex from it: the rounded hull contains the exact one (a collision-free grasp
     stays collision-free) and the Hausdorff distance between them is at most e.
-    returns the vertices (v, 3), the exact hull's vertex count, and e (0: the hull as it is)"""
-    from scipy.spatial import ConvexHull, QhullError
-
+    ``hull``: the points' hull when known (then Qhull need not run for a hull within bounds).
+    returns the vertices (v, 3), the exact hull's vertex count, e (0: the hull as it is), and the
+    hull of the returned vertices (None where it is not known)"""
     if len(points) > 100_000:
         progress.info("computing the convex hull of %d vertices", len(points))
-    try:
-        hull = ConvexHull(points)
-    except QhullError:
-        raise InputError(
-            "the mesh's vertices lie in a plane (or on a line): it has no volume"
-        ) from None
+    if hull is None:
+        try:
+            hull = qhull(points)
+        except InputError:
+            raise InputError(
+                "the mesh's vertices lie in a plane (or on a line): it has no volume"
+            ) from None
     exact = points[hull.vertices]
     if len(exact) <= max_vertices:
-        return points, len(exact), 0.0  # as given: the part computes the same hull
+        return points, len(exact), 0.0, hull  # as given: the part computes the same hull
     chosen = _support_vertices(exact, max_vertices)
-    inner = ConvexHull(chosen)
+    inner = qhull(chosen)
     rounding = 0.0
     for rows in row_chunks(len(exact), len(inner.equations)):
         sd, _ = hull_signed_distance(exact[rows], inner.equations, chosen[inner.simplices])
         rounding = max(rounding, float(sd.max()))
-    return chosen, len(exact), rounding
+    return chosen, len(exact), rounding, inner
 
 
 def _support_vertices(vertices: FloatArray, count: int) -> FloatArray:
@@ -183,27 +186,30 @@ def _support_vertices(vertices: FloatArray, count: int) -> FloatArray:
 
 def convex_pieces(
     path: Path, scale: float, decompose: bool, settings: dict[str, Any], max_vertices: int = 128
-) -> tuple[list[tuple[FloatArray, float]], MeshReport]:
+) -> tuple[list[tuple[FloatArray, float, Hull | None]], MeshReport]:
     """The convex pieces (the hull, or the decomposition's pieces, cached), each bounded to
-    ``max_vertices`` vertices: (vertices, rounding) per piece, and what was done."""
+    ``max_vertices`` vertices: (vertices, rounding, their hull) per piece, and what was done."""
     simplified, seconds = None, None
     found = _cached(path, scale, settings) if decompose else None
+    hulls: list[Hull | None]
     if found is not None:  # a cache that knows the mesh's size: the mesh need not be read
-        raw, faces, simplified = found
+        raw, hulls, faces, simplified = found
     else:
         vertices, triangles = load_vertices_faces(path, scale)
         faces = len(triangles)
         if not decompose:
-            raw = [vertices]
+            raw, hulls = [vertices], [None]
         else:
-            raw, simplified, seconds = _decomposition(path, scale, vertices, triangles, settings)
+            raw, hulls, simplified, seconds = _decomposition(
+                path, scale, vertices, triangles, settings
+            )
     pieces, hull_counts, errors = [], [], []
-    for piece in raw:
+    for piece, known in zip(raw, hulls, strict=True):
         try:
-            reduced, count, error = reduced_hull(piece, max_vertices)
+            reduced, count, error, hull = reduced_hull(piece, max_vertices, known)
         except InputError as exc:
             raise InputError(f"{path}: {exc}") from None
-        pieces.append((reduced, error))
+        pieces.append((reduced, error, hull))
         hull_counts.append(count)
         errors.append(error)
     if max(errors) > 0:
@@ -219,7 +225,7 @@ def convex_pieces(
         faces,
         len(pieces),
         max(hull_counts),
-        max(min(len(p), n) for (p, _), n in zip(pieces, hull_counts, strict=True)),
+        max(min(len(p), n) for (p, _, _), n in zip(pieces, hull_counts, strict=True)),
         max(errors),
         simplified,
         seconds,
@@ -242,19 +248,44 @@ def _cache_name(
     return f"{path.stem}.coacd-{key}.npz"
 
 
-def _read(path: Path) -> tuple[list[FloatArray], int | None, int | None]:
-    """A cache file: the pieces, and (when it records them) the mesh's faces and the faces CoACD
-    saw after simplifying (-1: not simplified)."""
+def _read(path: Path) -> tuple[list[FloatArray], list[Hull | None], int | None, int | None]:
+    """A cache file: the pieces, their hulls (None where the file does not hold them), and
+    (when it records them) the mesh's faces and the faces CoACD saw after simplifying (-1: not
+    simplified)."""
     with np.load(path) as data:
-        pieces = [data[k] for k in sorted((f for f in data.files if f.isdigit()), key=int)]
+        names = sorted((f for f in data.files if f.isdigit()), key=int)
+        pieces = [data[k] for k in names]
+        hulls: list[Hull | None] = [
+            Hull(data[f"v{k}"], data[f"s{k}"], data[f"e{k}"]) if f"s{k}" in data.files else None
+            for k in names
+        ]
         faces = int(data["faces"]) if "faces" in data.files else None
         seen = int(data["simplified"]) if "simplified" in data.files else None
-    return pieces, faces, seen
+    return pieces, hulls, faces, seen
+
+
+def _with_hulls(
+    path: Path, pieces: list[FloatArray], hulls: list[Hull | None], faces: int, seen: int
+) -> list[Hull | None]:
+    """The pieces' hulls; a file that lacks them (or the face count) is rewritten with them,
+    same pieces, so later runs need neither Qhull nor the mesh (a read-only cache still
+    serves)."""
+    if all(h is not None for h in hulls):
+        return hulls
+    try:
+        known: list[Hull | None] = [
+            h if h is not None else qhull(p) for p, h in zip(pieces, hulls, strict=True)
+        ]
+    except InputError:
+        return hulls  # reduced_hull says what is wrong with the piece
+    with contextlib.suppress(OSError):
+        _save(path, pieces, faces, seen, known)
+    return known
 
 
 def _cached(
     path: Path, scale: float, settings: dict[str, Any]
-) -> tuple[list[FloatArray], int, int | None] | None:
+) -> tuple[list[FloatArray], list[Hull | None], int, int | None] | None:
     """A cached decomposition found without reading the mesh (the cache records its face count
     and settles which key applies), else None."""
     if not path.is_file():
@@ -266,30 +297,30 @@ def _cached(
         for folder in cache_dirs(path):
             if not (folder / name).is_file():
                 continue
-            pieces, faces, seen = _read(folder / name)
+            pieces, hulls, faces, seen = _read(folder / name)
             if faces is None or simplify != (0 < max_faces < faces):
                 continue  # an older file, or one made under another rule: read the mesh
-            return pieces, faces, (None if seen is None or seen < 0 else seen)
+            hulls = _with_hulls(folder / name, pieces, hulls, faces, -1 if seen is None else seen)
+            return pieces, hulls, faces, (None if seen is None or seen < 0 else seen)
     return None
 
 
 def _decomposition(
     path: Path, scale: float, vertices: FloatArray, faces: Any, settings: dict[str, Any]
-) -> tuple[list[FloatArray], int | None, float | None]:
+) -> tuple[list[FloatArray], list[Hull | None], int | None, float | None]:
     """The cached decomposition, or a new one (simplified first when the mesh is large).
-    returns the pieces, the face count CoACD saw when simplified, and its seconds (None cached)"""
+    returns the pieces, their hulls, the face count CoACD saw when simplified, and its seconds
+    (None cached)"""
     max_faces = int(settings.get("max_faces", 0))
     simplify = 0 < max_faces < len(faces)
     name = _cache_name(path, file_digest(path), scale, settings, simplify)
     for folder in cache_dirs(path):
         if (folder / name).is_file():
-            pieces, known, _ = _read(folder / name)
-            if known is None:
-                # an older file: record the mesh's size so later runs need not read the mesh
-                # (the pieces stay as they are); a read-only cache still serves
-                with contextlib.suppress(OSError):
-                    _save(folder / name, pieces, len(faces), max_faces if simplify else -1)
-            return pieces, (max_faces if simplify else None), None
+            # an older file learns the mesh's size (and the pieces' hulls) here
+            pieces, hulls, _, _ = _read(folder / name)
+            seen = max_faces if simplify else -1
+            hulls = _with_hulls(folder / name, pieces, hulls, len(faces), seen)
+            return pieces, hulls, (max_faces if simplify else None), None
     total = len(faces)
     seen = total
     if simplify:
@@ -298,13 +329,19 @@ def _decomposition(
     started = time.perf_counter()
     pieces = _coacd_in_child(vertices, faces, settings, path, seen)
     seconds = time.perf_counter() - started
+    found: list[Hull | None] = []
+    for piece in pieces:
+        try:
+            found.append(qhull(piece))
+        except InputError:
+            found.append(None)  # reduced_hull says what is wrong with the piece
     for folder in cache_dirs(path):
         try:
-            _save(folder / name, pieces, total, seen if simplify else -1)
+            _save(folder / name, pieces, total, seen if simplify else -1, found)
             break
         except OSError:
             continue
-    return pieces, (seen if simplify else None), seconds
+    return pieces, found, (seen if simplify else None), seconds
 
 
 def _simplified(vertices: FloatArray, faces: Any, max_faces: int) -> tuple[FloatArray, Any]:
@@ -410,12 +447,17 @@ def _run_coacd(vertices: FloatArray, faces: Any, settings: dict[str, Any]) -> li
     return [np.asarray(v, dtype=np.float64) for v, _ in parts]
 
 
-def _save(path: Path, pieces: list[FloatArray], faces: int, simplified: int) -> None:
-    """The pieces, with the mesh's face count and what CoACD saw (-1: the mesh as it is), so a
-    later run can use the file without reading the mesh."""
+def _save(
+    path: Path, pieces: list[FloatArray], faces: int, simplified: int, hulls: list[Hull | None]
+) -> None:
+    """The pieces and their hulls, with the mesh's face count and what CoACD saw (-1: the mesh
+    as it is), so a later run can use the file without reading the mesh or running Qhull."""
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
     arrays: dict[str, Any] = {str(i): p for i, p in enumerate(pieces)}
+    for i, hull in enumerate(hulls):
+        if hull is not None:
+            arrays |= {f"v{i}": hull.vertices, f"s{i}": hull.simplices, f"e{i}": hull.equations}
     arrays |= {"faces": np.array(faces), "simplified": np.array(simplified)}
     np.savez(buffer, **arrays)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")

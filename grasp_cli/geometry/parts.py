@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray, row_chunks
+from grasp_cli.arrays import FloatArray, IntArray, row_chunks
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.ellipse import nearest_on_ellipse, nearest_on_ellipsoid
 from grasp_cli.geometry.polygon import polygon_signed_distance
@@ -202,12 +202,44 @@ class Frustum(ConvexPart):
         return sd, normal
 
 
+@dataclass(frozen=True)
+class Hull:
+    """A convex hull as Qhull gives it: its vertices (indices into the points, Qhull's order),
+    its triangles (index triples) and their planes (outward unit normal, offset).
+
+    vertices (v,), simplices (t, 3) int, equations (t, 4)
+    """
+
+    vertices: IntArray
+    simplices: IntArray
+    equations: FloatArray
+
+
+def qhull(points: FloatArray) -> Hull:
+    """The convex hull of points (n, 3) by Qhull (scipy, imported only here: it is slow to
+    import, and a cached mesh decomposition brings its hulls along)."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        hull = ConvexHull(points)
+    except QhullError as exc:
+        raise InputError(f"Qhull failed: {exc}") from exc
+    return Hull(
+        np.asarray(hull.vertices, dtype=np.intp),
+        np.asarray(hull.simplices, dtype=np.intp),
+        np.asarray(hull.equations, dtype=np.float64),
+    )
+
+
 @dataclass(frozen=True, kw_only=True)
 class Polytope(ConvexPart):
     """Convex hull of ``vertices`` (part frame), computed once with Qhull."""
 
     vertices: FloatArray
     kind: str = "polytope"
+    #: the hull of ``vertices`` when already known (:func:`qhull`'s answer, kept in a mesh's
+    #: decomposition cache), so Qhull need not run again
+    hull: Hull | None = field(default=None, repr=False, compare=False)
     _triangles: FloatArray = field(init=False, repr=False)
     _planes: FloatArray = field(init=False, repr=False)
     _hull_vertices: FloatArray = field(init=False, repr=False)
@@ -228,14 +260,14 @@ class Polytope(ConvexPart):
                 "span no "
                 "volume; give at least 4 affinely independent vertices"
             )
-        from scipy.spatial import ConvexHull, QhullError  # slow to import; only polytopes need it
-
-        try:
-            hull = ConvexHull(verts)
-        except QhullError as exc:  # pragma: no cover - rank check above catches the usual cases
-            raise InputError(f"polytope {self.name!r}: Qhull failed: {exc}") from exc
+        hull = self.hull
+        if hull is None:
+            try:
+                hull = qhull(verts)
+            except InputError as exc:  # pragma: no cover - the rank check catches the usual ones
+                raise InputError(f"polytope {self.name!r}: {exc}") from exc
         object.__setattr__(self, "_triangles", verts[hull.simplices])
-        object.__setattr__(self, "_planes", np.asarray(hull.equations))
+        object.__setattr__(self, "_planes", hull.equations)
         object.__setattr__(self, "_hull_vertices", verts[hull.vertices])
         object.__setattr__(self, "_edges", edge_planes(self._triangles, self._planes))
 
@@ -248,6 +280,16 @@ class Polytope(ConvexPart):
     def triangles(self) -> FloatArray:
         """The hull's triangles (part frame). (t, 3, 3)"""
         return self._triangles
+
+    @property
+    def facet_planes(self) -> FloatArray:
+        """The triangles' planes (part frame): outward unit normal, offset. (t, 4)"""
+        return self._planes
+
+    @property
+    def facet_edges(self) -> FloatArray:
+        """Each triangle's in-plane edge planes, facing inward (:func:`edge_planes`). (t, 3, 4)"""
+        return self._edges
 
     def _local_support(self, z: FloatArray) -> FloatArray:
         out = np.empty(len(z))

@@ -9,7 +9,8 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.pair_distance import pair_distance
-from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.parts import ConvexPart, Polytope
+from grasp_cli.geometry.polytope_union import PolytopeStack
 
 
 def bounding_ball(part: ConvexPart) -> tuple[FloatArray, float]:
@@ -25,9 +26,14 @@ class UnionObject:
 
     parts: tuple[ConvexPart, ...]
     _balls: list[tuple[FloatArray, float]] = field(init=False, repr=False, compare=False)
+    #: all parts polytopes (a decomposed mesh): their facets stacked, for queries of all at once
+    _stack: PolytopeStack | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_balls", [bounding_ball(p) for p in self.parts])
+        polytopes = [p for p in self.parts if isinstance(p, Polytope)]
+        stack = PolytopeStack.of(polytopes) if len(polytopes) == len(self.parts) else None
+        object.__setattr__(self, "_stack", stack)
 
     def signed_distance(
         self, points: FloatArray, cutoff: float = np.inf
@@ -56,6 +62,12 @@ class UnionObject:
             return np.asarray(
                 offsets[which, rows] / np.maximum(norms[which, rows], 1e-300)[:, None]
             )
+
+        if self._stack is not None:
+            sd, normal, which, bounded = self._stack.nearest(points, bounds, cutoff)
+            rows = np.flatnonzero(bounded)
+            normal[rows] = direction(which[rows], rows)
+            return sd, normal, which
 
         normal = direction(np.argmin(bounds, axis=0), cols)
 
