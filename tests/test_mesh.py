@@ -131,6 +131,36 @@ def test_an_older_cache_file_learns_the_mesh_size(
         np.testing.assert_array_equal(cached_part.hull_vertices, fresh.hull_vertices)
 
 
+@pytest.mark.parametrize("damage", ["garbage", "hull indices", "no pieces"])
+def test_a_damaged_cache_file_is_made_again(
+    tmp_path: Path, damage: str, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A truncated or edited cache file is not trusted: a warning names it, CoACD runs again and
+    the file is replaced; the pieces are the first run's (CoACD is seeded)."""
+    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
+    path = tmp_path / "ring.stl"
+    ring.export(path)
+    settings = {"threshold": 0.1, "max_hulls": 8, "resolution": 30, "max_vertices": 16,
+                "iterations": 20, "seed": 0}  # fmt: skip
+    first, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
+    (cached,) = (tmp_path / ".grasp-cache").glob("ring.coacd-*.npz")
+    if damage == "garbage":
+        cached.write_bytes(b"not a cache")
+    else:
+        with np.load(cached) as data:
+            arrays = {k: data[k] for k in data.files}
+        if damage == "hull indices":
+            arrays["s0"] = arrays["s0"] + 1000
+        else:
+            arrays = {k: v for k, v in arrays.items() if not k.isdigit()}
+        np.savez(cached, **arrays)
+    second, report = mesh_module.convex_pieces(path, 1.0, True, settings)
+    assert report.decomposition_seconds is not None  # decomposed again
+    assert "damaged decomposition cache" in caplog.text and cached.name in caplog.text
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(first, second, strict=True))
+    assert mesh_module._read(cached) is not None  # replaced by a good one
+
+
 def test_polytope_distance_shortcuts_match_the_full_search() -> None:
     """The two shortcuts of the polytope distance: a point over its farthest facet takes that
     plane (checked against every visible triangle's nearest point), and a point whose farthest

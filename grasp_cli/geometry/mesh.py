@@ -248,20 +248,41 @@ def _cache_name(
     return f"{path.stem}.coacd-{key}.npz"
 
 
-def _read(path: Path) -> tuple[list[FloatArray], list[Hull | None], int | None, int | None]:
+def _read(path: Path) -> tuple[list[FloatArray], list[Hull | None], int | None, int | None] | None:
     """A cache file: the pieces, their hulls (None where the file does not hold them), and
     (when it records them) the mesh's faces and the faces CoACD saw after simplifying (-1: not
-    simplified)."""
-    with np.load(path) as data:
-        names = sorted((f for f in data.files if f.isdigit()), key=int)
-        pieces = [data[k] for k in names]
-        hulls: list[Hull | None] = [
-            Hull(data[f"v{k}"], data[f"s{k}"], data[f"e{k}"]) if f"s{k}" in data.files else None
-            for k in names
-        ]
-        faces = int(data["faces"]) if "faces" in data.files else None
-        seen = int(data["simplified"]) if "simplified" in data.files else None
+    simplified). None, with a warning, for a file that is damaged (it is then made again)."""
+    try:
+        with np.load(path) as data:
+            names = sorted((f for f in data.files if f.isdigit()), key=int)
+            pieces = [np.asarray(data[k], dtype=np.float64) for k in names]
+            hulls: list[Hull | None] = [
+                Hull(data[f"v{k}"], data[f"s{k}"], data[f"e{k}"]) if f"s{k}" in data.files else None
+                for k in names
+            ]
+            faces = int(data["faces"]) if "faces" in data.files else None
+            seen = int(data["simplified"]) if "simplified" in data.files else None
+        if not pieces or not all(_usable(p, h) for p, h in zip(pieces, hulls, strict=True)):
+            raise ValueError("pieces or hulls out of shape")
+    except Exception as exc:  # a truncated, foreign or edited file: decompose again
+        log.warning("ignoring the damaged decomposition cache %s (%s)", path, exc)
+        return None
     return pieces, hulls, faces, seen
+
+
+def _usable(piece: FloatArray, hull: Hull | None) -> bool:
+    """Whether a cached piece (and its hull) can be what the cache says it is."""
+    if piece.ndim != 2 or piece.shape[1] != 3 or len(piece) < 4 or not np.isfinite(piece).all():
+        return False
+    if hull is None:
+        return True
+    v, t, e = (np.asarray(x) for x in (hull.vertices, hull.simplices, hull.equations))
+    return bool(
+        v.ndim == 1 and t.ndim == 2 and t.shape[1] == 3 and e.shape == (len(t), 4)
+        and v.dtype.kind == "i" and t.dtype.kind == "i" and len(t) >= 4
+        and v.min() >= 0 and v.max() < len(piece) and t.min() >= 0 and t.max() < len(piece)
+        and np.isfinite(e).all()
+    )  # fmt: skip
 
 
 def _with_hulls(
@@ -297,7 +318,10 @@ def _cached(
         for folder in cache_dirs(path):
             if not (folder / name).is_file():
                 continue
-            pieces, hulls, faces, seen = _read(folder / name)
+            found = _read(folder / name)
+            if found is None:
+                continue  # damaged: read the mesh, decompose again, and replace the file
+            pieces, hulls, faces, seen = found
             if faces is None or simplify != (0 < max_faces < faces):
                 continue  # an older file, or one made under another rule: read the mesh
             hulls = _with_hulls(folder / name, pieces, hulls, faces, -1 if seen is None else seen)
@@ -315,9 +339,10 @@ def _decomposition(
     simplify = 0 < max_faces < len(faces)
     name = _cache_name(path, file_digest(path), scale, settings, simplify)
     for folder in cache_dirs(path):
-        if (folder / name).is_file():
+        cached = _read(folder / name) if (folder / name).is_file() else None
+        if cached is not None:
             # an older file learns the mesh's size (and the pieces' hulls) here
-            pieces, hulls, _, _ = _read(folder / name)
+            pieces, hulls, _, _ = cached
             seen = max_faces if simplify else -1
             hulls = _with_hulls(folder / name, pieces, hulls, len(faces), seen)
             return pieces, hulls, (max_faces if simplify else None), None
