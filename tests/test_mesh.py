@@ -96,19 +96,28 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert centre > 3.0  # the hole stays a hole
 
 
+RING_SETTINGS = {"threshold": 0.1, "max_hulls": 8, "resolution": 30, "max_vertices": 16,
+                 "iterations": 20, "seed": 0}  # fmt: skip
+
+
+def _decomposed_ring(tmp_path: Path) -> tuple[trimesh.Trimesh, Path, dict[str, float], list, Path]:
+    """A ring mesh decomposed once (CoACD, small settings): the mesh, its file, the settings,
+    the pieces and the cache file."""
+    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
+    path = tmp_path / "ring.stl"
+    ring.export(path)
+    first, _ = mesh_module.convex_pieces(path, 1.0, True, RING_SETTINGS)
+    (cached,) = (tmp_path / ".grasp-cache").glob("ring.coacd-*.npz")
+    return ring, path, dict(RING_SETTINGS), first, cached
+
+
 def test_an_older_cache_file_learns_the_mesh_size(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """A cache file written before the face count and the pieces' hulls were recorded is used
     (read with the mesh) and then upgraded in place, same pieces, so the next run runs neither
     the mesh reader, CoACD nor Qhull, and builds the same polytopes."""
-    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
-    path = tmp_path / "ring.stl"
-    ring.export(path)
-    settings = {"threshold": 0.1, "max_hulls": 8, "resolution": 30, "max_vertices": 16,
-                "iterations": 20, "seed": 0}  # fmt: skip
-    first, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
-    (cached,) = (tmp_path / ".grasp-cache").glob("ring.coacd-*.npz")
+    ring, path, settings, first, cached = _decomposed_ring(tmp_path)
     with np.load(cached) as data:  # rewrite it as the older format: pieces only
         pieces = {k: data[k] for k in data.files if k.isdigit()}
     np.savez(cached, **pieces)
@@ -137,13 +146,7 @@ def test_a_damaged_cache_file_is_made_again(
 ) -> None:
     """A truncated or edited cache file is not trusted: a warning names it, CoACD runs again and
     the file is replaced; the pieces are the first run's (CoACD is seeded)."""
-    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
-    path = tmp_path / "ring.stl"
-    ring.export(path)
-    settings = {"threshold": 0.1, "max_hulls": 8, "resolution": 30, "max_vertices": 16,
-                "iterations": 20, "seed": 0}  # fmt: skip
-    first, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
-    (cached,) = (tmp_path / ".grasp-cache").glob("ring.coacd-*.npz")
+    ring, path, settings, first, cached = _decomposed_ring(tmp_path)
     if damage == "garbage":
         cached.write_bytes(b"not a cache")
     else:
