@@ -18,3 +18,10 @@ def row_chunks(rows: int, width: int) -> list[slice]:
     """Slices of ``rows`` so that each block × ``width`` stays under CHUNK_ELEMENTS."""
     step = max(1, CHUNK_ELEMENTS // max(width, 1))
     return [slice(start, min(start + step, rows)) for start in range(0, rows, step)]
+
+
+def first_of_runs(order: IntArray, key: IntArray) -> IntArray:
+    """The first index of each run of equal ``key`` along ``order`` (an ordering that groups
+    equal keys, e.g. a lexsort with ``key`` last): the best of each group. -> (groups,)"""
+    grouped = key[order]
+    return order[np.flatnonzero(np.r_[True, grouped[1:] != grouped[:-1]])]

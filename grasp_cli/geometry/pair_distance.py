@@ -38,6 +38,7 @@ from grasp_cli.geometry.parts import ConvexPart, Polytope, Sphere
 from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.surface_descent import descend
+from grasp_cli.geometry.transforms import tangent_basis
 
 #: GJK stops when the gap between the distance and its lower bound is below this (a length)
 GJK_GAP = 1e-14
@@ -412,9 +413,7 @@ def _unique_support(
 ) -> tuple[FloatArray, FloatArray]:
     """Support points in z (n, 3) unit, and whether each is the only one (a tilt of the direction
     by 1e-6 rad moves it by no more than a curved surface would, not across a face or edge)."""
-    e1 = np.cross(z, np.eye(3)[np.argmin(np.abs(z), axis=1)])
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    e2 = np.cross(z, e1)
+    e1, e2 = tangent_basis(z)
     base = support_point(z)
     moved = [support_point(z + UNIQUE_TILT * e) for e in (e1, -e1, e2, -e2)]
     spread = np.max([np.linalg.norm(m - base, axis=1) for m in moved], axis=0)

@@ -15,11 +15,12 @@ the nearest boundary point (the maximiser of ``z·x - h(z)`` over unit z).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray, IntArray, row_chunks
+from grasp_cli.arrays import FloatArray, IntArray, first_of_runs, row_chunks
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.ellipse import nearest_on_ellipse, nearest_on_ellipsoid
 from grasp_cli.geometry.polygon import polygon_signed_distance
@@ -582,20 +583,27 @@ def hull_signed_distance(
     outside = outside[~np.all(over >= 0.0, axis=1)]
     if len(outside) == 0:
         return sd, normal
-    # Outside, the nearest point lies on a facet the point sees (its plane value is > 0);
-    # only those (point, triangle) pairs are solved.
-    pair_point, pair_tri = np.nonzero(side[outside] > 0.0)
-    query = points[outside[pair_point]]
-    closest = closest_points_on_triangles(query, triangles[pair_tri])
-    offset = query - closest
-    dist = np.linalg.norm(offset, axis=1)
-    # pairs come sorted by point: the minimum of each run of equal pair_point
-    starts = np.flatnonzero(np.r_[True, pair_point[1:] != pair_point[:-1]])
-    order = np.lexsort((dist, pair_point))
-    best = order[starts]
-    d = dist[best]
+    d, offset, _ = nearest_on_seen_facets(points[outside], side[outside], lambda _, f: triangles[f])
     sd[outside] = d
     far = d > tol.zero_length
     safe = np.where(far, d, 1.0)
-    normal[outside] = np.where(far[:, None], offset[best] / safe[:, None], normal[outside])
+    normal[outside] = np.where(far[:, None], offset / safe[:, None], normal[outside])
     return sd, normal
+
+
+def nearest_on_seen_facets(
+    points: FloatArray,
+    side: FloatArray,
+    triangles_of: Callable[[IntArray, IntArray], FloatArray],
+) -> tuple[FloatArray, FloatArray, IntArray]:
+    """For points outside a hull: the nearest point lies on a facet the point sees (its plane
+    value > 0), so only those (point, facet) pairs are solved.
+
+    points (m, 3), side (m, F) plane values, ``triangles_of(point rows, facets) -> (k, 3, 3)``
+    -> distance (m,), offset from the nearest point (m, 3), the facet it lies on (m,)"""
+    pair, facet = np.nonzero(side > 0.0)
+    query = points[pair]
+    offset = query - closest_points_on_triangles(query, triangles_of(pair, facet))
+    dist = np.linalg.norm(offset, axis=1)
+    best = first_of_runs(np.lexsort((dist, pair)), pair)
+    return dist[best], offset[best], facet[best]

@@ -16,9 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grasp_cli.arrays import BoolArray, FloatArray, IntArray, row_chunks
-from grasp_cli.geometry.parts import Polytope
-from grasp_cli.geometry.triangles import closest_points_on_triangles
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray, first_of_runs, row_chunks
+from grasp_cli.geometry.parts import Polytope, nearest_on_seen_facets
 from grasp_cli.tolerances import tol
 
 
@@ -108,18 +107,12 @@ class PolytopeStack:
         facets each sees (its plane value > 0), and the outward normal there. (m, 3), (m,)"""
         planes = self.planes[piece]
         side = np.einsum("mfj,mj->mf", planes[..., :3], points) + planes[..., 3]
-        pair, facet = np.nonzero(side > 0.0)
-        query = points[pair]
-        offset = query - closest_points_on_triangles(query, self.triangles[piece[pair], facet])
-        dist = np.linalg.norm(offset, axis=1)
-        order = np.lexsort((dist, pair))
-        firsts = order[np.flatnonzero(np.r_[True, pair[order][1:] != pair[order][:-1]])]
-        d = dist[firsts]
-        far = d > tol.zero_length
-        fallback = planes[pair[firsts], facet[firsts], :3]
-        direction = np.where(
-            far[:, None], offset[firsts] / np.where(far, d, 1.0)[:, None], fallback
+        d, offset, facet = nearest_on_seen_facets(
+            points, side, lambda pair, f: self.triangles[piece[pair], f]
         )
+        far = d > tol.zero_length
+        fallback = planes[np.arange(len(points)), facet, :3]
+        direction = np.where(far[:, None], offset / np.where(far, d, 1.0)[:, None], fallback)
         return d - self.extension[piece], direction
 
 
@@ -135,9 +128,7 @@ def _is_least(value: FloatArray, among: BoolArray, row: IntArray, n: int) -> Boo
     chosen = np.zeros(len(value), dtype=bool)
     idx = np.flatnonzero(among)
     if len(idx):
-        order = idx[np.lexsort((value[idx], row[idx]))]
-        firsts = order[np.flatnonzero(np.r_[True, row[order][1:] != row[order][:-1]])]
-        chosen[firsts] = True
+        chosen[first_of_runs(idx[np.lexsort((value[idx], row[idx]))], row)] = True
     return chosen
 
 
@@ -160,8 +151,8 @@ def _pick(
     out_normal = np.zeros((n, 3))
     bounded = np.ones(n, dtype=bool)
     if len(row):
-        order = np.lexsort((piece, ~exact, value, row))  # a tie: exact before a bound
-        firsts = order[np.flatnonzero(np.r_[True, row[order][1:] != row[order][:-1]])]
+        # a tie: exact before a bound
+        firsts = first_of_runs(np.lexsort((piece, ~exact, value, row)), row)
         r = row[firsts]
         take = (value[firsts] < sd[r]) | ((value[firsts] == sd[r]) & (piece[firsts] < which[r]))
         r, f = r[take], firsts[take]

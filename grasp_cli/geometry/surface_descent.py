@@ -28,6 +28,7 @@ import numpy as np
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
+from grasp_cli.geometry.transforms import tangent_basis
 
 #: the value is exact when the bounds are this close (relative to 1 + |ρ|, a length)
 DESCENT_GAP = 1e-13
@@ -180,7 +181,7 @@ def _newton(
     from finite differences (T(u) given as ``image``); T(u) itself where the step is singular.
     u, image : (k, 3) -> (k, 3)"""
     k = len(u)
-    e1, e2 = _tangents(u)
+    e1, e2 = tangent_basis(u)
     tilted = np.concatenate([_unit(u + NEWTON_STEP * e1), _unit(u + NEWTON_STEP * e2)])
     moved = _map(
         part, tip, np.tile(rotation, (2, 1, 1)), np.tile(position, (2, 1)), tilted, tip_side
@@ -227,10 +228,3 @@ def _dot(u: FloatArray, v: FloatArray) -> FloatArray:
 
 def _unit(u: FloatArray) -> FloatArray:
     return np.asarray(u / np.linalg.norm(u, axis=1, keepdims=True))
-
-
-def _tangents(u: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Two unit vectors normal to each unit u and to each other. (n, 3) -> (n, 3), (n, 3)"""
-    e1 = np.cross(u, np.eye(3)[np.argmin(np.abs(u), axis=1)])
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(u, e1)

@@ -90,3 +90,11 @@ def tangent_frames(normals: FloatArray, hints: FloatArray) -> tuple[FloatArray, 
         proj[weak] = axes - np.sum(axes * normals[weak], axis=1, keepdims=True) * normals[weak]
     o = unit(proj)
     return o, np.cross(normals, o)
+
+
+def tangent_basis(u: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Two unit vectors normal to each unit u and to each other (e1 × e2 = u).
+    (n, 3) -> (n, 3), (n, 3)"""
+    e1 = np.cross(u, np.eye(3)[np.argmin(np.abs(u), axis=1)])
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(u, e1)
