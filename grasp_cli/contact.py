@@ -78,21 +78,35 @@ def edge_wrenches(
     points, normals, hints : (c, 3); hints give the direction of each contact's first tangent o_i
     (projected on the tangent plane) so the pyramid's turn about the normal is reproducible.
     """
-    o, t = tangent_frames(normals, hints)
+    return edge_wrenches_of(points[None], normals[None], hints[None], friction)[0]
+
+
+def edge_wrenches_of(
+    points: FloatArray, normals: FloatArray, hints: FloatArray, friction: Friction
+) -> list[EdgeWrenches]:
+    """:func:`edge_wrenches` of G grasps with the same friction, computed together; every entry
+    is computed from its own grasp's numbers alone, so it equals the grasp's on its own.
+
+    points, normals, hints : (G, c, 3) -> G entries
+    """
+    g, c, _ = points.shape
+    o, t = (
+        v.reshape(g, c, 3) for v in tangent_frames(normals.reshape(-1, 3), hints.reshape(-1, 3))
+    )
     edges = np.asarray(friction.edges)
     starts = np.r_[0, np.cumsum(edges)]
-    matrix = np.empty((6, int(starts[-1])))
+    matrix = np.empty((g, 6, int(starts[-1])))
     for count in np.unique(edges):  # contacts with the same pyramid, together
         group = np.flatnonzero(edges == count)
         angle = 2.0 * np.pi * np.arange(1, count + 1) / count
         mu = friction.mu[group][:, None, None]
         limit = friction.force_limit[group][:, None, None]
         force = limit * (
-            normals[group, None, :]
-            + mu * np.cos(angle)[None, :, None] * o[group, None, :]
-            + mu * np.sin(angle)[None, :, None] * t[group, None, :]
-        )  # (g, l, 3)
-        p = points[group, None, :]
+            normals[:, group, None, :]
+            + mu * np.cos(angle)[None, :, None] * o[:, group, None, :]
+            + mu * np.sin(angle)[None, :, None] * t[:, group, None, :]
+        )  # (G, g, l, 3)
+        p = points[:, group, None, :]
         moment = np.stack(
             [
                 p[..., 1] * force[..., 2] - p[..., 2] * force[..., 1],
@@ -102,18 +116,17 @@ def edge_wrenches(
             axis=-1,
         )
         columns = (starts[group][:, None] + np.arange(count)).ravel()
-        matrix[:3, columns] = force.reshape(-1, 3).T
-        matrix[3:, columns] = moment.reshape(-1, 3).T
-    owner: IntArray = np.repeat(np.arange(len(points)), edges)
+        matrix[:, :3, columns] = force.reshape(g, -1, 3).transpose(0, 2, 1)
+        matrix[:, 3:, columns] = moment.reshape(g, -1, 3).transpose(0, 2, 1)
+    owner: IntArray = np.repeat(np.arange(c), edges)
     soft: IntArray = np.flatnonzero(friction.torsions > 0)
-    if len(soft):
-        matrix, owner = _torsion_edges(matrix, owner, points, normals, friction, soft)
-    return EdgeWrenches(
-        matrix=matrix,
-        owner=owner,
-        contacts=len(points),
-        diagnosis=diagnose(points, friction),
-    )
+    out = []
+    for k in range(g):
+        m, own = matrix[k], owner
+        if len(soft):
+            m, own = _torsion_edges(m, owner, points[k], normals[k], friction, soft)
+        out.append(EdgeWrenches(m, own, c, diagnose(points[k], friction)))
+    return out
 
 
 def _torsion_edges(

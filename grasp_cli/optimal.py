@@ -19,6 +19,7 @@ from grasp_cli.quality import (
     INFEASIBLE,
     Program,
     TaskQuality,
+    sigmas_of,
     task_quality,
     unbalanced_reason,
 )
@@ -53,13 +54,19 @@ def select_pruned(
     selection = Selection()
     best_q = np.inf
     peaks: list[int] = []  # peak samples of the incumbents, newest last
+    known: dict[tuple[int, int], float | SolverError] = {}  # σ at (grasp, peak), batched ahead
     for i, program in enumerate(programs):
+        if peaks and (i, peaks[-1]) not in known:  # the newest peak's bounds, batched ahead
+            ahead = range(i, min(i + PRUNE_BATCH, len(programs)))
+            found = _sigmas_at(programs, ahead, wrenches, peaks[-1])
+            known.update({(j, peaks[-1]): f for j, f in zip(ahead, found, strict=True)})
         bound, infeasible_at, failure = 0.0, -1, None
         for k in reversed(peaks):  # the newest peak prunes best
-            try:
-                sigma = program.sigmas(wrenches[k : k + 1])[0]
-            except SolverError as exc:
-                failure = f"not computed: {exc}"
+            sigma = known.pop((i, k), None)
+            if sigma is None:
+                sigma = _sigmas_at(programs, [i], wrenches, k)[0]
+            if isinstance(sigma, SolverError):
+                failure = f"not computed: {sigma}"
                 break
             if sigma == INFEASIBLE:
                 infeasible_at = k
@@ -86,4 +93,18 @@ def select_pruned(
                 peaks.append(result.peak)
         if advance is not None:
             advance()
+        for k in peaks:
+            known.pop((i, k), None)
     return selection
+
+
+#: grasps whose bound at the newest incumbent's peak is found together
+PRUNE_BATCH = 64
+
+
+def _sigmas_at(
+    programs: Sequence[Program], chosen: Sequence[int], wrenches: FloatArray, sample: int
+) -> list[float | SolverError]:
+    """σ_min at one sample for the chosen programs (the LPs among them solved together)."""
+    found = sigmas_of([programs[i] for i in chosen], wrenches[sample : sample + 1])
+    return [f if isinstance(f, SolverError) else float(f[0]) for f in found]

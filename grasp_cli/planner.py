@@ -12,7 +12,7 @@ from grasp_cli.feasible import Grasp, SearchStats, search
 from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.problem import Problem
-from grasp_cli.quality import Program, SolverCounts, TaskQuality, program_for, task_quality
+from grasp_cli.quality import Program, SolverCounts, TaskQuality, programs_for, task_qualities
 
 log = logging.getLogger(__name__)
 
@@ -56,9 +56,9 @@ class Plan:
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
     grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
-    return [
-        program_for(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps
-    ]
+    return programs_for(
+        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps]
+    )
 
 
 #: below this many LP right-hand sides (grasps × samples over all tasks) one process is faster
@@ -66,8 +66,8 @@ PARALLEL_THRESHOLD = 50_000
 #: below this many grid evaluations (placements × fingers × joint samples × object parts) the
 #: search stays in one process
 PARALLEL_SEARCH = 2_000_000
-#: grasps per unit of work handed to a worker process
-WORK_UNIT = 8
+#: grasps per unit of work handed to a worker process (their LPs are pivoted together)
+WORK_UNIT = 256
 
 
 def _score_unit(
@@ -76,8 +76,8 @@ def _score_unit(
     """Full qualities of grasps [start, stop) for every task (in a worker or in-process)."""
     problem, grasps = work
     programs = make_programs(problem, grasps[bounds[0] : bounds[1]])
-    out = [[task_quality(p, task.wrenches) for task in problem.tasks] for p in programs]
-    return out, SolverCounts.of(programs)
+    per_task = [task_qualities(programs, task.wrenches) for task in problem.tasks]
+    return [list(row) for row in zip(*per_task, strict=True)], SolverCounts.of(programs)
 
 
 def _score_units(

@@ -12,9 +12,11 @@ balance w. A task's quality is the largest σ_min over its samples (or vertices)
 sample cannot be balanced.
 
 Only the right-hand side changes between samples, so an optimal basis stays optimal for every sample
-for which it is still primal feasible (the paper's Proposition 5). :class:`SigmaProgram` keeps the
-bases HiGHS found for a grasp and checks many samples against each with one small linear solve;
-HiGHS (warm-started from its last basis) is called only for samples no known basis covers.
+for which it is still primal feasible (the paper's Proposition 5). Each grasp's basis is checked
+against all its samples at once, then dual simplex pivots take it to the first sample it does not
+cover, and so on; the LPs of many grasps (all of one shape) are pivoted together (dual_simplex.py).
+HiGHS (warm-started from its last basis) settles what the pivots do not: a sample that cannot be
+balanced, a pivot too small to trust, a basis that fails its check.
 """
 
 from __future__ import annotations
@@ -26,16 +28,14 @@ from typing import Any, Protocol
 import highspy
 import numpy as np
 
-from grasp_cli.arrays import BoolArray, FloatArray, IntArray
-from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches
+from grasp_cli import dual_simplex
+from grasp_cli.arrays import FloatArray
+from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches_of
 from grasp_cli.errors import SolverError
-from grasp_cli.tolerances import tol
 
-INFEASIBLE = -1.0
-#: bases kept per grasp; older ones are dropped first
-MAX_BASES = 64
-#: dual simplex pivots tried before HiGHS is asked
-MAX_PIVOTS = 50
+INFEASIBLE = dual_simplex.INFEASIBLE
+#: LPs of one shape pivoted together (the memory of a batch grows with it times the samples)
+BATCH = 256
 
 
 def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
@@ -46,69 +46,6 @@ def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
     a[6 + edges.owner, np.arange(n)] = 1.0
     a[6:, n] = -1.0
     return a
-
-
-@dataclass(frozen=True)
-class _Basis:
-    """An optimal basis of the LP in standard form (a slack column for each load row, so every
-    row is an equality with right-hand side b = (−w, 0)).
-
-    The basic variables are ``x_B = B⁻¹ b``; only the six balance entries of b change between
-    samples, so ``x_B = B⁻¹[:, :6] (−w)``. A basis that is dual feasible stays optimal for every
-    sample at which ``x_B ≥ 0`` (within tolerance).
-    """
-
-    basic: IntArray  # (m,) standard-form column of each basic position
-    inverse: FloatArray  # (m, m) B⁻¹
-    sigma_position: int  # position of σ among the basic variables, or -1 when σ is nonbasic
-
-    def evaluate(self, rhs: FloatArray) -> tuple[BoolArray, FloatArray]:
-        """σ for each right-hand side where this basis is still optimal.
-
-        rhs : (k, 6) balance right-hand sides (−w) -> ok (k,) bool, sigma (k,) float
-        """
-        x = self.inverse[:, :6] @ rhs.T  # (m, k)
-        eps = tol.basis_feasibility * (1.0 + np.abs(x).max(axis=0))
-        ok = (x >= -eps).all(axis=0)
-        sigma = x[self.sigma_position] if self.sigma_position >= 0 else np.zeros(len(rhs))
-        return ok, np.maximum(sigma, 0.0)
-
-
-def _factor(std: FloatArray, cost: FloatArray, basic: IntArray) -> _Basis | None:
-    """Factor a basis and confirm it is dual feasible (reduced costs ≥ 0); None otherwise."""
-    try:
-        inverse: FloatArray = np.asarray(np.linalg.inv(std[:, basic]), dtype=np.float64)
-    except np.linalg.LinAlgError:
-        return None
-    return _checked(std, cost, basic, inverse)
-
-
-def _checked(
-    std: FloatArray, cost: FloatArray, basic: IntArray, inverse: FloatArray
-) -> _Basis | None:
-    """The basis with this inverse, if the inverse is accurate and the basis dual feasible.
-
-    The last column of ``cost`` before the slacks is σ (the only column with a cost)."""
-    if not np.isfinite(inverse).all():
-        return None
-    product = inverse @ std[:, basic]
-    product.flat[:: len(basic) + 1] -= 1.0
-    if np.abs(product).max() > 1e-9:
-        return None  # too ill-conditioned to trust; HiGHS will be asked instead
-    position = _sigma_position(basic, std)
-    if position >= 0:  # σ has the only cost: the duals are its row of the inverse
-        y = inverse[position]
-        reduced = cost - y @ std
-        reduced[basic] = 0.0
-        if reduced.min() < -tol.basis_feasibility * (1.0 + float(np.abs(y).max())):
-            return None
-    return _Basis(basic=basic, inverse=inverse, sigma_position=position)
-
-
-def _sigma_position(basic: IntArray, std: FloatArray) -> int:
-    """Where σ (the last structural column) is among the basic variables, or −1."""
-    where = (basic == std.shape[1] - 1 - (std.shape[0] - 6)).nonzero()[0]
-    return int(where[0]) if len(where) else -1
 
 
 @dataclass(frozen=True)
@@ -133,7 +70,7 @@ class SolverCounts:
 
 
 class SigmaProgram:
-    """σ_min for one grasp and any number of wrenches, reusing optimal bases."""
+    """σ_min for one grasp and any number of wrenches, reusing its last optimal basis."""
 
     def __init__(self, edges: EdgeWrenches) -> None:
         self.edges = edges
@@ -143,18 +80,16 @@ class SigmaProgram:
         rows, cols = self.a.shape
         # Standard form: a slack column per load row; σ stays the last structural column.
         self.std = np.hstack([self.a, np.vstack([np.zeros((6, rows - 6)), np.eye(rows - 6)])])
-        self.cost = np.zeros(cols + rows - 6)
-        self.cost[cols - 1] = 1.0
+        self.sigma_column = cols - 1
         self._highs: Any = None
-        self._bases: list[_Basis] = []
+        self.basis: dual_simplex.Basis | None = None  # the last optimal (basic, B⁻¹)
         self.lp_solves = 0
         self.basis_checks = 0
         self.pivots = 0
 
     def release(self) -> None:
-        """Free the HiGHS instance and all but the latest basis (a program kept for later)."""
+        """Free the HiGHS instance (a program kept for later keeps its last basis)."""
         self._highs = None
-        del self._bases[:-1]
 
     def _model(self) -> Any:
         if self._highs is None:
@@ -187,7 +122,7 @@ class SigmaProgram:
 
         A status other than optimal or infeasible is retried from scratch, then with the
         interior-point method; if it persists, :class:`SolverError` names it. The optimal basis
-        is kept for later checks. rhs : (6,)
+        is kept for the next samples. rhs : (6,)
         """
         h = self._model()
         h.changeRowsBounds(6, np.arange(6, dtype=np.int32), rhs, rhs)
@@ -234,104 +169,94 @@ class SigmaProgram:
         np.add.at(forces, owner, self.edges.matrix[:3].T * weights[:, None])
         return sigma, forces
 
-    def _keep_basis(self, basis: highspy.HighsBasis) -> None:
+    def _keep_basis(self, basis: highspy.HighsBasis) -> bool:
+        """Keep HiGHS's optimal basis if it factors accurately and is dual feasible."""
         kb = highspy.HighsBasisStatus.kBasic
         cols = np.flatnonzero([st == kb for st in basis.col_status])
         rows = np.flatnonzero([st == kb for st in basis.row_status])
         if np.any(rows < 6):
-            return  # a degenerate basic balance row has no standard-form column: not kept
+            return False  # a degenerate basic balance row has no standard-form column
         basic = np.r_[cols, self.a.shape[1] + rows - 6].astype(np.intp)
-        if len(basic) == self.std.shape[0]:
-            self._remember(_factor(self.std, self.cost, basic))
+        if len(basic) != self.std.shape[0]:
+            return False
+        inverse, ok = dual_simplex.factor(self.std[None], basic[None])
+        if not ok[0]:
+            return False
+        found = dual_simplex.Bases(basic[None], inverse)
+        if not dual_simplex.dual_feasible(self.std[None], found, self.sigma_column)[0]:
+            return False
+        self.basis = (basic, inverse[0])
+        return True
 
-    def _remember(self, basis: _Basis | None) -> None:
-        if basis is not None:
-            self._bases.append(basis)
-            if len(self._bases) > MAX_BASES:
-                self._bases.pop(0)
-
-    def _pivot(self, start: _Basis, rhs: FloatArray) -> _Basis | None:
-        """Dual simplex pivots from a dual-feasible basis to one optimal for ``rhs`` (−w).
-
-        Only the right-hand side changed, so the last optimal basis is dual feasible and a few
-        pivots (the leaving variable is the most negative basic one, the entering one wins the
-        dual ratio test) usually reach the new optimum: much cheaper than a call into HiGHS for
-        a 10-row LP. The inverse, the basic values and the reduced costs are updated in product
-        form; the result is accepted only if the inverse still matches the basis matrix (to
-        1e−9) and the basis is dual feasible, both recomputed from scratch. Any trouble (no
-        entering variable, a tiny pivot, too many pivots) returns None: HiGHS decides.
-        """
-        std = self.std
-        basic, inverse = start.basic.copy(), start.inverse.copy()
-        nonbasic = np.ones(std.shape[1], dtype=bool)
-        nonbasic[basic] = False
-        x = inverse[:, :6] @ rhs
-        position = start.sigma_position
-        reduced = self.cost - inverse[position] @ std if position >= 0 else self.cost.copy()
-        for _ in range(MAX_PIVOTS):
-            leave = int(x.argmin())
-            if x[leave] >= -tol.basis_feasibility * (1.0 + float(np.abs(x).max())):
-                # optimal for this sample if the updated inverse is still accurate and the
-                # basis dual feasible: both checked, not assumed
-                return _checked(std, self.cost, basic, inverse)
-            alpha = inverse[leave] @ std
-            candidates = (nonbasic & (alpha < -1e-12)).nonzero()[0]
-            if len(candidates) == 0:
-                return None  # the sample looks infeasible: HiGHS confirms
-            ratios = np.maximum(reduced[candidates], 0.0) / -alpha[candidates]
-            enter = int(candidates[ratios.argmin()])
-            column = inverse @ std[:, enter]
-            if abs(column[leave]) < 1e-9 * (1.0 + float(np.abs(column).max())):
-                return None  # a pivot this small would wreck the inverse: HiGHS decides
-            step = x[leave] / column[leave]
-            x -= step * column
-            x[leave] = step
-            reduced -= (reduced[enter] / alpha[enter]) * alpha
-            pivot_row = inverse[leave] / column[leave]
-            inverse -= column[:, None] * pivot_row
-            inverse[leave] = pivot_row
-            nonbasic[basic[leave]], nonbasic[enter] = True, False
-            basic[leave] = enter
-            self.pivots += 1
-        return None
+    def settle(self, rhs: FloatArray) -> tuple[float, dual_simplex.Basis | None]:
+        """σ_min by HiGHS for a sample the pivots did not settle, with the basis it kept."""
+        before = self.basis
+        sigma = self.solve(rhs)
+        return sigma, self.basis if self.basis is not before else None
 
     def sigmas(self, wrenches: FloatArray, stop_at_infeasible: bool = True) -> FloatArray:
         """σ_min of every wrench; −1 where it cannot be balanced; NaN where not evaluated (after
         the first infeasible sample when ``stop_at_infeasible``). wrenches : (K, 6) -> (K,)"""
-        rhs = -np.asarray(wrenches, dtype=np.float64)
-        sigma = np.full(len(rhs), np.nan)
-        pending = self._cover(rhs, np.arange(len(rhs)), sigma, self._bases[::-1])
-        while len(pending):
-            k, rest = pending[0], pending[1:]
-            if self._bases:
-                found = self._pivot(self._bases[-1], rhs[k])
-                if found is not None:
-                    self._remember(found)
-                    left = self._cover(rhs, pending, sigma, [found])
-                    if len(left) == 0 or left[0] != k:
-                        pending = left
-                        continue
-            sigma[k] = self.solve(rhs[k])
-            if sigma[k] == INFEASIBLE:
-                if stop_at_infeasible:
-                    break
-                pending = rest
-                continue
-            pending = self._cover(rhs, rest, sigma, self._bases[-1:])
-        return sigma
+        found = lp_sigmas([self], wrenches, stop_at_infeasible)[0]
+        if isinstance(found, SolverError):
+            raise found
+        return found
 
-    def _cover(
-        self, rhs: FloatArray, pending: IntArray, sigma: FloatArray, bases: list[_Basis]
-    ) -> IntArray:
-        """Fill ``sigma`` where one of ``bases`` is optimal; return the samples still uncovered."""
-        for basis in bases:
-            if len(pending) == 0:
-                break
-            self.basis_checks += 1
-            ok, values = basis.evaluate(rhs[pending])
-            sigma[pending[ok]] = values[ok]
-            pending = pending[~ok]
-        return pending
+
+class _Settle:
+    """The batch's fallback: HiGHS for one program and sample; a failure is kept, not raised."""
+
+    def __init__(
+        self, group: list[SigmaProgram], rhs: FloatArray, errors: dict[int, SolverError]
+    ) -> None:
+        self.group, self.rhs, self.errors = group, rhs, errors
+
+    def __call__(self, lp: int, sample: int) -> tuple[float, dual_simplex.Basis | None]:
+        try:
+            return self.group[lp].settle(self.rhs[sample])
+        except SolverError as exc:
+            self.errors[lp] = exc
+            return np.nan, None
+
+
+def lp_sigmas(
+    programs: Sequence[SigmaProgram], wrenches: FloatArray, stop_at_infeasible: bool = True
+) -> list[FloatArray | SolverError]:
+    """σ_min of every wrench for each program (as :meth:`SigmaProgram.sigmas`), programs of one
+    LP shape pivoted together (dual_simplex.py); a program whose HiGHS call failed gets the
+    error instead. Each program's values are those it would get alone. wrenches : (K, 6)"""
+    rhs = -np.asarray(wrenches, dtype=np.float64)
+    out: list[FloatArray | SolverError] = [np.empty(0)] * len(programs)
+    groups: dict[tuple[int, ...], list[int]] = {}
+    for i, program in enumerate(programs):
+        groups.setdefault((*program.std.shape, program.sigma_column), []).append(i)
+    batches = [m[j : j + BATCH] for m in groups.values() for j in range(0, len(m), BATCH)]
+    for members in batches:
+        group = [programs[i] for i in members]
+        errors: dict[int, SolverError] = {}
+        m = group[0].std.shape[0]
+        started = np.array([p.basis is not None for p in group])
+        start = dual_simplex.Bases(
+            np.stack([p.basis[0] if p.basis else np.arange(m) for p in group]),
+            np.stack([p.basis[1] if p.basis else np.eye(m) for p in group]),
+        )
+        std = np.stack([p.std for p in group])
+        found = dual_simplex.solve_samples(
+            std,
+            group[0].sigma_column,
+            rhs,
+            start,
+            started,
+            _Settle(group, rhs, errors),
+            stop_at_infeasible,
+        )
+        for lp, (i, program) in enumerate(zip(members, group, strict=True)):
+            program.pivots += int(found.pivots[lp])
+            program.basis_checks += int(found.checks[lp])
+            if found.solved[lp]:
+                program.basis = (found.bases.basic[lp].copy(), found.bases.inverse[lp].copy())
+            out[i] = errors.get(lp, found.sigma[lp])
+    return out
 
 
 class Program(Protocol):
@@ -350,16 +275,49 @@ class Program(Protocol):
     def release(self) -> None: ...
 
 
+#: a grasp's contacts as the σ_min program needs them: points, normals, tangent hints (c, 3) each
+#: and their friction
+Contacts = tuple[FloatArray, FloatArray, FloatArray, Friction]
+
+
 def program_for(
     points: FloatArray, normals: FloatArray, hints: FloatArray, friction: Friction
 ) -> Program:
     """The σ_min program of a grasp: the LP over pyramid edges, or, when some contact has an
     exact friction cone, the second-order cone program (conic.py)."""
-    if friction.exact:
-        from grasp_cli.conic import ConicProgram
+    return programs_for([(points, normals, hints, friction)])[0]
 
-        return ConicProgram(points, normals, hints, friction)
-    return SigmaProgram(edge_wrenches(points, normals, hints, friction))
+
+def programs_for(grasps: Sequence[Contacts]) -> list[Program]:
+    """:func:`program_for` of each grasp; the pyramids of grasps whose contacts have the same
+    friction are built together (contact.edge_wrenches_of), with the same values."""
+    out: list[Program | None] = [None] * len(grasps)
+    groups: dict[tuple[object, ...], list[int]] = {}
+    for i, (points, normals, hints, friction) in enumerate(grasps):
+        if friction.exact:
+            from grasp_cli.conic import ConicProgram
+
+            out[i] = ConicProgram(points, normals, hints, friction)
+        else:
+            key = (
+                len(points),
+                friction.edges,
+                friction.mu.tobytes(),
+                friction.force_limit.tobytes(),
+                friction.torsions.tobytes(),
+            )
+            groups.setdefault(key, []).append(i)
+    for members in groups.values():
+        chosen = [grasps[i] for i in members]
+        built = edge_wrenches_of(
+            np.stack([g[0] for g in chosen]),
+            np.stack([g[1] for g in chosen]),
+            np.stack([g[2] for g in chosen]),
+            chosen[0][3],
+        )
+        for i, edges in zip(members, built, strict=True):
+            out[i] = SigmaProgram(edges)
+    return [p for p in out if p is not None]
 
 
 @dataclass(frozen=True)
@@ -385,13 +343,39 @@ def unbalanced_reason(sample: int, diagnosis: str | None) -> str:
 def task_quality(program: Program, wrenches: FloatArray) -> TaskQuality:
     """Q = max over samples of σ_min, or −1 (with the first infeasible sample as the peak and the
     reason), or NaN with the reason when the solver failed."""
-    try:
-        sigma = program.sigmas(wrenches)
-    except SolverError as exc:
-        return TaskQuality(np.nan, -1, np.full(len(wrenches), np.nan), f"not computed: {exc}")
+    return task_qualities([program], wrenches)[0]
+
+
+def task_qualities(programs: Sequence[Program], wrenches: FloatArray) -> list[TaskQuality]:
+    """:func:`task_quality` of each program; the LPs of one shape are solved together."""
+    return [
+        _quality_of(sigma, len(wrenches), program.diagnosis)
+        for program, sigma in zip(programs, sigmas_of(programs, wrenches), strict=True)
+    ]
+
+
+def sigmas_of(programs: Sequence[Program], wrenches: FloatArray) -> list[FloatArray | SolverError]:
+    """Each program's σ_min of every wrench (as its ``sigmas``), or the solver's error; the LPs
+    of one shape are solved together (:func:`lp_sigmas`). wrenches : (K, 6)"""
+    lps = {i: p for i, p in enumerate(programs) if isinstance(p, SigmaProgram)}
+    found = dict(zip(lps, lp_sigmas(list(lps.values()), wrenches), strict=True))
+    for i, program in enumerate(programs):
+        if i not in found:
+            try:
+                found[i] = program.sigmas(wrenches)
+            except SolverError as exc:
+                found[i] = exc
+    return [found[i] for i in range(len(programs))]
+
+
+def _quality_of(
+    sigma: FloatArray | SolverError, samples: int, diagnosis: str | None
+) -> TaskQuality:
+    if isinstance(sigma, SolverError):
+        return TaskQuality(np.nan, -1, np.full(samples, np.nan), f"not computed: {sigma}")
     infeasible = np.flatnonzero(sigma == INFEASIBLE)
     if len(infeasible):
         k = int(infeasible[0])
-        return TaskQuality(INFEASIBLE, k, sigma, unbalanced_reason(k, program.diagnosis))
+        return TaskQuality(INFEASIBLE, k, sigma, unbalanced_reason(k, diagnosis))
     peak = int(np.argmax(sigma))
     return TaskQuality(float(sigma[peak]), peak, sigma)

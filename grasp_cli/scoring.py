@@ -11,7 +11,7 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import Friction
 from grasp_cli.grasps_file import GraspRecord
 from grasp_cli.problem import TaskSamples, contact_params, edge_count
-from grasp_cli.quality import Program, program_for, task_quality
+from grasp_cli.quality import Program, programs_for, task_qualities
 from grasp_cli.scenario import Scenario
 
 #: a contact limits the grasp when its load is within this fraction of σ
@@ -105,19 +105,17 @@ def _peak_detail(program: Program, grasp: ContactSet, task: TaskSamples, peak: i
 
 def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> list[Scored]:
     """Every grasp's quality for every task; with ``detail``, the forces at each peak."""
-    out = []
-    for grasp in grasps:
-        program = program_for(grasp.points, grasp.normals, grasp.tangents, grasp.friction)
-        result = Scored(grasp.id)
-        for task in tasks:
-            q = task_quality(program, task.wrenches)
+    programs = programs_for([(g.points, g.normals, g.tangents, g.friction) for g in grasps])
+    out = [Scored(g.id) for g in grasps]
+    for task in tasks:
+        found = task_qualities(programs, task.wrenches)
+        for grasp, program, result, q in zip(grasps, programs, out, found, strict=True):
             result.quality[task.name] = q.quality
             result.sigma[task.name] = q.sigma
             if q.reason:
                 result.notes[task.name] = q.reason
             if detail and q.balanced:
                 result.detail[task.name] = _peak_detail(program, grasp, task, q.peak)
-        out.append(result)
     return out
 
 

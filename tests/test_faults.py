@@ -22,13 +22,17 @@ runner = CliRunner()
 def test_solver_failure_marks_the_quality_not_computed(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """A solver that never ends cleanly: the grasps are still reported, their quality null with
-    the reason; no NaN reaches the file."""
+    """A solver that never ends cleanly (HiGHS failing where the pivots leave every sample to
+    it): the grasps are still reported, their quality null with the reason; no NaN reaches the
+    file."""
+    from grasp_cli import dual_simplex
 
     def broken(self: SigmaProgram, rhs: np.ndarray) -> float:
         raise SolverError("HiGHS ended with status 'Unknown' (simulated)")
 
     monkeypatch.setattr(SigmaProgram, "solve", broken)
+    monkeypatch.setattr(dual_simplex, "MAX_PIVOTS", 0)
+    monkeypatch.setattr(dual_simplex, "MAX_COLD_PIVOTS", 0)
     result = runner.invoke(
         app, ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(tmp_path), "-q", "--best-only"]
     )

@@ -169,7 +169,7 @@ def test_dual_simplex_pivots_agree_with_highs(
 ) -> None:
     """The pivots taken here between samples reach the same optimum HiGHS does, sample by
     sample (HiGHS alone when pivoting is switched off)."""
-    import grasp_cli.quality as quality
+    import grasp_cli.dual_simplex as dual_simplex
 
     for index in (0, 7, 40, bulb_plan.selections["a"].optimal):
         g = bulb_plan.grasps[index]
@@ -177,7 +177,8 @@ def test_dual_simplex_pivots_agree_with_highs(
         pivoting = SigmaProgram(edges)
         mine = [pivoting.sigmas(t.wrenches) for t in bulb_problem.tasks]
         assert pivoting.pivots > 0 and pivoting.lp_solves <= 3
-        monkeypatch.setattr(quality, "MAX_PIVOTS", 0)
+        monkeypatch.setattr(dual_simplex, "MAX_PIVOTS", 0)
+        monkeypatch.setattr(dual_simplex, "MAX_COLD_PIVOTS", 0)
         alone = SigmaProgram(edges)
         theirs = [alone.sigmas(t.wrenches) for t in bulb_problem.tasks]
         monkeypatch.undo()
