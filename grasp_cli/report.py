@@ -35,7 +35,15 @@ def number(x: float) -> float:
 
 
 def _vector(v: Any) -> list[float]:
-    return [number(x) for x in np.asarray(v).ravel()]
+    """Plain floats, as :func:`number` makes them (adding +0.0 turns −0 into 0, nothing else)."""
+    values: list[float] = (np.asarray(v, dtype=np.float64).ravel() + 0.0).tolist()
+    return values
+
+
+def _rows(v: FloatArray) -> list[list[float]]:
+    """The rows of a (c, 3) array as plain floats, as :func:`_vector` makes them."""
+    rows: list[list[float]] = (np.asarray(v, dtype=np.float64) + 0.0).tolist()
+    return rows
 
 
 def plan_document(plan: Plan) -> dict[str, Any]:
@@ -137,15 +145,14 @@ def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
         "hand_pose": pose_entry(grasp.hand_pose),
         "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},
         "contacts": [
-            {
-                "body": body,
-                "part": part,
-                "point": _vector(p),
-                "normal": _vector(n),
-                "tangent": _vector(o),
-            }
+            {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
             for body, part, p, n, o in zip(
-                grasp.bodies, grasp.parts, grasp.points, grasp.normals, grasp.tangents, strict=True
+                grasp.bodies,
+                grasp.parts,
+                _rows(grasp.points),
+                _rows(grasp.normals),
+                _rows(grasp.tangents),
+                strict=True,
             )
         ],
     }
