@@ -16,8 +16,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.transforms import tangent_frames
-from grasp_cli.geometry.union import UnionObject
+from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
@@ -28,6 +29,15 @@ Progress = Callable[[int], None]
 
 #: on the bracketing grid, distances are exact up to this far beyond contact (a length)
 GRID_EXACT_MARGIN = 1e-6
+#: the coarse-to-fine levels of the bracketing grid (every 16th joint sample, then every 4th,
+#: then all), see :func:`grid_values`
+GRID_STRIDES = (16, 4, 1)
+#: a certified |ρ| must exceed this (a length) to settle a sample's sign without evaluating it
+GRID_SETTLED = 1e-9
+#: the grid's values are taken as good to this fraction of themselves (the sign-only values of
+#: non-ball tips are estimates to 1e-6 relative away from contact; −inf, an overlap known by its
+#: sign only, settles nothing)
+GRID_RELATIVE = 1e-5
 #: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
 CHUNK = 256
 
@@ -183,11 +193,17 @@ def finger_roots(
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     centre_h, _ = finger.tip(grid)  # (G, 3)
-    centres = position[:, None, :] + np.einsum("pij,gj->pgi", rotation, centre_h)
     # Only the sign matters on the grid away from contact: far points get a cheap lower bound.
     cutoff = radius + GRID_EXACT_MARGIN
-    flat = obj.signed_distance(centres.reshape(-1, 3), cutoff=cutoff)[0]
-    rho = flat.reshape(count, samples) - radius
+
+    def rho_on_grid(p: IntArray, g: IntArray) -> FloatArray:
+        centres = position[p] + np.einsum("nij,nj->ni", rotation[p], centre_h[g])
+        return obj.signed_distance(centres, cutoff=cutoff)[0] - radius
+
+    def reach(g: IntArray, h: IntArray) -> FloatArray:
+        return np.asarray(np.linalg.norm(centre_h[g] - centre_h[h], axis=-1))
+
+    rho = grid_values(rho_on_grid, reach, count, samples)
     p_idx, g_idx, z_p, z_g = _sign_changes(rho)
     refined = refine_roots(
         lambda beta, rows: _tip_distance(
@@ -204,6 +220,60 @@ def finger_roots(
     )
     contact = centre - radius * normal
     return _facing(finger, rotation, position, placement, beta, contact, normal, part)
+
+
+def grid_values(
+    evaluate: Callable[[IntArray, IntArray], FloatArray],
+    reach: Callable[[IntArray, IntArray], FloatArray],
+    count: int,
+    samples: int,
+) -> FloatArray:
+    """ρ on a (placement, joint sample) grid, evaluated only where its sign is not known already.
+
+    Between two joint samples the tip moves by at most ``reach`` (the same at every placement:
+    the hand's pose is rigid), and ρ is 1-Lipschitz in the tip's pose, so a value v at one sample
+    settles the sign at every sample nearer than |v| and gives it the certified value
+    ±(|v| − reach), |v| taken less GRID_RELATIVE of itself. The grid is filled coarse to fine
+    (``GRID_STRIDES``): each new sample takes the better of its two neighbours on the coarser
+    level and is evaluated only where neither settles its sign. Samples at the ends of a sign
+    change are then evaluated (the root refinement starts from their values). The brackets are
+    those of evaluating every sample.
+
+    evaluate(p, g) : ρ at placements p, samples g (k,) each; reach(g, h) : (n,) bound on how far
+    the tip moves from sample g to sample h -> (count, samples)
+    """
+    value = np.full((count, samples), np.nan)
+    exact = np.zeros((count, samples), dtype=bool)
+
+    def fill(p: IntArray, g: IntArray) -> None:
+        value[p, g] = evaluate(p, g)
+        exact[p, g] = True
+
+    done = np.empty(0, dtype=np.intp)
+    for stride in GRID_STRIDES:
+        cols = np.union1d(np.arange(0, samples, stride), [samples - 1])
+        new = np.setdiff1d(cols, done)
+        best = np.zeros((count, len(new)))
+        if len(done):
+            right = np.minimum(np.searchsorted(done, new), len(done) - 1)
+            for anchor in (done[np.maximum(right - 1, 0)], done[right]):
+                v = value[:, anchor]
+                size = np.where(np.isfinite(v), np.abs(v) * (1.0 - GRID_RELATIVE), 0.0)
+                bound = size - reach(new, anchor)
+                best = np.where(bound > np.abs(best), np.sign(v) * bound, best)
+        settled = np.abs(best) > GRID_SETTLED
+        value[:, new] = best
+        p, k = np.nonzero(~settled)
+        fill(p, new[k])
+        done = cols
+    while True:  # bracket ends known by a bound only: evaluate them
+        p_idx, g_idx, _, _ = _sign_changes(value)
+        p, g = np.r_[p_idx, p_idx], np.r_[g_idx, g_idx + 1]
+        loose = ~exact[p, g]
+        if not loose.any():
+            return value
+        key = np.unique(p[loose] * samples + g[loose])
+        fill(key // samples, key % samples)
 
 
 def _sign_changes(rho: FloatArray) -> tuple[IntArray, IntArray, IntArray, IntArray]:
@@ -244,6 +314,22 @@ def _facing(
     return roots, int(np.count_nonzero(~facing))
 
 
+def tip_reach(
+    tip: ConvexPart, link_rot: FloatArray, link_pos: FloatArray
+) -> Callable[[IntArray, IntArray], FloatArray]:
+    """How far any point of ``tip`` moves between two joint samples at most (for
+    :func:`grid_values`): |Δp| + ‖ΔR‖_F · max |x| over the tip's points x in its link's frame
+    (the Frobenius norm bounds the spectral one). link_rot : (G, 3, 3), link_pos : (G, 3)"""
+    centre, radius = bounding_ball(tip)
+    size = float(np.linalg.norm(centre)) + radius
+
+    def reach(g: IntArray, h: IntArray) -> FloatArray:
+        turn = np.linalg.norm(link_rot[g] - link_rot[h], axis=(1, 2))
+        return np.asarray(np.linalg.norm(link_pos[g] - link_pos[h], axis=1) + turn * size)
+
+    return reach
+
+
 def _set_tip_roots(
     obj: UnionObject,
     finger: Finger,
@@ -259,11 +345,14 @@ def _set_tip_roots(
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     # the link's pose depends on β alone: once per grid value, then placed at every pose
     link_rot, link_pos = finger.link_poses(grid)  # (G, 3, 3), (G, 3)
-    tip_rot = np.einsum("pij,gjk->pgik", rotation, link_rot).reshape(-1, 3, 3)
-    tip_pos = (position[:, None, :] + np.einsum("pij,gj->pgi", rotation, link_pos)).reshape(-1, 3)
-    rho = obj.tip_distance(finger.tip_shape, tip_rot, tip_pos, GRID_EXACT_MARGIN, sign_only=True)[
-        0
-    ].reshape(count, samples)
+    tip = finger.tip_shape
+
+    def rho_on_grid(p: IntArray, g: IntArray) -> FloatArray:
+        tip_rot = np.einsum("nij,njk->nik", rotation[p], link_rot[g])
+        tip_pos = position[p] + np.einsum("nij,nj->ni", rotation[p], link_pos[g])
+        return obj.tip_distance(tip, tip_rot, tip_pos, GRID_EXACT_MARGIN, sign_only=True)[0]
+
+    rho = grid_values(rho_on_grid, tip_reach(tip, link_rot, link_pos), count, samples)
     p_idx, g_idx, z_p, z_g = _sign_changes(rho)
     lo, hi = grid[g_idx], grid[g_idx + 1]
     f_lo, f_hi = rho[p_idx, g_idx], rho[p_idx, g_idx + 1]
@@ -367,7 +456,19 @@ def _search_chunk(
         )
         for local, combo, beta in combos
     ]  # fmt: skip
-    return found, stats, stop - start
+    return _with_tangents(found), stats, stop - start
+
+
+def _with_tangents(grasps: list[Grasp]) -> list[Grasp]:
+    """Each contact's first tangent from its hint (held in ``tangents`` until now), for all the
+    grasps' contacts at once (row by row, so each value is its own contact's)."""
+    if not grasps:
+        return grasps
+    normals = np.concatenate([g.normals for g in grasps])
+    hints = np.concatenate([g.tangents for g in grasps])
+    tangents = tangent_frames(normals, hints)[0]
+    ends = np.cumsum([len(g.normals) for g in grasps])[:-1]
+    return [replace(g, tangents=t) for g, t in zip(grasps, np.split(tangents, ends), strict=True)]
 
 
 def _make_grasp(
@@ -382,7 +483,8 @@ def _make_grasp(
     beta: FloatArray,
     part_names: list[str],
 ) -> Grasp:
-    """A grasp (id still 0) from one root per finger at placement ``index`` of a family."""
+    """A grasp (id still 0) from one root per finger at placement ``index`` of a family, with the
+    tangents' hints in place of the tangents."""
     points = [r.contact[j] for r, j in zip(per_finger, combo, strict=True)]
     normals = [-r.normal[j] for r, j in zip(per_finger, combo, strict=True)]
     parts = [part_names[int(r.part[j])] for r, j in zip(per_finger, combo, strict=True)]
@@ -405,7 +507,7 @@ def _make_grasp(
         parts=tuple(parts),
         points=np.array(points),
         normals=np.array(normals),
-        tangents=tangent_frames(np.array(normals), np.array(hints))[0],
+        tangents=np.array(hints),  # the hints: _with_tangents makes them tangents
         hand_pose=pose @ hand.root_pose,
         joint_positions=hand.joint_positions(beta),
     )

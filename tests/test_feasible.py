@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -133,3 +135,126 @@ def test_result_does_not_depend_on_the_bracketing_grid(
     np.testing.assert_allclose(
         [g.beta for g in grasps], [g.beta for g in bulb_plan.grasps], atol=1e-11
     )
+
+
+def _brackets(rho: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    sign = np.sign(rho)
+    return np.nonzero(sign[:, :-1] * sign[:, 1:] < 0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_coarse_to_fine_grid_has_the_brackets_of_the_full_grid(seed: int) -> None:
+    """Random tip paths (wiggly curves) past a ball: the grid evaluated only where its sign is
+    unknown has the full grid's sign everywhere, its values at every bracket end, and far fewer
+    evaluations."""
+    from grasp_cli.feasible import grid_values
+
+    rng = np.random.default_rng(seed)
+    count, samples = 40, 301
+    t = np.linspace(0.0, 1.0, samples)
+    freq = rng.uniform(0.5, 4.0, (count, 1, 3))
+    phase = rng.uniform(0, 2 * np.pi, (count, 1, 3))
+    path = 30.0 * np.sin(2 * np.pi * freq * t[None, :, None] + phase)  # (count, samples, 3)
+    rho_full = np.linalg.norm(path, axis=2) - 12.0
+    calls = []
+
+    def evaluate(p: np.ndarray, g: np.ndarray) -> np.ndarray:
+        calls.append(len(p))
+        return rho_full[p, g]
+
+    # the farthest any path moves between two samples (the hand frame's reach)
+    def reach(g: np.ndarray, h: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(path[:, g] - path[:, h], axis=2).max(axis=0)
+
+    found = grid_values(evaluate, reach, count, samples)
+    np.testing.assert_array_equal(np.sign(found), np.sign(rho_full))
+    p, g = _brackets(rho_full)
+    assert len(p) > 20
+    for q, h in ((p, g), (p, g + 1)):
+        assert (found[q, h] == rho_full[q, h]).all()
+    assert sum(calls) < 0.5 * count * samples
+
+
+def test_an_overlap_known_by_its_sign_only_settles_nothing() -> None:
+    """−inf (a deep overlap whose depth is unknown) is no certificate: its neighbours are
+    evaluated, and a sign change next to it is found."""
+    from grasp_cli.feasible import grid_values
+
+    rho = np.full((1, 33), 5.0)
+    rho[0, :16] = -np.inf
+    rho[0, 16] = -0.5  # the surface crossing, between samples 16 and 17
+
+    found = grid_values(
+        lambda p, g: rho[p, g], lambda g, h: 0.1 * np.abs(g - h).astype(float), 1, 33
+    )
+    np.testing.assert_array_equal(np.sign(found), np.sign(rho))
+    assert found[0, 16] == -0.5 and found[0, 17] == 5.0
+
+
+@pytest.mark.parametrize(
+    "tip",
+    [
+        "tip: {kind: ball, center: [0, 0, L], radius: r}",
+        "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}",
+        "tip: {kind: capsule, ends: [[0, -2, L], [0, 2, L]], radius: r}",
+    ],
+)
+def test_skipping_grid_samples_finds_the_same_grasps_bit_for_bit(
+    tmp_path: Path, tip: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The search with the coarse-to-fine grid and with every grid sample evaluated (one
+    level): the same grasps, joints and contacts, to the last bit."""
+    from conftest import SCENARIOS
+
+    import grasp_cli.feasible as feasible
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    text = (SCENARIOS / "bulb.yaml").read_text()
+    text = text.replace("tip: {kind: ball, center: [0, 0, L], radius: r}", tip)
+    text = text.replace("from: 0, to: pi/2,   step: pi/8", "from: 0, to: pi/4,   step: pi/8")
+    (tmp_path / "bulb.yaml").write_text(text)
+    problem = build_problem(load_scenario(tmp_path / "bulb.yaml"))
+    args = (problem.object, problem.hand, problem.families, problem.joint_samples)
+    fast, _ = search(*args)
+    monkeypatch.setattr(feasible, "GRID_STRIDES", (1,))
+    full, _ = search(*args)
+    assert len(fast) == len(full) >= 16
+    for a, b in zip(fast, full, strict=True):
+        assert a.placement == b.placement
+        assert a.beta.tobytes() == b.beta.tobytes()
+        assert a.points.tobytes() == b.points.tobytes()
+        assert a.normals.tobytes() == b.normals.tobytes()
+
+
+def test_the_reach_of_a_tip_bounds_how_far_its_points_move(tmp_path: Path) -> None:
+    """The set-tip grid's reach against the largest move, between joint samples, of points
+    spread over an ellipsoid patch tip (its support points in many directions)."""
+    from conftest import SCENARIOS
+
+    from grasp_cli.feasible import tip_reach
+    from grasp_cli.geometry.transforms import unit
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    text = (
+        (SCENARIOS / "bulb.yaml")
+        .read_text()
+        .replace(
+            "tip: {kind: ball, center: [0, 0, L], radius: r}",
+            "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}",
+        )
+    )
+    (tmp_path / "bulb.yaml").write_text(text)
+    finger = build_problem(load_scenario(tmp_path / "bulb.yaml")).hand.fingers[0]
+    grid = np.linspace(finger.beta_lo, finger.beta_hi, 33)
+    rot, pos = finger.link_poses(grid)
+    points = finger.tip_shape.support_point(unit(np.random.default_rng(0).normal(size=(500, 3))))
+    reach = tip_reach(finger.tip_shape, rot, pos)
+    g, h = np.array([0, 0, 5, 31]), np.array([1, 16, 32, 32])
+    bound = reach(g, h)
+    for k in range(len(g)):
+        moved = points @ rot[g[k]].T + pos[g[k]] - (points @ rot[h[k]].T + pos[h[k]])
+        largest = np.linalg.norm(moved, axis=1).max()
+        assert largest <= bound[k] * (1 + 1e-12)
+        assert bound[k] < 2.0 * largest  # and not loose by much
