@@ -45,6 +45,8 @@ PIVOT_MIN = 1e-9
 INVERSE_ACCURACY = 1e-9
 #: ratios within this (relative) of the smallest count as ties in the ratio test
 RATIO_TIE = 1e-12
+#: LPs whose bases are checked against their pending samples together (grouped by the first)
+COVER_GROUP = 16
 
 
 @dataclass
@@ -80,7 +82,7 @@ def reduced_costs(
 ) -> FloatArray:
     """Reduced costs c − yᵀA of each basis. -> (G, N)"""
     y = duals(inverse, basic, sigma_column)
-    reduced: FloatArray = -(y[:, :, None] * std).sum(axis=1)
+    reduced: FloatArray = -(y[:, None, :] @ std)[:, 0]
     reduced[:, sigma_column] += 1.0
     return reduced
 
@@ -185,21 +187,21 @@ def pivot(
     a, b, inv, cap = std, bases.basic.copy(), bases.inverse.copy(), limit
     nonbasic = np.ones(std.shape[::2], dtype=bool)
     np.put_along_axis(nonbasic, b, False, axis=1)
-    x = (inv[:, :, :6] * rhs[:, None, :]).sum(axis=2)
+    x = (inv[:, :, :6] @ rhs[:, :, None])[:, :, 0]
     reduced = reduced_costs(a, inv, b, sigma_column)
     taken = np.zeros(g, dtype=np.intp)
     while len(lps):
         rows = np.arange(len(lps))
         leave = x.argmin(axis=1)
         finished = x[rows, leave] >= -tol.basis_feasibility * (1.0 + np.abs(x).max(axis=1))
-        alpha = (inv[rows, leave][:, :, None] * a).sum(axis=1)  # (L, N): row `leave` of B⁻¹A
+        alpha = (inv[rows, leave][:, None, :] @ a)[:, 0]  # (L, N): row `leave` of B⁻¹A
         candidates = nonbasic & (alpha < -ALPHA_MIN)
         ratios = np.full(alpha.shape, np.inf)
         np.divide(np.maximum(reduced, 0.0), -alpha, out=ratios, where=candidates)
         best = ratios.min(axis=1, keepdims=True)
         ties = candidates & (ratios <= best * (1.0 + RATIO_TIE))
         enter = np.where(ties, -alpha, -np.inf).argmax(axis=1)  # the largest pivot among ties
-        column = (inv * a[rows, :, enter][:, None, :]).sum(axis=2)  # (L, m): B⁻¹ a_enter
+        column = (inv @ a[rows, :, enter][:, :, None])[:, :, 0]  # (L, m): B⁻¹ a_enter
         pivot_value = column[rows, leave]
         usable = candidates.any(axis=1) & (
             np.abs(pivot_value) >= PIVOT_MIN * (1.0 + np.abs(column).max(axis=1))
@@ -292,13 +294,23 @@ def solve_samples(
     checks = np.zeros(g, dtype=np.intp)
 
     def cover(lps: IntArray) -> None:
-        if len(lps) == 0:
-            return
-        take = optimal_at(Bases(bases.basic[lps], bases.inverse[lps]), rhs) & pending[lps]
-        which, samples = np.nonzero(take)
-        sigma[lps[which], samples] = sigma_at(bases, sigma_column, rhs, lps[which], samples)
-        pending[lps[which], samples] = False
-        checks[lps] += 1
+        """Settle every pending sample at which the LPs' bases are optimal. Samples before an
+        LP's first pending one are settled already, so LPs are taken in groups of similar first
+        pending samples, each from the group's earliest."""
+        lps = lps[pending[lps].any(axis=1)]
+        first = pending[lps].argmax(axis=1)
+        order = np.argsort(first, kind="stable")
+        for part in np.array_split(order, max(1, len(order) // COVER_GROUP)):
+            group, lo = lps[part], int(first[part].min(initial=k))
+            if len(group) == 0:
+                continue
+            window = Bases(bases.basic[group], bases.inverse[group])
+            take = optimal_at(window, rhs[lo:]) & pending[group, lo:]
+            which, samples = np.nonzero(take)
+            samples += lo
+            sigma[group[which], samples] = sigma_at(bases, sigma_column, rhs, group[which], samples)
+            pending[group[which], samples] = False
+            checks[group] += 1
 
     cover(np.flatnonzero(solved))
     while True:

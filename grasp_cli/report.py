@@ -11,6 +11,7 @@ import io
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -40,10 +41,18 @@ def _vector(v: Any) -> list[float]:
     return values
 
 
-def _rows(v: FloatArray) -> list[list[float]]:
-    """The rows of a (c, 3) array as plain floats, as :func:`_vector` makes them."""
-    rows: list[list[float]] = (np.asarray(v, dtype=np.float64) + 0.0).tolist()
-    return rows
+def _contact_rows(grasps: list[Grasp]) -> Iterator[tuple[list[list[float]], ...]]:
+    """Each grasp's contact points, normals and tangents as plain floats (as :func:`_vector`
+    makes them), converted for all grasps at once."""
+    if not grasps:
+        return
+    ends = np.cumsum([len(g.points) for g in grasps])
+    columns = [
+        (np.concatenate([getattr(g, name) for g in grasps]) + 0.0).tolist()
+        for name in ("points", "normals", "tangents")
+    ]
+    for start, stop in zip(np.r_[0, ends[:-1]].tolist(), ends.tolist(), strict=True):
+        yield tuple(rows[start:stop] for rows in columns)
 
 
 def plan_document(plan: Plan) -> dict[str, Any]:
@@ -51,8 +60,9 @@ def plan_document(plan: Plan) -> dict[str, Any]:
     problem = plan.problem
     names = problem.hand.finger_names
     grasps = []
+    contacts = _contact_rows(plan.grasps)
     for index, grasp in enumerate(plan.grasps):
-        entry = _grasp_entry(grasp, names)
+        entry = _grasp_entry(grasp, names, next(contacts))
         quality: dict[str, float | None] = {}
         bounds: dict[str, float] = {}
         notes: dict[str, str] = {}
@@ -137,7 +147,9 @@ def pose_entry(matrix: FloatArray) -> dict[str, list[float]]:
     return {"matrix": _vector(matrix), "position": _vector(matrix[:3, 3]), "quaternion": _vector(q)}
 
 
-def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
+def _grasp_entry(
+    grasp: Grasp, finger_names: list[str], contacts: tuple[list[list[float]], ...]
+) -> dict[str, Any]:
     return {
         "id": grasp.id,
         "placement": {k: number(v) for k, v in grasp.placement.items()},
@@ -146,14 +158,7 @@ def _grasp_entry(grasp: Grasp, finger_names: list[str]) -> dict[str, Any]:
         "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},
         "contacts": [
             {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
-            for body, part, p, n, o in zip(
-                grasp.bodies,
-                grasp.parts,
-                _rows(grasp.points),
-                _rows(grasp.normals),
-                _rows(grasp.tangents),
-                strict=True,
-            )
+            for body, part, p, n, o in zip(grasp.bodies, grasp.parts, *contacts, strict=True)
         ],
     }
 
@@ -236,13 +241,18 @@ def json_text(document: Any, flat_below: int | None = None) -> str:
     return _indented(document, 0, flat_below) + "\n"
 
 
+#: one encoder for every value written on one line (``json.dumps`` with an option makes a new
+#: encoder per call)
+_FLAT = json.JSONEncoder(ensure_ascii=False)
+
+
 def _indented(value: Any, depth: int, flat_below: int) -> str:
     pad, inner = "  " * depth, "  " * (depth + 1)
     if depth >= flat_below or not isinstance(value, dict | list) or not value:
-        return json.dumps(value, ensure_ascii=False)
+        return _FLAT.encode(value)
     if isinstance(value, dict):
         items = [
-            f"{inner}{json.dumps(k, ensure_ascii=False)}: {_indented(v, depth + 1, flat_below)}"
+            f"{inner}{_FLAT.encode(k)}: {_indented(v, depth + 1, flat_below)}"
             for k, v in value.items()
         ]
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
