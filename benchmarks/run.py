@@ -77,6 +77,37 @@ def bench_quality() -> None:
     )
 
 
+def bench_batched_quality() -> None:
+    """Scoring many grasps: each grasp's LPs pivoted alone (a batch of one, the plain
+    baseline) against the grasps of one LP shape pivoted together, one process."""
+    from grasp_cli.feasible import search
+    from grasp_cli.planner import make_programs
+    from grasp_cli.problem import build_problem
+    from grasp_cli.quality import task_qualities
+    from grasp_cli.scenario import load_scenario
+
+    with tempfile.TemporaryDirectory() as tmp:
+        problem = build_problem(load_scenario(_scaled_bulb(Path(tmp), "pi/32", "pi/16")))
+    grasps = search(problem.object, problem.hand, problem.families, problem.joint_samples)[0]
+
+    def score(batch: int) -> list[float]:
+        programs = make_programs(problem, grasps)
+        out = []
+        for task in problem.tasks:
+            for start in range(0, len(programs), batch):
+                found = task_qualities(programs[start : start + batch], task.wrenches)
+                out += [q.quality for q in found]
+        return out
+
+    t_one, t_batch = median_time(lambda: score(1), 1), median_time(lambda: score(256), 3)
+    same = score(1) == score(256)
+    print(
+        f"quality of {len(grasps)} grasps x 2 tasks x 500 samples: one grasp at a time "
+        f"{t_one:.2f} s, 256 at a time {t_batch:.2f} s: {t_one / t_batch:.1f}x faster; "
+        f"the same values bit for bit: {same}"
+    )
+
+
 def bench_exact() -> None:
     """A 500-sample exact-cone Q of one grasp (the bulb's optimum for task a) against the LP
     path: the 10-edge pyramid with basis reuse, and the 720-edge pyramid that stood in for the
@@ -160,6 +191,46 @@ def bench_search() -> None:
         f"feasibility search, bulb (320 placements): per-placement loop {t_base:.2f} s, "
         f"vectorised {t_vec * 1e3:.0f} ms: {t_base / t_vec:.0f}x faster"
     )
+
+
+def bench_grid() -> None:
+    """The bracketing grid evaluated coarse to fine (where the signs are not known already)
+    against evaluating every joint sample, on the bulb at 4,352 placements."""
+    from unittest import mock
+
+    import grasp_cli.feasible as feasible
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scenario import load_scenario
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, tip in (
+            ("ball", "tip: {kind: ball, center: [0, 0, L], radius: r}"),
+            ("ellipsoid patch a = 1.5 r", _PATCH),
+        ):
+            text = _scaled_bulb(Path(tmp), "pi/32", "pi/16").read_text()
+            path = Path(tmp) / f"grid-{name[:4]}.yaml"
+            path.write_text(text.replace("tip: {kind: ball, center: [0, 0, L], radius: r}", tip))
+            p = build_problem(load_scenario(path))
+            args = (p.object, p.hand, p.families, p.joint_samples)
+            fast = median_time(lambda args=args: feasible.search(*args), 3)  # type: ignore[misc]
+            with mock.patch.object(feasible, "GRID_STRIDES", (1,)):
+                full = median_time(lambda args=args: feasible.search(*args), 3)  # type: ignore[misc]
+                every = feasible.search(*args)[0]
+            same = all(
+                a.beta.tobytes() == b.beta.tobytes() and a.points.tobytes() == b.points.tobytes()
+                for a, b in zip(feasible.search(*args)[0], every, strict=True)
+            )
+            rows.append((name, len(every), full, fast, same))
+    print("search of the bulb (4,352 placements, 256 joint samples), one process:")
+    for name, count, full, fast, same in rows:
+        print(
+            f"  {name:26s} {count:5d} grasps: every grid sample {full:.2f} s, coarse to fine "
+            f"{fast:.2f} s: {full / fast:.1f}x faster; the same grasps bit for bit: {same}"
+        )
+
+
+_PATCH = "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}"
 
 
 def _bulb_tips(folder: Path, tip: str) -> Path:
@@ -556,8 +627,10 @@ def main() -> None:
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     bench_quality()
+    bench_batched_quality()
     bench_exact()
     bench_search()
+    bench_grid()
     bench_general()
     bench_plans()
     bench_pairs()

@@ -14,10 +14,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _slow_scenario(tmp_path: Path) -> Path:
-    """The bulb on a grid 13× finer (about 4,400 placements): several seconds of work."""
+    """The bulb on a grid 99× finer (31,680 placements): several seconds of work."""
     text = (ROOT / "scenarios" / "bulb.yaml").read_text()
-    text = text.replace("step: pi/8}", "step: pi/32}").replace(
-        "step: pi/4,  endpoint", "step: pi/16,  endpoint"
+    text = text.replace("step: pi/8}", "step: pi/64}").replace(
+        "step: pi/4,  endpoint", "step: pi/60,  endpoint"
     )
     path = tmp_path / "slow.yaml"
     path.write_text(text)
