@@ -34,9 +34,9 @@ GRID_EXACT_MARGIN = 1e-6
 GRID_STRIDES = (16, 4, 1)
 #: a certified |ρ| must exceed this (a length) to settle a sample's sign without evaluating it
 GRID_SETTLED = 1e-9
-#: the grid's values are taken as good to this fraction of themselves (the sign-only values of
-#: non-ball tips are estimates to 1e-6 relative away from contact; −inf, an overlap known by its
-#: sign only, settles nothing)
+#: the grid's values are taken as good to this fraction of themselves (a non-ball tip's
+#: sign-only values are bounds or estimates to 1e-6 relative, see pair_distance; −inf, an
+#: overlap known by its sign only, settles nothing)
 GRID_RELATIVE = 1e-5
 #: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
 CHUNK = 256

@@ -219,6 +219,26 @@ def test_sign_only_and_cutoff_keep_the_sign() -> None:
     assert np.all(quick.rho[~near] >= 1e-6)
 
 
+@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS)
+def test_sign_only_values_bound_the_distance_from_the_right_side(
+    tip_name: str, part_index: int
+) -> None:
+    """What the coarse-to-fine grid relies on: a sign-only value v has the exact sign, and |v|
+    is at most |ρ| to within 1e−5 of itself (an overlap: v ≥ ρ, or −inf; apart: a lower bound
+    or an estimate that good)."""
+    part, tip = PARTS[part_index], TIPS[tip_name]
+    rng = np.random.default_rng(zlib.crc32(f"{tip_name}{part_index}".encode()))
+    for regime in ("outside", "inside"):
+        rotation, position = poses(part, tip, rng, regime, 40)
+        exact = pair_distance(part, tip, rotation, position).rho
+        quick = pair_distance(part, tip, rotation, position, cutoff=1e-6, sign_only=True).rho
+        np.testing.assert_array_equal(np.sign(quick), np.sign(exact))
+        finite = np.isfinite(quick)
+        assert finite.mean() > 0.5  # most overlaps keep a magnitude
+        slack = 1e-5 * np.abs(quick[finite]) + 1e-9
+        assert np.all(np.abs(quick[finite]) <= np.abs(exact[finite]) + slack)
+
+
 def test_union_tip_distance_is_the_nearest_part() -> None:
     obj = UnionObject(tuple(PARTS[:4]))
     tip = TIPS["capsule"]

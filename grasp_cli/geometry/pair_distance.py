@@ -104,8 +104,10 @@ def pair_distance(
     The tip's points are ``position + rotation @ x`` for x in ``tip`` (itself placed in its link's
     frame). With ``depth=False`` a deep overlap of the cores is reported as ρ = −inf (only its
     sign is known), shallow ones exactly, and the points near contact are GJK's (the normal and
-    ρ are exact). With ``sign_only`` every overlap is −inf and nothing near contact is refined:
-    the sign is exact, the value within GJK's convergence. Where ρ is at least ``cutoff`` the result
+    ρ are exact). With ``sign_only`` nothing near contact is refined and the sign is exact; an
+    overlap's value is an upper bound on ρ (a tip point's depth, or −inf where only GJK's
+    enclosing simplex proves it), a separated pair's a lower bound or an estimate within 1e−6
+    of itself. Where ρ is at least ``cutoff`` the result
     may stop at a lower bound that is itself at least ``cutoff`` (the normal is then approximate).
     ``start``: guesses of the normals (n, 3), NaN rows where there is none (only speed depends
     on them).
@@ -158,7 +160,6 @@ def _exact(
     found = descend(part, tip, rotation, position, guess, cutoff, sign_only, estimate=estimate)
     out = PairDistance(found.rho, found.normal, found.part_point, found.tip_point)
     out.rho[found.far] = found.lower[found.far]
-    out.rho[found.inside | (sign_only & found.certified & (found.rho < 0.0))] = -np.inf
     rest = np.flatnonzero(~(found.certified | found.far | found.inside))
     if len(rest):
         out.put(
