@@ -250,7 +250,7 @@ class Fallback(Protocol):
 
     def __call__(
         self, lp: int, sample: int
-    ) -> tuple[float, tuple[IntArray, FloatArray] | None]: ...
+    ) -> tuple[float, Basis | None]: ...
 
 
 @dataclass
