@@ -248,9 +248,7 @@ class Fallback(Protocol):
     and return σ (INFEASIBLE when it cannot be balanced, NaN when that failed too: the LP stops)
     with the optimal basis found, if any."""
 
-    def __call__(
-        self, lp: int, sample: int
-    ) -> tuple[float, Basis | None]: ...
+    def __call__(self, lp: int, sample: int) -> tuple[float, Basis | None]: ...
 
 
 @dataclass

@@ -8,7 +8,7 @@ quality, are all still below the incumbent's quality.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,7 +20,7 @@ from grasp_cli.quality import (
     Program,
     TaskQuality,
     sigmas_of,
-    task_quality,
+    task_qualities,
     unbalanced_reason,
 )
 
@@ -50,61 +50,86 @@ def select_pruned(
     wrenches: FloatArray,
     advance: Callable[[], None] | None = None,
 ) -> Selection:
-    """The optimum with pruning; equal to the optimum of evaluating every grasp in full."""
+    """The optimum with pruning; equal to the optimum of evaluating every grasp in full.
+
+    Grasps are taken in batches (growing to PRUNE_BATCH): σ_min at the newest incumbents' peak
+    samples (lower bounds on each grasp's quality) for all of them at once, then every grasp whose
+    bound is still below the incumbent's quality in full, also at once; then in order, a grasp
+    whose bound has reached the incumbent's quality (which only falls) is pruned, and the others
+    may become the incumbent."""
     selection = Selection()
     best_q = np.inf
     peaks: list[int] = []  # peak samples of the incumbents, newest last
-    known: dict[tuple[int, int], float | SolverError] = {}  # σ at (grasp, peak), batched ahead
-    for i, program in enumerate(programs):
-        if peaks and (i, peaks[-1]) not in known:  # the newest peak's bounds, batched ahead
-            ahead = range(i, min(i + PRUNE_BATCH, len(programs)))
-            found = _sigmas_at(programs, ahead, wrenches, peaks[-1])
-            known.update({(j, peaks[-1]): f for j, f in zip(ahead, found, strict=True)})
-        bound, infeasible_at, failure = 0.0, -1, None
-        for k in reversed(peaks):  # the newest peak prunes best
-            sigma = known.pop((i, k), None)
-            if sigma is None:
-                sigma = _sigmas_at(programs, [i], wrenches, k)[0]
-            if isinstance(sigma, SolverError):
-                failure = f"not computed: {sigma}"
-                break
-            if sigma == INFEASIBLE:
-                infeasible_at = k
-                break
-            bound = max(bound, float(sigma))
-            if bound >= best_q:
-                break
-        if failure is not None:
-            selection.qualities[i] = TaskQuality(
-                np.nan, -1, np.full(len(wrenches), np.nan), failure
-            )
-        elif infeasible_at >= 0:
-            sigma_all = np.full(len(wrenches), np.nan)
-            sigma_all[infeasible_at] = INFEASIBLE
-            why = unbalanced_reason(infeasible_at, program.diagnosis)
-            selection.qualities[i] = TaskQuality(INFEASIBLE, infeasible_at, sigma_all, why)
-        elif bound >= best_q:
-            selection.lower_bounds[i] = bound
-        else:
-            result = task_quality(program, wrenches)
-            selection.qualities[i] = result
-            if result.balanced and result.quality < best_q:
-                selection.optimal, best_q = i, result.quality
-                peaks.append(result.peak)
-        if advance is not None:
-            advance()
-        for k in peaks:
-            known.pop((i, k), None)
+    for chunk in _batches(len(programs)):
+        newest = peaks[::-1][:PRUNE_PEAKS]  # the newest peaks prune best
+        bounds = _sigmas_at(programs, chunk, wrenches, newest) if newest else [[] for _ in chunk]
+        verdict = [_bound(found, newest, best_q) for found in bounds]
+        full = [i for i, v in zip(chunk, verdict, strict=True) if v[0] is None and v[1] < best_q]
+        results = dict(
+            zip(full, task_qualities([programs[i] for i in full], wrenches), strict=True)
+        )
+        for i, (reason, bound, infeasible_at) in zip(chunk, verdict, strict=True):
+            if reason is not None:
+                selection.qualities[i] = TaskQuality(
+                    np.nan, -1, np.full(len(wrenches), np.nan), reason
+                )
+            elif infeasible_at >= 0:
+                sigma_all = np.full(len(wrenches), np.nan)
+                sigma_all[infeasible_at] = INFEASIBLE
+                why = unbalanced_reason(infeasible_at, programs[i].diagnosis)
+                selection.qualities[i] = TaskQuality(INFEASIBLE, infeasible_at, sigma_all, why)
+            elif bound >= best_q:
+                selection.lower_bounds[i] = bound
+            else:
+                result = results[i]
+                selection.qualities[i] = result
+                if result.balanced and result.quality < best_q:
+                    selection.optimal, best_q = i, result.quality
+                    peaks.append(result.peak)
+            if advance is not None:
+                advance()
     return selection
 
 
-#: grasps whose bound at the newest incumbent's peak is found together
-PRUNE_BATCH = 64
+def _batches(count: int) -> Iterator[range]:
+    """Consecutive ranges of grasps, from PRUNE_FIRST doubling up to PRUNE_BATCH (small at first,
+    while there is no incumbent to prune with)."""
+    start, size = 0, PRUNE_FIRST
+    while start < count:
+        yield range(start, min(start + size, count))
+        start, size = start + size, min(2 * size, PRUNE_BATCH)
+
+
+def _bound(
+    found: list[float | SolverError], peaks: list[int], best_q: float
+) -> tuple[str | None, float, int]:
+    """A grasp's verdict from σ_min at the peaks (in that order): a failure's reason, the lower
+    bound, and the first peak that cannot be balanced (−1 if none)."""
+    bound = 0.0
+    for k, sigma in zip(peaks, found, strict=True):
+        if isinstance(sigma, SolverError):
+            return f"not computed: {sigma}", 0.0, -1
+        if sigma == INFEASIBLE:
+            return None, 0.0, k
+        bound = max(bound, sigma)
+        if bound >= best_q:
+            break
+    return None, bound, -1
+
+
+#: grasps whose bounds at the newest incumbents' peaks are found together: the first batch, the
+#: largest, and how many peaks
+PRUNE_FIRST = 4
+PRUNE_BATCH = 256
+PRUNE_PEAKS = 2
 
 
 def _sigmas_at(
-    programs: Sequence[Program], chosen: Sequence[int], wrenches: FloatArray, sample: int
-) -> list[float | SolverError]:
-    """σ_min at one sample for the chosen programs (the LPs among them solved together)."""
-    found = sigmas_of([programs[i] for i in chosen], wrenches[sample : sample + 1])
-    return [f if isinstance(f, SolverError) else float(f[0]) for f in found]
+    programs: Sequence[Program], chosen: Sequence[int], wrenches: FloatArray, samples: list[int]
+) -> list[list[float | SolverError]]:
+    """σ_min at the samples, in that order, for the chosen programs (the LPs among them solved
+    together); NaN after a sample that cannot be balanced (not evaluated)."""
+    found = sigmas_of([programs[i] for i in chosen], wrenches[samples])
+    return [
+        [f] * len(samples) if isinstance(f, SolverError) else [float(v) for v in f] for f in found
+    ]
