@@ -63,3 +63,36 @@ def test_pruning_in_units_finds_the_exhaustive_optimum(
         assert sel.optimal == full.optimal
         for i, bound in sel.lower_bounds.items():
             assert full.quality <= bound <= full.qualities[i].quality + 1e-12
+
+
+@pytest.mark.parametrize(("first", "largest", "peaks"), [(1, 1, 1), (2, 7, 1), (4, 64, 3)])
+def test_pruned_batches_of_any_size_with_unbalanced_grasps(
+    bulb_plan: Plan, monkeypatch: pytest.MonkeyPatch, first: int, largest: int, peaks: int
+) -> None:
+    """Batches from one grasp to many, bounds at one to three peaks, and two-contact grasps
+    (most samples unbalanced) mixed in: the exhaustive optimum, and every unbalanced grasp
+    reported as −1 with a reason, never as the optimum."""
+    from test_dual_simplex import random_grasp
+
+    from grasp_cli import optimal
+    from grasp_cli.contact import edge_wrenches
+    from grasp_cli.quality import SigmaProgram, task_qualities
+
+    monkeypatch.setattr(optimal, "PRUNE_FIRST", first)
+    monkeypatch.setattr(optimal, "PRUNE_BATCH", largest)
+    monkeypatch.setattr(optimal, "PRUNE_PEAKS", peaks)
+    rng = np.random.default_rng(7)
+    programs = make_programs(bulb_plan.problem, bulb_plan.grasps[:60])
+    for k in (0, 9, 30, 31, 50):
+        programs.insert(k, SigmaProgram(edge_wrenches(*random_grasp(rng, 2, 6, 0.3))))
+    task = bulb_plan.problem.tasks[1]
+    exhaustive = [q.quality for q in task_qualities(programs, task.wrenches)]
+    pruned = select_pruned(programs, task.wrenches)
+    assert pruned.optimal == best_of(exhaustive)
+    assert len(pruned.lower_bounds) > 0
+    for k in (0, 9, 30, 31, 50):  # the two-contact grasps (inserted in increasing order)
+        assert exhaustive[k] == -1
+        if k in pruned.qualities:
+            assert pruned.qualities[k].quality == -1 and pruned.qualities[k].reason
+        else:
+            assert pruned.lower_bounds[k] >= pruned.quality
