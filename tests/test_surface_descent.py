@@ -157,3 +157,48 @@ def test_support_gap_is_a_lower_bound_attained_at_the_normal() -> None:
     np.testing.assert_allclose(
         support_gap(part, tip, rotation, position, found.normal), found.rho, atol=1e-12
     )
+
+
+def test_a_capsule_touching_with_the_inside_of_its_core_is_certified_without_gjk(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A capsule lying across a frustum's curved side, tilted, its nearest core point neither end
+    nor middle (neither side's support point can be that point, so both sides stall): settled
+    along its core segment, certified, equal to GJK/EPA, its points on both surfaces; pushed in,
+    proven inside. Without that step the rows would go to GJK."""
+    import grasp_cli.geometry.surface_descent as sd
+    from grasp_cli.geometry.parts import Segment
+
+    capsule = Segment(name="tip", ends=np.array([[0.0, -3.0, 0.0], [0.0, 3.0, 0.0]]), extension=2.0)
+    neck = Frustum(heights=(0.0, 20.0), radii=(10.0, 5.0))
+    rng = np.random.default_rng(5)
+    n = 24
+    phi, h = rng.uniform(0, 2 * np.pi, n), rng.uniform(5.0, 15.0, n)
+    radius = 10.0 - 5.0 * h / 20.0
+    surface = np.stack([radius * np.cos(phi), radius * np.sin(phi), h], axis=1)
+    normal = np.stack([20.0 * np.cos(phi), 20.0 * np.sin(phi), np.full(n, 5.0)], axis=1)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    around = np.stack([-np.sin(phi), np.cos(phi), np.zeros(n)], axis=1)
+    tilt = rng.uniform(-0.3, 0.3, n)[:, None]
+    axis = np.cos(tilt) * around + np.sin(tilt) * np.cross(normal, around)
+    x = np.cross(axis, normal)
+    rotation = np.stack([x, axis, np.cross(x, axis)], axis=2)  # columns: local x, y (axis), z
+    gaps = rng.uniform(0.01, 2.0, n)
+    shift = rng.uniform(-2.0, 2.0, n)[:, None] * axis  # the nearest core point off the middle
+    position = surface + (gaps + 2.0)[:, None] * normal - shift
+    start = np.tile([0.0, 0.0, 1.0], (n, 1))
+    cutoff = np.full(n, np.inf)
+
+    found = descend(neck, capsule, rotation, position, start, cutoff, False)
+    assert found.certified.all()
+    gjk = _general(neck, capsule, rotation, position, True, np.inf, False)
+    np.testing.assert_allclose(found.rho, gjk.rho, atol=1e-8)
+    np.testing.assert_allclose(np.einsum("ni,ni->n", found.normal, gjk.normal), 1.0, atol=1e-8)
+    np.testing.assert_allclose(neck.signed_distance(found.part_point)[0], 0.0, atol=1e-9)
+    local = np.einsum("nji,nj->ni", rotation, found.tip_point - position)
+    np.testing.assert_allclose(capsule.signed_distance(local)[0], 0.0, atol=1e-9)
+    pushed = position - (gaps + 0.5)[:, None] * normal
+    inside = descend(neck, capsule, rotation, pushed, start, cutoff, True)
+    assert (inside.inside | (inside.certified & (inside.rho < 0))).all()
+    monkeypatch.setattr(sd, "_along_segment", lambda *args: None)
+    assert not descend(neck, capsule, rotation, position, start, cutoff, False).certified.all()

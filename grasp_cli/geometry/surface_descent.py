@@ -26,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
-from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.parts import ConvexPart, Segment
 from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
 from grasp_cli.geometry.transforms import tangent_basis
+from grasp_cli.roots import refine_roots
 
 #: the value is exact when the bounds are this close (relative to 1 + |ρ|, a length)
 DESCENT_GAP = 1e-13
@@ -103,11 +104,74 @@ def descend(
         estimate, tip_side=True,
     )  # fmt: skip
     if len(todo):
-        _steps(
+        todo, _ = _steps(
             out, part, tip, rotation, position, todo, u, cutoff, stop_inside, steps, estimate,
             tip_side=False,
         )  # fmt: skip
+    if len(todo) and isinstance(tip, Segment) and steps > 0:
+        _along_segment(out, part, tip, rotation, position, todo, cutoff, stop_inside, estimate)
     return out
+
+
+def _along_segment(
+    out: Descent,
+    part: ConvexPart,
+    tip: Segment,
+    rotation: FloatArray,
+    position: FloatArray,
+    todo: IntArray,
+    cutoff: FloatArray,
+    stop_inside: bool,
+    estimate: bool,
+) -> None:
+    """A capsule's rows that neither side certified (its straight side along a straight line of
+    the part, where neither support point is unique): the point of the core segment nearest the
+    part, where the slope of the part's signed distance along the segment (convex in t, so its
+    slope grows) changes sign, then the usual two bounds at that point and its normal."""
+    ends = tip.position + np.asarray(tip.ends) @ tip.rotation.T  # (2, 3) in the link frame
+    rot, pos = rotation[todo], position[todo]
+    a = pos + rot @ ends[0]
+    d = pos + rot @ ends[1] - a
+
+    def slope(t: FloatArray, rows: IntArray) -> FloatArray:
+        normal = part.signed_distance(a[rows] + t[:, None] * d[rows])[1]
+        return np.asarray(np.einsum("ni,ni->n", normal, d[rows]))
+
+    k = len(todo)
+    t = np.zeros(k)
+    s0, s1 = slope(np.zeros(k), np.arange(k)), slope(np.ones(k), np.arange(k))
+    t[s1 <= 0.0] = 1.0
+    inner = np.flatnonzero((s0 < 0.0) & (s1 > 0.0))
+    if len(inner):
+        t[inner] = refine_roots(
+            lambda x, rows: slope(x, inner[rows]),
+            np.zeros(len(inner)), np.ones(len(inner)), s0[inner], s1[inner],
+        )  # fmt: skip
+        # The bracket stops at a slope of 1e−12, which the support gap (first order in the
+        # slope, where the value is second order) would show: two Newton steps polish it.
+        for _ in range(2):
+            here = slope(t[inner], inner)
+            turn = (slope(t[inner] + NEWTON_STEP, inner) - here) / NEWTON_STEP
+            step = np.where(turn > 0.0, here / np.where(turn > 0.0, turn, 1.0), 0.0)
+            t[inner] = np.clip(t[inner] - step, 0.0, 1.0)
+    x = a + t[:, None] * d
+    sd, n_new = part.signed_distance(x)
+    upper = sd - tip.extension
+    lower = support_gap(part, tip, rot, pos, n_new)
+    out.lower[todo] = np.maximum(out.lower[todo], lower)
+    better = upper < out.rho[todo]
+    out.rho[todo[better]] = upper[better]
+    rho, lower = out.rho[todo], out.lower[todo]
+    gap = rho - lower
+    slack = DESCENT_GAP * (1.0 + np.abs(rho))
+    exact = better & (gap <= slack + (DESCENT_RELATIVE * np.abs(rho) if estimate else 0.0))
+    rows = todo[exact]
+    out.normal[rows] = n_new[exact]
+    out.part_point[rows] = (x - sd[:, None] * n_new)[exact]
+    out.tip_point[rows] = (x - tip.extension * n_new)[exact]
+    out.certified[rows] = True
+    out.far[todo[(lower >= cutoff[todo]) & ~exact]] = True
+    out.inside[todo[(rho < 0.0) & stop_inside & ~exact]] = True
 
 
 def _steps(
