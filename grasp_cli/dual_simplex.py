@@ -77,23 +77,20 @@ def duals(inverse: FloatArray, basic: IntArray, sigma_column: int) -> FloatArray
     return y
 
 
-def reduced_costs(
-    std: FloatArray, inverse: FloatArray, basic: IntArray, sigma_column: int
-) -> FloatArray:
-    """Reduced costs c − yᵀA of each basis. -> (G, N)"""
-    y = duals(inverse, basic, sigma_column)
+def reduced_costs(std: FloatArray, y: FloatArray, sigma_column: int) -> FloatArray:
+    """Reduced costs c − yᵀA of each basis, from its duals y (G, m). -> (G, N)"""
     reduced: FloatArray = -(y[:, None, :] @ std)[:, 0]
     reduced[:, sigma_column] += 1.0
     return reduced
 
 
-def cold_bases(std: FloatArray, edges: int) -> Bases:
+def cold_bases(std: FloatArray, edges: int) -> IntArray:
     """A dual feasible basis for each LP: six edge columns chosen by QR with column pivoting
     (Gram–Schmidt on the balance rows, the largest remaining column first) and every slack.
     With σ nonbasic all duals are zero and the reduced costs are the costs, ≥ 0.
 
-    std : (G, m, N), edges : n (the λ columns come first) -> Bases; a grasp whose edge wrenches
-    do not span six dimensions gets a singular basis, which :func:`factor` marks.
+    std : (G, m, N), edges : n (the λ columns come first) -> basic columns (G, m); a grasp whose
+    edge wrenches do not span six dimensions gets a singular basis, which :func:`factor` marks.
     """
     g, m, _ = std.shape
     residual = std[:, :6, :edges].copy()
@@ -107,8 +104,7 @@ def cold_bases(std: FloatArray, edges: int) -> Bases:
         residual -= q[:, :, None] * (q[:, :, None] * residual).sum(axis=1)[:, None, :]
         residual[rows, :, j] = 0.0
     slacks = np.broadcast_to(edges + 1 + np.arange(m - 6), (g, m - 6))
-    basic = np.concatenate([np.sort(chosen, axis=1), slacks], axis=1)
-    return Bases(basic, np.zeros((g, m, m)))
+    return np.concatenate([np.sort(chosen, axis=1), slacks], axis=1)
 
 
 def factor(std: FloatArray, basic: IntArray) -> tuple[FloatArray, BoolArray]:
@@ -136,9 +132,10 @@ def accurate(matrices: FloatArray, inverse: FloatArray) -> BoolArray:
 
 def dual_feasible(std: FloatArray, bases: Bases, sigma_column: int) -> BoolArray:
     """Reduced costs recomputed from scratch are ≥ 0 (within tolerance) for each basis. -> (G,)"""
-    reduced = reduced_costs(std, bases.inverse, bases.basic, sigma_column)
+    y = duals(bases.inverse, bases.basic, sigma_column)
+    reduced = reduced_costs(std, y, sigma_column)
     np.put_along_axis(reduced, bases.basic, 0.0, axis=1)
-    scale = 1.0 + np.abs(duals(bases.inverse, bases.basic, sigma_column)).max(axis=1)
+    scale = 1.0 + np.abs(y).max(axis=1)
     feasible: BoolArray = reduced.min(axis=1) >= -tol.basis_feasibility * scale
     return feasible
 
@@ -188,7 +185,7 @@ def pivot(
     nonbasic = np.ones(std.shape[::2], dtype=bool)
     np.put_along_axis(nonbasic, b, False, axis=1)
     x = (inv[:, :, :6] @ rhs[:, :, None])[:, :, 0]
-    reduced = reduced_costs(a, inv, b, sigma_column)
+    reduced = reduced_costs(a, duals(inv, b, sigma_column), sigma_column)
     taken = np.zeros(g, dtype=np.intp)
     while len(lps):
         rows = np.arange(len(lps))
@@ -320,8 +317,8 @@ def solve_samples(
         cold = np.flatnonzero(~usable)
         if len(cold):
             fresh = cold_bases(std[active[cold]], edges)
-            bases.basic[active[cold]] = fresh.basic
-            bases.inverse[active[cold]], usable[cold] = factor(std[active[cold]], fresh.basic)
+            bases.basic[active[cold]] = fresh
+            bases.inverse[active[cold]], usable[cold] = factor(std[active[cold]], fresh)
         run = active[usable]
         reached, ok, steps = pivot(
             std[run],

@@ -92,8 +92,9 @@ def test_cold_bases_are_dual_feasible_and_factor(bulb_plan: Plan, bulb_problem: 
     ]
     std = np.stack([p.std for p in programs])
     n = programs[0].sigma_column
-    cold = dual_simplex.cold_bases(std, n)
-    cold.inverse, usable = dual_simplex.factor(std, cold.basic)
+    basic = dual_simplex.cold_bases(std, n)
+    inverse, usable = dual_simplex.factor(std, basic)
+    cold = dual_simplex.Bases(basic, inverse)
     assert usable.all()
     assert (cold.basic[:, :6] < n).all()  # six edge columns, σ nonbasic, every slack basic
     assert dual_simplex.dual_feasible(std, cold, n).all()
