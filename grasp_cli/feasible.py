@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -400,42 +401,37 @@ def _search_chunk(
         betas = np.array([c[2] for c in combos])
         free = collision_free(obj, hand, betas, rot[rows], pos[rows], stats.collisions)
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
+    contacts = [
+        _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
+        for local, combo, _ in combos
+    ]
     found = [
-        _make_grasp(
-            family_index, family, start + local, rot[local], pos[local], hand, per_finger, combo,
-            beta, part_names,
-        )
-        for local, combo, beta in combos
-    ]  # fmt: skip
-    return _with_tangents(found), stats, stop - start
+        _make_grasp(family_index, family, start + local, rot[local], pos[local], hand, beta, c, t)
+        for (local, _, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
+    ]
+    return found, stats, stop - start
 
 
-def _with_tangents(grasps: list[Grasp]) -> list[Grasp]:
-    """Each contact's first tangent from its hint (held in ``tangents`` until now), for all the
-    grasps' contacts at once (row by row, so each value is its own contact's)."""
-    if not grasps:
-        return grasps
-    normals = np.concatenate([g.normals for g in grasps])
-    hints = np.concatenate([g.tangents for g in grasps])
-    tangents = tangent_frames(normals, hints)[0]
-    ends = np.cumsum([len(g.normals) for g in grasps])[:-1]
-    return [replace(g, tangents=t) for g, t in zip(grasps, np.split(tangents, ends), strict=True)]
+class _Contacts(NamedTuple):
+    """The contacts of one grasp, fingers then palm: (c, 3) arrays and (c,) names."""
+
+    points: FloatArray
+    normals: FloatArray  # inward
+    parts: tuple[str, ...]
+    bodies: tuple[str, ...]
+    hints: FloatArray  # each first tangent's direction, before projection on the tangent plane
 
 
-def _make_grasp(
-    family_index: int,
+def _contacts(
     family: Placements,
     index: int,
     rotation: FloatArray,
-    position: FloatArray,
     hand: Hand,
     per_finger: list[_Roots],
     combo: tuple[int, ...],
-    beta: FloatArray,
     part_names: list[str],
-) -> Grasp:
-    """A grasp (id still 0) from one root per finger at placement ``index`` of a family, with the
-    tangents' hints in place of the tangents."""
+) -> _Contacts:
+    """The contacts of one root per finger at placement ``index`` of a family, and the palm's."""
     points = [r.contact[j] for r, j in zip(per_finger, combo, strict=True)]
     normals = [-r.normal[j] for r, j in zip(per_finger, combo, strict=True)]
     parts = [part_names[int(r.part[j])] for r, j in zip(per_finger, combo, strict=True)]
@@ -447,6 +443,33 @@ def _make_grasp(
         parts.append(family.part)
         bodies.append("palm")
         hints.append(family.o[index])
+    return _Contacts(
+        np.array(points), np.array(normals), tuple(parts), tuple(bodies), np.array(hints)
+    )
+
+
+def _tangents(contacts: list[_Contacts]) -> list[FloatArray]:
+    """Each contact's first tangent (its hint projected on the tangent plane), for all the
+    grasps' contacts at once (row by row, so each value is its own contact's)."""
+    if not contacts:
+        return []
+    normals = np.concatenate([c.normals for c in contacts])
+    tangents = tangent_frames(normals, np.concatenate([c.hints for c in contacts]))[0]
+    return np.split(tangents, np.cumsum([len(c.normals) for c in contacts])[:-1])
+
+
+def _make_grasp(
+    family_index: int,
+    family: Placements,
+    index: int,
+    rotation: FloatArray,
+    position: FloatArray,
+    hand: Hand,
+    beta: FloatArray,
+    contacts: _Contacts,
+    tangents: FloatArray,
+) -> Grasp:
+    """A grasp (id still 0) at placement ``index`` of a family, from its contacts."""
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = rotation, position
     return Grasp(
@@ -454,11 +477,11 @@ def _make_grasp(
         family=family_index,
         placement={n: float(v) for n, v in zip(family.names, family.values[index], strict=True)},
         beta=beta,
-        bodies=tuple(bodies),
-        parts=tuple(parts),
-        points=np.array(points),
-        normals=np.array(normals),
-        tangents=np.array(hints),  # the hints: _with_tangents makes them tangents
+        bodies=contacts.bodies,
+        parts=contacts.parts,
+        points=contacts.points,
+        normals=contacts.normals,
+        tangents=tangents,
         hand_pose=pose @ hand.root_pose,
         joint_positions=hand.joint_positions(beta),
     )
