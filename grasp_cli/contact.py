@@ -121,11 +121,11 @@ def edge_wrenches_of(
     owner: IntArray = np.repeat(np.arange(c), edges)
     soft: IntArray = np.flatnonzero(friction.torsions > 0)
     out = []
-    for k in range(g):
+    for k, diagnosis in enumerate(diagnoses(points, friction)):
         m, own = matrix[k], owner
         if len(soft):
             m, own = _torsion_edges(m, owner, points[k], normals[k], friction, soft)
-        out.append(EdgeWrenches(m, own, c, diagnose(points[k], friction)))
+        out.append(EdgeWrenches(m, own, c, diagnosis))
     return out
 
 
@@ -149,10 +149,17 @@ def _torsion_edges(
 
 def diagnose(points: FloatArray, friction: Friction) -> str | None:
     """A reason these contacts cannot balance every wrench, when it shows in their layout."""
-    spread = points - points.mean(axis=0)
-    scale = max(float(np.abs(spread).max()), 1e-300)
-    if np.linalg.matrix_rank(spread, tol=1e-9 * scale) <= 1 and not np.any(friction.torsions > 0):
-        return "all contacts lie on one line: no moment about that line can be resisted"
-    if np.all(friction.mu == 0) and len(points) < 7:
-        return "without friction, fewer than 7 contacts cannot resist every wrench"
-    return None
+    return diagnoses(points[None], friction)[0]
+
+
+def diagnoses(points: FloatArray, friction: Friction) -> list[str | None]:
+    """:func:`diagnose` of G grasps with the same friction at once. points : (G, c, 3)"""
+    spread = points - points.mean(axis=1, keepdims=True)
+    scale = np.maximum(np.abs(spread).max(axis=(1, 2)), 1e-300)
+    on_a_line = np.linalg.matrix_rank(spread, tol=1e-9 * scale) <= 1
+    if np.any(friction.torsions > 0):
+        on_a_line[:] = False
+    line = "all contacts lie on one line: no moment about that line can be resisted"
+    few = "without friction, fewer than 7 contacts cannot resist every wrench"
+    otherwise = few if np.all(friction.mu == 0) and points.shape[1] < 7 else None
+    return [line if aligned else otherwise for aligned in on_a_line.tolist()]
