@@ -57,7 +57,7 @@ class Grasp:
     points: FloatArray  # (c, 3) contact points in O
     normals: FloatArray  # (c, 3) inward unit normals
     tangents: FloatArray  # (c, 3) each contact's first tangent o (unit, normal to the normal)
-    hand_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) root link in O
+    hand_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) T_O_root
     joint_positions: dict[str, float] = field(default_factory=dict)  # every named joint
 
 
@@ -470,8 +470,8 @@ def _make_grasp(
     tangents: FloatArray,
 ) -> Grasp:
     """A grasp (id still 0) at placement ``index`` of a family, from its contacts."""
-    pose = np.eye(4)
-    pose[:3, :3], pose[:3, 3] = rotation, position
+    T_O_H = np.eye(4)
+    T_O_H[:3, :3], T_O_H[:3, 3] = rotation, position
     return Grasp(
         id=0,
         family=family_index,
@@ -482,6 +482,6 @@ def _make_grasp(
         points=contacts.points,
         normals=contacts.normals,
         tangents=tangents,
-        hand_pose=pose @ hand.root_pose,
+        hand_pose=hand.root_in_object(T_O_H),
         joint_positions=hand.joint_positions(beta),
     )

@@ -213,14 +213,14 @@ def _coupling(scn: Scenario, names: list[str], coupling_tolerance: float | None)
 
 def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> Hand:
     model = scn.hand
-    root_pose = np.eye(4)
+    T_H_root = np.eye(4)
     if isinstance(model, UrdfHandModel):
         from grasp_cli.hand.urdf import urdf_hand
 
         tips = {f.name: shape_part(f.tip, f"{f.name} tip") for f in model.fingers if f.tip}
         loaded = urdf_hand(model, scn.base_dir, scn.where, tips)
         fingers, bodies, drives = loaded.fingers, loaded.bodies, loaded.drives
-        root_pose = loaded.root_pose
+        T_H_root = loaded.T_H_root
     else:
         fingers, bodies, drives = _chain_hand(model)
     bodies = bodies + palm_body(model.palm.shapes)
@@ -234,7 +234,7 @@ def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> 
         model.palm.contact,
         _coupling(scn, names, coupling_tolerance),
         bodies=tuple(bodies),
-        root_pose=root_pose,
+        T_H_root=T_H_root,
         drives=tuple(drives),
         collision_tolerance=float(tolerance),
         check_fingers=model.collision.fingers,

@@ -141,7 +141,7 @@ def _samples(shape: object, rng: np.random.Generator, count: int = 8000) -> np.n
 def _sampled_depths(problem, grasps, count: int = 8000) -> np.ndarray:  # type: ignore[no-untyped-def]
     """The deepest sampled point of any body in the object, per grasp."""
     hand = problem.hand
-    poses = np.array([g.hand_pose @ np.linalg.inv(hand.root_pose) for g in grasps])
+    poses = np.array([hand.hand_in_object(g.hand_pose) for g in grasps])
     beta = np.array([g.beta for g in grasps])
     rng = np.random.default_rng(0)
     depth = np.zeros(len(grasps))
@@ -180,7 +180,7 @@ def test_gripper_links_against_dense_sampling_of_the_mug() -> None:
     hand = problem.hand
     grasps, _ = search(problem.object, replace(hand, bodies=()), problem.families, 64)
     assert len(grasps) > 50
-    poses = np.array([g.hand_pose @ np.linalg.inv(hand.root_pose) for g in grasps])
+    poses = np.array([hand.hand_in_object(g.hand_pose) for g in grasps])
     beta = np.array([g.beta for g in grasps])
     ok = collision_free(
         problem.object, hand, beta, poses[:, :3, :3], poses[:, :3, 3], CollisionCounts()

@@ -91,12 +91,12 @@ def test_forward_kinematics_matches_yourdfpy(name: str) -> None:
             rot, pos = body.poses(np.array([col]))
             ours = np.eye(4)
             ours[:3, :3], ours[:3, 3] = rot[0], pos[0]
-            theirs = np.linalg.inv(hand.root_pose) @ _yourdfpy_pose(urdf, body.name, root, values)
+            theirs = hand.T_H_root @ _yourdfpy_pose(urdf, body.name, root, values)
             assert ours == pytest.approx(theirs, abs=1e-9), body.name
         for finger in hand.fingers:
             rot, pos = finger.link_poses(np.array([beta[hand.finger_names.index(finger.name)]]))
             tip = [m for m in scn.hand.fingers if m.name == finger.name][0].tip_link  # type: ignore[union-attr]
-            theirs = np.linalg.inv(hand.root_pose) @ _yourdfpy_pose(urdf, tip, root, values)
+            theirs = hand.T_H_root @ _yourdfpy_pose(urdf, tip, root, values)
             assert pos[0] == pytest.approx(theirs[:3, 3], abs=1e-9)
             assert rot[0] == pytest.approx(theirs[:3, :3], abs=1e-9)
 

@@ -182,15 +182,20 @@ class Coupling:
 @dataclass(frozen=True)
 class Hand:
     """Fingers, the palm (a plane at ``palm_offset`` along H's z axis) and the coupling; the
-    links' collision bodies, the pose of the hand's root link in H (identity for a hand written
-    as chains), and how every named joint follows the fingers."""
+    links' collision bodies, the pose of the hand's root link in H (``T_H_root``: identity for a
+    hand written as chains; a point in the root link's frame maps to H by it), and how every
+    named joint follows the fingers.
+
+    Frames are named ``T_A_B``: frame B in frame A, so ``T_A_B @ T_B_C = T_A_C``. The search
+    places H in the object frame O (``T_O_H``); what a robot executes is its root link there,
+    ``T_O_root = T_O_H @ T_H_root`` (:meth:`root_in_object`)."""
 
     fingers: tuple[Finger, ...]
     palm_offset: float
     palm_contact: bool
     coupling: Coupling
     bodies: tuple[Body, ...] = ()
-    root_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) root link in H
+    T_H_root: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) root link in H
     drives: tuple[JointDrive, ...] = ()
     collision_tolerance: float = 0.0  # a body may sink this deep into the object (a length)
     check_fingers: bool = True  # also reject grasps where two fingers' bodies intersect
@@ -198,6 +203,15 @@ class Hand:
     @property
     def finger_names(self) -> list[str]:
         return [f.name for f in self.fingers]
+
+    def root_in_object(self, T_O_H: FloatArray) -> FloatArray:
+        """The root link's pose in O from the hand frame's. (4, 4) -> (4, 4)"""
+        return np.asarray(T_O_H @ self.T_H_root)
+
+    def hand_in_object(self, T_O_root: FloatArray) -> FloatArray:
+        """The hand frame's pose in O from the root link's (the inverse of
+        :meth:`root_in_object`). (4, 4) -> (4, 4)"""
+        return np.asarray(T_O_root @ np.linalg.inv(self.T_H_root))
 
     def joint_positions(self, beta: FloatArray) -> dict[str, float]:
         """The value of every named joint at the fingers' β. beta : (m,)"""

@@ -45,7 +45,7 @@ class UrdfHand:
     fingers: list[Finger]
     bodies: list[Body]
     drives: list[JointDrive]
-    root_pose: FloatArray  # (4, 4) the root link in H
+    T_H_root: FloatArray  # (4, 4) the root link in H
 
 
 @dataclass(frozen=True)
@@ -119,18 +119,20 @@ def urdf_hand(
     root = model.urdf.root
     _known(src, "link", root, where("hand", "urdf", "root"))
     drives = _drives(src, model, where)
-    h_from_root = np.asarray(np.linalg.inv(_matrix(model.frame.position, model.frame.rpy)))
+    # the scenario gives H in the root link; chains start from the root link in H
+    T_root_H = _matrix(model.frame.position, model.frame.rpy)
+    T_H_root = np.asarray(np.linalg.inv(T_root_H))
     fingers = [
-        _finger(src, model, i, f, drives, h_from_root, where, tips.get(f.name))
+        _finger(src, model, i, f, drives, T_H_root, where, tips.get(f.name))
         for i, f in enumerate(model.fingers)
     ]
-    bodies = _bodies(src, model, drives, h_from_root)
+    bodies = _bodies(src, model, drives, T_H_root)
     reported = [
         JointDrive(name, d.finger, d.gain, d.offset)
         for name, d in drives.items()
         if _moves(src.joints[name])
     ]
-    return UrdfHand(fingers, bodies, reported, np.asarray(np.linalg.inv(h_from_root)))
+    return UrdfHand(fingers, bodies, reported, T_H_root)
 
 
 def _handler(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:

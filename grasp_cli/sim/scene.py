@@ -68,8 +68,9 @@ class Scene:
 
 
 def hand_frame(hand: Hand, hand_pose: FloatArray) -> FloatArray:
-    """The hand frame H in O, from the root link's pose in O. (4, 4) -> (4, 4)"""
-    return np.asarray(hand_pose @ np.linalg.inv(hand.root_pose))
+    """The hand frame H in O (``T_O_H``), from the root link's pose in O (``hand_pose``,
+    ``T_O_root``, as plan.json gives it). (4, 4) -> (4, 4)"""
+    return hand.hand_in_object(hand_pose)
 
 
 @dataclass(frozen=True)
