@@ -25,6 +25,7 @@ from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
 from grasp_cli.placement import Placements
 from grasp_cli.roots import refine_roots
+from grasp_cli.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol
 
 Progress = Callable[[int], None]
@@ -70,6 +71,8 @@ class SearchStats:
     combinations: int = 0
     feasible: int = 0
     roots_rejected_facing: int = 0
+    #: model roots whose finger, closing on, met no true mesh surface (see settle.py)
+    roots_off_the_mesh: int = 0
     #: the largest coupling residual of every combination of roots tried
     spreads: list[float] = field(default_factory=list)
     #: combinations that met the coupling but that a link body ruled out
@@ -83,6 +86,7 @@ class SearchStats:
         self.combinations += other.combinations
         self.feasible += other.feasible
         self.roots_rejected_facing += other.roots_rejected_facing
+        self.roots_off_the_mesh += other.roots_off_the_mesh
         self.spreads += other.spreads
 
 
@@ -136,11 +140,17 @@ def finger_roots(
     rotation: FloatArray,
     position: FloatArray,
     samples: int,
-) -> tuple[_Roots, int]:
-    """All facing roots of one finger for a batch of hand poses. Returns the roots and the count of
-    roots dropped by the facing test. rotation : (P, 3, 3), position : (P, 3)"""
+    truth: TrueObject | None = None,
+) -> tuple[_Roots, int, int]:
+    """All facing roots of one finger for a batch of hand poses. Returns the roots, the count of
+    roots dropped by the facing test and of those whose finger, closing on past the model, met no
+    true surface (``truth``: the mesh parts' own triangles, where a ball tip's contact settles).
+    rotation : (P, 3, 3), position : (P, 3)"""
     if finger.ball_radius is None:
-        return _set_tip_roots(obj, finger, rotation, position, samples)
+        roots, rejected = _set_tip_roots(obj, finger, rotation, position, samples)
+        if truth is None or not truth.any():
+            return roots, rejected, 0
+        return _settled(truth, finger, rotation, position, roots, rejected)
     radius = finger.ball_radius
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
@@ -171,7 +181,35 @@ def finger_roots(
         obj, finger, rotation[placement], position[placement], beta
     )
     contact = centre - radius * normal
-    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    if truth is None or not truth.any():
+        return roots, rejected, 0
+    return _settled(truth, finger, rotation, position, roots, rejected)
+
+
+def _settled(
+    truth: TrueObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    roots: _Roots,
+    rejected: int,
+) -> tuple[_Roots, int, int]:
+    """Roots on mesh parts moved to the true surface (:mod:`grasp_cli.settle`); those
+    that meet no true surface are dropped, and those that no longer face it counted as not
+    facing. -> roots, not facing, dropped"""
+    p = np.asarray(roots.placement, dtype=np.intp)
+    beta, point, outward, kept = settle_roots(
+        truth, finger, rotation[p], position[p], roots.beta, roots.part
+    )
+    moved = np.isfinite(point[:, 0])
+    contact, normal = roots.contact.copy(), roots.normal.copy()
+    contact[moved], normal[moved] = point[moved], outward[moved]
+    k = np.flatnonzero(kept)
+    again, flipped = _facing(
+        finger, rotation, position, p[k], beta[k], contact[k], normal[k], roots.part[k]
+    )
+    return again, rejected + flipped, int(len(p) - len(k))
 
 
 def grid_values(
@@ -341,12 +379,14 @@ def search(
     samples: int,
     progress: Progress | None = None,
     workers: int = 1,
+    truth: TrueObject | None = None,
 ) -> tuple[list[Grasp], SearchStats]:
     """Every feasible grasp over all placement families, in placement order.
 
     samples : joint-grid size used to bracket the roots of each finger
     progress : called with the number of placements just finished
     workers : processes sharing the chunks of placements (the result does not depend on it)
+    truth : the mesh parts' own triangles, on which ball tips' contacts settle
     """
     chunks = [
         (family_index, start, min(start + CHUNK, len(family)))
@@ -355,7 +395,7 @@ def search(
     ]
     grasps: list[Grasp] = []
     stats = SearchStats()
-    work = (obj, hand, families, samples)
+    work = (obj, hand, families, samples, truth)
     for found, chunk_stats, count in ordered_map(_search_chunk, work, chunks, workers):
         grasps += [replace(g, id=len(grasps) + k + 1) for k, g in enumerate(found)]
         stats.merge(chunk_stats)
@@ -366,10 +406,11 @@ def search(
 
 
 def _search_chunk(
-    work: tuple[UnionObject, Hand, list[Placements], int], chunk: tuple[int, int, int]
+    work: tuple[UnionObject, Hand, list[Placements], int, TrueObject | None],
+    chunk: tuple[int, int, int],
 ) -> tuple[list[Grasp], SearchStats, int]:
     """The grasps (ids still 0) of placements [start, stop) of one family."""
-    obj, hand, families, samples = work
+    obj, hand, families, samples, truth = work
     family_index, start, stop = chunk
     family = families[family_index]
     rotation, position = family.hand_poses(hand.palm_offset)
@@ -378,9 +419,10 @@ def _search_chunk(
     part_names = [p.name for p in obj.parts]
     per_finger = []
     for finger in hand.fingers:
-        roots, rejected = finger_roots(obj, finger, rot, pos, samples)
+        roots, rejected, lost = finger_roots(obj, finger, rot, pos, samples, truth)
         per_finger.append(roots)
         stats.roots_rejected_facing += rejected
+        stats.roots_off_the_mesh += lost
     coupling = hand.coupling
     combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
     for local in range(stop - start):

@@ -189,6 +189,7 @@ def plan(
         problem.joint_samples,
         progress.advance,
         workers=search_workers,
+        truth=problem.truth,
     )
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import logging
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
 from grasp_cli.contact import EXACT, Friction
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.mesh import MeshReport, convex_pieces
+from grasp_cli.geometry.mesh import MeshReport, mesh_model
 from grasp_cli.geometry.parts import (
     ConvexPart,
     EllipsoidPatch,
@@ -23,6 +24,7 @@ from grasp_cli.geometry.parts import (
     Sphere,
 )
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
+from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive
 from grasp_cli.placement import (
@@ -47,13 +49,15 @@ from grasp_cli.scenario import (
     MeshPart,
     MotionTask,
     NormalPlacement,
-    Part,
     Scenario,
     Shape,
     SpherePlacement,
     SphereShape,
     UrdfHandModel,
 )
+from grasp_cli.settle import TrueObject
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -80,6 +84,23 @@ class Problem:
     tasks: list[TaskSamples]
     joint_samples: int
     meshes: dict[str, MeshReport] = field(default_factory=dict)  # mesh part -> what was done
+    #: mesh part -> its own triangles, the surface its convex parts stand for
+    surfaces: dict[str, TrueSurface] = field(default_factory=dict)
+    owners: tuple[str, ...] = ()  # convex part -> the scenario part it is of
+
+    @property
+    def truth(self) -> TrueObject | None:
+        """The mesh parts' own triangles, where contacts settle (None: the parts are exact)."""
+        if not self.surfaces:
+            return None
+        names = list(self.surfaces)
+        index = np.array([names.index(o) if o in self.surfaces else -1 for o in self.owners])
+        reach = []
+        for name in names:  # a true contact lies within the model's error past it (sampled)
+            m = self.meshes[name]
+            err = m.surface_error.inside if m.surface_error is not None else 0.0
+            reach.append(2.0 * err + (m.fidelity or 0.0))
+        return TrueObject(tuple(self.surfaces[n] for n in names), index, np.array(reach))
 
 
 def axis_values(axis: Axis) -> FloatArray:
@@ -131,31 +152,36 @@ def shape_part(model: Shape | BallTip, name: str) -> ConvexPart:
     return Polytope(vertices=np.array(model.vertices), extension=extension, **placed)  # type: ignore[arg-type]
 
 
-def _parts(model: Part, base_dir: Path) -> tuple[list[ConvexPart], MeshReport | None]:
-    """The convex parts of one scenario part (several for a decomposed mesh), and for a mesh
-    what became of it."""
-    if not isinstance(model, MeshPart):
-        return [shape_part(model, model.name)], None
-    placed = {
-        "position": np.array(model.pose.position),
-        "rotation": matrix_from_rpy(np.array(model.pose.rpy)),
-        "extension": model.extension,
-    }
-    pieces, report = convex_pieces(
+def _mesh_parts(
+    model: MeshPart, base_dir: Path, fidelity: float | None
+) -> tuple[list[ConvexPart], MeshReport, TrueSurface]:
+    """The convex parts of a mesh part posed in O, what became of it (with how far the parts
+    lie from its own triangles), and those triangles posed in O."""
+    rotation = matrix_from_rpy(np.array(model.pose.rpy))
+    position = np.array(model.pose.position)
+    made = mesh_model(
         base_dir / model.file,
         model.scale,
         model.convex == "decompose",
         model.decomposition.model_dump(),
         model.max_vertices,
+        fidelity,
+        model.extension,
     )
     name = model.name
-    names = [name] if len(pieces) == 1 else [f"{name}.{k + 1}" for k in range(len(pieces))]
+    count = len(made.pieces)
+    names = [name] if count == 1 else [f"{name}.{k + 1}" for k in range(count)]
     # a reduced hull carries the rounding that makes it contain the exact one
     parts: list[ConvexPart] = [
-        Polytope(name=n, vertices=v, hull=hull, **(placed | {"extension": model.extension + grow}))  # type: ignore[arg-type]
-        for n, (v, grow, hull) in zip(names, pieces, strict=True)
-    ]
-    return parts, replace(report, file=model.file)  # as the scenario names it, not where it is
+        Polytope(
+            name=n, vertices=v, hull=hull, position=position, rotation=rotation,
+            extension=model.extension + grow,
+        )
+        for n, (v, grow, hull) in zip(names, made.pieces, strict=True)
+    ]  # fmt: skip
+    surface = TrueSurface(name, made.vertices @ rotation.T + position, made.faces)
+    # as the scenario names it, not where it is
+    return parts, replace(made.report, file=model.file), surface
 
 
 def _chain_joint(j: JointModel) -> Joint:
@@ -412,24 +438,28 @@ def _friction(scn: Scenario) -> Friction:
 
 def build_object(
     scn: Scenario,
-) -> tuple[UnionObject, dict[str, list[int]], dict[str, MeshReport]]:
+) -> tuple[UnionObject, dict[str, list[int]], dict[str, MeshReport], dict[str, TrueSurface]]:
     """The object's convex parts; each scenario part's indices among them; what became of each
-    mesh part."""
+    mesh part; each mesh part's own triangles (its true surface), posed in O."""
     parts: list[ConvexPart] = []
     groups: dict[str, list[int]] = {}
     meshes: dict[str, MeshReport] = {}
+    surfaces: dict[str, TrueSurface] = {}
     for model in scn.object.parts:
-        made, report = _parts(model, scn.base_dir)
+        if isinstance(model, MeshPart):
+            made, meshes[model.name], surfaces[model.name] = _mesh_parts(
+                model, scn.base_dir, scn.object.fidelity
+            )
+        else:
+            made = [shape_part(model, model.name)]
         groups[model.name] = list(range(len(parts), len(parts) + len(made)))
         parts += made
-        if report is not None:
-            meshes[model.name] = report
-    return UnionObject(tuple(parts)), groups, meshes
+    return UnionObject(tuple(parts)), groups, meshes, surfaces
 
 
 def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
     """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
-    obj, groups, meshes = build_object(scn)
+    obj, groups, meshes, surfaces = build_object(scn)
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),
@@ -440,4 +470,15 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         tasks=task_samples(scn, obj),
         joint_samples=scn.search.joint_samples,
         meshes=meshes,
+        surfaces=surfaces,
+        owners=_owners(groups, len(obj.parts)),
     )
+
+
+def _owners(groups: dict[str, list[int]], count: int) -> tuple[str, ...]:
+    """The scenario part each convex part belongs to."""
+    out = [""] * count
+    for name, indices in groups.items():
+        for i in indices:
+            out[i] = name
+    return tuple(out)

@@ -110,20 +110,25 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             name: {k: number(v) if isinstance(v, float) else v for k, v in report.entry().items()}
             for name, report in problem.meshes.items()
         }
+    search: dict[str, Any] = {
+        "placements": s.placements,
+        "placements_all_fingers_touch": s.placements_all_fingers_touch,
+        "root_combinations": s.combinations,
+        "feasible_grasps": s.feasible,
+        "roots_not_facing": s.roots_rejected_facing,
+    }
+    if problem.surfaces:  # roots on the model whose finger met no true surface
+        search["roots_off_the_mesh"] = s.roots_off_the_mesh
+    search |= {
+        "rejected_for_collision": s.collisions.rejected,
+        "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
+    }
     return {
         "format": FORMAT,
         "generator": f"grasp {__version__}",
         "scenario": {"name": problem.name, "fingerprint": problem.fingerprint},
         "settings": settings,
-        "search": {
-            "placements": s.placements,
-            "placements_all_fingers_touch": s.placements_all_fingers_touch,
-            "root_combinations": s.combinations,
-            "feasible_grasps": s.feasible,
-            "roots_not_facing": s.roots_rejected_facing,
-            "rejected_for_collision": s.collisions.rejected,
-            "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
-        },
+        "search": search,
         "tasks": tasks,
         "grasps": grasps,
     }

@@ -248,7 +248,12 @@ class MeshPart(_ShapeBase, _Named):
     scale: Positive = 1.0
     convex: Literal["hull", "decompose"] = "hull"
     decomposition: Decomposition = Decomposition()
-    max_vertices: HullVertices = 128
+    max_vertices: HullVertices | None = Field(
+        None,
+        description="a hull (or piece) with more vertices is replaced by a circumscribed one with "
+        "at most this many; default: the fewest (64 doubled up to 4096) whose rounding is within "
+        "the object's fidelity",
+    )
 
     @model_validator(mode="after")
     def _exists(self, info: ValidationInfo) -> MeshPart:
@@ -303,6 +308,11 @@ class ObjectModel(_Model):
     density: Positive | None = Field(
         None,
         description="kg/m³, for the simulator when mass is not given (default 1000, water)",
+    )
+    fidelity: Positive | None = Field(
+        None,
+        description="length: how close to a mesh part's own triangles its planning model and the "
+        "contacts on it must be (default 0.005 × the diameter of the object's bounding ball)",
     )
 
     @model_validator(mode="after")
@@ -941,6 +951,8 @@ class Scenario(_Model):
             include={"object", "hand", "friction"},
             exclude={"object": {"mass", "density"}},  # the simulator's, not the grasps'
         )
+        if core["object"].get("fidelity") is None:  # added later: enters only when set
+            core["object"].pop("fidelity", None)
         for part, dumped in zip(self.object.parts, core["object"]["parts"], strict=True):
             if isinstance(part, MeshPart):
                 # bounds added later enter only when set, so older plans keep their stamp

@@ -368,3 +368,33 @@ def test_verify_puts_the_hand_where_the_robot_would(
                 pose_from_plan(entry),
             )[0]
             assert simulated == pytest.approx(tip.pose[:3, 3], abs=1e-9 * 100), finger
+
+
+@pytest.mark.parametrize(
+    ("rpy", "message"),
+    [
+        ("[.nan, 0, 0]", "hand.frame.rpy[0]: expected a finite number, found nan"),
+        ("[0, 1e400, 0]", "hand.frame.rpy[1]: evaluates to inf, not a finite number"),
+        ("[0, 0]", "hand.frame.rpy[2]: required field is missing"),
+    ],
+)
+def test_a_broken_hand_frame_is_refused_with_its_place(
+    rpy: str, message: str, tmp_path: Path
+) -> None:
+    """A frame's angles must be three finite numbers (any three make a rotation: roll, pitch and
+    yaw cannot be other than orthonormal); the error names the line and the field."""
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    data, folder = _copy_scenario("gripper.yaml", tmp_path)
+    text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    plain = "frame:\n    position: [0, 0, 0]\n    rpy: [0, 0, 0]"
+    text = text.replace(plain, f"frame: {{rpy: {rpy}}}")
+    assert f"frame: {{rpy: {rpy}}}" in text
+    path = folder / "broken.yaml"
+    path.write_text(text, encoding="utf-8")
+    result = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / "out")])
+    assert result.exit_code == 2
+    assert message in " ".join(result.output.split())
+    assert "Traceback" not in result.output and not (tmp_path / "out").exists()

@@ -67,7 +67,7 @@ def test_roots_agree_with_a_dense_scan(bulb_problem: Problem) -> None:
     rng = np.random.default_rng(5)
     pick = rng.choice(len(family), 24, replace=False)
     for finger in bulb_problem.hand.fingers:
-        roots, rejected = finger_roots(
+        roots, rejected, _ = finger_roots(
             bulb_problem.object, finger, rotation[pick], position[pick], bulb_problem.joint_samples
         )
         grid = np.linspace(finger.beta_lo, finger.beta_hi, 20000)

@@ -109,8 +109,13 @@ def test_a_large_mesh_plans_in_bounded_memory(tmp_path: Path) -> None:
     meshes = json.loads((tmp_path / "plan.json").read_text())["settings"]["meshes"]
     assert meshes["mug"]["file"] == "ball.stl"  # as the scenario names it: same bytes anywhere
     assert meshes["mug"]["faces"] == 327680
-    assert meshes["mug"]["vertices"] <= 128 < meshes["mug"]["hull_vertices"]
-    assert 0 < meshes["mug"]["reduction_error"] < 1.0
+    # reduced to the fewest vertices (64, 128, ...) whose rounding is within the fidelity
+    fidelity = meshes["mug"]["fidelity"]
+    # 0.5 % of the diameter of the ball around its bounding box (a cube 40 across)
+    assert fidelity == pytest.approx(0.005 * 40.0 * 3**0.5, rel=0.01)
+    assert meshes["mug"]["vertices"] <= 4096 < meshes["mug"]["hull_vertices"]
+    assert 0 < meshes["mug"]["reduction_error"] <= fidelity
+    assert meshes["mug"]["surface_error"]["outside"] <= 1e-9  # the rounded hull contains it
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])

@@ -83,15 +83,18 @@ def test_decomposition_is_cached(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
         raise AssertionError("decomposed again instead of reading the cache")
 
     monkeypatch.setattr(mesh_module, "_coacd_in_child", refuse)
-    monkeypatch.setattr(mesh_module, "load_vertices_faces", refuse)  # the cache knows the size
     second, again = mesh_module.convex_pieces(path, 1.0, True, settings)
     assert again.decomposition_seconds is None
     assert again.faces == report.faces == len(ring.faces)
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(first, second, strict=True))
-    # Every mesh vertex lies in (or on) the union of the pieces; the pieces fill the ring.
+    # Grown to hold the mesh: every vertex and surface point lies in (or on) the union of the
+    # pieces; the pieces fill the ring.
     parts = [Polytope(vertices=v) for v, _, _ in second]
-    sd = np.min([p.signed_distance(ring.vertices)[0] for p in parts], axis=0)
-    assert np.max(sd) < 0.5
+    stored = trimesh.load(path, force="mesh")  # as the file has it (STL: single precision)
+    surface, _ = trimesh.sample.sample_surface(stored, 5000, seed=1)
+    points = np.vstack([stored.vertices, surface])
+    sd = np.min([p.signed_distance(points)[0] for p in parts], axis=0)
+    assert np.max(sd) <= 1e-9
     centre = np.min([p.signed_distance(np.array([[0.0, 0.0, 0.0]]))[0] for p in parts])
     assert centre > 3.0  # the hole stays a hole
 
@@ -128,8 +131,7 @@ def test_an_older_cache_file_learns_the_mesh_size(
         assert int(data["faces"]) == len(ring.faces)
         assert all(np.array_equal(data[k], v) for k, v in pieces.items())
         assert all(f"s{k}" in data.files and f"e{k}" in data.files for k in pieces)  # hulls
-    monkeypatch.setattr(mesh_module, "load_vertices_faces", lambda *a: pytest.fail("read"))
-    monkeypatch.setattr(mesh_module, "qhull", lambda *a: pytest.fail("Qhull ran"))
+    # the pieces are grown with the mesh's triangles, so the mesh is read; CoACD is not run
     third, _ = mesh_module.convex_pieces(path, 1.0, True, settings)
     for a, b, c in zip(first, second, third, strict=True):
         assert np.array_equal(a[0], b[0]) and np.array_equal(b[0], c[0])
@@ -138,6 +140,32 @@ def test_an_older_cache_file_learns_the_mesh_size(
         np.testing.assert_array_equal(cached_part.triangles, fresh.triangles)
         np.testing.assert_array_equal(cached_part.facet_planes, fresh.facet_planes)
         np.testing.assert_array_equal(cached_part.hull_vertices, fresh.hull_vertices)
+
+
+def test_a_planning_model_is_read_whole_from_its_cache(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The second time, a mesh part's model (pieces grown, bounded, their hulls, the mesh's own
+    triangles and the surface error) comes from one file: no mesh reader, CoACD, Qhull or
+    sampling; the same pieces, triangles and report."""
+    ring, path, settings, _, _ = _decomposed_ring(tmp_path)
+    first = mesh_module.mesh_model(path, 1.0, True, settings, None, None)
+    assert first.report.surface_error is not None and first.report.fidelity is not None
+    assert first.report.surface_error.outside <= 1e-9  # grown: the mesh is inside the model
+    # another fidelity is another model
+    other = mesh_module.mesh_model(path, 1.0, True, settings, None, 1e-6)
+    assert other.report.fidelity == 1e-6
+    monkeypatch.setattr(mesh_module, "load_vertices_faces", lambda *a: pytest.fail("read"))
+    monkeypatch.setattr(mesh_module, "qhull", lambda *a: pytest.fail("Qhull ran"))
+    monkeypatch.setattr(mesh_module, "_coacd_in_child", lambda *a, **k: pytest.fail("CoACD"))
+    monkeypatch.setattr(mesh_module, "surface_error", lambda *a, **k: pytest.fail("sampled"))
+    second = mesh_module.mesh_model(path, 1.0, True, settings, None, None)
+    assert second.report == replace(first.report, decomposition_seconds=None)
+    np.testing.assert_array_equal(second.vertices, first.vertices)
+    np.testing.assert_array_equal(second.faces, first.faces)
+    for (v1, r1, _), (v2, r2, h2) in zip(first.pieces, second.pieces, strict=True):
+        np.testing.assert_array_equal(v1, v2)
+        assert r1 == r2 and h2 is not None
 
 
 @pytest.mark.parametrize("damage", ["garbage", "hull indices", "no pieces"])
@@ -246,12 +274,23 @@ def test_stacked_pieces_answer_as_the_per_piece_route(cutoff: float) -> None:
     expected = per_piece.signed_distance(points, cutoff)
     below = expected[0] < cutoff
     np.testing.assert_array_equal(stacked[0][below], expected[0][below])
-    np.testing.assert_array_equal(stacked[2][below], expected[2][below])
+    # the same piece, but where two pieces tie exactly (grown pieces share the mesh's vertices,
+    # so a point's nearest point can be a vertex of both): then the value is each one's own
+    other = np.flatnonzero(below & (stacked[2] != expected[2]))
+    assert len(other) <= 0.001 * len(points)
+    for k in other:
+        for part in (stacked[2][k], expected[2][k]):
+            own = obj.parts[part].signed_distance(points[k : k + 1])[0][0]
+            assert own == pytest.approx(expected[0][k], abs=1e-12)
+    agree = below.copy()
+    agree[other] = False
     # the normal too, except where the two differ on the surface: at a vertex or an edge several
     # facets' normals are right and rounding picks one (then it is a support plane there)
-    clear = below & (np.abs(expected[0]) > 1e-6)
-    np.testing.assert_array_equal(stacked[1][clear], expected[1][clear])
-    for k in np.flatnonzero(below & ~clear):
+    # (and to rounding where the nearest point lies on an edge of coplanar facets: the routes
+    # may take it from either facet's triangle)
+    clear = agree & (np.abs(expected[0]) > 1e-6)
+    np.testing.assert_allclose(stacked[1][clear], expected[1][clear], rtol=0, atol=1e-12)
+    for k in np.flatnonzero(agree & ~clear):
         if np.array_equal(stacked[1][k], expected[1][k]):
             continue
         piece, n = obj.parts[stacked[2][k]], stacked[1][k][None, :]

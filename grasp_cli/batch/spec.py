@@ -79,7 +79,9 @@ class ObjectsModel(_Model):
     )
     convex: Literal["hull", "decompose"] = "hull"
     decomposition: Decomposition = Decomposition()
-    max_vertices: HullVertices = 128
+    max_vertices: HullVertices | None = Field(
+        None, description="as in a mesh part (default: the fewest within the fidelity)"
+    )
 
 
 class BatchModel(_Model):
@@ -259,8 +261,9 @@ def object_part(
         "scale": scale,
         "convex": model.convex,
         "decomposition": model.decomposition.model_dump(),
-        "max_vertices": model.max_vertices,
     }
+    if model.max_vertices is not None:
+        part["max_vertices"] = model.max_vertices
     if shift is not None:
         part["pose"] = {"position": list(shift)}
     return part

@@ -29,16 +29,18 @@ import os
 import signal
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray, row_chunks
+from grasp_cli.arrays import FloatArray, IntArray, row_chunks
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.parts import Hull, hull_signed_distance, qhull
+from grasp_cli.geometry.parts import Hull, Polytope, hull_signed_distance, qhull
 from grasp_cli.geometry.support_distance import fibonacci_directions
+from grasp_cli.geometry.true_surface import FIDELITY, SurfaceError, TrueSurface, surface_error
+from grasp_cli.geometry.union import UnionObject
 
 log = logging.getLogger(__name__)
 progress = logging.getLogger("grasp.progress")
@@ -63,9 +65,12 @@ class MeshReport:
     error: float  # the largest rounding of a reduced piece (it bounds the Hausdorff distance)
     simplified_faces: int | None = None  # the faces CoACD saw, when the mesh was simplified
     decomposition_seconds: float | None = None  # None: a hull, or read from the cache
+    fidelity: float | None = None  # how close to the true surface the model is meant to be
+    surface_error: SurfaceError | None = None  # how close it is
+    closed: bool = True  # whether the mesh's triangles close a solid
 
     def entry(self) -> dict[str, Any]:
-        return {
+        out: dict[str, Any] = {
             "file": self.file,
             "faces": self.faces,
             "pieces": self.pieces,
@@ -74,6 +79,15 @@ class MeshReport:
             "reduction_error": self.error,
             "simplified_faces": self.simplified_faces,
         }
+        if self.fidelity is not None:
+            out["fidelity"] = self.fidelity
+        if self.surface_error is not None:
+            out["surface_error"] = {
+                "outside": self.surface_error.outside,
+                "inside": self.surface_error.inside,
+            }
+            out["closed"] = self.closed
+        return out
 
 
 def cache_dirs(mesh: Path) -> list[Path]:
@@ -184,18 +198,45 @@ def _support_vertices(vertices: FloatArray, count: int) -> FloatArray:
     return vertices[best]
 
 
+#: the vertex budgets a hull reduction tries, fewest first, when the count is not given
+BUDGETS = (64, 128, 256, 512, 1024, 2048, 4096)
+
+
+def fitted_hull(
+    points: FloatArray, max_vertices: int | None, fidelity: float, hull: Hull | None = None
+) -> tuple[FloatArray, int, float, Hull | None]:
+    """:func:`reduced_hull` at ``max_vertices``, or (None) at the fewest of ``BUDGETS`` whose
+    rounding is within ``fidelity`` (the last when none is)."""
+    if max_vertices is not None:
+        return reduced_hull(points, max_vertices, hull)
+    for budget in BUDGETS:
+        found = reduced_hull(points, budget, hull)
+        hull = hull if hull is not None else (found[3] if found[2] == 0.0 else None)
+        if found[2] <= fidelity:
+            return found
+    return found
+
+
 def convex_pieces(
-    path: Path, scale: float, decompose: bool, settings: dict[str, Any], max_vertices: int = 128
+    path: Path,
+    scale: float,
+    decompose: bool,
+    settings: dict[str, Any],
+    max_vertices: int | None = None,
+    fidelity: float = 0.0,
+    mesh: tuple[FloatArray, Any] | None = None,
 ) -> tuple[list[tuple[FloatArray, float, Hull | None]], MeshReport]:
     """The convex pieces (the hull, or the decomposition's pieces, cached), each bounded to
-    ``max_vertices`` vertices: (vertices, rounding, their hull) per piece, and what was done."""
+    ``max_vertices`` vertices (None: the fewest whose rounding is within ``fidelity``):
+    (vertices, rounding, their hull) per piece, and what was done. ``mesh``: the file's
+    vertices (scaled) and faces, when already read."""
     simplified, seconds = None, None
     found = _cached(path, scale, settings) if decompose else None
     hulls: list[Hull | None]
     if found is not None:  # a cache that knows the mesh's size: the mesh need not be read
         raw, hulls, faces, simplified = found
     else:
-        vertices, triangles = load_vertices_faces(path, scale)
+        vertices, triangles = mesh if mesh is not None else load_vertices_faces(path, scale)
         faces = len(triangles)
         if not decompose:
             raw, hulls = [vertices], [None]
@@ -203,10 +244,14 @@ def convex_pieces(
             raw, hulls, simplified, seconds = _decomposition(
                 path, scale, vertices, triangles, settings
             )
+    if decompose:  # the pieces grown to hold the mesh's own triangles
+        if mesh is None:
+            mesh = load_vertices_faces(path, scale)
+        raw, hulls = contain_mesh(raw, hulls, mesh[0], np.asarray(mesh[1]))
     pieces, hull_counts, errors = [], [], []
     for piece, known in zip(raw, hulls, strict=True):
         try:
-            reduced, count, error, hull = reduced_hull(piece, max_vertices, known)
+            reduced, count, error, hull = fitted_hull(piece, max_vertices, fidelity, known)
         except InputError as exc:
             raise InputError(f"{path}: {exc}") from None
         pieces.append((reduced, error, hull))
@@ -217,7 +262,7 @@ def convex_pieces(
             "%s: hulls of up to %d vertices reduced to %d, rounded by up to %.3g",
             path,
             max(hull_counts),
-            max_vertices,
+            max(len(p) for p, _, _ in pieces),
             max(errors),
         )
     report = MeshReport(
@@ -231,6 +276,45 @@ def convex_pieces(
         seconds,
     )
     return pieces, report
+
+
+def contain_mesh(
+    pieces: list[FloatArray], hulls: list[Hull | None], vertices: FloatArray, faces: IntArray
+) -> tuple[list[FloatArray], list[Hull | None]]:
+    """The pieces grown so that their union holds every triangle of the mesh: each triangle
+    goes to the piece its centroid is deepest in (or nearest, by the farthest facet plane), and
+    a triangle not inside that piece adds its corners to it (a convex piece holding a triangle's
+    corners holds the triangle). A decomposition's pieces are hulls of a remeshed, simplified
+    mesh and cut into the true one; grown, a link that clears them clears the mesh.
+
+    pieces : vertices (k_i, 3) of each piece; hulls : their Qhull hulls (None where unknown)
+    vertices (V, 3), faces (F, 3) -> the grown pieces and their hulls (None where they grew)"""
+    known = [h if h is not None else qhull(p) for p, h in zip(pieces, hulls, strict=True)]
+    triangles = vertices[faces]
+    centroids = triangles.mean(axis=1)
+    depth = np.stack([_plane_value(centroids, h.equations) for h in known])  # (k, F)
+    owner = np.argmin(depth, axis=0)
+    size = float(np.ptp(vertices, axis=0).max())
+    out, out_hulls = list(pieces), list(hulls)
+    for k, hull in enumerate(known):
+        mine = np.flatnonzero(owner == k)
+        if not len(mine):
+            continue
+        corners = faces[mine].ravel()
+        outside = _plane_value(vertices[corners], hull.equations) > 1e-12 * size
+        if outside.any():
+            added = vertices[np.unique(corners[outside])]
+            out[k] = np.vstack([pieces[k], added])
+            out_hulls[k] = None
+    return out, out_hulls
+
+
+def _plane_value(points: FloatArray, planes: FloatArray) -> FloatArray:
+    """The largest facet-plane value of each point (≤ 0 inside the hull). (n,)"""
+    out = np.empty(len(points))
+    for rows in row_chunks(len(points), len(planes)):
+        out[rows] = np.max(points[rows] @ planes[:, :3].T + planes[:, 3], axis=1)
+    return out
 
 
 def _cache_name(
@@ -477,13 +561,140 @@ def _save(
 ) -> None:
     """The pieces and their hulls, with the mesh's face count and what CoACD saw (-1: the mesh
     as it is), so a later run can use the file without reading the mesh or running Qhull."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    buffer = io.BytesIO()
     arrays: dict[str, Any] = {str(i): p for i, p in enumerate(pieces)}
     for i, hull in enumerate(hulls):
         if hull is not None:
             arrays |= {f"v{i}": hull.vertices, f"s{i}": hull.simplices, f"e{i}": hull.equations}
     arrays |= {"faces": np.array(faces), "simplified": np.array(simplified)}
+    _write_npz(path, arrays)
+
+
+#: the planning model cache's format; a change of what is stored or how it is made bumps it
+MODEL_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class MeshModel:
+    """A mesh part as the planner uses it, in the mesh file's frame (scaled): the convex pieces
+    (vertices, rounding, hull), the file's own triangles (the true surface), and the report."""
+
+    pieces: list[tuple[FloatArray, float, Hull | None]]
+    vertices: FloatArray  # (V, 3)
+    faces: IntArray  # (F, 3)
+    report: MeshReport
+
+
+def mesh_model(
+    path: Path,
+    scale: float,
+    decompose: bool,
+    settings: dict[str, Any],
+    max_vertices: int | None,
+    fidelity: float | None,
+    extension: float = 0.0,
+) -> MeshModel:
+    """The planning model of a mesh part: its hull or decomposition, grown to hold the mesh's
+    triangles, each piece bounded to ``max_vertices`` (None: the fewest within the fidelity),
+    and how far the model lies from the triangles (:func:`surface_error`). ``fidelity`` None is
+    FIDELITY × the diagonal of the mesh's bounding box. Cached beside the mesh with the
+    decomposition (same folders), keyed by the file's content and every setting, so a second
+    run reads one file: no mesh, no Qhull, no sampling."""
+    digest = file_digest(path) if path.is_file() else ""
+    identity = {
+        "model": MODEL_FORMAT, "mesh": digest, "scale": scale, "decompose": decompose,
+        "settings": settings if decompose else None, "max_vertices": max_vertices,
+        "fidelity": fidelity, "extension": extension,
+    }  # fmt: skip
+    key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:24]
+    name = f"{path.stem}.model-{key}.npz"
+    for folder in cache_dirs(path):
+        if (folder / name).is_file():
+            found = _read_model(folder / name)
+            if found is not None:
+                return found
+    vertices, faces = load_vertices_faces(path, scale)
+    size = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    target = fidelity if fidelity is not None else FIDELITY * size
+    pieces, report = convex_pieces(
+        path, scale, decompose, settings, max_vertices, target, (vertices, faces)
+    )
+    model = MeshModel(pieces, vertices, np.asarray(faces, dtype=np.intp), report)
+    model = replace(model, report=_with_surface_error(model, target, extension))
+    for folder in cache_dirs(path):
+        try:
+            _save_model(folder / name, model)
+            break
+        except OSError:
+            continue
+    return model
+
+
+def _with_surface_error(model: MeshModel, fidelity: float, extension: float) -> MeshReport:
+    """The report with the model's distance from the mesh's own triangles."""
+    parts = [
+        Polytope(name=str(k), vertices=v, hull=h, extension=extension + grow)
+        for k, (v, grow, h) in enumerate(model.pieces)
+    ]
+    surface = TrueSurface(model.report.file, model.vertices, model.faces)
+    error = surface_error(surface, UnionObject(tuple(parts)), parts, extension)
+    return replace(model.report, fidelity=fidelity, surface_error=error, closed=surface.closed)
+
+
+def _save_model(path: Path, model: MeshModel) -> None:
+    """The model as one file (written whole or not at all)."""
+    arrays: dict[str, Any] = {"vertices": model.vertices, "faces": model.faces}
+    for i, (v, grow, hull) in enumerate(model.pieces):
+        known = hull if hull is not None else qhull(v)
+        arrays |= {
+            f"p{i}": v, f"r{i}": np.array(grow),
+            f"v{i}": known.vertices, f"s{i}": known.simplices, f"e{i}": known.equations,
+        }  # fmt: skip
+    r = model.report
+    facts = {
+        "file": r.file, "faces": r.faces, "pieces": r.pieces, "hull_vertices": r.hull_vertices,
+        "vertices": r.vertices, "error": r.error, "simplified_faces": r.simplified_faces,
+        "fidelity": r.fidelity, "closed": r.closed,
+        "surface_error": None if r.surface_error is None
+        else [r.surface_error.outside, r.surface_error.inside],
+    }  # fmt: skip
+    arrays["report"] = np.array(json.dumps(facts, sort_keys=True))
+    _write_npz(path, arrays)
+
+
+def _read_model(path: Path) -> MeshModel | None:
+    """A cached model, or None (with a warning) for a damaged file (it is made again)."""
+    try:
+        with np.load(path) as data:
+            facts = json.loads(str(data["report"]))
+            count = int(facts["pieces"])
+            pieces: list[tuple[FloatArray, float, Hull | None]] = []
+            for i in range(count):
+                v = np.asarray(data[f"p{i}"], dtype=np.float64)
+                hull = Hull(data[f"v{i}"], data[f"s{i}"], data[f"e{i}"])
+                if not _usable(v, hull):
+                    raise ValueError(f"piece {i} out of shape")
+                pieces.append((v, float(data[f"r{i}"]), hull))
+            vertices = np.asarray(data["vertices"], dtype=np.float64)
+            faces = np.asarray(data["faces"], dtype=np.intp)
+        if vertices.ndim != 2 or faces.ndim != 2 or faces.max() >= len(vertices):
+            raise ValueError("mesh out of shape")
+        error = facts["surface_error"]
+        report = MeshReport(
+            facts["file"], int(facts["faces"]), count, int(facts["hull_vertices"]),
+            int(facts["vertices"]), float(facts["error"]), facts["simplified_faces"], None,
+            facts["fidelity"], None if error is None else SurfaceError(*error),
+            bool(facts["closed"]),
+        )  # fmt: skip
+    except Exception as exc:  # a truncated, foreign or edited file: make the model again
+        log.warning("ignoring the damaged model cache %s (%s)", path, exc)
+        return None
+    return MeshModel(pieces, vertices, faces, report)
+
+
+def _write_npz(path: Path, arrays: dict[str, Any]) -> None:
+    """Arrays as an .npz file, written whole or not at all."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
     np.savez(buffer, **arrays)
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
     os.chmod(tmp, 0o644)

@@ -601,7 +601,13 @@ def nearest_on_seen_facets(
 
     points (m, 3), side (m, F) plane values, ``triangles_of(point rows, facets) -> (k, 3, 3)``
     -> distance (m,), offset from the nearest point (m, 3), the facet it lies on (m,)"""
-    pair, facet = np.nonzero(side > 0.0)
+    # and the facets whose plane the point lies on up to rounding: a point on the hull (a vertex
+    # of a grown piece) may see, by another product of the same planes, only facets beyond its
+    # nearest; the hull's boundary is nowhere nearer than the hull, so more facets never hurt
+    slack = 1e-9 * max(1.0, float(np.abs(points).max(initial=0.0)))
+    seen = side > -slack
+    seen[np.arange(len(side)), np.argmax(side, axis=1)] = True
+    pair, facet = np.nonzero(seen)
     query = points[pair]
     offset = query - closest_points_on_triangles(query, triangles_of(pair, facet))
     dist = np.linalg.norm(offset, axis=1)

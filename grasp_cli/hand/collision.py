@@ -98,7 +98,12 @@ def collision_free(
     limit = hand.collision_tolerance
     bad = np.zeros(n, dtype=bool)
     poses = [body_poses(b, beta, rotation, position) for b in hand.bodies]
+    # a tip link whose geometry is the tip touches the object at its contact by construction
+    # (on a mesh, the true surface, where the model's grown pieces overlap it)
+    tips = {f.tip_body for f in hand.fingers if f.tip_body is not None}
     for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
+        if body.name in tips:
+            continue
         hits = np.zeros(n, dtype=bool)
         for shape in body.shapes:
             hits |= object_hits(obj, shape, rot, pos, limit)
