@@ -88,8 +88,9 @@ def _yaml(path: Path) -> Any:
 
 def _run(code: Path, args: list[str]) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, PYTHONPATH=str(code))
+    # from the checkout's folder: ``-m`` puts the working folder first on the path
     return subprocess.run(
-        [sys.executable, *args], env=env, capture_output=True, text=True, check=False
+        [sys.executable, *args], env=env, cwd=code, capture_output=True, text=True, check=False
     )
 
 
@@ -192,19 +193,19 @@ def study(code: Path, out: Path, label: str) -> list[dict[str, Any]]:
     for name, relative in MESHES.items():
         folder = out / "meshes"
         folder.mkdir(parents=True, exist_ok=True)
-        mesh_file = folder / f"{name}.obj"
+        mesh_file = (folder / f"{name}.obj").resolve()
         if not mesh_file.exists():
             shutil.copy(source / relative, mesh_file)
         raw = trimesh.load(mesh_file, force="mesh")
         for hand, size in (("two_link", 50.0), ("gripper", 0.06)):
             scale = size / float(np.max(raw.extents))
-            scenario = out / label / f"{hand}-{name}.yaml"
+            scenario = (out / label / f"{hand}-{name}.yaml").resolve()
             scenario.parent.mkdir(parents=True, exist_ok=True)
             data = _hand(hand, mesh_file, scale)
             scenario.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
-            result = out / label / f"{hand}-{name}"
+            result = (out / label / f"{hand}-{name}").resolve()
             done = _run(code, ["-m", "grasp_cli", "plan", str(scenario), "-q", "-o", str(result)])
-            dump = out / label / f"{hand}-{name}.npz"
+            dump = (out / label / f"{hand}-{name}.npz").resolve()
             _run(code, ["-c", DUMP, str(scenario), str(dump)])
             mesh = trimesh.Trimesh(np.asarray(raw.vertices) * scale, raw.faces)
             outside, inside = surface_errors(mesh, _pieces(dump))

@@ -24,6 +24,8 @@ from grasp_cli.batch.spec import ObjectsModel, find_objects, load_batch
 from grasp_cli.errors import InputError, ScenarioError
 from grasp_cli.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # batches of objects in worker processes
+
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
 #: measured per object, they vary from run to run

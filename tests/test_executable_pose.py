@@ -178,6 +178,7 @@ def test_shipped_urdf_plans_execute_as_planned(
     assert _check_executes(problem, document, calls, urdf, root, _tip_links(data)) > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mount", sorted(MOUNTS))
 @pytest.mark.parametrize("name", ["bulb_urdf.yaml", "mug_two_link.yaml"])
 def test_turned_and_shifted_frames_execute_as_planned(

@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 from processes import start
 
+pytestmark = pytest.mark.slow  # signals sent to running plans
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

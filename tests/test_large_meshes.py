@@ -17,6 +17,8 @@ from grasp_cli.geometry.mesh import convex_pieces, reduced_hull
 from grasp_cli.geometry.parts import Polytope
 from grasp_cli.geometry.support_distance import fibonacci_directions
 
+pytestmark = pytest.mark.slow  # meshes of 100k faces and more, CoACD runs
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

@@ -158,6 +158,7 @@ def duck_plans(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 
 
 @pytest.mark.parametrize("hand", ["two_link", "gripper"])
+@pytest.mark.slow
 def test_plans_on_a_public_mesh_touch_the_mesh_itself(
     duck_plans: dict[str, Any], hand: str
 ) -> None:
@@ -220,6 +221,7 @@ def _depth(mesh: trimesh.Trimesh, cloud: np.ndarray) -> float:
     return float(distance.max())
 
 
+@pytest.mark.slow
 def test_settled_ball_roots_are_where_the_tip_touches_the_mesh(
     duck_plans: dict[str, Any],
 ) -> None:
