@@ -179,7 +179,7 @@ def _mesh_parts(
         )
         for n, (v, grow, hull) in zip(names, made.pieces, strict=True)
     ]  # fmt: skip
-    surface = TrueSurface(name, made.vertices @ rotation.T + position, made.faces)
+    surface = made.surface.placed(rotation, position)
     # as the scenario names it, not where it is
     return parts, replace(made.report, file=model.file), surface
 

@@ -123,7 +123,7 @@ class _TipQuery:
         )  # fmt: skip
         placed = coal.Transform3s()
         tip = coal.CollisionObject(self.geometry, placed)
-        mesh = coal.CollisionObject(self.surface.bvh, coal.Transform3s())
+        mesh = coal.CollisionObject(self.surface.bvh, self.surface.placement())
         request, result = coal.DistanceRequest(), coal.DistanceResult()
         request.gjk_tolerance = 1e-12
         rot = rotation @ self.offset[:3, :3]

@@ -209,9 +209,15 @@ def fitted_hull(
     rounding is within ``fidelity`` (the last when none is)."""
     if max_vertices is not None:
         return reduced_hull(points, max_vertices, hull)
+    if hull is None:  # once, for every budget
+        try:
+            hull = qhull(points)
+        except InputError:
+            raise InputError(
+                "the mesh's vertices lie in a plane (or on a line): it has no volume"
+            ) from None
     for budget in BUDGETS:
         found = reduced_hull(points, budget, hull)
-        hull = hull if hull is not None else (found[3] if found[2] == 0.0 else None)
         if found[2] <= fidelity:
             return found
     return found
@@ -579,9 +585,18 @@ class MeshModel:
     (vertices, rounding, hull), the file's own triangles (the true surface), and the report."""
 
     pieces: list[tuple[FloatArray, float, Hull | None]]
-    vertices: FloatArray  # (V, 3)
-    faces: IntArray  # (F, 3)
+    surface: TrueSurface  # the mesh's own triangles, in the file's frame (scaled)
     report: MeshReport
+
+    @property
+    def vertices(self) -> FloatArray:
+        """(V, 3)"""
+        return self.surface.vertices
+
+    @property
+    def faces(self) -> IntArray:
+        """(F, 3)"""
+        return self.surface.faces
 
 
 def mesh_model(
@@ -618,7 +633,8 @@ def mesh_model(
     pieces, report = convex_pieces(
         path, scale, decompose, settings, max_vertices, target, (vertices, faces)
     )
-    model = MeshModel(pieces, vertices, np.asarray(faces, dtype=np.intp), report)
+    surface = TrueSurface(str(path), vertices, np.asarray(faces, dtype=np.intp))
+    model = MeshModel(pieces, surface, report)
     model = replace(model, report=_with_surface_error(model, target, extension))
     for folder in cache_dirs(path):
         try:
@@ -635,7 +651,7 @@ def _with_surface_error(model: MeshModel, fidelity: float, extension: float) -> 
         Polytope(name=str(k), vertices=v, hull=h, extension=extension + grow)
         for k, (v, grow, h) in enumerate(model.pieces)
     ]
-    surface = TrueSurface(model.report.file, model.vertices, model.faces)
+    surface = model.surface
     error = surface_error(surface, UnionObject(tuple(parts)), parts, extension)
     return replace(model.report, fidelity=fidelity, surface_error=error, closed=surface.closed)
 
@@ -688,7 +704,7 @@ def _read_model(path: Path) -> MeshModel | None:
     except Exception as exc:  # a truncated, foreign or edited file: make the model again
         log.warning("ignoring the damaged model cache %s (%s)", path, exc)
         return None
-    return MeshModel(pieces, vertices, faces, report)
+    return MeshModel(pieces, TrueSurface(str(path), vertices, faces), report)
 
 
 def _write_npz(path: Path, arrays: dict[str, Any]) -> None:

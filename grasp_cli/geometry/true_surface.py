@@ -56,12 +56,38 @@ class SurfaceError:
 
 @dataclass(frozen=True, eq=False)
 class TrueSurface:
-    """A mesh part's triangles in O. vertices (V, 3), faces (F, 3) int."""
+    """A mesh part's triangles in O. vertices (V, 3), faces (F, 3) int.
+
+    ``rotation`` and ``position`` say where the triangles as first given (the file's frame) are
+    placed: a surface placed again (:meth:`placed`) shares its hierarchy of triangles with the
+    one it came from, and queries move the hierarchy instead of the points."""
 
     name: str
     vertices: FloatArray
     faces: IntArray
+    rotation: FloatArray = field(default_factory=lambda: np.eye(3))
+    position: FloatArray = field(default_factory=lambda: np.zeros(3))
+    _shared: dict[str, Any] = field(default_factory=dict, repr=False)
     _warned: list[bool] = field(default_factory=lambda: [False], repr=False)
+
+    def __post_init__(self) -> None:
+        self._shared.setdefault("local", self.vertices)  # as first given
+
+    def placed(self, rotation: FloatArray, position: FloatArray) -> TrueSurface:
+        """The same triangles moved by a rigid pose (composed with this one's)."""
+        local = self._shared["local"]
+        R = rotation @ self.rotation
+        p = rotation @ self.position + position
+        return TrueSurface(self.name, local @ R.T + p, self.faces, R, p, self._shared, self._warned)
+
+    def placement(self) -> Any:
+        """The pose of the triangles' hierarchy (:attr:`bvh`), as coal takes it."""
+        import coal
+
+        out = coal.Transform3s()
+        out.setRotation(np.ascontiguousarray(self.rotation))
+        out.setTranslation(np.ascontiguousarray(self.position))
+        return out
 
     @cached_property
     def closed(self) -> bool:
@@ -73,22 +99,21 @@ class TrueSurface:
     def diameter(self) -> float:
         return float(np.linalg.norm(np.ptp(self.vertices, axis=0)))
 
-    @cached_property
+    @property
     def bvh(self) -> Any:
-        """coal's bounding-volume hierarchy of the triangles (OBB and RSS volumes)."""
-        import coal
+        """coal's bounding-volume hierarchy (OBB and RSS volumes) of the triangles as first
+        given; place it by :meth:`placement`. Built once, shared by every placement."""
+        if "bvh" not in self._shared:
+            import coal
 
-        points = coal.StdVec_Vec3s()
-        for v in self.vertices:
-            points.append(np.asarray(v, dtype=np.float64))
-        triangles = coal.StdVec_Triangle()
-        for a, b, c in self.faces:
-            triangles.append(coal.Triangle(int(a), int(b), int(c)))
-        bvh = coal.BVHModelOBBRSS()
-        bvh.beginModel(len(self.faces), len(self.vertices))
-        bvh.addSubModel(points, triangles)
-        bvh.endModel()
-        return bvh
+            local = self._shared["local"]
+            bvh = coal.BVHModelOBBRSS()
+            bvh.beginModel(len(self.faces), len(local))
+            bvh.addVertices(np.ascontiguousarray(local, dtype=np.float64))
+            bvh.addTriangles(np.ascontiguousarray(self.faces, dtype=np.int64))
+            bvh.endModel()
+            self._shared["bvh"] = bvh
+        return self._shared["bvh"]
 
     def nearest(self, points: FloatArray) -> tuple[FloatArray, FloatArray, IntArray]:
         """The nearest point of the surface to each point, its distance and its triangle
@@ -102,7 +127,7 @@ class TrueSurface:
         triangle = np.empty(n, dtype=np.intp)
         placed = coal.Transform3s()
         query = coal.CollisionObject(coal.Sphere(0.0), placed)
-        mesh = coal.CollisionObject(self.bvh, coal.Transform3s())
+        mesh = coal.CollisionObject(self.bvh, self.placement())
         request, result = coal.DistanceRequest(), coal.DistanceResult()
         for i in range(n):
             placed.setTranslation(np.asarray(points[i], dtype=np.float64))
@@ -122,12 +147,15 @@ class TrueSurface:
             normal / np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
         )
 
-    def contains(self, points: FloatArray) -> BoolArray:
+    def contains(
+        self, points: FloatArray, nearest: tuple[FloatArray, IntArray] | None = None
+    ) -> BoolArray:
         """Which points are inside the solid. Of a closed mesh: by the side of the nearest
         point's angle-weighted pseudonormal (the face's inside a face, the sum of the two faces'
         on an edge, the angle-weighted sum at a vertex), which is exact for a closed, consistently
         wound mesh (Bærentzen and Aanæs, 2005); of an open one, by its convex hull's planes
-        (and a warning)."""
+        (and a warning). ``nearest``: the points' nearest surface points and triangles, when
+        known (:meth:`nearest`)."""
         if len(points) == 0:
             return np.zeros(0, dtype=bool)
         if not self.closed:
@@ -140,14 +168,15 @@ class TrueSurface:
                 self._warned[0] = True
             planes = qhull(self.vertices).equations
             return np.asarray(np.all(points @ planes[:, :3].T + planes[:, 3] <= 0.0, axis=1))
-        _, nearest, triangle = self.nearest(points)
-        normal = self._pseudonormals(nearest, triangle)
-        return np.asarray(np.sum((points - nearest) * normal, axis=1) < 0.0)
+        point, triangle = nearest if nearest is not None else self.nearest(points)[1:]
+        normal = self._pseudonormals(point, triangle)
+        return np.asarray(np.sum((points - point) * normal, axis=1) < 0.0)
 
     @cached_property
-    def _normals(self) -> tuple[FloatArray, FloatArray, dict[tuple[int, int], FloatArray]]:
-        """Face normals (F, 3), angle-weighted vertex normals (V, 3), and each edge's (the
-        sum of its two faces' normals) by its sorted vertex pair."""
+    def _normals(self) -> tuple[FloatArray, FloatArray, IntArray, FloatArray]:
+        """Face normals (F, 3), angle-weighted vertex normals (V, 3), and the edges: their keys
+        (``a · V + b`` of the sorted vertex pair, sorted) and normals (the sum of their two
+        faces')."""
         t = self.vertices[self.faces]
         face = self.face_normals(np.arange(len(self.faces)))
         vertex = np.zeros_like(self.vertices)
@@ -158,28 +187,35 @@ class TrueSurface:
             )
             angle = np.arccos(np.clip(cos, -1.0, 1.0))
             np.add.at(vertex, self.faces[:, k], angle[:, None] * face)
-        edges: dict[tuple[int, int], FloatArray] = {}
-        for f, tri in enumerate(self.faces.tolist()):
-            for k in range(3):
-                key = (min(tri[k], tri[(k + 1) % 3]), max(tri[k], tri[(k + 1) % 3]))
-                edges[key] = edges.get(key, 0.0) + face[f]
-        return face, vertex, edges
+        keys = self._edge_keys(self.faces)  # (F, 3): the edge opposite each corner
+        unique, inverse = np.unique(keys.ravel(), return_inverse=True)
+        edge = np.zeros((len(unique), 3))
+        np.add.at(edge, inverse, np.repeat(face, 3, axis=0))
+        return face, vertex, unique, edge
+
+    def _edge_keys(self, faces: IntArray) -> IntArray:
+        """The key of the edge opposite each corner of each face. (n, 3) -> (n, 3) int64"""
+        count = np.int64(len(self.vertices))
+        a = faces[:, [1, 2, 0]].astype(np.int64)
+        b = faces[:, [2, 0, 1]].astype(np.int64)
+        return np.asarray(np.minimum(a, b) * count + np.maximum(a, b))
 
     def _pseudonormals(self, nearest: FloatArray, triangle: IntArray) -> FloatArray:
         """The pseudonormal at each nearest point (on its triangle). (n, 3)"""
-        face, vertex, edges = self._normals
-        t = self.vertices[self.faces[triangle]]
-        weights = _barycentric(nearest, t)
+        face, vertex, unique, edge = self._normals
+        corners = self.faces[triangle]
+        weights = _barycentric(nearest, self.vertices[corners])
         small = weights <= 1e-9
         out = face[triangle].copy()
-        for i in np.flatnonzero(small.any(axis=1)):
-            corners = self.faces[triangle[i]]
-            zero = np.flatnonzero(small[i])
-            if len(zero) >= 2:  # at a vertex: the one whose weight is not small
-                out[i] = vertex[corners[int(np.argmax(weights[i]))]]
-            else:  # on the edge opposite the small weight
-                a, b = (int(corners[k]) for k in range(3) if k != zero[0])
-                out[i] = edges[(min(a, b), max(a, b))]
+        on_edge = small.sum(axis=1) == 1
+        if on_edge.any():  # on the edge opposite the small weight
+            rows = np.flatnonzero(on_edge)
+            keys = self._edge_keys(corners[rows])[np.arange(len(rows)), np.argmax(small[rows], 1)]
+            out[rows] = edge[np.searchsorted(unique, keys)]
+        at_vertex = small.sum(axis=1) >= 2
+        if at_vertex.any():  # at the corner whose weight is not small
+            rows = np.flatnonzero(at_vertex)
+            out[rows] = vertex[corners[rows, np.argmax(weights[rows], axis=1)]]
         return out
 
     def samples(self, count: int = SURFACE_SAMPLES) -> FloatArray:
@@ -264,9 +300,9 @@ def surface_error(
         [model.signed_distance(on_model[rows])[0] for rows in _chunks(len(on_model))]
     )
     outer = on_model[sd_model >= -1e-9 * surface.diameter]  # on no other piece's inside
-    outer = outer[~surface.contains(outer)]
-    distance, _, _ = surface.nearest(outer)
-    inside = float(max(np.max(distance - extension, initial=0.0), 0.0))
+    distance, nearest, triangle = surface.nearest(outer)
+    beyond = ~surface.contains(outer, (nearest, triangle))
+    inside = float(max(np.max(distance[beyond] - extension, initial=0.0), 0.0))
     return SurfaceError(outside, inside)
 
 
