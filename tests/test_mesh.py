@@ -298,3 +298,20 @@ def test_stacked_pieces_answer_as_the_per_piece_route(cutoff: float) -> None:
     assert np.all(stacked[0][~below] >= cutoff)
     exact = per_piece.signed_distance(points)[0]
     assert np.all(stacked[0] <= exact + 1e-12)  # a bound never above the distance
+
+
+def test_a_damaged_model_cache_is_made_again(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """A truncated planning-model file is named in a warning and made again, the same model
+    (from the same decomposition, the mesh read anew)."""
+    _, path, settings, _, _ = _decomposed_ring(tmp_path)
+    first = mesh_module.mesh_model(path, 1.0, True, settings, None, None)
+    (cached,) = (tmp_path / ".grasp-cache").glob("ring.model-*.npz")
+    cached.write_bytes(cached.read_bytes()[:200])
+    second = mesh_module.mesh_model(path, 1.0, True, settings, None, None)
+    assert "damaged model cache" in caplog.text and cached.name in caplog.text
+    assert second.report.surface_error == first.report.surface_error
+    for (v1, _, _), (v2, _, _) in zip(first.pieces, second.pieces, strict=True):
+        np.testing.assert_array_equal(v1, v2)
+    assert mesh_module._read_model(cached) is not None  # replaced by a good one
