@@ -160,12 +160,7 @@ def reduced_hull(
     if len(points) > 100_000:
         progress.info("computing the convex hull of %d vertices", len(points))
     if hull is None:
-        try:
-            hull = qhull(points)
-        except InputError:
-            raise InputError(
-                "the mesh's vertices lie in a plane (or on a line): it has no volume"
-            ) from None
+        hull = _mesh_hull(points)
     exact = points[hull.vertices]
     if len(exact) <= max_vertices:
         return points, len(exact), 0.0, hull  # as given: the part computes the same hull
@@ -176,6 +171,16 @@ def reduced_hull(
         sd, _ = hull_signed_distance(exact[rows], inner.equations, chosen[inner.simplices])
         rounding = max(rounding, float(sd.max()))
     return chosen, len(exact), rounding, inner
+
+
+def _mesh_hull(points: FloatArray) -> Hull:
+    """Qhull's hull of a mesh's points; an InputError for points that span no volume."""
+    try:
+        return qhull(points)
+    except InputError:
+        raise InputError(
+            "the mesh's vertices lie in a plane (or on a line): it has no volume"
+        ) from None
 
 
 def _support_vertices(vertices: FloatArray, count: int) -> FloatArray:
@@ -210,12 +215,7 @@ def fitted_hull(
     if max_vertices is not None:
         return reduced_hull(points, max_vertices, hull)
     if hull is None:  # once, for every budget
-        try:
-            hull = qhull(points)
-        except InputError:
-            raise InputError(
-                "the mesh's vertices lie in a plane (or on a line): it has no volume"
-            ) from None
+        hull = _mesh_hull(points)
     for budget in BUDGETS:
         found = reduced_hull(points, budget, hull)
         if found[2] <= fidelity:

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray, row_chunks
 from grasp_cli.geometry.parts import qhull
 
 log = logging.getLogger(__name__)
@@ -292,19 +292,15 @@ def surface_error(
     taken to have too (the reduction's rounding is the model's)."""
     true_points = surface.samples()
     sd = np.concatenate(
-        [model.signed_distance(true_points[rows])[0] for rows in _chunks(len(true_points))]
+        [model.signed_distance(true_points[rows])[0] for rows in row_chunks(len(true_points), 1024)]
     )
     outside = float(max(np.max(sd + extension), 0.0))
     on_model = model_surface_samples(pieces)
     sd_model = np.concatenate(
-        [model.signed_distance(on_model[rows])[0] for rows in _chunks(len(on_model))]
+        [model.signed_distance(on_model[rows])[0] for rows in row_chunks(len(on_model), 1024)]
     )
     outer = on_model[sd_model >= -1e-9 * surface.diameter]  # on no other piece's inside
     distance, nearest, triangle = surface.nearest(outer)
     beyond = ~surface.contains(outer, (nearest, triangle))
     inside = float(max(np.max(distance[beyond] - extension, initial=0.0), 0.0))
     return SurfaceError(outside, inside)
-
-
-def _chunks(n: int, size: int = 4096) -> list[slice]:
-    return [slice(k, min(k + size, n)) for k in range(0, n, size)]

@@ -259,3 +259,9 @@ motion_units_unknown.yaml:
   message: "motion_units_unknown.yaml:10:17: units.length: motion task 'carry' needs to know the length unit"
 torsion_negative.yaml:
   message: "torsion_negative.yaml:67:72: friction.default.torsion: Input should be greater than or equal to 0"
+mesh_fidelity_negative.yaml:
+  message: 'object.fidelity: Input should be greater than 0'
+mesh_fidelity_infinite.yaml:
+  message: 'object.fidelity: evaluates to inf, not a finite number'
+urdf_frame_nan.yaml:
+  message: 'hand.frame.rpy[1]: expected a finite number, found nan'
