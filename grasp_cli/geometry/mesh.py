@@ -157,8 +157,6 @@ def reduced_hull(
     ``hull``: the points' hull when known (then Qhull need not run for a hull within bounds).
     returns the vertices (v, 3), the exact hull's vertex count, e (0: the hull as it is), and the
     hull of the returned vertices (None where it is not known)"""
-    if len(points) > 100_000:
-        progress.info("computing the convex hull of %d vertices", len(points))
     if hull is None:
         hull = _mesh_hull(points)
     exact = points[hull.vertices]
@@ -175,6 +173,8 @@ def reduced_hull(
 
 def _mesh_hull(points: FloatArray) -> Hull:
     """Qhull's hull of a mesh's points; an InputError for points that span no volume."""
+    if len(points) > 100_000:
+        progress.info("computing the convex hull of %d vertices", len(points))
     try:
         return qhull(points)
     except InputError:
