@@ -144,14 +144,25 @@ def finger_roots(
 ) -> tuple[_Roots, int, int]:
     """All facing roots of one finger for a batch of hand poses. Returns the roots, the count of
     roots dropped by the facing test and of those whose finger, closing on past the model, met no
-    true surface (``truth``: the mesh parts' own triangles, where a ball tip's contact settles).
+    true surface (``truth``: the mesh parts' own triangles, where the contacts settle).
     rotation : (P, 3, 3), position : (P, 3)"""
-    if finger.ball_radius is None:
-        roots, rejected = _set_tip_roots(obj, finger, rotation, position, samples)
-        if truth is None or not truth.any():
-            return roots, rejected, 0
-        return _settled(truth, finger, rotation, position, roots, rejected)
+    on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
+    roots, rejected = on_model(obj, finger, rotation, position, samples)
+    if truth is None or not truth.any():
+        return roots, rejected, 0
+    return _settled(truth, finger, rotation, position, roots, rejected)
+
+
+def _ball_roots(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+) -> tuple[_Roots, int]:
+    """:func:`finger_roots` on the model for a ball tip, and the roots not facing."""
     radius = finger.ball_radius
+    assert radius is not None
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     centre_h, _ = finger.tip(grid)  # (G, 3)
@@ -181,10 +192,7 @@ def finger_roots(
         obj, finger, rotation[placement], position[placement], beta
     )
     contact = centre - radius * normal
-    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
-    if truth is None or not truth.any():
-        return roots, rejected, 0
-    return _settled(truth, finger, rotation, position, roots, rejected)
+    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
 
 
 def _settled(
@@ -327,10 +335,10 @@ def _set_tip_roots(
     position: FloatArray,
     samples: int,
 ) -> tuple[_Roots, int]:
-    """:func:`finger_roots` for a convex tip other than a ball. The grid needs only the sign of
-    ρ (GJK stops at a separating plane or an enclosing simplex); the brackets are refined on
-    exact values near contact (deep overlaps, known by sign only, make bisection steps); the
-    contact comes from the full set-to-set distance at the root."""
+    """:func:`finger_roots` on the model for a convex tip other than a ball. The grid needs
+    only the sign of ρ (GJK stops at a separating plane or an enclosing simplex); the brackets
+    are refined on exact values near contact (deep overlaps, known by sign only, make bisection
+    steps); the contact comes from the full set-to-set distance at the root."""
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     # the link's pose depends on β alone: once per grid value, then placed at every pose
@@ -386,7 +394,7 @@ def search(
     samples : joint-grid size used to bracket the roots of each finger
     progress : called with the number of placements just finished
     workers : processes sharing the chunks of placements (the result does not depend on it)
-    truth : the mesh parts' own triangles, on which ball tips' contacts settle
+    truth : the mesh parts' own triangles, on which the contacts settle
     """
     chunks = [
         (family_index, start, min(start + CHUNK, len(family)))
