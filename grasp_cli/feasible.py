@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
@@ -146,11 +146,24 @@ def finger_roots(
     roots dropped by the facing test and of those whose finger, closing on past the model, met no
     true surface (``truth``: the mesh parts' own triangles, where the contacts settle).
     rotation : (P, 3, 3), position : (P, 3)"""
-    on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
-    roots, rejected = on_model(obj, finger, rotation, position, samples)
+    roots, rejected = model_roots(obj, finger, rotation, position, samples)
     if truth is None or not truth.any():
         return roots, rejected, 0
     return _settled(truth, finger, rotation, position, roots, rejected)
+
+
+def model_roots(
+    obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, samples: int
+) -> tuple[_Roots, int]:
+    """The facing roots of one finger on the planning model (before any settling on a mesh's
+    own triangles), and the count of roots that do not face the object."""
+    on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
+    return on_model(obj, finger, rotation, position, samples)
+
+
+def _subset(roots: _Roots, rows: BoolArray) -> _Roots:
+    return _Roots(roots.placement[rows], roots.beta[rows], roots.contact[rows],
+                  roots.normal[rows], roots.part[rows])  # fmt: skip
 
 
 def _ball_roots(
@@ -427,10 +440,22 @@ def _search_chunk(
     part_names = [p.name for p in obj.parts]
     per_finger = []
     for finger in hand.fingers:
-        roots, rejected, lost = finger_roots(obj, finger, rot, pos, samples, truth)
+        roots, rejected = model_roots(obj, finger, rot, pos, samples)
         per_finger.append(roots)
         stats.roots_rejected_facing += rejected
-        stats.roots_off_the_mesh += lost
+    if truth is not None and truth.any():
+        # settling on a mesh's triangles is the costly step: only where every finger still has
+        # a root (a grasp needs one of each; each root settles on its own, so the roots kept
+        # are the same)
+        alive = np.arange(stop - start)
+        for roots in per_finger:
+            alive = np.intersect1d(alive, roots.placement)
+        for k, finger in enumerate(hand.fingers):
+            here = _subset(per_finger[k], np.isin(per_finger[k].placement, alive))
+            per_finger[k], flipped, lost = _settled(truth, finger, rot, pos, here, 0)
+            alive = np.intersect1d(alive, per_finger[k].placement)
+            stats.roots_rejected_facing += flipped
+            stats.roots_off_the_mesh += lost
     coupling = hand.coupling
     combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
     for local in range(stop - start):

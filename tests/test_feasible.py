@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -12,7 +13,8 @@ from grasp_cli.feasible import search
 from grasp_cli.hand.chains import Coupling, Hand
 from grasp_cli.placement import sphere_latlong
 from grasp_cli.planner import Plan
-from grasp_cli.problem import Problem
+from grasp_cli.problem import Problem, build_problem
+from grasp_cli.scenario import load_scenario
 
 PAPER_CONTACTS_A = np.array(
     [[6.764, 0, 18.820], [6.764, -16.299, -9.410], [6.764, 16.299, -9.410], [-20, 0, 0]]
@@ -258,3 +260,58 @@ def test_the_reach_of_a_tip_bounds_how_far_its_points_move(tmp_path: Path) -> No
         largest = np.linalg.norm(moved, axis=1).max()
         assert largest <= bound[k] * (1 + 1e-12)
         assert bound[k] < 2.0 * largest  # and not loose by much
+
+
+def test_finger_by_finger_search_finds_what_every_finger_everywhere_finds() -> None:
+    """The search settles a finger's roots on the mesh only where every finger has roots so far.
+    Against the exhaustive route (every finger's settled roots on every placement, in the
+    search's batches, then every combination through the coupling and the link check), on the
+    gripper's mug: the same grasps, bit for bit."""
+    from conftest import SCENARIOS
+
+    from grasp_cli.feasible import CHUNK, finger_roots
+
+    problem = build_problem(load_scenario(SCENARIOS / "gripper.yaml"))
+    grasps, stats = search(
+        problem.object, problem.hand, problem.families, problem.joint_samples,
+        truth=problem.truth,
+    )  # fmt: skip
+    found = {(g.family, tuple(g.placement.values()), tuple(g.beta)) for g in grasps}
+    expected: set[tuple[int, tuple[float, ...], tuple[float, ...]]] = set()
+    for f, family in enumerate(problem.families):
+        rotations, positions = family.hand_poses(problem.hand.palm_offset)
+        for start in range(0, len(family), CHUNK):
+            rot, pos = rotations[start : start + CHUNK], positions[start : start + CHUNK]
+            roots = [
+                finger_roots(problem.object, finger, rot, pos, problem.joint_samples,
+                             problem.truth)[0]
+                for finger in problem.hand.fingers
+            ]  # fmt: skip
+            for p in range(len(pos)):
+                for beta in _feasible_combinations(problem, roots, p, rot[p], pos[p]):
+                    expected.add((f, tuple(float(v) for v in family.values[start + p]), beta))
+    assert stats.feasible == len(grasps) > 20
+    assert found == expected
+
+
+def _feasible_combinations(
+    problem: Problem, roots: list[Any], p: int, rotation: np.ndarray, position: np.ndarray
+) -> list[tuple[float, ...]]:
+    """Every choice of one root per finger at placement p that meets the coupling and clears
+    the link check."""
+    import itertools
+
+    from grasp_cli.hand.collision import CollisionCounts, collision_free
+
+    out = []
+    for beta in itertools.product(*[r.beta[r.placement == p] for r in roots]):
+        b = np.array(beta)
+        if not problem.hand.coupling.satisfied(b[None])[0]:
+            continue
+        free = collision_free(
+            problem.object, problem.hand, b[None], rotation[None], position[None],
+            CollisionCounts(),
+        )  # fmt: skip
+        if free[0]:
+            out.append(beta)
+    return out
