@@ -503,6 +503,76 @@ def show_command(
     typer.echo("wrote " + "  ".join(str(p) for p in paths))
 
 
+@app.command("hand")
+def hand_command(
+    urdf: Annotated[Path, typer.Argument(help="The hand's URDF file.", show_default=False)],
+    root: Annotated[
+        str | None,
+        typer.Option(
+            "--root", help="The hand's palm link (default: the link above every fingertip)."
+        ),
+    ] = None,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
+) -> None:
+    """Print what the tool finds in a URDF hand: its links, each finger and what its joints do.
+
+    A fingertip is a link with collision geometry and nothing solid below it; a finger is the
+    chain of joints from the root to it. Its closing joints bend it toward the palm's normal, the
+    others are held; mimic joints follow the URDF. The palm's normal and a hand frame are found
+    from the geometry. [cyan]grasp init[/] writes all of it as a scenario.
+
+    Example: [cyan]grasp hand scenarios/hands/allegro/allegro_hand_right.urdf[/]
+    """
+    from grasp_cli.hand.anatomy import analyse
+    from grasp_cli.view import hand_summary
+
+    _logging(debug)
+    with _guard(debug):
+        hand = analyse(urdf, root)
+    console = Console()
+    for item in hand_summary(hand):
+        console.print(item)
+
+
+@app.command("init")
+def init_command(
+    scenario: Annotated[
+        Path, typer.Argument(help="The scenario file to write (.yaml).", show_default=False)
+    ],
+    hand: Annotated[Path, typer.Option("--hand", help="The hand's URDF file.", show_default=False)],
+    mesh: Annotated[
+        Path,
+        typer.Option(
+            "--object", help="The object's mesh file (STL, OBJ, PLY, GLB).", show_default=False
+        ),
+    ],
+    root: Annotated[
+        str | None,
+        typer.Option(
+            "--root", help="The hand's palm link (default: the link above every fingertip)."
+        ),
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Replace the file if it exists.")] = False,
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
+) -> None:
+    """Write a complete, commented scenario for a URDF hand and an object mesh, ready to plan.
+
+    The hand section is what [cyan]grasp hand[/] prints; the object is the mesh split into convex
+    pieces, its units guessed from its size; placements go by the object's outward normal at
+    standoffs sized to the fingers' reach; one task holds the object against its weight. Every
+    guess is a comment marked GUESS. The file is checked before it is written.
+
+    Example: [cyan]grasp init can.yaml --hand hands/allegro/allegro_hand_right.urdf --object
+    meshes/can.obj[/], then [cyan]grasp plan can.yaml[/]
+    """
+    from grasp_cli.scaffold import init_scenario
+
+    _logging(debug)
+    with _guard(debug):
+        init_scenario(scenario, hand, mesh, root, force)
+    typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")
+
+
 @app.command("schema")
 def schema_command(
     output: Annotated[

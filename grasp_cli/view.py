@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Self
 
@@ -32,6 +33,7 @@ from grasp_cli.problem import Problem
 from grasp_cli.scenario import Scenario
 
 if TYPE_CHECKING:  # the planner (and HiGHS) only where a plan is shown, not for validate
+    from grasp_cli.hand.anatomy import HandAnatomy
     from grasp_cli.planner import Plan
 
 _PHASES = {
@@ -435,3 +437,54 @@ def batch_summary(
         out.append(f"… and {len(failed) - MAX_ROWS} more failures in {paths['table']}")
     out.append("wrote " + "  ".join(paths.values()))
     return out
+
+
+def hand_summary(hand: HandAnatomy) -> list[Table | str]:
+    """What ``grasp hand`` found in a URDF hand: its tree, fingers and joints, palm and frame."""
+    from scipy.spatial.transform import Rotation
+
+    tree = Table(title=f"{hand.path.name}: the hand below {hand.root}", show_lines=False)
+    for col in ("link", "joint", "type"):
+        tree.add_column(col)
+    tips = {f.tip_link for f in hand.fingers}
+    for link, depth, joint, kind in hand.tree:
+        mark = " [green](fingertip)[/]" if link in tips else ""
+        mark += " [cyan](palm)[/]" if link in hand.palm_links else ""
+        tree.add_row("  " * depth + escape(link) + mark, escape(joint), kind)
+    joints = Table(title="fingers and their joints (q = value + gain · β)")
+    for col in ("finger", "joint", "type", "limits", "does", "gain", "value"):
+        joints.add_column(col)
+    for f in hand.fingers:
+        name = f.name + (" (thumb)" if f.opposes else "")
+        for k, j in enumerate(f.joints):
+            does = {"closes": "closes", "held": "held", "shared": "held (shared)"}.get(
+                j.role, f"mimics {j.leader} × {j.multiplier:g}"
+            )
+            joints.add_row(
+                escape(name) if k == 0 else "",
+                escape(j.name),
+                j.kind,
+                f"[{j.lower:.4g}, {j.upper:.4g}]",
+                escape(does),
+                f"{j.gain:+.4g}" if j.role == "closes" else "",
+                f"{j.value:.4g}",
+            )
+        joints.add_row(
+            "", "β", "", f"[0, {f.beta_hi:.4g}]", f"reach {f.reach * 1000:.3g} mm", "", ""
+        )
+    with warnings.catch_warnings():  # pitch ±π/2: any split of roll and yaw will do
+        warnings.simplefilter("ignore", UserWarning)
+        rpy = Rotation.from_matrix(hand.T_root_H[:3, :3]).as_euler("xyz")
+    x, y, z = hand.T_root_H[:3, 3]
+    nx, ny, nz = hand.normal
+    lines = [
+        f"palm: {', '.join(hand.palm_links) or 'no collision geometry (the fingers’ first joints)'}"
+        f"; its normal in {hand.root}: ({nx:.3f}, {ny:.3f}, {nz:.3f}); face "
+        f"{hand.palm_offset:.4g} from the hand frame's origin (lengths in the URDF's unit; "
+        "reach: how far a fingertip gets past the palm face as it closes)",
+        f"hand frame in {hand.root}: position ({x:.4g}, {y:.4g}, {z:.4g}), rpy "
+        f"({rpy[0]:.4f}, {rpy[1]:.4f}, {rpy[2]:.4f})",
+        "how these were found: docs/scenario.md, 'Your own hand'; `grasp init` writes them as a "
+        "scenario",
+    ]
+    return [tree, joints, *lines]

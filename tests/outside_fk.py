@@ -89,6 +89,7 @@ class OutsideHand:
         spec.compiler.discardvisual = True
         spec.compiler.boundmass = 1e-6
         spec.compiler.boundinertia = 1e-12
+        spec.compiler.balanceinertia = True  # some public URDFs break the triangle inequality
         for mesh in spec.meshes:
             mesh.file = str(_resolve(mesh.file, urdf))
         self.model = spec.compile()

@@ -1,0 +1,457 @@
+"""``grasp init``: a complete, commented scenario from a URDF hand and an object mesh.
+
+The hand section is the hand's anatomy (:mod:`grasp_cli.hand.anatomy`) written out; the object is
+the mesh split into convex pieces, its units guessed from its size; the placements go by the
+object's outward normal at standoffs sized to the fingers' reach, as many as plan in about a
+minute on two cores; the one task holds the object against its weight at a stated density, with
+a small load in every direction. Every guess is a comment that says how it was made, so the user
+can correct it. The file is checked by loading it before it replaces anything.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.errors import InputError
+from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analyse
+
+if TYPE_CHECKING:
+    from grasp_cli.problem import Problem
+
+log = logging.getLogger(__name__)
+
+#: the object's density for its weight (kg/m³): packaged goods and household objects are mostly
+#: 200-1000; water is 1000
+DENSITY = 500.0
+#: standard gravity (m/s²)
+GRAVITY = 9.81
+#: the small load in every direction, as a share of the weight (forces) and of the weight times
+#: the object's bounding radius (moments)
+SWAY = 0.2
+#: friction and force limit written for every contact (rubber on household surfaces; a small
+#: hand's fingertip force)
+MU, FORCE_LIMIT, EDGES = 0.5, 10.0, 8
+#: at most this many convex pieces of the object
+MAX_PIECES = 16
+#: a two-fingered hand's pads touch over a patch of this radius, as a share of the tip's size
+PAD_SHARE = 0.1
+#: rotations about the normal per direction and standoffs per direction
+ROTATIONS, STANDOFFS = 6, 4
+#: the standoffs span this share of the fingers' reach in front of the palm
+STANDOFF_SHARE = (0.1, 0.55)
+#: the search time the placements are sized to (s, on two cores), and the cost model it uses:
+#: per placement, for each finger and each convex piece of the object, a fixed part and a part
+#: per vertex of the fingertip's hull (fitted to plans on two cores, docs/performance.md)
+BUDGET = 60.0
+COST_PER_PIECE = 2.5e-5
+COST_PER_TIP_VERTEX = 2.0e-7
+#: at least and at most this many placement directions
+DIRECTIONS = (12, 400)
+
+
+@dataclass(frozen=True)
+class ObjectGuess:
+    """What ``grasp init`` reads from the object's mesh."""
+
+    path: Path
+    scale: float  # file units to metres
+    unit: str  # what the file's unit was read as
+    extent: FloatArray  # (3,) bounding box in the file's units
+    volume: float  # m³
+    centre: FloatArray  # (3,) centre of mass, m, in the object frame
+    radius: float  # m, bounding radius about the centre
+    closed: bool
+
+
+def init_scenario(
+    output: Path, hand: Path, mesh: Path, root: str | None = None, force: bool = False
+) -> HandAnatomy:
+    """Write the scenario ``output`` for the URDF ``hand`` and the object ``mesh``; it is loaded
+    (validated) before it replaces anything. Returns the anatomy it was made from."""
+    from grasp_cli.problem import build_problem
+    from grasp_cli.report import write_atomic
+    from grasp_cli.scenario import load_scenario
+
+    if output.exists() and not force:
+        raise InputError(f"{output} exists: give --force to replace it, or another file name")
+    if output.suffix.lower() not in (".yaml", ".yml"):
+        raise InputError(f"{output}: a scenario file ends in .yaml or .yml")
+    anatomy = analyse(hand, root)
+    obj = read_object(mesh)
+    trial = output.with_name(f".{output.name}.init.yaml")
+    try:
+        # a first draft builds the planning model (the mesh's pieces, cached for the plan), whose
+        # size the number of placements follows
+        write_atomic(trial, scenario_text(output, anatomy, obj, DIRECTIONS[0]))
+        cost = placement_cost(build_problem(load_scenario(trial)))
+        count = int(np.clip(BUDGET / (ROTATIONS * STANDOFFS * cost), *DIRECTIONS))
+        text = scenario_text(output, anatomy, obj, count, cost)
+        write_atomic(trial, text)
+        load_scenario(trial)
+    finally:
+        trial.unlink(missing_ok=True)
+    write_atomic(output, text)
+    return anatomy
+
+
+def placement_cost(problem: Problem) -> float:
+    """The search's estimated time per placement (s, two cores): per finger and piece of the
+    object, COST_PER_PIECE plus COST_PER_TIP_VERTEX per vertex of the fingertip's hull."""
+    from grasp_cli.geometry.parts import Polytope
+
+    pieces = len(problem.object.parts)
+    cost = 0.0
+    for finger in problem.hand.fingers:
+        tip = finger.tip_shape
+        vertices = len(tip.hull_vertices) if isinstance(tip, Polytope) else 1
+        cost += pieces * (COST_PER_PIECE + COST_PER_TIP_VERTEX * vertices)
+    return cost
+
+
+def read_object(path: Path) -> ObjectGuess:
+    """The mesh's size, units, volume and centre of mass (InputError when it is not a solid)."""
+    import trimesh
+
+    from grasp_cli.geometry.mesh import load_vertices_faces
+
+    vertices, faces = load_vertices_faces(path, 1.0)
+    mesh = trimesh.Trimesh(vertices, faces, process=True)  # merges seam duplicates
+    extent = np.ptp(vertices, axis=0)
+    diagonal = float(np.linalg.norm(extent))
+    scale, unit = _units(diagonal)
+    try:
+        hull = mesh.convex_hull
+        hull_volume = float(hull.volume)
+    except Exception:  # Qhull fails on flat or degenerate point sets
+        hull_volume = 0.0
+    if not hull_volume > 1e-9 * diagonal**3:
+        raise InputError(
+            f"{path}: not a solid: its vertices lie in a plane or on a line (its hull has no "
+            "volume); give the mesh of a solid object"
+        )
+    closed = bool(mesh.is_watertight and mesh.volume > 0)
+    source = mesh if closed else hull
+    centre = np.asarray(source.center_mass, dtype=np.float64) * scale
+    radius = float(np.max(np.linalg.norm(vertices * scale - centre, axis=1)))
+    return ObjectGuess(
+        path=path, scale=scale, unit=unit, extent=extent,
+        volume=float(source.volume) * scale**3, centre=centre, radius=radius, closed=closed,
+    )  # fmt: skip
+
+
+def _units(diagonal: float) -> tuple[float, str]:
+    """Metres per file unit, read from the bounding box's diagonal: a hand-sized object is a few
+    centimetres to half a metre across."""
+    if diagonal > 20.0:
+        return 0.001, "mm"
+    if diagonal > 2.0:
+        return 0.01, "cm"
+    return 1.0, "m"
+
+
+def scenario_text(
+    output: Path, hand: HandAnatomy, obj: ObjectGuess, directions: int, cost: float = 0.0
+) -> str:
+    """The scenario file, every guess commented."""
+    from grasp_cli import __version__
+
+    here = output.parent
+    lines = [
+        f"# Written by `grasp init` (grasp {__version__}) from the hand {_rel(hand.path, here)}",
+        f"# and the object {_rel(obj.path, here)}.",
+        "# Lines marked GUESS are the tool's reading of those files: check them (`grasp hand`",
+        "# prints how the hand was read, `grasp validate` what this file describes) and change",
+        "# what differs. Units: m, N, N·m, rad.",
+    ]
+    name = output.stem
+    lines += [
+        f"name: {_yaml_str(name)}",
+        "description: >-",
+        f"  {len(hand.fingers)}-fingered hand {hand.path.stem} on {obj.path.stem}, placed by the",
+        "  object's outward normal; task: hold it against its weight with a small load in every",
+        "  direction.",
+        "units: {length: m, force: N, moment: N*m, angle: rad}",
+        "",
+    ]
+    lines += _object_lines(obj, here)
+    lines += _hand_lines(hand, here)
+    lines += _friction_lines(hand)
+    lines += _placement_lines(hand, directions, cost)
+    lines += ["search: {joint_samples: 64}", ""]
+    lines += _task_lines(obj)
+    return "\n".join(lines) + "\n"
+
+
+def _object_lines(obj: ObjectGuess, here: Path) -> list[str]:
+    x, y, z = (f"{v:.4g}" for v in obj.extent)
+    mass = DENSITY * obj.volume
+    how = "its volume" if obj.closed else "its convex hull's volume (the mesh is not closed)"
+    return [
+        "object:",
+        f"  density: {DENSITY:g}    # GUESS: kg/m³, for its weight ({_g(mass)} kg from {how})",
+        "  parts:",
+        f"    - name: {_yaml_str(obj.path.stem)}",
+        "      kind: mesh",
+        f"      file: {_yaml_str(_rel(obj.path, here))}",
+        f"      scale: {obj.scale:g}    # GUESS: the file is {x} x {y} x {z} units across: read as "
+        f"{obj.unit}",
+        "      convex: decompose   # split into convex pieces by CoACD (cached beside the mesh)",
+        f"      decomposition: {{max_hulls: {MAX_PIECES}}}   # GUESS: more pieces follow the "
+        "surface closer, and the search",
+        "                                   # time grows with them",
+        "",
+    ]
+
+
+def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
+    from scipy.spatial.transform import Rotation
+
+    with warnings.catch_warnings():  # a frame turned by ±π/2 in pitch: any split of roll/yaw
+        warnings.simplefilter("ignore", UserWarning)
+        rpy = Rotation.from_matrix(hand.T_root_H[:3, :3]).as_euler("xyz")
+    position = hand.T_root_H[:3, 3]
+    thumb = next((f for f in hand.fingers if f.opposes), None)
+    lines = [
+        "hand:",
+        "  urdf:",
+        f"    file: {_yaml_str(_rel(hand.path, here))}",
+        f"    root: {_yaml_str(hand.root)}    # the link above every fingertip",
+        "  # GUESS: the hand frame H in the root link. z is the palm's normal: the way a ball set",
+        "  # against the palm is touched soonest by the most fingertips as they close, turned to",
+        "  # the palm face that looks that way; x is the fingers' direction; the origin is the",
+        "  # palm's centre.",
+        f"  frame: {{position: {_vector(position)}, rpy: [{', '.join(map(_angle, rpy))}]}}",
+        f"  palm: {{offset: {_g(hand.palm_offset)}, contact: false}}   # GUESS: the palm face, "
+        f"{hand.palm_offset * 1000:.3g} mm along z; a body, never a contact",
+        "  fingers:   # q = gain · β + offset for each joint named; the rest follow their <mimic>",
+    ]
+    written: dict[str, str] = {}  # a joint several fingers share is written once
+    for finger in hand.fingers:
+        lines += _finger_lines(finger, finger is thumb, written)
+    lines += _coupling_lines(hand)
+    lines.append("")
+    return lines
+
+
+def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -> list[str]:
+    unit = "rad" if all(j.kind != "prismatic" for j in finger.closing) else "m"
+    role = " (GUESS: the thumb, it opposes the other fingers)" if thumb else ""
+    lines = [
+        f"    - name: {_yaml_str(finger.name)}{'   #' + role if role else ''}",
+        f"      tip_link: {_yaml_str(finger.tip_link)}   # the distal link with collision geometry",
+        "      joints:",
+    ]
+    for joint in finger.joints:
+        if joint.name in written:
+            lines.append(f"        # {joint.name}: shared with {written[joint.name]}, held there")
+            continue
+        written[joint.name] = finger.name
+        if joint.role == "mimics":
+            lines.append(
+                f"        # {joint.name} follows {joint.leader} × {joint.multiplier:g} "
+                "(its <mimic>)"
+            )
+            continue
+        lines.append(f"        {_yaml_str(joint.name)}: {_drive(joint)}   # {_why(joint, thumb)}")
+    lines.append(
+        f"      beta: {{lo: 0, hi: {_exact(finger.beta_hi)}}}   # {unit}: from open to where the "
+        "closing joints meet their limits"
+    )
+    return lines
+
+
+def _drive(joint: JointRole) -> str:
+    if joint.role == "closes":
+        offset = f", offset: {_exact(joint.value)}" if joint.value != 0 else ""
+        return f"{{gain: {_exact(joint.gain)}{offset}}}"
+    return f"{{gain: 0, offset: {_exact(joint.value)}}}"
+
+
+def _why(joint: JointRole, thumb: bool) -> str:
+    if joint.role == "closes":
+        return "GUESS: closes the finger (bends it toward the palm's normal)"
+    if thumb:
+        return "GUESS: held where the thumb's tip passes nearest the other fingertips"
+    if joint.role == "shared":
+        return "GUESS: moves several fingers (a spread); held at rest"
+    return "GUESS: held at rest (it spreads or turns the finger)"
+
+
+def _coupling_lines(hand: HandAnatomy) -> list[str]:
+    """Fingers whose closing joint mimics another finger's: their β are coupled (the mimic is
+    written as the drive of both, so the planner checks it)."""
+    rows = []
+    names = {j.name: f for f in hand.fingers for j in f.closing}
+    for finger in hand.fingers:
+        for joint in finger.closing:
+            if joint.leader is None:
+                continue
+            leader = names[joint.leader]
+            lead = next(j for j in leader.closing if j.name == joint.leader)
+            rows.append((finger, joint, leader, lead))
+    if not rows:
+        return []
+    lines = []
+    if all(_same_stroke(j, lead) for _, j, _, lead in rows) and len(rows) == 1:
+        finger, _, leader, _ = rows[0]
+        stroke = min(finger.beta_hi, leader.beta_hi)
+        lines += [
+            f"  coupling: {{equal: [{_yaml_str(leader.name)}, {_yaml_str(finger.name)}], "
+            f"tolerance: {_g(0.02 * stroke)}}}   # the URDF's <mimic>: they close together",
+        ]
+        return lines
+    lines.append("  coupling:   # the URDF's <mimic> joints between fingers")
+    lines.append("    linear:")
+    tolerance = min(0.02 * min(f.beta_hi, le.beta_hi) for f, _, le, _ in rows)
+    for finger, joint, leader, lead in rows:
+        # q = value + gain β on both sides, and q_f = m q_l + o
+        coefficient = -joint.multiplier * lead.gain
+        value = joint.multiplier * lead.value + joint.mimic_offset - joint.value
+        lines.append(
+            f"      - {{coefficients: {{{_yaml_str(finger.name)}: {_g(joint.gain)}, "
+            f"{_yaml_str(leader.name)}: {_g(coefficient)}}}, value: {_g(value)}}}"
+        )
+    lines.append(f"    tolerance: {_g(tolerance)}")
+    return lines
+
+
+def _same_stroke(joint: JointRole, lead: JointRole) -> bool:
+    return (
+        joint.mimic_offset == 0
+        and math.isclose(joint.gain, joint.multiplier * lead.gain)
+        and math.isclose(joint.value, joint.multiplier * lead.value + joint.mimic_offset)
+    )
+
+
+def _friction_lines(hand: HandAnatomy) -> list[str]:
+    """Point contacts; a two-fingered hand's pads are soft (two points alone cannot resist a
+    twist about the line between them)."""
+    lines = [
+        f"friction:   # GUESS: rubber fingertips (μ {MU:g}), {FORCE_LIMIT:g} N at most per contact"
+    ]
+    if len(hand.fingers) != 2:
+        return [
+            *lines,
+            f"  default: {{mu: {MU:g}, force_limit: {FORCE_LIMIT:g}, edges: {EDGES}}}",
+            "",
+        ]
+    torsion = 2.0 / 3.0 * MU * PAD_SHARE * min(f.tip_size for f in hand.fingers)
+    return [
+        *lines,
+        f"  # two fingers: soft pads, resisting a twist up to torsion · f_n (2/3 μ × a patch "
+        f"radius of {PAD_SHARE:.0%} of the tip's size)",
+        f"  default: {{mu: {MU:g}, force_limit: {FORCE_LIMIT:g}, edges: {EDGES}, model: soft, "
+        f"torsion: {_g(torsion)}}}",
+        "",
+    ]
+
+
+def _placement_lines(hand: HandAnatomy, directions: int, cost: float) -> list[str]:
+    reach = float(np.median([f.reach for f in hand.fingers]))
+    lo, hi = (_round_length(s * reach) for s in STANDOFF_SHARE)
+    step = _round_length((hi - lo) / (STANDOFFS - 1)) if hi > lo else 0.0
+    hi = lo + step * (STANDOFFS - 1)
+    placements = directions * ROTATIONS * STANDOFFS
+    standoff = (
+        f"{{name: depth, from: {_g(lo)}, to: {_g(hi)}, step: {_g(step)}}}"
+        if step > 0
+        else f"{{name: depth, from: {_g(lo)}, to: {_g(lo)}, step: 1}}"
+    )
+    return [
+        f"placements:   # GUESS: {placements} placements, about {placements * cost:.0f} s of "
+        "search on two cores",
+        "  # (by the cost model of docs/performance.md: fingers × the object's pieces × tip size)",
+        "  - kind: outward_normal",
+        f"    near_uniform: {{count: {directions}}}",
+        "    names: [lat, lon]",
+        "    rotation: {name: theta, from: 0, to: 2*pi, "
+        f"step: pi/{ROTATIONS // 2}, endpoint: false}}",
+        f"    standoff: {standoff}   # m from the palm face: the fingertips reach "
+        f"{reach * 1000:.3g} mm past it",
+        "",
+    ]
+
+
+def _task_lines(obj: ObjectGuess) -> list[str]:
+    """The weight at the centre of mass c, and a push of up to ±SWAY of it along each axis
+    through c: forces in a box, moments c × f over that box."""
+    weight = DENSITY * obj.volume * GRAVITY
+    force = np.array([0.0, 0.0, -weight])
+    cross = np.array([[0.0, -obj.centre[2], obj.centre[1]],
+                      [obj.centre[2], 0.0, -obj.centre[0]],
+                      [-obj.centre[1], obj.centre[0], 0.0]])  # fmt: skip
+    push = np.full(3, SWAY * weight)
+    centre = np.concatenate([force, cross @ force])
+    half = np.concatenate([push, np.abs(cross) @ push])
+    lower, upper = centre - half, centre + half
+    x, y, z = (f"{v * 1000:.3g}" for v in obj.centre)
+    return [
+        "tasks:",
+        "  - name: hold",
+        "    kind: box   # GUESS: the weight (-z: the mesh's +z is up), "
+        f"{_g(weight)} N at the centre of mass",
+        f"                # ({x}, {y}, {z}) mm, and a push of up to ±{SWAY:.0%} of it along "
+        "each axis there",
+        f"    lower: {_vector(lower)}",
+        f"    upper: {_vector(upper)}",
+        f"    gravity: [0, 0, {-GRAVITY:g}]   # grasp verify turns gravity on and applies the rest",
+    ]
+
+
+def _round_length(value: float) -> float:
+    """A length rounded to 0.1 mm (at least 0.1 mm)."""
+    return max(round(value, 4), 1e-4)
+
+
+def _g(value: float) -> str:
+    """A number as the file writes it: six significant digits, no trailing zeros."""
+    text = f"{value:.6g}"
+    return "0" if text == "-0" else text
+
+
+def _angle(value: float) -> str:
+    """An angle as the file writes it: a multiple of π/4 as an expression (``-pi/2``), else
+    nine significant digits."""
+    quarters = round(float(value) / (math.pi / 4))
+    if abs(float(value) - quarters * math.pi / 4) > 1e-9:
+        return f"{float(value):.9g}"
+    sign, k = ("-" if quarters < 0 else ""), abs(quarters)
+    num, den = (k // math.gcd(k, 4), 4 // math.gcd(k, 4)) if k else (0, 1)
+    if num == 0:
+        return "0"
+    text = "pi" if num == 1 else f"{num}*pi"
+    return sign + (text if den == 1 else f"{text}/{den}")
+
+
+def _exact(value: float) -> str:
+    """A joint value, gain or bound in full (a rounded one could pass a joint's limit)."""
+    return repr(float(value)) if value != 0 else "0"
+
+
+def _vector(values: FloatArray) -> str:
+    return "[" + ", ".join(_g(float(v)) for v in values) + "]"
+
+
+def _rel(path: Path, here: Path) -> str:
+    return Path(os.path.relpath(path.resolve(), here.resolve())).as_posix()
+
+
+def _yaml_str(text: str) -> str:
+    """A plain YAML scalar when safe, else double-quoted."""
+    import json
+
+    safe = text and all(c.isalnum() or c in "._-/" for c in text) and not text[0].isdigit()
+    return (
+        text
+        if safe and text.lower() not in ("true", "false", "null", "yes", "no")
+        else json.dumps(text)
+    )

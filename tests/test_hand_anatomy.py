@@ -1,0 +1,246 @@
+"""`grasp hand` and `grasp init`: what the tool reads in a URDF hand, checked on public hands
+against what their descriptions say and against MuJoCo's own import of the same URDF."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from outside_fk import OutsideHand
+from typer.testing import CliRunner
+
+from grasp_cli.cli import app
+from grasp_cli.errors import InputError
+from grasp_cli.hand.anatomy import HandAnatomy, analyse
+
+ROOT = Path(__file__).resolve().parent.parent
+HANDS = ROOT / "scenarios" / "hands"
+ALLEGRO = HANDS / "allegro" / "allegro_hand_right.urdf"
+ABILITY = HANDS / "ability" / "ability_hand_right.urdf"
+GRIPPER = HANDS / "parallel_gripper.urdf"
+TWO_LINK = HANDS / "two_link_hand.urdf"
+MUG = ROOT / "scenarios" / "meshes" / "mug.stl"
+
+
+def _roles(hand: HandAnatomy) -> dict[str, dict[str, str]]:
+    return {f.name: {j.name: j.role for j in f.joints} for f in hand.fingers}
+
+
+def test_allegro_fingers_thumb_and_palm() -> None:
+    """The Allegro hand (SimLab's description): three fingers and a thumb; each finger's joint 0
+    spreads it (about the finger's length) and joints 1-3 bend it (parallel axes); the thumb's
+    joints 12 and 13 turn it to oppose, 14 and 15 bend it. The palm faces the root's +x."""
+    hand = analyse(ALLEGRO)
+    assert hand.root == "base_link" and hand.palm_links == ("base_link",)
+    roles = _roles(hand)
+    assert list(roles) == ["link_3.0_tip", "link_7.0_tip", "link_11.0_tip", "link_15.0_tip"]
+    for first, tip in zip((0, 4, 8), roles, strict=False):
+        assert roles[tip] == {
+            f"joint_{first}.0": "held",
+            f"joint_{first + 1}.0": "closes",
+            f"joint_{first + 2}.0": "closes",
+            f"joint_{first + 3}.0": "closes",
+        }
+    assert roles["link_15.0_tip"] == {
+        "joint_12.0": "held", "joint_13.0": "held", "joint_14.0": "closes", "joint_15.0": "closes"
+    }  # fmt: skip
+    assert [f.opposes for f in hand.fingers] == [False, False, False, True]
+    np.testing.assert_array_equal(hand.normal, [1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(hand.T_root_H[:3, 0], [0.0, 0.0, 1.0])  # along the fingers
+    # each closing joint meets its limit at the end of the stroke
+    for finger in hand.fingers:
+        for joint in finger.closing:
+            end = joint.value + joint.gain * finger.beta_hi
+            assert joint.lower - 1e-9 <= end <= joint.upper + 1e-9
+            assert min(abs(end - joint.upper), abs(end - joint.lower)) < 2e-6
+        assert max(abs(j.gain) for j in finger.closing) == 1.0
+    # the held thumb joints lie within their limits, away from rest
+    for joint in hand.fingers[3].joints:
+        if joint.role == "held":
+            assert joint.lower <= joint.value <= joint.upper and joint.value != 0.0
+
+
+def test_ability_mimic_joints_follow_their_leaders() -> None:
+    """PSYONIC's Ability hand: each finger's second joint mimics its first (the URDF's linear
+    approximation of the four-bar linkage); the thumb's first joint turns it (held), its second
+    bends it."""
+    hand = analyse(ABILITY)
+    roles = _roles(hand)
+    for name in ("index", "middle", "ring", "pinky"):
+        assert roles[f"{name}_L2"] == {f"{name}_q1": "closes", f"{name}_q2": "mimics"}
+        (mimic,) = [j for f in hand.fingers for j in f.joints if j.name == f"{name}_q2"]
+        assert mimic.leader == f"{name}_q1" and mimic.multiplier == pytest.approx(1.05851325)
+    assert roles["thumb_L2"] == {"thumb_q1": "held", "thumb_q2": "closes"}
+    assert [f.name for f in hand.fingers if f.opposes] == ["thumb_L2"]
+
+
+def test_a_gripper_whose_jaws_mimic_each_other_becomes_a_coupling() -> None:
+    """The shipped parallel gripper: the right jaw's joint mimics the left's, so it is driven too
+    and the two β are coupled; both jaws open at 40 mm and close toward each other (gain -1),
+    and the palm normal is the root's +z, as gripper.yaml says by hand."""
+    hand = analyse(GRIPPER)
+    (left,), (right,) = (f.closing for f in hand.fingers)
+    assert (left.gain, left.value) == (-1.0, 0.04) and (right.gain, right.value) == (-1.0, 0.04)
+    assert right.leader == "finger_joint1"
+    np.testing.assert_array_equal(hand.normal, [0.0, 0.0, 1.0])
+    assert [f.beta_hi for f in hand.fingers] == [0.04, 0.04]
+
+
+def test_a_claw_hand_faces_along_its_fingers() -> None:
+    """The two-link hand's fingers stand along the palm normal (+z) at rest and curl toward its
+    axis as the flexion grows (mug_two_link.yaml, written by hand, says the same); the spread
+    joint is held, the distal joints mimic."""
+    hand = analyse(TWO_LINK)
+    np.testing.assert_array_equal(hand.normal, [0.0, 0.0, 1.0])
+    face = hand.T_root_H[:3, 3] + hand.palm_offset * hand.normal
+    assert face[2] == pytest.approx(0.0, abs=1e-9)  # the palm cylinder's top, as the URDF says
+    for finger in hand.fingers:
+        (closing,) = finger.closing
+        assert closing.name.endswith("_proximal") and closing.gain == 1.0
+        assert finger.beta_hi == pytest.approx(2.2)
+
+
+@pytest.mark.parametrize("urdf", [ALLEGRO, ABILITY, GRIPPER, TWO_LINK], ids=lambda p: p.stem)
+def test_closing_moves_each_tip_toward_the_palm_normal_in_mujoco(urdf: Path) -> None:
+    """MuJoCo's import of the URDF, posed by the proposed drives: over the first tenth of each
+    finger's stroke its tip link moves forward along the palm normal or toward the axis through
+    the fingertips' mean, never away from both (the tip: the centre of its collision geometry)."""
+    hand = analyse(urdf)
+    outside = OutsideHand(urdf)
+    try:
+        tips = {}
+        for fraction in (0.0, 0.1):
+            values = {}
+            for finger in hand.fingers:
+                for joint in finger.joints:
+                    if joint.role != "mimics":
+                        values[joint.name] = joint.value + joint.gain * fraction * finger.beta_hi
+            outside.set_joints(_with_mimics(hand, values))
+            tips[fraction] = {
+                f.name: _tip_centre(outside, f.tip_link, hand.root) for f in hand.fingers
+            }
+        n = hand.normal
+        centre = np.mean(list(tips[0.0].values()), axis=0)
+        for name, start in tips[0.0].items():
+            move = tips[0.1][name] - start
+            forward = float(move @ n)
+            off = [
+                np.linalg.norm((p - centre) - ((p - centre) @ n) * n)
+                for p in (start, tips[0.1][name])
+            ]
+            assert forward + (off[0] - off[1]) > 0, (name, forward, off)
+    finally:
+        outside.close()
+
+
+def _tip_centre(outside: OutsideHand, link: str, root: str) -> np.ndarray:
+    centres = []
+    for geom in outside.geometry_in_object(link, root, np.eye(4)):
+        local = (
+            np.zeros(3) if geom.hull is None else geom.hull.points[geom.hull.vertices].mean(axis=0)
+        )
+        centres.append(geom.pose[:3, :3] @ local + geom.pose[:3, 3])
+    return np.asarray(np.mean(centres, axis=0))
+
+
+def _with_mimics(hand: HandAnatomy, values: dict[str, float]) -> dict[str, float]:
+    out = dict(values)
+    for finger in hand.fingers:
+        for joint in finger.joints:
+            if joint.role == "mimics" and joint.leader is not None:
+                out[joint.name] = joint.multiplier * values[joint.leader] + joint.mimic_offset
+    return out
+
+
+def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
+    from grasp_cli.scenario import load_scenario
+
+    out = tmp_path / "allegro_mug.yaml"
+    result = CliRunner().invoke(
+        app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG)]
+    )
+    assert result.exit_code == 0, result.output
+    text = out.read_text()
+    scn = load_scenario(out)
+    assert "GUESS" in text and "read as mm" in text
+    assert scn.object.parts[0].scale == 0.001  # type: ignore[union-attr]
+    data = yaml.safe_load(text)
+    from grasp_cli.geometry.transforms import matrix_from_rpy
+
+    rotation = matrix_from_rpy(np.array(scn.hand.frame.rpy))  # type: ignore[union-attr]
+    np.testing.assert_allclose(rotation[:, 2], [1.0, 0.0, 0.0], atol=1e-15)  # +x, exactly
+    assert "rpy: [pi, -pi/2, 0]" in text
+    assert data["hand"]["palm"]["contact"] is False
+    # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
+    (task,) = data["tasks"]
+    assert task["lower"][2] < task["upper"][2] < 0
+    # a second run refuses to replace it; --force does, with the same bytes
+    again = CliRunner().invoke(
+        app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG)]
+    )
+    assert again.exit_code == 2 and "--force" in again.output
+    forced = CliRunner().invoke(
+        app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG), "--force"]
+    )
+    assert forced.exit_code == 0 and out.read_text() == text
+
+
+def test_bad_hands_and_objects_are_refused_and_nothing_is_written(tmp_path: Path) -> None:
+    no_collisions = tmp_path / "bare.urdf"
+    no_collisions.write_text(
+        '<robot name="bare"><link name="palm"/><link name="f"/>'
+        '<joint name="j" type="revolute"><parent link="palm"/><child link="f"/>'
+        '<axis xyz="0 1 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    flat = tmp_path / "flat.stl"
+    import trimesh
+
+    trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]]).export(
+        flat
+    )
+    cases = [
+        (["--hand", str(no_collisions), "--object", str(MUG)], "no finger found"),
+        (["--hand", str(ALLEGRO), "--root", "palmm", "--object", str(MUG)], "did you mean"),
+        (["--hand", str(ALLEGRO), "--object", str(flat)], "not a solid"),
+    ]
+    for args, message in cases:
+        out = tmp_path / "out.yaml"
+        result = CliRunner().invoke(app, ["init", str(out), *args])
+        assert result.exit_code == 2, result.output
+        assert message in result.output and "Traceback" not in result.output
+        assert not out.exists()
+        assert not list(tmp_path.glob(".out.yaml*"))
+
+
+def test_two_hands_on_one_robot_need_a_root(tmp_path: Path) -> None:
+    """Two copies of the gripper under one base: the tool names both palm links."""
+    text = GRIPPER.read_text()
+    body = text[text.index(">", text.index("<robot")) + 1 : text.rindex("</robot>")]
+    both = "".join(
+        body.replace('name="', f'name="{side}_')
+        .replace('link="', f'link="{side}_')
+        .replace('joint="', f'joint="{side}_')
+        for side in ("a", "b")
+    )
+    joints = "".join(
+        f'<joint name="{s}_mount" type="fixed"><parent link="base"/><child link="{s}_hand_link"/>'
+        f'<origin xyz="{x} 0 0"/></joint>'
+        for s, x in (("a", 0), ("b", 1))
+    )
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text(f'<robot name="two"><link name="base"/>{both}{joints}</robot>')
+    with pytest.raises(InputError, match="several hands") as caught:
+        analyse(urdf)
+    assert "'a_hand_link'" in str(caught.value) and "'b_hand_link'" in str(caught.value)
+    assert analyse(urdf, "b_hand_link").root == "b_hand_link"
+
+
+def test_hand_command_prints_the_fingers(tmp_path: Path) -> None:
+    result = CliRunner().invoke(app, ["hand", str(ABILITY)], env={"COLUMNS": "160"})
+    assert result.exit_code == 0, result.output
+    for word in ("thumb_L2 (thumb)", "mimics index_q1", "closes", "held", "hand frame"):
+        assert word in result.output
+    assert math.isfinite(float(result.output.split("reach ")[1].split()[0]))
