@@ -9,6 +9,7 @@ Prints ratios (these machines are noisy; absolute times drift, ratios much less)
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import statistics
 import subprocess
@@ -569,6 +570,100 @@ def _sphere_mesh(faces: int, folder: Path) -> Path:
     return path
 
 
+def _can_mesh(folder: Path) -> Path:
+    """A closed food can, 70 mm across and 100 mm tall, of 15,616 triangles (a cylinder of 61
+    sections subdivided three times), with two rolled grooves 3 mm deep near its ends, so that it
+    is not convex: what a scanned can holds."""
+    import trimesh
+
+    mesh = trimesh.creation.cylinder(radius=0.035, height=0.1, sections=61)
+    for _ in range(3):
+        mesh = mesh.subdivide()
+    v = np.array(mesh.vertices)
+    radial = np.linalg.norm(v[:, :2], axis=1)
+    side = radial > 0.035 * 0.999
+    groove = np.exp(-(((np.abs(v[:, 2]) - 0.04) / 0.003) ** 2))
+    v[side, :2] *= (1.0 - (0.003 / 0.035) * groove[side])[:, None]
+    can = trimesh.Trimesh(v, mesh.faces, process=False)
+    path = folder / f"can-{len(can.faces)}.stl"
+    can.export(path)
+    return path
+
+
+def bench_many_fingers() -> None:
+    """The four-fingered Allegro hand (16 joints, 701-vertex mesh fingertips, 20 box links) on
+    the can of `_can_mesh`, decomposed: 2,400 placements (`grasp init`'s scenario, 100
+    directions), 64 joint samples, two workers. The search against the same search that settles
+    every finger's roots on the mesh everywhere (how it ran before settling followed the
+    fingers): the same grasps, bit for bit."""
+    import re
+
+    from grasp_cli.feasible import CHUNK, _Roots, finger_roots, search
+    from grasp_cli.hand.collision import CollisionCounts, collision_free
+    from grasp_cli.parallel import ordered_map
+    from grasp_cli.problem import build_problem
+    from grasp_cli.scaffold import init_scenario
+    from grasp_cli.scenario import load_scenario
+
+    folder = Path(tempfile.mkdtemp(prefix="grasp-bench-hand-"))
+    can = _can_mesh(folder)
+    scenario = folder / "allegro_can.yaml"
+    init_scenario(scenario, ROOT / "scenarios/hands/allegro/allegro_hand_right.urdf", can)
+    text = re.sub(
+        r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", scenario.read_text()
+    )
+    scenario.write_text(text)
+    problem = build_problem(load_scenario(scenario))
+    assert sum(len(f) for f in problem.families) == 2400
+    hand, obj, truth = problem.hand, problem.object, problem.truth
+
+    def everywhere(work: object, chunk: tuple[int, int, int]) -> list[tuple[object, ...]]:
+        family_index, start, stop = chunk
+        family = problem.families[family_index]
+        rotation, position = family.hand_poses(hand.palm_offset)
+        rot, pos = rotation[start:stop], position[start:stop]
+        roots: list[_Roots] = [
+            finger_roots(obj, f, rot, pos, problem.joint_samples, truth)[0] for f in hand.fingers
+        ]
+        out = []
+        for p in range(stop - start):
+            options = [r.beta[r.placement == p] for r in roots]
+            for beta in itertools.product(*options):
+                b = np.array(beta)
+                if (
+                    hand.coupling.satisfied(b[None])[0]
+                    and collision_free(obj, hand, b[None], rot[[p]], pos[[p]], CollisionCounts())[0]
+                ):
+                    out.append((family_index, start + p, beta))
+        return out
+
+    chunks = [
+        (f, start, min(start + CHUNK, len(family)))
+        for f, family in enumerate(problem.families)
+        for start in range(0, len(family), CHUNK)
+    ]
+    found: list[object] = []
+
+    def baseline() -> None:
+        found[:] = [g for part in ordered_map(everywhere, None, chunks, 2) for g in part]
+
+    grasps: list[object] = []
+
+    def followed() -> None:
+        grasps[:] = search(obj, hand, problem.families, problem.joint_samples, workers=2,
+                           truth=truth)[0]  # fmt: skip
+
+    t_base, t_new = median_time(baseline, 1), median_time(followed, 3)
+    same = sorted(tuple(g[2]) for g in found) == sorted(tuple(g.beta) for g in grasps)  # type: ignore[attr-defined]
+    print(
+        f"four-fingered hand on a {can.stem.split('-')[1]}-face can "
+        f"({len(problem.object.parts)} pieces), "
+        f"2,400 placements, 2 workers: settling everywhere {t_base:.1f} s, following the fingers "
+        f"{t_new:.1f} s (median of 3): {t_base / t_new:.1f}x; {len(grasps)} grasps, "
+        f"{'the same' if same else 'DIFFERENT'}"
+    )
+
+
 def bench_meshes(quick: bool) -> None:
     """Large meshes: a whole `grasp plan` with `convex: hull` and `decompose` (first run, then
     cached) on 10k, 100k and 1M faces; the hull reduction's rounding; CoACD's time against the
@@ -635,6 +730,7 @@ def main() -> None:
     bench_plans()
     bench_pairs()
     bench_hands()
+    bench_many_fingers()
     bench_mesh_plans()
     bench_verify()
     bench_meshes(args.quick)

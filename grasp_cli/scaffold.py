@@ -130,7 +130,9 @@ def read_object(path: Path) -> ObjectGuess:
     scale, unit = _units(diagonal)
     try:
         hull = mesh.convex_hull
-        hull_volume = float(hull.volume)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):  # a flat hull: volume 0
+            warnings.simplefilter("ignore", RuntimeWarning)
+            hull_volume = float(hull.volume)
     except Exception:  # Qhull fails on flat or degenerate point sets
         hull_volume = 0.0
     if not hull_volume > 1e-9 * diagonal**3:

@@ -469,9 +469,7 @@ def hand_summary(hand: HandAnatomy) -> list[Table | str]:
                 f"{j.gain:+.4g}" if j.role == "closes" else "",
                 f"{j.value:.4g}",
             )
-        joints.add_row(
-            "", "β", "", f"[0, {f.beta_hi:.4g}]", f"reach {f.reach * 1000:.3g} mm", "", ""
-        )
+        joints.add_row("", "β", "", f"[0, {f.beta_hi:.4g}]", f"reach {f.reach:.4g}", "", "")
     with warnings.catch_warnings():  # pitch ±π/2: any split of roll and yaw will do
         warnings.simplefilter("ignore", UserWarning)
         rpy = Rotation.from_matrix(hand.T_root_H[:3, :3]).as_euler("xyz")

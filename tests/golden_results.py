@@ -14,7 +14,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = Path(__file__).resolve().parent / "golden"
-SCENARIOS = ["bulb", "bottle", "mug", "gripper", "mug_two_link"]
+SCENARIOS = ["bulb", "bottle", "mug", "gripper", "mug_two_link", "allegro_mug", "ability_mug"]
 
 #: stated tolerances, by the kind of value
 TOLERANCE = {"quality": 1e-9, "joint": 1e-10, "length": 1e-9, "count": 0}

@@ -244,3 +244,57 @@ def test_hand_command_prints_the_fingers(tmp_path: Path) -> None:
     for word in ("thumb_L2 (thumb)", "mimics index_q1", "closes", "held", "hand frame"):
         assert word in result.output
     assert math.isfinite(float(result.output.split("reach ")[1].split()[0]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "urdf", [ALLEGRO, ABILITY, GRIPPER], ids=lambda p: p.stem.split("_hand")[0]
+)
+def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_fingertips(
+    urdf: Path, tmp_path: Path
+) -> None:
+    """`grasp init` for the hand on the shipped mug, its placements cut to 40 directions (the
+    comment says where): the plan has feasible grasps, and MuJoCo's own import of the URDF,
+    posed by plan.json's hand_pose and joint_positions, puts each contact on its finger's tip
+    link geometry: within 1e-6 of the hand's size (MuJoCo keeps mesh vertices in single
+    precision, and a mesh is placed by the frame it computes from them; box pads agree to
+    rounding)."""
+    import json
+    import re
+
+    from outside_fk import pose_from_plan
+
+    scenario = tmp_path / "scenario.yaml"
+    mug = tmp_path / "mug.stl"
+    mug.write_bytes(MUG.read_bytes())
+    (tmp_path / ".grasp-cache").mkdir()
+    for cached in (MUG.parent / ".grasp-cache").glob("mug.*"):
+        (tmp_path / ".grasp-cache" / cached.name).write_bytes(cached.read_bytes())
+    result = CliRunner().invoke(
+        app, ["init", str(scenario), "--hand", str(urdf), "--object", str(mug)]
+    )
+    assert result.exit_code == 0, result.output
+    text = re.sub(
+        r"near_uniform: \{count: \d+\}", "near_uniform: {count: 40}", scenario.read_text()
+    )
+    scenario.write_text(text)
+    out = tmp_path / "out"
+    planned = CliRunner().invoke(app, ["plan", str(scenario), "-o", str(out), "-q"])
+    assert planned.exit_code in (0, 1), planned.output
+    document = json.loads((out / "plan.json").read_text())
+    assert document["search"]["feasible_grasps"] >= 1
+    tips = {f["name"]: f["tip_link"] for f in yaml.safe_load(text)["hand"]["fingers"]}
+    root = yaml.safe_load(text)["hand"]["urdf"]["root"]
+    hand = analyse(urdf)
+    outside = OutsideHand(urdf)
+    try:
+        for g in document["grasps"][:20]:
+            outside.set_joints(g["joint_positions"])
+            T_O_root = pose_from_plan(g)
+            for contact in g["contacts"]:
+                geoms = outside.geometry_in_object(tips[contact["body"]], root, T_O_root)
+                point = np.array([contact["point"]])
+                gap = min(abs(float(geom.distance(point)[0])) for geom in geoms)
+                assert gap <= 1e-6 * hand.size, (g["id"], contact["body"], gap)
+    finally:
+        outside.close()

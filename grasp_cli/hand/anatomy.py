@@ -185,11 +185,7 @@ def _root(src: Any, root: str | None) -> str:
     if not tips:
         return str(bases[0])
     chains = [[bases[0]] + [j.child for j in src.chain(bases[0], t)] for t in tips]
-    lowest = bases[0]
-    for depth in range(1, min(len(c) for c in chains)):
-        if len({c[depth] for c in chains}) != 1:
-            break
-        lowest = chains[0][depth]
+    lowest = _lowest_common(src, str(bases[0]), tips)
     groups: dict[str, list[str]] = {}
     for chain, tip in zip(chains, tips, strict=True):
         below = chain[chain.index(lowest) + 1] if chain[-1] != lowest else tip
@@ -206,6 +202,7 @@ def _root(src: Any, root: str | None) -> str:
 
 
 def _lowest_common(src: Any, top: str, tips: list[str]) -> str:
+    """The lowest link below ``top`` above every one of ``tips``."""
     chains = [[top] + [j.child for j in src.chain(top, t)] for t in tips]
     out = top
     for depth in range(1, min(len(c) for c in chains)):
@@ -259,7 +256,6 @@ class _Anatomist:
             for j in joints:
                 counts[j.name] = counts.get(j.name, 0) + 1
         self.shared = {name for name, n in counts.items() if n > 1}
-        self.follows: dict[int, Any] = {}  # finger -> its closing joint that mimics another's
         hand_joints = [j for j in src.robot.joints if j.child in set(src.below(root))]
         self.q = {j.name: _rest(j) for j in hand_joints if _moves(j)}
         self.tip_points = [self._points(t).mean(axis=0) for t in tips]
@@ -362,7 +358,6 @@ class _Anatomist:
                       and j.mimic.joint not in {k.name for k in own}]  # fmt: skip
             if across:
                 roles[across[-1].name] = "closes"
-                self.follows[index] = across[-1]
         if "closes" not in roles.values():
             raise InputError(
                 f"{self.src.path}: the finger ending at link {self.tips[index]!r} has no joint "
