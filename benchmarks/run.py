@@ -571,19 +571,19 @@ def _sphere_mesh(faces: int, folder: Path) -> Path:
 
 
 def _can_mesh(folder: Path) -> Path:
-    """A closed food can, 70 mm across and 100 mm tall, of 15,616 triangles (a cylinder of 61
-    sections subdivided three times), with two rolled grooves 3 mm deep near its ends, so that it
-    is not convex: what a scanned can holds."""
+    """A closed food can, 100 mm across and 140 mm tall (the size of YCB's master chef can), of
+    15,616 triangles (a cylinder of 61 sections subdivided three times), with two rolled grooves
+    6 mm deep near its ends, so that it is not convex: what a scanned can holds."""
     import trimesh
 
-    mesh = trimesh.creation.cylinder(radius=0.035, height=0.1, sections=61)
+    mesh = trimesh.creation.cylinder(radius=0.05, height=0.14, sections=61)
     for _ in range(3):
         mesh = mesh.subdivide()
     v = np.array(mesh.vertices)
     radial = np.linalg.norm(v[:, :2], axis=1)
-    side = radial > 0.035 * 0.999
-    groove = np.exp(-(((np.abs(v[:, 2]) - 0.04) / 0.003) ** 2))
-    v[side, :2] *= (1.0 - (0.003 / 0.035) * groove[side])[:, None]
+    side = radial > 0.05 * 0.999
+    groove = np.exp(-(((np.abs(v[:, 2]) - 0.06) / 0.004) ** 2))
+    v[side, :2] *= (1.0 - (0.006 / 0.05) * groove[side])[:, None]
     can = trimesh.Trimesh(v, mesh.faces, process=False)
     path = folder / f"can-{len(can.faces)}.stl"
     can.export(path)
@@ -592,10 +592,10 @@ def _can_mesh(folder: Path) -> Path:
 
 def bench_many_fingers() -> None:
     """The four-fingered Allegro hand (16 joints, 701-vertex mesh fingertips, 20 box links) on
-    the can of `_can_mesh`, decomposed: 2,400 placements (`grasp init`'s scenario, 100
-    directions), 64 joint samples, two workers. The search against the same search that settles
-    every finger's roots on the mesh everywhere (how it ran before settling followed the
-    fingers): the same grasps, bit for bit."""
+    the can of `_can_mesh` (`convex: decompose`; CoACD keeps it in one piece): 2,400 placements
+    (`grasp init`'s scenario, 100 directions), 64 joint samples, two workers. The search against
+    the same search settling every finger's roots on the mesh everywhere (how it ran before
+    settling followed the fingers): the same grasps, bit for bit."""
     import re
 
     from grasp_cli.feasible import CHUNK, _Roots, finger_roots, search

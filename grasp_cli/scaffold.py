@@ -250,6 +250,16 @@ def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -
     lines = [
         f"    - name: {_yaml_str(finger.name)}{'   #' + role if role else ''}",
         f"      tip_link: {_yaml_str(finger.tip_link)}   # the distal link with collision geometry",
+        *(
+            [
+                f"      # GUESS: its {finger.tip_elements} collision elements touch as their "
+                "convex hull, which bridges the gaps",
+                "      # between them: give `tip:` (one shape in the link's frame) if the hull is "
+                "not the fingertip",
+            ]
+            if finger.tip_elements > 1
+            else []
+        ),
         "      joints:",
     ]
     for joint in finger.joints:

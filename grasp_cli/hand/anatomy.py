@@ -121,6 +121,7 @@ class FingerAnatomy:
     opposes: bool
     reach: float  # how far in front of the palm face the tip gets while closing
     tip_size: float  # the diagonal of the tip's collision geometry's bounding box
+    tip_elements: int = 1  # collision elements of the tip link (several: the tip is their hull)
 
     @property
     def closing(self) -> tuple[JointRole, ...]:
@@ -649,6 +650,7 @@ class _Anatomist:
             fingers.append(FingerAnatomy(
                 name=tip, tip_link=tip, joints=joints, beta_hi=his[i], opposes=i == thumb,
                 tip_size=float(np.linalg.norm(np.ptp(points, axis=0))),
+                tip_elements=len(self.src.links[tip].collisions),
                 reach=float(np.max((path - origin) @ normal) - offset),
             ))  # fmt: skip
         shared = tuple(
