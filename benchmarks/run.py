@@ -592,7 +592,7 @@ def _can_mesh(folder: Path) -> Path:
 
 def bench_many_fingers() -> None:
     """The four-fingered Allegro hand (16 joints, 701-vertex mesh fingertips, 20 box links) on
-    the can of `_can_mesh` (`convex: decompose`; CoACD keeps it in one piece): 2,400 placements
+    the can of `_can_mesh` (decomposed with CoACD's threshold 0.02: 7 pieces): 2,400 placements
     (`grasp init`'s scenario, 100 directions), 64 joint samples, two workers. The search against
     the same search settling every finger's roots on the mesh everywhere (how it ran before
     settling followed the fingers): the same grasps, bit for bit."""
@@ -612,6 +612,8 @@ def bench_many_fingers() -> None:
     text = re.sub(
         r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", scenario.read_text()
     )
+    # CoACD's default threshold keeps a can whole; a finer one splits it (7 pieces), as a scan is
+    text = text.replace("{max_hulls: 16}", "{max_hulls: 16, threshold: 0.02}")
     scenario.write_text(text)
     problem = build_problem(load_scenario(scenario))
     assert sum(len(f) for f in problem.families) == 2400

@@ -308,3 +308,25 @@ def test_plan_json_reports_the_surface_error(tmp_path: Path) -> None:
     assert mug["fidelity"] == pytest.approx(0.005 * diagonal, rel=1e-12)
     warned = mug["surface_error"]["inside"] > mug["fidelity"]
     assert ("beyond the" in " ".join(result.output.split())) == warned
+
+
+def test_a_flat_decomposition_piece_is_dropped_and_its_triangles_go_to_the_others() -> None:
+    """CoACD can cut off a flat piece (all its points in one plane, no hull); it holds no
+    volume, so it is dropped and the remaining pieces grow to hold every triangle, checked by
+    the exact point-to-hull test on every triangle's corners. Only flat pieces: a clear error."""
+    from grasp_cli.errors import InputError
+    from grasp_cli.geometry.mesh import contain_mesh
+    from grasp_cli.geometry.parts import qhull
+
+    box = trimesh.creation.box((2.0, 1.0, 1.0))
+    vertices, faces = np.asarray(box.vertices), np.asarray(box.faces)
+    left = np.array([[x, y, z] for x in (-1.0, 0.0) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    left = left * 0.9  # a piece inside the box's left half
+    flat = np.array([[0.0, -0.5, -0.5], [0.0, 0.5, -0.5], [0.0, 0.5, 0.5], [0.0, -0.5, 0.5]])
+    pieces, hulls = contain_mesh([left, flat], [None, None], vertices, faces)
+    assert len(pieces) == 1 and hulls == [None]
+    equations = qhull(pieces[0]).equations
+    corners = vertices[faces].reshape(-1, 3)
+    assert np.max(corners @ equations[:, :3].T + equations[:, 3]) <= 1e-12
+    with pytest.raises(InputError, match="every piece of the decomposition is flat"):
+        contain_mesh([flat], [None], vertices, faces)

@@ -290,12 +290,27 @@ def contain_mesh(
     """The pieces grown so that their union holds every triangle of the mesh: each triangle
     goes to the piece its centroid is deepest in (or nearest, by the farthest facet plane), and
     a triangle not inside that piece adds its corners to it (a convex piece holding a triangle's
-    corners holds the triangle). A decomposition's pieces are hulls of a remeshed, simplified
-    mesh and cut into the true one; grown, a link that clears them clears the mesh.
+    corners holds the triangle). A flat piece (CoACD may cut one off) is dropped: it holds no
+    volume, and its triangles go to the other pieces. A decomposition's pieces are hulls of a
+    remeshed, simplified mesh and cut into the true one; grown, a link that clears them clears
+    the mesh.
 
     pieces : vertices (k_i, 3) of each piece; hulls : their Qhull hulls (None where unknown)
     vertices (V, 3), faces (F, 3) -> the grown pieces and their hulls (None where they grew)"""
-    known = [h if h is not None else qhull(p) for p, h in zip(pieces, hulls, strict=True)]
+    kept, known = [], []
+    for k, (piece, hull) in enumerate(zip(pieces, hulls, strict=True)):
+        try:
+            known.append(hull if hull is not None else qhull(piece))
+        except InputError:  # a flat piece holds nothing: its triangles go to the others
+            log.debug("decomposition piece %d is flat (%d vertices): dropped", k, len(piece))
+            continue
+        kept.append(k)
+    if not kept:
+        raise InputError(
+            "every piece of the decomposition is flat, so the mesh encloses no volume: give the "
+            "mesh of a solid, or use convex: hull"
+        )
+    pieces, hulls = [pieces[k] for k in kept], [hulls[k] for k in kept]
     triangles = vertices[faces]
     centroids = triangles.mean(axis=1)
     depth = np.stack([_plane_value(centroids, h.equations) for h in known])  # (k, F)
