@@ -128,13 +128,13 @@ def read_object(path: Path) -> ObjectGuess:
     extent = np.ptp(vertices, axis=0)
     diagonal = float(np.linalg.norm(extent))
     scale, unit = _units(diagonal)
-    try:
-        hull = mesh.convex_hull
-        with warnings.catch_warnings(), np.errstate(all="ignore"):  # a flat hull: volume 0
-            warnings.simplefilter("ignore", RuntimeWarning)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):  # a flat hull: volume 0
+        warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            hull = mesh.convex_hull
             hull_volume = float(hull.volume)
-    except Exception:  # Qhull fails on flat or degenerate point sets
-        hull_volume = 0.0
+        except Exception:  # Qhull fails on flat or degenerate point sets
+            hull_volume = 0.0
     if not hull_volume > 1e-9 * diagonal**3:
         raise InputError(
             f"{path}: not a solid: its vertices lie in a plane or on a line (its hull has no "
