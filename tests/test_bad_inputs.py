@@ -14,6 +14,8 @@ HERE = Path(__file__).resolve().parent
 CORPUS = HERE / "bad_inputs"
 EXPECTED = yaml.safe_load((CORPUS / "expected.yaml").read_text())
 BULB = HERE.parent / "scenarios" / "bulb.yaml"
+ALLEGRO = HERE.parent / "scenarios" / "hands" / "allegro" / "allegro_hand_right.urdf"
+MUG = HERE.parent / "scenarios" / "meshes" / "mug.stl"
 runner = CliRunner()
 
 
@@ -40,6 +42,12 @@ def test_bad_input_gives_a_clear_error(
         args = ["verify", str(plan), "-s", str(path), "-o", str(out)]
     elif command == "batch":  # a bad batch file, or a bad template
         args = ["batch", str(path), "-o", str(out)]
+    elif command == "hand":  # a bad URDF hand, shown
+        args = ["hand", str(path), *case.get("args", [])]
+    elif command == "init-hand":  # a bad URDF hand, a scenario written for it on the mug
+        args = ["init", str(out / "s.yaml"), "--hand", str(path), "--object", str(MUG)]
+    elif command == "init-object":  # a bad mesh, a scenario written for it with the Allegro
+        args = ["init", str(out / "s.yaml"), "--hand", str(ALLEGRO), "--object", str(path)]
     else:
         args = ["score", str(path), "-s", str(BULB), "-o", str(out)]
     result = runner.invoke(app, args)

@@ -87,3 +87,20 @@ def test_a_long_verify_stops_when_asked(
     assert process.returncode == 130, stderr[-2000:]
     assert "Traceback" not in stderr
     assert not out.exists()
+
+
+def test_init_stops_while_it_decomposes_and_writes_nothing(tmp_path: Path) -> None:
+    """`grasp init` decomposes the mesh (a minute for the mug, uncached): Ctrl-C stops it, and
+    neither the scenario, its draft nor a cache file is left."""
+    mesh = tmp_path / "mug.stl"
+    mesh.write_bytes((ROOT / "scenarios" / "meshes" / "mug.stl").read_bytes())
+    hand = ROOT / "scenarios" / "hands" / "allegro" / "allegro_hand_right.urdf"
+    process = start("init", str(tmp_path / "mug.yaml"), "--hand", str(hand), "--object", str(mesh))
+    time.sleep(8.0)
+    assert process.poll() is None, "init finished before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr[-2000:]
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    left = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
+    assert left == ["mug.stl"], left

@@ -1,6 +1,8 @@
 # Each bad input and the message it must give (exit code 2, no traceback, no output).
 # command: plan (default); score or verify (the file is a grasps file, against scenarios/bulb.yaml);
-# verify-scenario (the bulb's plan verified against the file).
+# verify-scenario (the bulb's plan verified against the file); hand (grasp hand on the URDF, with
+# args); init-hand / init-object (grasp init with the file as the hand, on the shipped mug, or as
+# the object, with the shipped Allegro hand).
 approach_zero.yaml:
   message: approach must not be the zero vector
 axis_empty.yaml:
@@ -265,3 +267,19 @@ mesh_fidelity_infinite.yaml:
   message: 'object.fidelity: evaluates to inf, not a finite number'
 urdf_frame_nan.yaml:
   message: 'hand.frame.rpy[1]: expected a finite number, found nan'
+hand_no_finger.urdf:
+  command: hand
+  message: 'no finger found below link ''palm'''
+hand_two_hands.urdf:
+  command: hand
+  message: 'carries 2 groups of fingers, as a robot with several hands does; name one hand''s palm link with --root (candidates: ''left_arm_hand_link'', ''right_arm_hand_link'')'
+hand_root_not_a_link.urdf:
+  command: hand
+  args: [--root, palmm]
+  message: '--root ''palmm'' is not a link of the URDF; did you mean ''palm'''
+init_hand_no_finger.urdf:
+  command: init-hand
+  message: 'no finger found below link ''palm'''
+init_flat_object.obj:
+  command: init-object
+  message: 'not a solid: its vertices lie in a plane or on a line'
