@@ -503,15 +503,17 @@ def show_command(
     typer.echo("wrote " + "  ".join(str(p) for p in paths))
 
 
+#: the hand's palm link in a URDF, for grasp hand and grasp init
+RootOption = Annotated[
+    str | None,
+    typer.Option("--root", help="The hand's palm link (default: the link above every fingertip)."),
+]
+
+
 @app.command("hand")
 def hand_command(
     urdf: Annotated[Path, typer.Argument(help="The hand's URDF file.", show_default=False)],
-    root: Annotated[
-        str | None,
-        typer.Option(
-            "--root", help="The hand's palm link (default: the link above every fingertip)."
-        ),
-    ] = None,
+    root: RootOption = None,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
 ) -> None:
     """Print what the tool finds in a URDF hand: its links, each finger and what its joints do.
@@ -546,12 +548,7 @@ def init_command(
             "--object", help="The object's mesh file (STL, OBJ, PLY, GLB).", show_default=False
         ),
     ],
-    root: Annotated[
-        str | None,
-        typer.Option(
-            "--root", help="The hand's palm link (default: the link above every fingertip)."
-        ),
-    ] = None,
+    root: RootOption = None,
     force: Annotated[bool, typer.Option("--force", help="Replace the file if it exists.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
 ) -> None:

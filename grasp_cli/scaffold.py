@@ -215,11 +215,7 @@ def _object_lines(obj: ObjectGuess, here: Path) -> list[str]:
 
 
 def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
-    from scipy.spatial.transform import Rotation
-
-    with warnings.catch_warnings():  # a frame turned by ±π/2 in pitch: any split of roll/yaw
-        warnings.simplefilter("ignore", UserWarning)
-        rpy = Rotation.from_matrix(hand.T_root_H[:3, :3]).as_euler("xyz")
+    rpy = hand.rpy
     position = hand.T_root_H[:3, 3]
     thumb = next((f for f in hand.fingers if f.opposes), None)
     lines = [

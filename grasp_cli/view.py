@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Self
 
@@ -441,8 +440,6 @@ def batch_summary(
 
 def hand_summary(hand: HandAnatomy) -> list[Table | str]:
     """What ``grasp hand`` found in a URDF hand: its tree, fingers and joints, palm and frame."""
-    from scipy.spatial.transform import Rotation
-
     tree = Table(title=f"{hand.path.name}: the hand below {hand.root}", show_lines=False)
     for col in ("link", "joint", "type"):
         tree.add_column(col)
@@ -470,9 +467,7 @@ def hand_summary(hand: HandAnatomy) -> list[Table | str]:
                 f"{j.value:.4g}",
             )
         joints.add_row("", "β", "", f"[0, {f.beta_hi:.4g}]", f"reach {f.reach:.4g}", "", "")
-    with warnings.catch_warnings():  # pitch ±π/2: any split of roll and yaw will do
-        warnings.simplefilter("ignore", UserWarning)
-        rpy = Rotation.from_matrix(hand.T_root_H[:3, :3]).as_euler("xyz")
+    rpy = hand.rpy
     x, y, z = hand.T_root_H[:3, 3]
     nx, ny, nz = hand.normal
     lines = [

@@ -143,6 +143,18 @@ class HandAnatomy:
     size: float  # the diameter of the hand's collision geometry at rest
 
     @property
+    def rpy(self) -> FloatArray:
+        """The hand frame's URDF roll, pitch, yaw in the root link (scipy's, about fixed x, y,
+        z; a frame pitched by ±π/2 takes any split of roll and yaw, as here yaw 0). (3,)"""
+        import warnings
+
+        from scipy.spatial.transform import Rotation
+
+        with warnings.catch_warnings():  # scipy warns of that split
+            warnings.simplefilter("ignore", UserWarning)
+            return np.asarray(Rotation.from_matrix(self.T_root_H[:3, :3]).as_euler("xyz"))
+
+    @property
     def normal(self) -> FloatArray:
         """The palm normal in the root link's frame. (3,)"""
         return np.asarray(self.T_root_H[:3, 2])
@@ -259,6 +271,7 @@ class _Anatomist:
         self.shared = {name for name, n in counts.items() if n > 1}
         hand_joints = [j for j in src.robot.joints if j.child in set(src.below(root))]
         self.q = {j.name: _rest(j) for j in hand_joints if _moves(j)}
+        self._sampled: dict[str, FloatArray] = {}
         self.tip_points = [self._points(t).mean(axis=0) for t in tips]
         palm = [
             link
@@ -273,10 +286,13 @@ class _Anatomist:
     # -- geometry at given joint values -----------------------------------------------------
 
     def _points(self, link: str) -> FloatArray:
-        """Sample points of a link's collision geometry in its own frame. (k, 3)"""
-        dirs = fibonacci_directions(SHAPE_DIRECTIONS)
-        shapes = _link_shapes(self.src, link, link)
-        return np.vstack([s.support_point(dirs) for s in shapes])
+        """Sample points of a link's collision geometry in its own frame, once per link (its
+        meshes are read from their files). (k, 3)"""
+        if link not in self._sampled:
+            dirs = fibonacci_directions(SHAPE_DIRECTIONS)
+            shapes = _link_shapes(self.src, link, link)
+            self._sampled[link] = np.vstack([s.support_point(dirs) for s in shapes])
+        return self._sampled[link]
 
     def _chain(
         self, index: int, gains: dict[str, float], values: dict[str, float]
