@@ -145,6 +145,7 @@ def sunk_depth(mesh: Any, plan: dict[str, Any], urdf: Path, root: str) -> float:
 
     spec = mujoco.MjSpec.from_file(str(urdf))
     spec.compiler.boundmass, spec.compiler.boundinertia = 1e-6, 1e-12
+    spec.compiler.balanceinertia = True  # some public URDFs break the triangle inequality
     spec.compiler.fusestatic = False  # keep the root link a body of its own
     model = spec.compile()
     data = mujoco.MjData(model)
@@ -173,6 +174,8 @@ def sunk_depth(mesh: Any, plan: dict[str, Any], urdf: Path, root: str) -> float:
                 continue
             world = local @ data.geom_xmat[k].reshape(3, 3).T + data.geom_xpos[k]
             points.append(world @ T_O_W[:3, :3].T + T_O_W[:3, 3])
+        if not points:  # a hand whose links are all meshes
+            continue
         cloud = np.vstack(points)
         inside = mesh.contains(cloud)
         if inside.any():
