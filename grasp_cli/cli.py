@@ -99,6 +99,17 @@ def plan_command(
         bool,
         typer.Option("--plot", help="Also draw each task's optimum (optimal-TASK.png)."),
     ] = False,
+    robust: Annotated[
+        bool,
+        typer.Option(
+            "--robust",
+            help="Also score every grasp at perturbed hand poses (fingers closed again at "
+            "each) and report its robust quality, the worst Q over them, and each task's "
+            "robust optimum. The scenario's robustness section sets the perturbations (and "
+            "asks for this by itself); without it: 2 % of the object's size, 0.05 rad, 24 "
+            "samples.",
+        ),
+    ] = False,
     verify: Annotated[
         bool,
         typer.Option(
@@ -143,7 +154,7 @@ def plan_command(
     started = time.perf_counter()
     with _guard(debug):
         scn = load_scenario(scenario)
-        problem = build_problem(scn, coupling_tolerance)
+        problem = build_problem(scn, coupling_tolerance, robust=robust)
         budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
             result = plan(

@@ -60,6 +60,7 @@ class Grasp:
     tangents: FloatArray  # (c, 3) each contact's first tangent o (unit, normal to the normal)
     hand_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) T_O_root
     joint_positions: dict[str, float] = field(default_factory=dict)  # every named joint
+    index: int = -1  # the placement's index in its family
 
 
 @dataclass
@@ -94,7 +95,7 @@ class SearchStats:
 class _Roots:
     """Roots of one finger over a chunk of placements."""
 
-    placement: FloatArray  # (k,) int, index within the chunk
+    placement: IntArray  # (k,) index within the chunk
     beta: FloatArray  # (k,)
     contact: FloatArray  # (k, 3) contact point
     normal: FloatArray  # (k, 3) outward normal of the object
@@ -201,10 +202,9 @@ def _ball_roots(
         rho[p_idx, g_idx + 1],
     )
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
-    rho_root, centre, normal, part = _tip_distance(
+    contact, normal, part = model_contacts(
         obj, finger, rotation[placement], position[placement], beta
     )
-    contact = centre - radius * normal
     return _facing(finger, rotation, position, placement, beta, contact, normal, part)
 
 
@@ -311,18 +311,45 @@ def _facing(
     normal: FloatArray,
     part: IntArray,
 ) -> tuple[_Roots, int]:
-    """Keep the roots whose tip faces the object: approach · outward normal < 0, or without an
-    approach direction, closing further (β growing) moves the tip's contact point into the
-    object."""
-    rot = rotation[placement]
-    _, approach_h = finger.tip(beta)
-    if approach_h is None:
-        local = np.einsum("nji,nj->ni", rot, contact - position[placement])
-        approach_h = finger.closing_velocity(beta, local)
-    approach = np.einsum("nij,nj->ni", rot, approach_h)
-    facing = np.sum(approach * normal, axis=1) < -tol.facing * np.linalg.norm(approach, axis=1)
+    """Keep the roots whose tip faces the object (:func:`facing_mask`)."""
+    facing = facing_mask(finger, rotation[placement], position[placement], beta, contact, normal)
     roots = _Roots(placement[facing], beta[facing], contact[facing], normal[facing], part[facing])
     return roots, int(np.count_nonzero(~facing))
+
+
+def model_contacts(
+    obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, beta: FloatArray
+) -> tuple[FloatArray, FloatArray, IntArray]:
+    """Where a finger at (pose, β) pairs touches the planning model: the object's contact point,
+    the outward normal and the part. rotation (n, 3, 3), position (n, 3), beta (n,)
+    -> (n, 3), (n, 3), (n,)"""
+    if finger.ball_radius is not None:
+        _, centre, normal, part = _tip_distance(obj, finger, rotation, position, beta)
+        return centre - finger.ball_radius * normal, normal, part
+    _, normal, contact, part = _set_tip_distance(obj, finger, rotation, position, beta)
+    return contact, normal, part
+
+
+def facing_mask(
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    contact: FloatArray,
+    normal: FloatArray,
+) -> BoolArray:
+    """Whether each tip faces the object at its contact: approach · outward normal < 0, or
+    without an approach direction, closing further (β growing) moves the tip's contact point
+    into the object. rotation (n, 3, 3), position (n, 3) hand poses; beta (n,); contact,
+    normal (n, 3) -> (n,)"""
+    _, approach_h = finger.tip(beta)
+    if approach_h is None:
+        local = np.einsum("nji,nj->ni", rotation, contact - position)
+        approach_h = finger.closing_velocity(beta, local)
+    approach = np.einsum("nij,nj->ni", rotation, approach_h)
+    return np.asarray(
+        np.sum(approach * normal, axis=1) < -tol.facing * np.linalg.norm(approach, axis=1)
+    )
 
 
 def tip_reach(
@@ -387,7 +414,7 @@ def _set_tip_roots(
     inside = ~np.isfinite(rho_at(refined, np.arange(len(p_idx))))
     refined[inside] = np.where(outside_hi, hi, lo)[inside]
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
-    _, normal, contact, part = _set_tip_distance(
+    contact, normal, part = model_contacts(
         obj, finger, rotation[placement], position[placement], beta
     )
     return _facing(finger, rotation, position, placement, beta, contact, normal, part)
@@ -559,4 +586,5 @@ def _make_grasp(
         tangents=tangents,
         hand_pose=hand.root_in_object(T_O_H),
         joint_positions=hand.joint_positions(beta),
+        index=index,
     )

@@ -13,6 +13,7 @@ from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.problem import Problem
 from grasp_cli.quality import Program, SolverCounts, TaskQuality, programs_for, task_qualities
+from grasp_cli.robustness import RobustSelection, robust_all, robust_pruned
 
 log = logging.getLogger(__name__)
 
@@ -46,6 +47,8 @@ class Plan:
     counts: SolverCounts = field(default_factory=SolverCounts)
     metrics: list[dict[str, float]] = field(default_factory=list)  # per grasp, when asked for
     torque_length: float | None = None  # the metrics' torque scale
+    #: per task, robust qualities and the robust optimum (when the problem asks for them)
+    robust: dict[str, RobustSelection] | None = None
 
     @property
     def has_optimum(self) -> bool:
@@ -204,6 +207,18 @@ def plan(
     else:
         selections, counts = score_all(problem, grasps, workers, progress)
     timings["quality"] = time.perf_counter() - t1
+    robust = None
+    if problem.robustness is not None:
+        t3 = time.perf_counter()
+        progress.start("robustness", len(grasps))
+        if asked is None:
+            rhs = sum(len(t.wrenches) for t in problem.tasks) * (problem.robustness.samples + 1)
+            workers = available_cores() if len(grasps) * rhs >= PARALLEL_THRESHOLD else 1
+        if best_only:
+            robust = robust_pruned(problem, grasps, selections, workers, progress.advance)
+        else:
+            robust = robust_all(problem, grasps, workers, progress.advance)
+        timings["robustness"] = time.perf_counter() - t3
     per_grasp: list[dict[str, float]] = []
     if metrics:
         from grasp_cli import metrics as classic
@@ -230,4 +245,5 @@ def plan(
         counts=counts,
         metrics=per_grasp,
         torque_length=torque_length if metrics else None,
+        robust=robust,
     )

@@ -27,6 +27,7 @@ from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive
+from grasp_cli.perturbations import DEFAULT_TRANSLATION, Perturbations
 from grasp_cli.placement import (
     Placements,
     near_uniform_directions,
@@ -49,6 +50,7 @@ from grasp_cli.scenario import (
     MeshPart,
     MotionTask,
     NormalPlacement,
+    RobustnessModel,
     Scenario,
     Shape,
     SpherePlacement,
@@ -87,6 +89,7 @@ class Problem:
     #: mesh part -> its own triangles, the surface its convex parts stand for
     surfaces: dict[str, TrueSurface] = field(default_factory=dict)
     owners: tuple[str, ...] = ()  # convex part -> the scenario part it is of
+    robustness: Perturbations | None = None  # robust qualities asked for
 
     @property
     def truth(self) -> TrueObject | None:
@@ -457,8 +460,12 @@ def build_object(
     return UnionObject(tuple(parts)), groups, meshes, surfaces
 
 
-def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Problem:
-    """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's."""
+def build_problem(
+    scn: Scenario, coupling_tolerance: float | None = None, robust: bool = False
+) -> Problem:
+    """Turn a scenario into arrays. ``coupling_tolerance`` overrides the scenario's; ``robust``
+    asks for robust qualities (with the scenario's ``robustness`` or its defaults), as the
+    section's presence does."""
     obj, groups, meshes, surfaces = build_object(scn)
     return Problem(
         name=scn.name,
@@ -472,7 +479,17 @@ def build_problem(scn: Scenario, coupling_tolerance: float | None = None) -> Pro
         meshes=meshes,
         surfaces=surfaces,
         owners=_owners(groups, len(obj.parts)),
+        robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
     )
+
+
+def _robustness(scn: Scenario, obj: UnionObject) -> Perturbations:
+    """The perturbations of the scenario's ``robustness`` section (or its defaults)."""
+    model = scn.robustness or RobustnessModel()
+    translation = model.translation
+    if translation is None:
+        translation = DEFAULT_TRANSLATION * 2.0 * obj.bounding_radius
+    return Perturbations(float(translation), float(model.rotation), model.samples, model.seed)
 
 
 def _owners(groups: dict[str, list[int]], count: int) -> tuple[str, ...]:

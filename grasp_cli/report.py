@@ -23,6 +23,7 @@ from grasp_cli.feasible import Grasp
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planner import Plan
 from grasp_cli.problem import TaskSamples
+from grasp_cli.robustness import RobustSelection
 from grasp_cli.scoring import Scored
 
 FORMAT = "grasp-plan/1"
@@ -82,6 +83,8 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             entry["notes"] = notes
         if plan.metrics:
             entry["metrics"] = {k: number(v) for k, v in plan.metrics[index].items()}
+        if plan.robust is not None:
+            entry |= _robust_entry(plan.robust, index)
         grasps.append(entry)
     tasks = {}
     for samples in problem.tasks:
@@ -96,6 +99,14 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             "balanced": sum(1 for q in sel.qualities.values() if q.balanced),
             "pruned": len(sel.lower_bounds),
         }
+        if plan.robust is not None:
+            rob = plan.robust[samples.name]
+            tasks[samples.name] |= {
+                "robust_optimal": None if rob.optimal is None else plan.grasps[rob.optimal].id,
+                "robust_quality": None if rob.quality is None else number(rob.quality),
+                "robust_balanced": sum(1 for q in rob.qualities.values() if q.balanced),
+                "robust_pruned": len(rob.lower_bounds),
+            }
     s = plan.stats
     settings: dict[str, Any] = {
         "coupling_tolerance": number(problem.hand.coupling.tolerance),
@@ -105,6 +116,11 @@ def plan_document(plan: Plan) -> dict[str, Any]:
     }
     if plan.torque_length is not None:
         settings["metrics"] = metrics_settings(plan.torque_length)
+    if problem.robustness is not None:
+        settings["robustness"] = {
+            k: number(v) if isinstance(v, float) else v
+            for k, v in problem.robustness.entry().items()
+        }
     if problem.meshes:  # what each mesh part became: its size, pieces, the hull reduction's error
         settings["meshes"] = {
             name: {k: number(v) if isinstance(v, float) else v for k, v in report.entry().items()}
@@ -132,6 +148,29 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         "tasks": tasks,
         "grasps": grasps,
     }
+
+
+def _robust_entry(robust: dict[str, RobustSelection], index: int) -> dict[str, Any]:
+    """A grasp's robust qualities per task (null where pruned, with the lower bound instead;
+    −1 where some perturbation fails, with the reason)."""
+    quality: dict[str, float | None] = {}
+    bounds: dict[str, float] = {}
+    notes: dict[str, str] = {}
+    for task, sel in robust.items():
+        result = sel.qualities.get(index)
+        if result is None:
+            quality[task] = None
+            bounds[task] = number(sel.lower_bounds[index])
+            continue
+        quality[task] = None if np.isnan(result.quality) else number(result.quality)
+        if result.reason:
+            notes[task] = result.reason
+    entry: dict[str, Any] = {"robust_quality": quality}
+    if bounds:
+        entry["robust_lower_bound"] = bounds
+    if notes:
+        entry["robust_notes"] = notes
+    return entry
 
 
 def metrics_settings(length: float) -> dict[str, Any]:
@@ -189,6 +228,12 @@ def grasps_table(document: dict[str, Any]) -> str:
     ]
     if pruned:
         header += [f"lower_bound_{t}" for t in tasks]
+    robust = bool(grasps) and "robust_quality" in grasps[0]
+    robust_pruned = any("robust_lower_bound" in g for g in grasps)
+    if robust:
+        header += [f"robust_quality_{t}" for t in tasks]
+    if robust_pruned:
+        header += [f"robust_lower_bound_{t}" for t in tasks]
     metrics = _metric_names(grasps)
     header += [f"metric_{m}" for m in metrics]
     buffer = io.StringIO()
@@ -203,6 +248,10 @@ def grasps_table(document: dict[str, Any]) -> str:
         row += [_cell(g["quality"][t]) for t in tasks]
         if pruned:
             row += [_cell(g.get("lower_bound", {}).get(t)) for t in tasks]
+        if robust:
+            row += [_cell(g["robust_quality"][t]) for t in tasks]
+        if robust_pruned:
+            row += [_cell(g.get("robust_lower_bound", {}).get(t)) for t in tasks]
         row += [_cell(g["metrics"][m]) for m in metrics]
         writer.writerow(row)
     return buffer.getvalue()

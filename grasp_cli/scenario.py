@@ -887,6 +887,20 @@ class SimulationModel(_Model):
         return self
 
 
+class RobustnessModel(_Model):
+    """How ``robust_quality`` perturbs the hand's pose (``grasp plan --robust``): every sample
+    shifts the hand frame by exactly ``translation`` along a random direction and turns it by
+    exactly ``rotation`` about a random axis through its origin."""
+
+    translation: NonNegative | None = Field(
+        None,
+        description="length units; default: 2 % of the diagonal of the object's bounding box",
+    )
+    rotation: NonNegative = Field(0.05, description="rad")
+    samples: int = Field(24, ge=1, le=10_000, description="perturbed poses per grasp")
+    seed: int = Field(0, ge=0, description="seed of the generator that draws the perturbations")
+
+
 class Scenario(_Model):
     """A grasp planning scenario: object, hand, friction, palm placements and tasks."""
 
@@ -903,6 +917,9 @@ class Scenario(_Model):
     tasks: list[Task] = Field(min_length=1)
     search: SearchModel = SearchModel()
     simulation: SimulationModel = SimulationModel()
+    robustness: RobustnessModel | None = Field(
+        None, description="perturbations of the hand's pose for robust_quality"
+    )
 
     @model_validator(mode="after")
     def _references(self) -> Scenario:

@@ -22,7 +22,7 @@ object there.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -60,12 +60,14 @@ def settle_roots(
     position: FloatArray,
     beta: FloatArray,
     part: IntArray,
+    extra: FloatArray | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
     """Roots of a finger on the model moved to the true surfaces of the parts they touch.
 
     rotation (n, 3, 3), position (n, 3) hand poses; beta (n,) the model's roots; part (n,) the
-    convex part touched -> β (n,), contact point (n, 3), outward normal (n, 3), and which roots
-    are kept (those on a part that is its own truth are unchanged; their point and normal NaN)
+    convex part touched; extra (n,) how much further than the model's error each may travel
+    -> β (n,), contact point (n, 3), outward normal (n, 3), and which roots are kept (those on
+    a part that is its own truth are unchanged; their point and normal NaN)
     """
     n = len(beta)
     out_beta = beta.copy()
@@ -78,9 +80,8 @@ def settle_roots(
         if not len(rows):
             continue
         query = _TipQuery(finger.tip_shape, surface)
-        b, p, u, ok = _settle(
-            query, finger, rotation[rows], position[rows], beta[rows], truth.reach[s]
-        )
+        reach = truth.reach[s] if extra is None else truth.reach[s] + extra[rows]
+        b, p, u, ok = march(query, finger, rotation[rows], position[rows], beta[rows], reach)
         out_beta[rows], point[rows], normal[rows], kept[rows] = b, p, u, ok
     return out_beta, point, normal, kept
 
@@ -104,6 +105,7 @@ class _TipQuery:
             self.geometry = _coal_core(tip, self.offset)
         lo, hi = tip.bounding_box()
         self.size = float(np.linalg.norm(hi - lo))
+        self.scale = max(surface.diameter, self.size)  # lengths converge relative to it
 
     def __call__(
         self, rotation: FloatArray, position: FloatArray
@@ -198,20 +200,40 @@ def _speeds(
     return velocity, np.maximum(bound, np.linalg.norm(velocity, axis=1))
 
 
-def _settle(
-    query: _TipQuery,
+class TipQuery(Protocol):
+    """A fingertip's distance to a surface, as :func:`march` needs it: called with the tip
+    link's poses in O, it gives f (n,) (apart > 0), the surface's nearest point (n, 3), the
+    outward normal there (n, 3) and the tip's nearest point (n, 3); ``size`` is the tip's,
+    ``rounding`` its spherical extension, ``scale`` the length f converges relative to."""
+
+    size: float
+    rounding: float
+    scale: float
+
+    def __call__(
+        self, rotation: FloatArray, position: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]: ...
+
+
+def march(
+    query: TipQuery,
     finger: Finger,
     rotation: FloatArray,
     position: FloatArray,
     beta0: FloatArray,
-    reach: float,
+    reach: float | FloatArray,
 ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
-    """:func:`settle_roots` for the roots on one surface."""
+    """A finger closed (or opened) from β0 until its tip touches the surface of ``query``, at n
+    hand poses, as the module's docstring says; a tip whose link moves more than ``reach`` (n,)
+    or a scalar, plus twice the tip's size, or leaves the finger's bounds, is lost.
+    rotation (n, 3, 3), position (n, 3), beta0 (n,) -> β (n,), the surface's contact point
+    (n, 3), the outward normal there (n, 3), which tips touch (n,)"""
     n = len(beta0)
-    scale = max(query.surface.diameter, query.size)
+    scale = query.scale
     thickness = 0.25 * max(query.rounding, 0.1 * query.size)  # a step's overshoot at most
     beta = beta0.copy()
     _, start = _link_poses(finger, rotation, position, beta0)
+    limit = np.broadcast_to(np.asarray(reach, dtype=np.float64), (n,)) + 2.0 * query.size
     closing = np.zeros(n)  # the sign of the β step that moves the tip into the object
     state = np.zeros(n, dtype=np.int8)  # 0 marching, 1 converged, 2 bracketed, 3 lost
     last_beta, last_f = beta.copy(), np.full(n, np.nan)
@@ -230,7 +252,7 @@ def _settle(
         converged = np.abs(f) <= tol.root_residual * max(1.0, scale)
         crossed = np.isfinite(last_f[rows]) & (np.sign(f) != np.sign(last_f[rows])) & ~converged
         gone = (
-            (np.linalg.norm(link_pos - start[rows], axis=1) > reach + 2.0 * query.size)
+            (np.linalg.norm(link_pos - start[rows], axis=1) > limit[rows])
             | (beta[rows] < finger.beta_lo - tol.root)
             | (beta[rows] > finger.beta_hi + tol.root)
         ) & ~(converged | crossed)

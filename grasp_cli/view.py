@@ -39,6 +39,7 @@ _PHASES = {
     "search": "Searching placements",
     "quality": "Scoring grasps × tasks",
     "metrics": "Classic metrics",
+    "robustness": "Perturbing hand poses",
     "verify": "Simulating grasps × tasks",
 }
 
@@ -114,6 +115,13 @@ def _value(value: float, angular: bool) -> str:
     return _angle(value) if angular else f"{value:g}"
 
 
+def _quality_cell(q: Any) -> str:
+    """A quality in the summary: pruned (not computed), — (not computable), or its value."""
+    if q is None:
+        return "pruned"
+    return "—" if math.isnan(q.quality) else f"{q.quality:.4f}"
+
+
 def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | str]:
     """Renderables for the end of ``grasp plan``."""
     s = plan.stats
@@ -165,31 +173,35 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
     table.add_column("task")
     table.add_column("grasp", justify="right")
     table.add_column("Q", justify="right")
+    robust = plan.robust
+    if robust is not None:
+        table.add_column("robust Q", justify="right")
     table.add_column("placement")
     table.add_column("β")
     names = [t.name for t in plan.problem.tasks]
     angular = [f.angular for f in plan.problem.hand.fingers]
     for name in names:
         table.add_column(f"Q for {name}", justify="right")
+    rows: list[tuple[str, str, int | None]] = []
     for task in plan.problem.tasks:
-        sel = plan.selections[task.name]
-        if sel.optimal is None:
-            table.add_row(task.name, "—", "none balances it", "", "", *[""] * len(names))
+        rows.append((task.name, task.name, plan.selections[task.name].optimal))
+        if robust is not None:
+            rows.append((f"{task.name} (robust)", task.name, robust[task.name].optimal))
+    for label, name, index in rows:
+        if index is None:
+            blank = [""] * (len(names) + (2 if robust is None else 3))
+            table.add_row(label, "—", "none balances it", *blank)
             continue
-        g = plan.grasps[sel.optimal]
+        g = plan.grasps[index]
         place = " ".join(
             f"{k}={_angle(v)}" if abs(v) <= 2 * math.pi + 1e-9 else f"{k}={v:g}"
             for k, v in g.placement.items()
         )
-        cross = []
-        for other in names:
-            q = plan.selections[other].qualities.get(sel.optimal)
-            cross.append(
-                "pruned" if q is None else ("—" if math.isnan(q.quality) else f"{q.quality:.4f}")
-            )
-        table.add_row(
-            task.name, str(g.id), f"{sel.quality:.4f}", place, _betas(list(g.beta), angular), *cross
-        )
+        cross = [_quality_cell(plan.selections[other].qualities.get(index)) for other in names]
+        own = [_quality_cell(plan.selections[name].qualities.get(index))]
+        if robust is not None:
+            own.append(_quality_cell(robust[name].qualities.get(index)))
+        table.add_row(label, str(g.id), *own, place, _betas(list(g.beta), angular), *cross)
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     tail = (
         f"σ_min: {plan.counts.solves} HiGHS solves, {plan.counts.pivots} dual simplex pivots, "

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.geometry.parts import ConvexPart, Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles
 
@@ -159,7 +159,7 @@ class Coupling:
     rhs: FloatArray  # (k,)
     tolerance: float
 
-    def satisfied(self, beta: FloatArray) -> FloatArray:
+    def satisfied(self, beta: FloatArray) -> BoolArray:
         """Which joint combinations meet every equality. beta : (n, m) -> (n,) bool"""
         if len(self.rhs) == 0:
             return np.ones(len(beta), dtype=bool)

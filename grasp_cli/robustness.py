@@ -1,0 +1,586 @@
+"""Robust quality: a grasp's worst task quality over errors in the hand's pose.
+
+Q is a promise about one exact pose, and a robot never reaches it exactly. Each grasp is tried
+again at ``samples`` perturbed poses of the hand frame H: a shift by ``translation`` along a
+random direction and a turn by ``rotation`` about a random axis through H's origin, both of
+exactly these sizes (the largest error the robot is said to make), drawn by a generator seeded
+with ``seed`` (the same input gives the same bytes). The planned pose itself is a perturbation
+of size zero and counts too, so the robust quality is never below Q.
+
+At a perturbed pose the grasp forms again as a robot's would (:func:`reclose`):
+
+- a palm that touched the object is pressed back onto it along its normal (it touches the
+  support point of its part in its new direction);
+- every finger closes, or opens, from its planned β until its tip touches the object: a tip that
+  moved less than its rounding (or not at all) marches on the surface it touched (a mesh's own
+  triangles, or the model), one that moved more first finds the model's surface, whose signed
+  distance tells inside from outside, and settles on the mesh from there, as the search does
+  (:func:`grasp_cli.settle.march`); a tip whose link travels further than four times the
+  perturbation's reach, or leaves the finger's bounds, misses;
+- the contacts must face the tips, the fingers' β meet the coupling within its tolerance and no
+  link collide, as in the search.
+
+The grasp's contacts are then those new ones, scored for every task like any grasp. The robust
+quality is the largest Q over the samples, or −1 (written as a quality is: unbalanceable) when at
+some sample a finger misses, a link collides, the coupling fails or the task cannot be balanced;
+the report names the first such sample and why.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.feasible import Grasp, facing_mask, model_contacts
+from grasp_cli.geometry.parts import ConvexPart, Sphere
+from grasp_cli.geometry.transforms import tangent_frames
+from grasp_cli.geometry.union import UnionObject, bounding_ball
+from grasp_cli.hand.chains import Finger, Hand
+from grasp_cli.hand.collision import CollisionCounts, collision_free
+from grasp_cli.optimal import Selection, best_of
+from grasp_cli.parallel import ordered_map
+from grasp_cli.perturbations import Perturbations
+from grasp_cli.problem import Problem
+from grasp_cli.quality import INFEASIBLE, programs_for, task_qualities
+from grasp_cli.settle import TrueObject, march, settle_roots
+
+#: a finger may travel this many times the largest distance its tip was moved before it misses
+REACH = 4.0
+
+
+@dataclass(frozen=True)
+class RobustQuality:
+    """A grasp's robust quality for one task: the worst Q over the samples (−1: some sample
+    fails), the sample where it is reached (0 is the planned pose), and why it fails."""
+
+    quality: float
+    sample: int
+    reason: str | None = None
+
+    @property
+    def balanced(self) -> bool:
+        return self.quality >= 0
+
+
+@dataclass(frozen=True)
+class Reclosed:
+    """Grasps formed again at perturbed poses (n rows): which formed, why not, the fingers' β
+    and the contacts (fingers, then the palm where it touched)."""
+
+    formed: BoolArray  # (n,)
+    failure: list[str | None]  # (n,) why a grasp did not form
+    beta: FloatArray  # (n, m)
+    points: FloatArray  # (n, c, 3)
+    normals: FloatArray  # (n, c, 3) inward
+    tangents: FloatArray  # (n, c, 3)
+
+
+class _ModelQuery:
+    """A fingertip's signed distance to the planning model, as :func:`march` needs it."""
+
+    def __init__(self, obj: UnionObject, tip: ConvexPart) -> None:
+        self.obj, self.tip = obj, tip
+        self.ball = isinstance(tip, Sphere)
+        self.rounding = float(tip.extension) + (
+            float(tip.radius) if isinstance(tip, Sphere) else 0.0
+        )
+        lo, hi = tip.bounding_box()
+        self.size = float(np.linalg.norm(hi - lo))
+        self.scale = max(2.0 * obj.bounding_radius, self.size)
+
+    def __call__(
+        self, rotation: FloatArray, position: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        if self.ball:
+            centre = position + np.einsum("nij,j->ni", rotation, self.tip.position)
+            sd, normal, _ = self.obj.signed_distance(centre)
+            return (
+                sd - self.rounding,
+                centre - sd[:, None] * normal,
+                normal,
+                (centre - self.rounding * normal),
+            )
+        rho, normal, point, _ = self.obj.tip_distance(self.tip, rotation, position)
+        return rho, point, normal, point + rho[:, None] * normal
+
+
+def perturbed_poses(
+    rotation: FloatArray, position: FloatArray, shift: FloatArray, turn: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Every hand pose (G) at every perturbation (S), grasp-major: R' = δR · R (turned about
+    H's origin), p' = p + δt. rotation (G, 3, 3), position (G, 3), shift (S, 3),
+    turn (S, 3, 3) -> (G·S, 3, 3), (G·S, 3)"""
+    rot = np.einsum("sij,gjk->gsik", turn, rotation).reshape(-1, 3, 3)
+    pos = (position[:, None, :] + shift[None, :, :]).reshape(-1, 3)
+    return rot, pos
+
+
+def _tip_moves(
+    finger: Finger,
+    beta: FloatArray,
+    rot0: FloatArray,
+    pos0: FloatArray,
+    rot: FloatArray,
+    pos: FloatArray,
+) -> FloatArray:
+    """How far any point of the tip moves from the planned pose to the perturbed one, at most.
+    (n,)"""
+    link_rot, link_pos = finger.link_poses(beta)
+    centre, radius = bounding_ball(finger.tip_shape)
+    size = float(np.linalg.norm(centre)) + radius
+    a_rot, b_rot = rot0 @ link_rot, rot @ link_rot
+    a_pos = pos0 + np.einsum("nij,nj->ni", rot0, link_pos)
+    b_pos = pos + np.einsum("nij,nj->ni", rot, link_pos)
+    return np.asarray(
+        np.linalg.norm(b_pos - a_pos, axis=1) + np.linalg.norm(b_rot - a_rot, axis=(1, 2)) * size
+    )
+
+
+def reclose_finger(
+    obj: UnionObject,
+    truth: TrueObject | None,
+    finger: Finger,
+    beta0: FloatArray,
+    part0: IntArray,
+    planned: tuple[FloatArray, FloatArray],
+    rotation: FloatArray,
+    position: FloatArray,
+) -> tuple[BoolArray, FloatArray, FloatArray, FloatArray, IntArray]:
+    """One finger closed again at n perturbed poses from its planned β0 (which touched part
+    ``part0``) at the planned poses ``planned`` (rotation, position).
+
+    -> touches (n,), β (n,), contact point (n, 3), outward normal (n, 3), part (n,)"""
+    n = len(beta0)
+    moved = _tip_moves(finger, beta0, *planned, rotation, position)
+    on_mesh = truth.surface[part0] >= 0 if truth is not None and truth.any() else np.zeros(n, bool)
+    model = _ModelQuery(obj, finger.tip_shape)
+    direct = on_mesh & (moved <= model.rounding)
+    beta = beta0.copy()
+    touches = np.ones(n, dtype=bool)
+    contact, normal = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+    part = part0.copy()
+    # on the model: to its surface, then settled on a mesh's triangles where it touches one
+    rows = np.flatnonzero(~direct)
+    if len(rows):
+        b, _, _, ok = march(model, finger, rotation[rows], position[rows], beta0[rows],
+                            REACH * moved[rows])  # fmt: skip
+        beta[rows], touches[rows] = b, ok
+        c, u, p = model_contacts(obj, finger, rotation[rows], position[rows], b)
+        contact[rows], normal[rows], part[rows] = c, u, p
+        if truth is not None and truth.any():
+            direct |= np.isin(np.arange(n), rows) & (truth.surface[part] >= 0) & touches
+    # on a mesh's own triangles, from where the finger is
+    rows = np.flatnonzero(direct)
+    if len(rows):
+        assert truth is not None
+        b, point, outward, kept = settle_roots(
+            truth, finger, rotation[rows], position[rows], beta[rows], part[rows],
+            extra=REACH * moved[rows],
+        )  # fmt: skip
+        beta[rows], touches[rows] = b, kept
+        contact[rows], normal[rows] = point, outward
+    faces = facing_mask(finger, rotation, position, beta, contact, normal)
+    return touches & faces, beta, contact, normal, part
+
+
+def _palm_parts(problem: Problem, part: str) -> list[int]:
+    """The convex parts a palm placement rests on (all parts when it names none)."""
+    chosen = [
+        k
+        for k, p in enumerate(problem.object.parts)
+        if p.name == part or (k < len(problem.owners) and problem.owners[k] == part)
+    ]
+    return chosen or list(range(len(problem.object.parts)))
+
+
+def _press_palm(
+    problem: Problem, grasp: Grasp, rotation: FloatArray, position: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """A touching palm pressed back onto its part at perturbed poses of one grasp, along its
+    normal (H's z axis): the palm plane moves to the part's support point in its direction, by
+    the change of the gap from the planned pose (so an unperturbed pose stays as it is).
+    rotation (S, 3, 3), position (S, 3) -> position (S, 3), palm contact points (S, 3)"""
+    family = problem.families[grasp.family]
+    i = grasp.index
+    rot0, pos0 = family.hand_poses(problem.hand.palm_offset)
+    z0, point0 = rot0[i, :, 2], family.point[i]
+    z = rotation[:, :, 2]
+    same = np.all(z == z0, axis=1)
+    point = np.tile(point0, (len(z), 1))
+    if not same.all():
+        parts = _palm_parts(problem, family.part)
+        point[~same] = problem.object.support_point(-z[~same], parts)
+    gap0 = float(z0 @ (point0 - pos0[i]))
+    change = np.sum(z * (point - position), axis=1) - gap0
+    return position + change[:, None] * z, point
+
+
+def reclose(
+    problem: Problem,
+    grasps: Sequence[Grasp],
+    shift: FloatArray,
+    turn: FloatArray,
+    counts: CollisionCounts,
+) -> Reclosed:
+    """Every grasp formed again at every perturbation (grasp-major rows), as the module's
+    docstring says; at a perturbation that moves nothing (no shift, no turn) the grasp stays
+    as planned. shift (S, 3), turn (S, 3, 3)"""
+    still = np.all(shift == 0.0, axis=1) & np.all(turn == np.eye(3), axis=(1, 2))
+    moving = np.flatnonzero(~still)
+    again = _reclose_moved(problem, grasps, shift[moving], turn[moving], counts)
+    s, g = len(shift), len(grasps)
+    rows = (np.arange(g)[:, None] * s + moving[None, :]).ravel()
+    contacts = len(grasps[0].points) if grasps else 0
+    formed = np.ones(g * s, dtype=bool)
+    failure: list[str | None] = [None] * (g * s)
+    beta = np.repeat(np.array([q.beta for q in grasps]).reshape(g, -1), s, axis=0)
+    fields = {
+        name: np.repeat(np.array([getattr(q, name) for q in grasps]).reshape(g, contacts, 3), s,
+                        axis=0)
+        for name in ("points", "normals", "tangents")
+    }  # fmt: skip
+    formed[rows] = again.formed
+    for r, why in zip(rows, again.failure, strict=True):
+        failure[r] = why
+    beta[rows] = again.beta
+    fields["points"][rows] = again.points
+    fields["normals"][rows] = again.normals
+    fields["tangents"][rows] = again.tangents
+    return Reclosed(formed, failure, beta, **fields)
+
+
+def _reclose_moved(
+    problem: Problem,
+    grasps: Sequence[Grasp],
+    shift: FloatArray,
+    turn: FloatArray,
+    counts: CollisionCounts,
+) -> Reclosed:
+    """:func:`reclose` at perturbations that move the hand."""
+    hand, obj = problem.hand, problem.object
+    s, g = len(shift), len(grasps)
+    poses = [problem.families[q.family].hand_poses(hand.palm_offset) for q in grasps]
+    rot0 = np.stack([poses[k][0][q.index] for k, q in enumerate(grasps)])
+    pos0 = np.stack([poses[k][1][q.index] for k, q in enumerate(grasps)])
+    rot, pos = perturbed_poses(rot0, pos0, shift, turn)
+    palm_points = np.full((g * s, 3), np.nan)
+    palm = np.repeat(["palm" in q.bodies for q in grasps], s)
+    for k, q in enumerate(grasps):
+        if "palm" in q.bodies:
+            rows = slice(k * s, (k + 1) * s)
+            pos[rows], palm_points[rows] = _press_palm(problem, q, rot[rows], pos[rows])
+    state = _Fingers(
+        beta=np.repeat(np.array([q.beta for q in grasps]).reshape(g, -1), s, axis=0),
+        part=np.repeat([[obj.part_index(n) for n in q.parts[: len(hand.fingers)]]
+                        for q in grasps], s, axis=0),
+        formed=np.ones(g * s, dtype=bool),
+        failure=[None] * (g * s),
+    )  # fmt: skip
+    planned = (np.repeat(rot0, s, axis=0), np.repeat(pos0, s, axis=0))
+    state.close(problem, np.arange(g * s), planned, rot, pos)
+    for _ in range(RECENTRE_STEPS):  # coupled fingers push the free object until all touch
+        live = np.flatnonzero(state.formed)
+        off = live[~hand.coupling.satisfied(state.beta[live])]
+        if not len(off):
+            break
+        before = pos[off].copy()
+        pos[off] += state.recentring(hand, rot[off], pos[off], palm[off], off)
+        state.close(problem, off, (rot[off], before), rot[off], pos[off])
+    live = np.flatnonzero(state.formed)
+    met = hand.coupling.satisfied(state.beta[live])
+    state.fail(live[~met], "the fingers' β do not meet the coupling")
+    live = np.flatnonzero(state.formed)
+    if len(live) and hand.bodies:
+        free = collision_free(obj, hand, state.beta[live], rot[live], pos[live], counts)
+        state.fail(live[~free], "a link collides")
+    palm_hints = np.stack([problem.families[q.family].o[q.index] for q in grasps])
+    return _contacts(grasps, state, rot, palm_points, palm_hints, turn)
+
+
+#: Gauss–Newton steps by which coupled fingers re-centre the object (see :class:`_Fingers`)
+RECENTRE_STEPS = 6
+
+
+@dataclass
+class _Fingers:
+    """The fingers of n perturbed grasps as they close: β, the parts touched, contacts, and
+    which grasps still form (and why not)."""
+
+    beta: FloatArray  # (n, m)
+    part: IntArray  # (n, m)
+    formed: BoolArray  # (n,)
+    failure: list[str | None]
+    points: FloatArray = field(default_factory=lambda: np.empty((0, 0, 3)))  # (n, m, 3)
+    outward: FloatArray = field(default_factory=lambda: np.empty((0, 0, 3)))  # (n, m, 3)
+
+    def __post_init__(self) -> None:
+        n, m = self.beta.shape
+        self.points = np.full((n, m, 3), np.nan)
+        self.outward = np.full((n, m, 3), np.nan)
+
+    def fail(self, rows: IntArray, why: str) -> None:
+        for r in rows:
+            self.failure[r] = why
+        self.formed[rows] = False
+
+    def close(
+        self,
+        problem: Problem,
+        rows: IntArray,
+        planned: tuple[FloatArray, FloatArray],
+        rotation: FloatArray,
+        position: FloatArray,
+    ) -> None:
+        """Close every finger of grasps ``rows`` (still formed) from its β at the poses before,
+        ``planned``, now at (rotation, position), each (len(rows), ...)."""
+        for f, finger in enumerate(problem.hand.fingers):
+            keep = self.formed[rows]
+            live, sub = rows[keep], np.flatnonzero(keep)
+            ok, b, c, u, p = reclose_finger(
+                problem.object, problem.truth, finger, self.beta[live, f], self.part[live, f],
+                (planned[0][sub], planned[1][sub]), rotation[sub], position[sub],
+            )  # fmt: skip
+            self.beta[live, f], self.points[live, f], self.outward[live, f] = b, c, u
+            self.part[live, f] = p
+            self.fail(live[~ok], f"finger {finger.name} does not touch the object")
+
+    def recentring(
+        self,
+        hand: Hand,
+        rotation: FloatArray,
+        position: FloatArray,
+        palm: BoolArray,
+        rows: IntArray,
+    ) -> FloatArray:
+        """The hand's shift (k, 3) that meets the coupling ``A β = b`` to first order, for the
+        grasps ``rows`` at their poses: a finger's root moves by dβ = −(n · d) / (n · v) when
+        the hand shifts by d (n the outward normal, v the velocity of its contact as β grows),
+        so d is the least-norm solution of A·diag(−1/(n · v))·N d = b − A β; in the palm's
+        plane where the palm touches (it stays on the object)."""
+        k, m = len(rows), len(hand.fingers)
+        normals, points = self.outward[rows], self.points[rows]
+        rate = np.empty((k, m))
+        for f, finger in enumerate(hand.fingers):
+            local = np.einsum("nji,nj->ni", rotation, points[:, f] - position)
+            velocity = np.einsum(
+                "nij,nj->ni", rotation, finger.closing_velocity(self.beta[rows, f], local)
+            )
+            rate[:, f] = np.sum(normals[:, f] * velocity, axis=1)
+        a = hand.coupling.matrix
+        with np.errstate(divide="ignore", invalid="ignore"):
+            jacobian = np.einsum("ij,nj,njk->nik", a, -1.0 / rate, normals)  # (k, rows, 3)
+        residual = hand.coupling.rhs - self.beta[rows] @ a.T  # (k, rows)
+        shift = np.zeros((k, 3))
+        for i in range(k):
+            basis = rotation[i][:, :2] if palm[i] else np.eye(3)
+            j = jacobian[i] @ basis
+            if not np.all(np.isfinite(j)):
+                continue
+            y = np.linalg.lstsq(j, residual[i], rcond=None)[0]
+            shift[i] = basis @ y
+        return shift
+
+
+def _contacts(
+    grasps: Sequence[Grasp],
+    state: _Fingers,
+    rot: FloatArray,
+    palm_points: FloatArray,
+    palm_hints: FloatArray,
+    turn: FloatArray,
+) -> Reclosed:
+    """The perturbed grasps' contacts, fingers then the palm (as each grasp's own), with their
+    tangents: a finger's first tangent from H's z axis, the palm's turned with the hand."""
+    contacts = len(grasps[0].points) if grasps else 0
+    n = len(state.formed)
+    all_points = np.full((n, contacts, 3), np.nan)
+    normals = np.full((n, contacts, 3), np.nan)
+    hints = np.full((n, contacts, 3), np.nan)
+    fingers = state.points.shape[1]
+    all_points[:, :fingers], normals[:, :fingers] = state.points, -state.outward
+    hints[:, :fingers] = rot[:, None, :, 2]
+    if contacts > fingers:  # the palm: inward normal H's z axis, its tangent turned with H
+        all_points[:, fingers] = palm_points
+        normals[:, fingers] = rot[:, :, 2]
+        hints[:, fingers] = np.einsum("sij,gj->gsi", turn, palm_hints).reshape(-1, 3)
+    tangents = np.full((n, contacts, 3), np.nan)
+    rows = np.flatnonzero(state.formed)
+    flat_n = normals[rows].reshape(-1, 3)
+    tangents[rows] = tangent_frames(flat_n, hints[rows].reshape(-1, 3))[0].reshape(-1, contacts, 3)
+    return Reclosed(state.formed, state.failure, state.beta, all_points, normals, tangents)
+
+
+def robust_qualities(
+    problem: Problem,
+    grasps: Sequence[Grasp],
+    perturbations: Perturbations,
+    counts: CollisionCounts | None = None,
+) -> dict[str, list[RobustQuality]]:
+    """Each task's robust quality of every grasp (in order); each grasp's values depend on it
+    alone."""
+    shift, turn = perturbations.draws()
+    s = len(shift)
+    out: dict[str, list[RobustQuality]] = {t.name: [] for t in problem.tasks}
+    counts = counts if counts is not None else CollisionCounts()
+    groups: dict[tuple[str, ...], list[int]] = {}
+    for k, q in enumerate(grasps):  # grasps with and without a palm contact apart
+        groups.setdefault(q.bodies, []).append(k)
+    found: dict[int, dict[str, RobustQuality]] = {}
+    for bodies, members in groups.items():
+        chosen = [grasps[k] for k in members]
+        scores = _scores(problem, reclose(problem, chosen, shift, turn, counts), bodies, s)
+        for j, k in enumerate(members):
+            found[k] = {name: per[j] for name, per in scores.items()}
+    for k in range(len(grasps)):
+        for name in out:
+            out[name].append(found[k][name])
+    return out
+
+
+@dataclass
+class RobustSelection:
+    """One task's robust qualities and its robust optimum (an index into the grasp list);
+    with pruning, the grasps left out have a lower bound (their Q, or its bound)."""
+
+    optimal: int | None = None
+    qualities: dict[int, RobustQuality] = field(default_factory=dict)
+    lower_bounds: dict[int, float] = field(default_factory=dict)
+
+    @property
+    def quality(self) -> float | None:
+        return None if self.optimal is None else self.qualities[self.optimal].quality
+
+
+#: grasps given to a worker process at a time (their perturbed poses closed together)
+WORK_UNIT = 64
+
+
+def _unit(
+    work: tuple[Problem, Sequence[Grasp], Perturbations], bounds: tuple[int, int]
+) -> dict[str, list[RobustQuality]]:
+    problem, grasps, perturbations = work
+    return robust_qualities(problem, grasps[bounds[0] : bounds[1]], perturbations)
+
+
+def _evaluate(
+    problem: Problem,
+    grasps: Sequence[Grasp],
+    chosen: list[int],
+    workers: int,
+    advance: Callable[[int], None],
+) -> dict[str, dict[int, RobustQuality]]:
+    """Robust qualities of grasps ``chosen`` (indices), over ``workers`` processes; units of
+    grasps are fixed, so the values do not depend on ``workers``."""
+    assert problem.robustness is not None
+    picked = [grasps[i] for i in chosen]
+    units = [(i, min(i + WORK_UNIT, len(picked))) for i in range(0, len(picked), WORK_UNIT)]
+    out: dict[str, dict[int, RobustQuality]] = {t.name: {} for t in problem.tasks}
+    work = (problem, picked, problem.robustness)
+    for (start, stop), found in zip(units, ordered_map(_unit, work, units, workers), strict=True):
+        for name, values in found.items():
+            out[name].update(zip(chosen[start:stop], values, strict=True))
+        advance(stop - start)
+    return out
+
+
+def robust_all(
+    problem: Problem, grasps: Sequence[Grasp], workers: int, advance: Callable[[int], None]
+) -> dict[str, RobustSelection]:
+    """Every grasp's robust quality for every task, and each task's robust optimum."""
+    found = _evaluate(problem, grasps, list(range(len(grasps))), workers, advance)
+    out = {}
+    for name, values in found.items():
+        best = best_of([values[i].quality for i in range(len(grasps))])
+        out[name] = RobustSelection(best, values)
+    return out
+
+
+#: grasps per task whose robust quality the pruned search takes in its first round (the count
+#: doubles every round)
+PRUNE_ROUND = 4
+
+
+def robust_pruned(
+    problem: Problem,
+    grasps: Sequence[Grasp],
+    selections: dict[str, Selection],
+    workers: int,
+    advance: Callable[[int], None],
+) -> dict[str, RobustSelection]:
+    """Each task's robust optimum, equal to that of :func:`robust_all`: the planned pose is
+    one of the samples, so a grasp's robust quality is at least its Q (and at least Q's lower
+    bound); grasps are taken in order of that bound, and those whose bound exceeds the best
+    robust quality found are left out with it."""
+    bound: dict[str, FloatArray] = {}
+    for name, sel in selections.items():
+        b = np.full(len(grasps), np.nan)
+        for i, q in sel.qualities.items():
+            b[i] = q.quality
+        for i, lb in sel.lower_bounds.items():
+            b[i] = lb
+        bound[name] = b
+    done: dict[str, dict[int, RobustQuality]] = {name: {} for name in selections}
+    size = PRUNE_ROUND
+    while True:
+        need: set[int] = set()
+        for name, b in bound.items():
+            found = done[name]
+            best = min((q.quality for q in found.values() if q.balanced), default=np.inf)
+            open_ = [i for i in np.argsort(b, kind="stable").tolist()
+                     if i not in found and b[i] >= 0 and b[i] <= best]  # fmt: skip
+            need.update(open_[:size])
+        if not need:
+            break
+        size *= 2
+        for name, values in _evaluate(problem, grasps, sorted(need), workers, advance).items():
+            done[name].update(values)
+    out = {}
+    for name, b in bound.items():
+        values = done[name]
+        evaluated = sorted(values)
+        top = best_of([values[i].quality for i in evaluated])
+        left = {i: float(b[i]) for i in range(len(grasps)) if i not in values and b[i] >= 0}
+        for i in range(len(grasps)):  # a plan that fails its task fails it robustly too
+            if i not in values and not b[i] >= 0:
+                values[i] = RobustQuality(float(b[i]), 0, "the planned pose does not balance it")
+        out[name] = RobustSelection(None if top is None else evaluated[top], values, left)
+    return out
+
+
+def _scores(
+    problem: Problem, again: Reclosed, bodies: tuple[str, ...], samples: int
+) -> dict[str, list[RobustQuality]]:
+    """The robust quality of each grasp of ``again`` (``samples`` rows each) for every task."""
+    friction = problem.friction.of(bodies)
+    rows = np.flatnonzero(again.formed)
+    programs = programs_for(
+        [(again.points[r], again.normals[r], again.tangents[r], friction) for r in rows]
+    )
+    grasps = len(again.formed) // samples
+    out: dict[str, list[RobustQuality]] = {}
+    for task in problem.tasks:
+        q = np.full(len(again.formed), INFEASIBLE)
+        why: list[str | None] = list(again.failure)
+        for r, result in zip(rows, task_qualities(programs, task.wrenches), strict=True):
+            q[r] = result.quality
+            if not result.balanced:
+                why[r] = result.reason or "the task cannot be balanced"
+        out[task.name] = [
+            _worst(q[k * samples : (k + 1) * samples], why[k * samples : (k + 1) * samples])
+            for k in range(grasps)
+        ]
+    return out
+
+
+def _worst(q: FloatArray, why: list[str | None]) -> RobustQuality:
+    """The robust quality of one grasp from its samples' qualities (sample 0 is the plan)."""
+    failed = np.flatnonzero(~(q >= 0))  # −1, or NaN where the solver failed
+    if len(failed):
+        k = int(failed[0])
+        value = float(q[k]) if np.isnan(q[k]) else INFEASIBLE
+        return RobustQuality(value, k, f"perturbation #{k}: {why[k]}")
+    k = int(np.argmax(q))
+    return RobustQuality(float(q[k]), k)
