@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import logging
 import signal
 import sys
@@ -50,6 +51,20 @@ TorqueOption = Annotated[
         "largest distance from the object frame's origin to the object; stated in the report).",
     ),
 ]
+
+
+class Protocol(enum.StrEnum):
+    """How grasp verify tests a grasp."""
+
+    tasks = "tasks"
+    pulls = "pulls"
+
+
+class Rank(enum.StrEnum):
+    """What grasp verify --top ranks by."""
+
+    quality = "quality"
+    robust = "robust"
 
 
 def _print_version(value: bool) -> None:
@@ -106,7 +121,7 @@ def plan_command(
             help="Also score every grasp at perturbed hand poses (fingers closed again at "
             "each) and report its robust quality, the worst Q over them, and each task's "
             "robust optimum. The scenario's robustness section sets the perturbations (and "
-            "asks for this by itself); without it: 2 % of the object's size, 0.05 rad, 24 "
+            "asks for this by itself); without it: 1 % of the object's size, 0.02 rad, 24 "
             "samples.",
         ),
     ] = False,
@@ -304,6 +319,29 @@ def verify_command(
             "(verify-GRASP-TASK.png).",
         ),
     ] = False,
+    protocol: Annotated[
+        Protocol,
+        typer.Option(
+            "--protocol",
+            help="tasks: under the scenario's tasks (below). pulls: DexGraspBench's force-"
+            "closure test, to compare with a peer: no gravity, every joint on a position servo "
+            "squeezing the grasp's own grip, then six pulls of 10 × the mass (0.1 kg) along "
+            "±x, ±y, ±z; held when the object moves < 5 cm and turns < 15° (the scenario's "
+            "simulation.pulls sets all of it).",
+        ),
+    ] = Protocol.tasks,
+    top: Annotated[
+        int | None,
+        typer.Option(
+            "--top",
+            min=1,
+            help="Only each task's N best grasps that balance it (with --task: that task's).",
+        ),
+    ] = None,
+    by: Annotated[
+        Rank,
+        typer.Option("--by", help="What --top ranks by: the plan's Q or its robust quality."),
+    ] = Rank.quality,
     quiet: Annotated[bool, typer.Option("-q", "--quiet", help="No progress, no table.")] = False,
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks and debug logs.")] = False,
 ) -> None:
@@ -320,6 +358,9 @@ def verify_command(
 
     The cross check of a plan's optima (each optimum under every task):
     [cyan]grasp verify grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
+
+    A peer's test of the ten most robust grasps (a plan made with --robust):
+    [cyan]grasp verify plan.json -s mug.yaml --protocol pulls --top 10 --by robust[/]
     """
     _logging(debug, quiet)
     _verify(
@@ -333,6 +374,9 @@ def verify_command(
         plot=plot,
         quiet=quiet,
         debug=debug,
+        protocol=protocol.value,
+        top=top,
+        rank=by.value,
     )
 
 
@@ -349,6 +393,9 @@ def _verify(
     quiet: bool = False,
     debug: bool = False,
     own_task: bool = False,
+    protocol: str = "tasks",
+    top: int | None = None,
+    rank: str = "quality",
 ) -> None:
     from grasp_cli.sim.verify import verify_file
     from grasp_cli.view import ProgressView, verify_summary
@@ -369,6 +416,9 @@ def _verify(
             own_task,
             _Checked(progress),
             plot,
+            protocol,
+            top,
+            rank,
         )
     for warning in run.warnings:
         err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)

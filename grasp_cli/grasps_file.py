@@ -80,6 +80,13 @@ class GraspRecord(_Model):
     notes: dict[str, str] = Field(
         default_factory=dict, description="why a quality is -1 or missing"
     )
+    robust_quality: dict[str, float | None] = Field(
+        default_factory=dict, description="the worst quality over perturbed hand poses"
+    )
+    robust_lower_bound: dict[str, float] = Field(default_factory=dict)
+    robust_notes: dict[str, str] = Field(
+        default_factory=dict, description="why a robust quality is -1"
+    )
 
 
 class ScenarioStamp(_Model):

@@ -10,7 +10,9 @@ from scipy.spatial.transform import Rotation
 from grasp_cli.arrays import FloatArray
 
 #: the default shift, relative to the diagonal of the object's bounding box
-DEFAULT_TRANSLATION = 0.02
+DEFAULT_TRANSLATION = 0.01
+#: the default turn (rad)
+DEFAULT_ROTATION = 0.02
 
 
 @dataclass(frozen=True)

@@ -842,6 +842,53 @@ class SearchModel(_Model):
     )
 
 
+class PullsModel(_Model):
+    """``grasp verify --protocol pulls``, the force-closure test of DexGraspBench (SI units):
+    the object free and without gravity, the hand fixed at its pose, every moving joint on a
+    position servo; the servos' targets go from the plan to a squeeze past it, then the object
+    is pulled with ``acceleration`` × its mass along +x, −x, +y, −y, +z, −z (each from the
+    planned state again). Held: under every pull the object moves less than ``displacement``
+    and turns less than ``rotation``. The defaults are the benchmark's (its object mass, pull,
+    thresholds, friction and solver); the squeeze and the servos' stiffness are this tool's, as
+    the benchmark takes them from the hand's own model and the grasp's data."""
+
+    object_mass: Positive | None = Field(
+        0.1, description="kg; null: the scenario's (object.mass, or its density)"
+    )
+    acceleration: Positive = Field(10.0, description="m/s²: each pull is this times the mass")
+    pull_time: Positive = Field(2.0, description="s each pull lasts")
+    grip: Positive = Field(
+        1.0,
+        le=1.0,
+        description="the squeeze presses each contact with at most this share of its force "
+        "limit: the grasp's own grip, contact forces in equilibrium with no load",
+    )
+    squeeze_time: Positive = Field(0.4, description="s from the plan's targets to the squeeze")
+    kp_revolute: Positive = Field(5.0, description="N·m/rad, a revolute joint's servo")
+    kp_prismatic: Positive = Field(1000.0, description="N/m, a prismatic joint's servo")
+    dampratio: Positive = Field(1.0, description="the servos' damping (1: critical)")
+    servo_frequency: Positive = Field(
+        20.0,
+        description="Hz: each joint gets the armature (the motor's inertia seen at the joint) "
+        "that keeps its servo's natural frequency at most this, so the time step resolves it",
+    )
+    mu: NonNegative | None = Field(0.6, description="friction coefficient; null: the scenario's")
+    torsion: NonNegative | None = Field(
+        0.02, description="m, torsional friction (MuJoCo's); null: the scenario's"
+    )
+    displacement: Positive = Field(0.05, description="m: held if the object moves less")
+    rotation: Positive = Field(math.radians(15.0), description="rad: and turns less")
+    timestep: Positive = Field(0.004, description="s")
+    impratio: Positive = Field(10.0, description="MuJoCo's ratio of frictional to normal impedance")
+    noslip_iterations: int = Field(2, ge=0, description="MuJoCo's no-slip solver iterations")
+    solref: tuple[Positive, Positive] = Field(
+        (0.005, 1.0), description="the hand's contacts: time constant (s), damping ratio"
+    )
+    solimp: tuple[Positive, Positive, Positive] = Field(
+        (0.5, 0.99, 0.0001), description="the hand's contacts: impedance from, to, and width (m)"
+    )
+
+
 class SimulationModel(_Model):
     """How ``grasp verify`` tests a grasp in MuJoCo (SI units; sizes relative to the diameter of
     the object's bounding ball)."""
@@ -873,6 +920,9 @@ class SimulationModel(_Model):
         30.0, description="Hz, natural frequency of a finger on its servo (critically damped)"
     )
     hand_density: Positive = Field(1000.0, description="kg/m³ of the hand's links")
+    pulls: PullsModel = Field(
+        default_factory=PullsModel, description="grasp verify --protocol pulls"
+    )
 
     @model_validator(mode="after")
     def _steps(self) -> SimulationModel:
@@ -894,9 +944,9 @@ class RobustnessModel(_Model):
 
     translation: NonNegative | None = Field(
         None,
-        description="length units; default: 2 % of the diagonal of the object's bounding box",
+        description="length units; default: 1 % of the diagonal of the object's bounding box",
     )
-    rotation: NonNegative = Field(0.05, description="rad")
+    rotation: NonNegative = Field(0.02, description="rad")
     samples: int = Field(24, ge=1, le=10_000, description="perturbed poses per grasp")
     seed: int = Field(0, ge=0, description="seed of the generator that draws the perturbations")
 

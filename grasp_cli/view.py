@@ -41,6 +41,7 @@ _PHASES = {
     "metrics": "Classic metrics",
     "robustness": "Perturbing hand poses",
     "verify": "Simulating grasps × tasks",
+    "pulls": "Pulling grasps (6 each)",
 }
 
 
@@ -247,7 +248,9 @@ def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
 
 
 def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
-    """The grasp × task table of ``grasp verify``."""
+    """The grasp × task table of ``grasp verify`` (a grasp per row under the pulls protocol)."""
+    if document.get("protocol") == "pulls":
+        return _pulls_summary(document, paths)
     results = document["results"]
     settings = document["settings"]
     limits = settings["held_if"]
@@ -493,3 +496,52 @@ def hand_summary(hand: HandAnatomy) -> list[Table | str]:
         "scenario",
     ]
     return [tree, joints, *lines]
+
+
+def _pulls_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
+    """The table of ``grasp verify --protocol pulls``: a row per grasp."""
+    results = document["results"]
+    settings = document["settings"]
+    force = settings["pull_force"]
+    table = Table(
+        title=f"{len(results)} grasps, six pulls of {force:.3g} N each: held = moved under "
+        f"{settings['displacement'] * 100:.3g} cm and turned under "
+        f"{math.degrees(settings['rotation']):.3g}°"
+    )
+    tasks = list(results[0]["quality"]) if results else []
+    robust = bool(results) and "robust_quality" in results[0]
+    table.add_column("grasp")
+    for t in tasks:
+        table.add_column(f"Q {t}", justify="right")
+        if robust:
+            table.add_column(f"robust {t}", justify="right")
+    for col in ("grip", "held", "let go", "moved", "turned"):
+        table.add_column(col, justify="left" if col in ("held", "let go") else "right")
+    for r in results[:MAX_ROWS]:
+        cells = []
+        for t in tasks:
+            cells.append(_number(r["quality"].get(t)))
+            if robust:
+                cells.append(_number(r["robust_quality"].get(t)))
+        moved = max(p["displacement"] for p in r["pulls"])
+        turned = max(p["rotation"] for p in r["pulls"])
+        table.add_row(
+            str(r["grasp"]),
+            *cells,
+            _number(r["grip"]),
+            "[green]yes[/]" if r["held"] else "[red]no[/]",
+            r["failed"] or "—",
+            f"{moved * 1000:.3g} mm",
+            f"{math.degrees(turned):.3g}°",
+        )
+    out: list[Table | str] = [table]
+    if len(results) > MAX_ROWS:
+        out.append(f"… and {len(results) - MAX_ROWS} more grasps in {paths['table']}")
+    summary = document["summary"]
+    out.append(f"held {summary['held']} of {summary['grasps']} grasps")
+    out.append("wrote " + "  ".join(paths.values()))
+    return out
+
+
+def _number(value: float | None) -> str:
+    return "—" if value is None else f"{value:.4f}"

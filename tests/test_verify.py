@@ -319,3 +319,201 @@ def test_plot_draws_each_trial(bulb_plan_file: Path, tmp_path: Path) -> None:
         png = tmp_path / f"verify-5-{task}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert png.stat().st_size > 20_000  # a drawn figure, not an empty canvas
+
+
+def _world_box(model: mujoco.MjModel, data: mujoco.MjData, geom: int) -> np.ndarray:
+    """The world-aligned box of one geom as MuJoCo places it. -> (2, 3) lower, upper"""
+    rot, pos = data.geom_xmat[geom].reshape(3, 3), data.geom_xpos[geom]
+    kind, size = model.geom_type[geom], model.geom_size[geom]
+    if kind == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = model.geom_dataid[geom]
+        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        points = model.mesh_vert[start : start + count].astype(np.float64) @ rot.T + pos
+        return np.stack([points.min(axis=0), points.max(axis=0)])
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return np.stack([pos - size[0], pos + size[0]])
+    if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+        ends = pos + np.outer([-size[1], size[1]], rot[:, 2])
+        return np.stack([ends.min(axis=0) - size[0], ends.max(axis=0) + size[0]])
+    assert kind == mujoco.mjtGeom.mjGEOM_BOX
+    corners = np.array(np.meshgrid(*[[-1, 1]] * 3)).reshape(3, -1).T * size
+    points = corners @ rot.T + pos
+    return np.stack([points.min(axis=0), points.max(axis=0)])
+
+
+@pytest.mark.parametrize("pulls", [False, True])
+def test_every_link_of_a_urdf_hand_is_where_the_planner_puts_it(pulls: bool) -> None:
+    """The Allegro hand (its palm links hang below the root through held joints) at a turned
+    pose and half closed: every collision shape of every link, in the MuJoCo model, spans the
+    world box the planner's own shape does (support function along ±x, ±y, ±z), to 0.2 mm
+    (the simulator's hulls of curved shapes are inscribed in them)."""
+    from grasp_cli.contact import Friction
+    from grasp_cli.geometry.transforms import matrix_from_rpy
+    from grasp_cli.hand.collision import body_poses
+    from grasp_cli.scoring import ContactSet
+
+    scn = load_scenario(SCENARIOS / "allegro_mug.yaml")
+    problem = build_problem(scn)
+    settings, _ = sim_settings(scn)
+    hand = problem.hand
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = matrix_from_rpy(np.array([0.3, -0.5, 1.2])), [0.1, -0.05, 0.2]
+    beta = np.array([0.5 * (f.beta_lo + f.beta_hi) for f in hand.fingers])
+    empty = np.zeros((0, 3))
+    nothing = ContactSet(
+        0, (), empty, empty, empty, Friction(np.zeros(0), np.zeros(0), (), (), np.zeros(0))
+    )
+    scene = build_scene(problem, nothing, pose, beta, settings, settings.pulls if pulls else None)
+    data = mujoco.MjData(scene.model)
+    data.qpos[:] = scene.qpos0
+    mujoco.mj_forward(scene.model, data)
+    names = {scene.model.geom(g).name: g for g in range(scene.model.ngeom)}
+    axes = np.vstack([np.eye(3), -np.eye(3)])
+    checked = 0
+    for body in hand.bodies:
+        finger = body.finger
+        tip = finger is not None and hand.fingers[finger].tip_body == body.name
+        rot, pos = body_poses(body, beta[None], pose[None, :3, :3], pose[None, :3, 3])
+        for k, shape in enumerate(body.shapes):
+            if tip:
+                label = f"{hand.fingers[finger].name}.tip"
+            elif finger is None:
+                label = f"{body.name}.{k + 1}"
+            else:
+                label = body.name if len(body.shapes) == 1 else f"{body.name}.{k + 1}"
+            reach = pos[0] @ axes.T + shape.support(axes @ rot[0])
+            expected = np.stack([-reach[3:], reach[:3]])
+            np.testing.assert_allclose(
+                _world_box(scene.model, data, names[label]), expected, atol=2e-4
+            )
+            checked += 1
+    assert checked >= 20
+
+
+def _pulls_scene(tmp_path: Path, mu: float = MU) -> tuple:
+    """The jaws' pinch planned, and its model for the pulls protocol."""
+    scenario = _jaws(tmp_path, mu, 5.0)
+    out = tmp_path / "pinch"
+    assert runner.invoke(app, ["plan", str(scenario), "-o", str(out), "-q"]).exit_code == 0
+    scn = load_scenario(scenario)
+    problem = build_problem(scn)
+    records = load_grasps(out / "plan.json").grasps
+    (case,) = grasp_cases(problem, records, contact_sets(records, scn), "plan.json")
+    settings, _ = sim_settings(scn)
+    assert settings.pulls is not None
+    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, settings.pulls)
+    return scenario, out, settings.pulls, scene
+
+
+def test_the_pulls_read_back_through_mujoco_as_the_stated_forces(tmp_path: Path) -> None:
+    """With contacts off, each pull accelerates the free object at F / m = 10 m/s² along its
+    direction: MuJoCo's own motion gives back the force's size and direction (semi-implicit
+    steps, and a step's body poses are those it started from: n steps into the pull the object
+    is seen a·dt²·n(n−1)/2 away)."""
+    from grasp_cli.sim.pulls import DIRECTIONS, run_pulls, squeeze_steps
+
+    _, _, pulls, scene = _pulls_scene(tmp_path)
+    scene.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    trial = run_pulls(scene, pulls)
+    assert trial.force == pytest.approx(10.0 * 0.1, rel=1e-9)  # 10 × the protocol's 0.1 kg
+    assert not trial.held
+    for pull, direction in zip(trial.pulls, DIRECTIONS, strict=True):
+        n = pull.steps - squeeze_steps(pulls)
+        moved = np.array(pull.moved)
+        distance = float(np.linalg.norm(moved))
+        acceleration = 2.0 * distance / (pulls.timestep**2 * n * (n - 1))
+        assert acceleration * scene.mass == pytest.approx(trial.force, rel=1e-9)
+        np.testing.assert_allclose(moved / distance, direction, atol=1e-12)
+        assert distance >= pulls.displacement > distance - acceleration * pulls.timestep**2 * n
+
+
+def test_the_squeeze_presses_each_pad_with_the_grasps_grip(tmp_path: Path) -> None:
+    """Two opposed pads: the grip presses each at its limit (20 N, grip 1); MuJoCo's contact
+    forces on each pad after the squeeze sum to that within 1 %."""
+    from grasp_cli.sim.pulls import squeeze
+
+    _, _, pulls, scene = _pulls_scene(tmp_path)
+    assert scene.grip == pytest.approx(1.0)
+    model = scene.model
+    data = squeeze(scene, pulls)
+    for _ in range(100):  # let the pads' servos settle on the block
+        mujoco.mj_step(model, data)
+    pressed: dict[str, float] = {}
+    force = np.zeros(6)
+    for k in range(data.ncon):
+        contact = data.contact[k]
+        mujoco.mj_contactForce(model, data, k, force)
+        name = model.geom(contact.geom1).name + model.geom(contact.geom2).name
+        pad = "left" if "left" in name else "right"
+        pressed[pad] = pressed.get(pad, 0.0) + float(force[0])
+    assert pressed["left"] == pytest.approx(LIMIT, rel=0.01)
+    assert pressed["right"] == pytest.approx(LIMIT, rel=0.01)
+
+
+@pytest.mark.parametrize(("mu", "held"), [(0.6, True), (0.01, False)])
+def test_a_pinch_holds_the_pulls_with_friction_and_drops_without(
+    tmp_path: Path, mu: float, held: bool
+) -> None:
+    """20 N per pad: with μ 0.6 the pads' friction (24 N) holds a 1 N pull along their faces
+    and the squeeze keeps the block where it is; with μ 0.01 (0.4 N) the block leaves the pads
+    (pulled out, or squeezed out sideways)."""
+    scenario, out, _, _ = _pulls_scene(tmp_path)
+    scenario.write_text(scenario.read_text() + f"\nsimulation:\n  pulls: {{mu: {mu}}}\n")
+    result = runner.invoke(
+        app,
+        ["verify", str(out / "plan.json"), "-s", str(scenario), "-o", str(out), "-q",
+         "--protocol", "pulls", "--force"],
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    doc = json.loads((out / "verify.json").read_text())
+    assert doc["protocol"] == "pulls" and doc["settings"]["mu"] == mu
+    assert doc["settings"]["pull_force"] == pytest.approx(1.0)
+    (entry,) = doc["results"]
+    assert entry["held"] is held
+    moved = max(p["displacement"] for p in entry["pulls"])
+    if held:
+        assert moved < 0.1 * doc["settings"]["displacement"]
+    else:
+        assert moved >= doc["settings"]["displacement"]
+    csv_rows = (out / "verify.csv").read_text().splitlines()
+    assert csv_rows[0].startswith("grasp,held,failed,grip,quality_lift")
+    assert len(csv_rows) == 2
+
+
+def test_pulls_options_refuse_what_they_cannot_do(tmp_path: Path) -> None:
+    scenario, out, _, _ = _pulls_scene(tmp_path)
+    plan = str(out / "plan.json")
+    common = [plan, "-s", str(scenario), "-o", str(tmp_path / "v"), "-q", "--protocol", "pulls"]
+    robust = runner.invoke(app, ["verify", *common, "--top", "3", "--by", "robust"])
+    assert robust.exit_code == 2
+    assert "no robust qualities" in robust.output and "--robust" in robust.output
+    plot = runner.invoke(app, ["verify", *common, "--plot"])
+    assert plot.exit_code == 2 and "no pictures" in plot.output
+    assert not (tmp_path / "v").exists()
+
+
+def test_grip_forces_closed_forms() -> None:
+    """Two opposed contacts press at their limits; three at 120° in a plane press equally;
+    two on the same side cannot press at all (t = 0); every grip balances (no net wrench)."""
+    from grasp_cli.contact import Friction
+    from grasp_cli.sim.grip import internal_forces
+
+    def friction(c: int) -> Friction:
+        return Friction(np.full(c, 0.5), np.full(c, 20.0), (8,) * c)
+
+    hint = np.tile([0.0, 0.0, 1.0], (3, 1))
+    opposed = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    forces, least = internal_forces(opposed, -opposed, hint[:2], friction(2), 1.0)
+    assert least == pytest.approx(1.0)
+    np.testing.assert_allclose(forces, -20.0 * opposed, atol=1e-9)
+    angles = 2 * np.pi * np.arange(3) / 3
+    ring = np.column_stack([np.cos(angles), np.sin(angles), np.zeros(3)])
+    forces, least = internal_forces(ring, -ring, hint, friction(3), 0.5)
+    assert least == pytest.approx(0.5)
+    np.testing.assert_allclose(np.sum(forces * -ring, axis=1), 10.0, rtol=1e-9)
+    np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.cross(ring, forces).sum(axis=0), 0.0, atol=1e-9)
+    same_side = np.array([[1.0, 0, 0], [1.0, 0.2, 0]])
+    normals = -same_side / np.linalg.norm(same_side, axis=1, keepdims=True)
+    _, least = internal_forces(same_side, normals, hint[:2], friction(2), 1.0)
+    assert least == pytest.approx(0.0, abs=1e-9)

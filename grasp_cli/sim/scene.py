@@ -32,7 +32,8 @@ from grasp_cli.hand.chains import Finger, Hand, Joint
 from grasp_cli.problem import Problem
 from grasp_cli.scoring import ContactSet
 from grasp_cli.sim.geoms import GeomShape, geom_shape
-from grasp_cli.sim.settings import SimSettings
+from grasp_cli.sim.grip import grip_forces
+from grasp_cli.sim.settings import PullSettings, SimSettings
 
 #: a finger whose friction could jam it (v_n ≤ μ |v_t|) still pushes with this share of f_max v_n
 MIN_LEVER = 0.1
@@ -47,12 +48,14 @@ HAND_TYPE, OBJECT_TYPE = 2, 1
 
 @dataclass(frozen=True)
 class Drive:
-    """The servo of one finger (or of the palm): its actuator, and the control that sets its
-    target past the contact (the cap lives in the actuator's force range)."""
+    """The servo of one finger (or of the palm, or of one joint under the pulls protocol): its
+    actuator, and the control that sets its target past the contact (the cap lives in the
+    actuator's force range); ``start`` is the planned one, where a squeeze starts from."""
 
     name: str
     actuator: int
     target: float
+    start: float | None = None
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,8 @@ class Scene:
     drives: tuple[Drive, ...]
     size: float  # m: diameter of the object's bounding ball
     mass: float  # kg
+    #: the pulls protocol's grip: the least contact's normal force relative to its limit
+    grip: float | None = None
 
 
 def hand_frame(hand: Hand, hand_pose: FloatArray) -> FloatArray:
@@ -93,9 +98,13 @@ def build_scene(
     pose: FloatArray,
     beta: FloatArray,
     settings: SimSettings,
+    pulls: PullSettings | None = None,
 ) -> Scene:
     """The MuJoCo model of ``grasp`` with the hand frame at ``pose`` (H in O, (4, 4)) and the
-    fingers at ``beta`` (m,)."""
+    fingers at ``beta`` (m,). With ``pulls``, the model of the pulls protocol instead: every
+    moving joint on its own position servo (stiffness ``kp_*``), its target the joint's value
+    ``squeeze`` past the contact; the palm rigid with the hand; the protocol's friction, contact
+    softness, solver and object mass."""
     import mujoco
 
     s = settings.length_scale
@@ -104,12 +113,15 @@ def build_scene(
     spec = mujoco.MjSpec()
     spec.modelname = problem.name
     _options(spec, settings)
+    if pulls is not None:
+        _pull_options(spec, pulls)
     shapes = [
         geom_shape(part, f"object.{part.name or k + 1}", s)
         for k, part in enumerate(problem.object.parts)
     ]
     volume = sum(g.volume for g in shapes)
-    density = settings.density if settings.mass is None else settings.mass / volume
+    mass = settings.mass if pulls is None or pulls.object_mass is None else pulls.object_mass
+    density = settings.density if mass is None else mass / volume
     body = spec.worldbody.add_body(name="object")
     body.add_freejoint(name="object")
     for shape in shapes:
@@ -117,32 +129,42 @@ def build_scene(
     hand_body = spec.worldbody.add_body(
         name="hand", pos=pose[:3, 3] * s, quat=quaternion_from_matrix(pose[:3, :3])
     )
-    surfaces = _surfaces(problem, grasp, s)
+    surfaces = _surfaces(problem, grasp, s, pulls)
     drives: list[Drive] = []
     joints: dict[str, float] = {}
-    palm_parts = [
-        (f"{b.name}.{k + 1}", part)
-        for b in hand.bodies
-        if b.finger is None
-        for k, part in enumerate(b.shapes)
-    ]
+    carrier = hand_body
     if hand.palm_contact:  # the palm's shapes ride on a pad whose force is capped, as a finger's
-        pad, disc = _add_palm(hand_body, hand, problem.object.bounding_radius, s)
+        pad, disc = _add_palm(hand_body, hand, problem.object.bounding_radius, s, pulls is None)
         _add_geom(spec, pad, disc, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
-        servo = _palm_servo(problem, grasp, settings, size)
-        drives.append(_add_actuator(spec, "palm", "palm", 1.0, 0.0, servo, settings, len(drives)))
-        joints["palm"] = 0.0
-    for name, part in palm_parts:
-        carrier = pad if hand.palm_contact else hand_body
-        geom = geom_shape(part, name, s)
-        _add_geom(spec, carrier, geom, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
+        if pulls is None:
+            servo = _palm_servo(problem, grasp, settings, size)
+            drive = _add_actuator(spec, "palm", "palm", 1.0, 0.0, servo, settings, len(drives))
+            drives.append(drive)
+            joints["palm"] = 0.0
+            carrier = pad
+    for b in hand.bodies:  # links rigid with the palm, each where its chain from H puts it
+        if b.finger is not None:
+            continue
+        link = carrier
+        if b.joints:
+            rot, pos = b.poses(np.zeros(1))
+            link = carrier.add_body(
+                name=f"{b.name}.link", pos=pos[0] * s, quat=quaternion_from_matrix(rot[0])
+            )
+        for k, part in enumerate(b.shapes):
+            geom = geom_shape(part, f"{b.name}.{k + 1}", s)
+            _add_geom(spec, link, geom, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
     for i, finger in enumerate(hand.fingers):
-        tree = _FingerTree(spec, hand_body, finger, s, size)
+        tree = _FingerTree(spec, hand_body, finger, s, size, every_joint=pulls is not None)
         for b in hand.bodies:
             if b.finger == i and b.name != finger.tip_body:  # the tip stands for that link
                 tree.attach(b.joints, b.shapes, b.name, settings, surfaces[finger.name])
         tip = (finger.tip_shape,)
         tree.attach(finger.joints, tip, f"{finger.name}.tip", settings, surfaces[finger.name])
+        if pulls is not None:
+            drives += tree.joint_servos(float(beta[i]), pulls, len(drives))
+            joints.update(tree.values(float(beta[i])))
+            continue
         tree.couple()
         servo = _finger_servo(problem, grasp, pose, finger, float(beta[i]), settings, size)
         g_d, o_d, _ = tree.moving[tree.driving]
@@ -163,6 +185,10 @@ def build_scene(
     qpos0 = model.qpos0.copy()
     for name, value in joints.items():
         qpos0[model.jnt_qposadr[model.joint(name).id]] = value
+    grip = None
+    if pulls is not None:
+        forces, grip = grip_forces(grasp, pulls)
+        drives = _gripping(model, qpos0, drives, problem, grasp, forces, s, settings.force_scale)
     obj = model.body("object").id
     return Scene(
         model=model,
@@ -171,6 +197,7 @@ def build_scene(
         drives=tuple(drives),
         size=size,
         mass=float(model.body_mass[obj]),
+        grip=grip,
     )
 
 
@@ -198,9 +225,26 @@ def _options(spec: Any, settings: SimSettings) -> None:
     spec.compiler.boundinertia = 1e-12
 
 
-def _surfaces(problem: Problem, grasp: ContactSet, scale: float) -> dict[str, _Surface]:
+def _pull_options(spec: Any, pulls: PullSettings) -> None:
+    """The pulls protocol's solver settings and the hand's contact softness."""
+    import mujoco
+
+    opt = spec.option
+    opt.timestep = pulls.timestep
+    opt.noslip_iterations = pulls.noslip_iterations
+    opt.impratio = pulls.impratio
+    # the benchmark asks for MuJoCo's native convex collision, the default of this version
+    opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_NATIVECCD)
+    spec.default.geom.solref = list(pulls.solref)
+    spec.default.geom.solimp = [*pulls.solimp, 0.5, 2.0]
+
+
+def _surfaces(
+    problem: Problem, grasp: ContactSet, scale: float, pulls: PullSettings | None = None
+) -> dict[str, _Surface]:
     """Friction per finger and for the palm (torsion in metres): the grasp's contact entry when
-    it has one (a grasps file may override the scenario's), else the scenario's."""
+    it has one (a grasps file may override the scenario's), else the scenario's; the pulls
+    protocol's, where it sets them."""
     f = problem.friction
     out = {
         b: _Surface(float(m), float(t) * scale)
@@ -209,6 +253,14 @@ def _surfaces(problem: Problem, grasp: ContactSet, scale: float) -> dict[str, _S
     g = grasp.friction
     for b, m, t in zip(grasp.bodies, g.mu, g.torsions, strict=True):
         out[b] = _Surface(float(m), float(t) * scale)
+    if pulls is not None:
+        out = {
+            b: _Surface(
+                v.mu if pulls.mu is None else pulls.mu,
+                v.torsion if pulls.torsion is None else pulls.torsion,
+            )
+            for b, v in out.items()
+        }
     return out
 
 
@@ -261,11 +313,12 @@ def _add_geom(
 
 
 def _add_palm(
-    hand_body: Any, hand: Hand, object_radius: float, scale: float
+    hand_body: Any, hand: Hand, object_radius: float, scale: float, sliding: bool = True
 ) -> tuple[Any, GeomShape]:
-    """The palm pad: a body that slides along H's z axis (joint ``palm``) carrying a disc whose
-    face is the palm plane (z = offset), as wide as the ring of the fingers' first joints (a
-    quarter of the object's bounding radius without one). returns the pad's body and disc"""
+    """The palm pad: a body that slides along H's z axis (joint ``palm``; rigid with the hand
+    unless ``sliding``) carrying a disc whose face is the palm plane (z = offset), as wide as
+    the ring of the fingers' first joints (a quarter of the object's bounding radius without
+    one). returns the pad's body and disc"""
     import mujoco
 
     chains = [f.chain_points(0.5 * (f.beta_lo + f.beta_hi)) for f in hand.fingers]
@@ -276,7 +329,8 @@ def _add_palm(
     size = np.array([radius, 0.5 * thickness, 0.0]) * scale
     volume = float(np.pi * size[0] ** 2 * 2.0 * size[1])
     pad = hand_body.add_body(name="palm")
-    pad.add_joint(name="palm", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
+    if sliding:
+        pad.add_joint(name="palm", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
     quat = np.array([1.0, 0.0, 0.0, 0.0])
     disc = GeomShape("palm", "cylinder", centre, quat, size, None, volume, 2.0 * size[1])
     return pad, disc
@@ -311,6 +365,43 @@ def _palm_servo(problem: Problem, grasp: ContactSet, settings: SimSettings, size
     _, limit = _limit(problem, grasp, "palm")
     delta = settings.closing * size
     return _Servo(delta * settings.preload, delta, limit * settings.force_scale)
+
+
+def _gripping(
+    model: Any,
+    qpos0: FloatArray,
+    drives: list[Drive],
+    problem: Problem,
+    grasp: ContactSet,
+    forces: FloatArray,
+    scale: float,
+    force_scale: float,
+) -> list[Drive]:
+    """The joint servos' squeeze targets: the grasp's grip ``forces`` (c, 3) on the object
+    (:func:`grip_forces`) as joint torques τ = Jᵀ f at the plan (J the Jacobian of each
+    finger's contact point on its tip's body, by MuJoCo), each servo's target past its planned
+    value by τ / kp."""
+    import mujoco
+
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos0
+    mujoco.mj_forward(model, data)
+    torque = np.zeros(model.nv)
+    jacp = np.zeros((3, model.nv))
+    for k, body in enumerate(grasp.bodies):
+        if body not in problem.hand.finger_names:
+            continue  # the palm is rigid with the hand
+        link = model.geom_bodyid[model.geom(f"{body}.tip").id]
+        mujoco.mj_jac(model, data, jacp, None, grasp.points[k] * scale, link)
+        torque += jacp.T @ (forces[k] * force_scale)
+    out = []
+    for drive in drives:
+        joint = model.actuator_trnid[drive.actuator, 0]
+        kp = float(model.actuator_gainprm[drive.actuator, 0])
+        assert drive.start is not None
+        target = drive.start + torque[model.jnt_dofadr[joint]] / kp
+        out.append(Drive(drive.name, drive.actuator, target, drive.start))
+    return out
 
 
 def _finger_servo(
@@ -348,12 +439,23 @@ def _finger_servo(
 
 class _FingerTree:
     """One finger's bodies: every chain of the finger (its tip's and its links') merged into a
-    tree of MuJoCo bodies, one per joint, below the hand's body."""
+    tree of MuJoCo bodies, one per joint, below the hand's body. Joints that do not move with β
+    are welded at their value, unless ``every_joint`` (each then gets a servo of its own)."""
 
-    def __init__(self, spec: Any, root: Any, finger: Finger, scale: float, size: float) -> None:
+    def __init__(
+        self,
+        spec: Any,
+        root: Any,
+        finger: Finger,
+        scale: float,
+        size: float,
+        every_joint: bool = False,
+    ) -> None:
         self.spec, self.finger, self.scale, self.size = spec, finger, scale, size
+        self.every_joint = every_joint
         self.nodes: dict[tuple[str, ...], Any] = {(): root}
         self.moving: dict[str, tuple[float, float, float]] = {}  # name -> gain, offset, unit
+        self.revolute: dict[str, bool] = {}  # moving joint -> whether it turns (else slides)
         driving = [j for j in finger.joints if j.kind != "fixed" and j.gain != 0.0]
         if not driving:
             raise InputError(
@@ -384,7 +486,7 @@ class _FingerTree:
             if path in self.nodes:
                 continue
             rotation, position = joint.origin_rotation, joint.origin_position * self.scale
-            still = joint.kind == "fixed" or joint.gain == 0.0
+            still = joint.kind == "fixed" or (joint.gain == 0.0 and not self.every_joint)
             if still and joint.kind == "revolute":
                 rotation = rotation @ _axis_angle(joint.axis, joint.offset)
             elif still and joint.kind == "prismatic":
@@ -400,6 +502,7 @@ class _FingerTree:
                 kind = mujoco.mjtJoint.mjJNT_HINGE if revolute else mujoco.mjtJoint.mjJNT_SLIDE
                 body.add_joint(name=self._name(joint), type=kind, axis=joint.axis)
                 self.moving[self._name(joint)] = (joint.gain, joint.offset, unit)
+                self.revolute[self._name(joint)] = revolute
             self.nodes[path] = body
         for k, part in enumerate(parts):
             label = name if len(parts) == 1 else f"{name}.{k + 1}"
@@ -436,6 +539,26 @@ class _FingerTree:
     def values(self, beta: float) -> dict[str, float]:
         """Each moving joint's value (SI) at ``beta``."""
         return {n: u * (g * beta + o) for n, (g, o, u) in self.moving.items()}
+
+    def joint_servos(self, beta: float, pulls: PullSettings, first: int) -> list[Drive]:
+        """A position servo on every moving joint, its target the joint's value at ``beta``
+        for now (the squeeze is set once the model is built: :func:`_gripping`), stiffness by
+        the joint's kind, damping by ``dampratio``, with the armature that keeps its natural
+        frequency at most ``servo_frequency``."""
+        import mujoco
+
+        start = self.values(beta)
+        omega = 2.0 * np.pi * pulls.servo_frequency
+        drives = []
+        for k, name in enumerate(self.moving):
+            actuator = self.spec.add_actuator(
+                name=f"{name}.servo", trntype=mujoco.mjtTrn.mjTRN_JOINT, target=name
+            )
+            kp = pulls.kp_revolute if self.revolute[name] else pulls.kp_prismatic
+            self.spec.joint(name).armature = kp / omega**2
+            actuator.set_to_position(kp=kp, dampratio=pulls.dampratio)
+            drives.append(Drive(name, first + k, start[name], start[name]))
+        return drives
 
 
 def _axis_angle(axis: FloatArray, angle: float) -> FloatArray:

@@ -31,6 +31,33 @@ class SimSettings:
     displacement: float  # held: the object's origin moves less than this fraction of its size
     rotation: float  # ... and it turns by less than this (rad)
     finger_frequency: float  # Hz: natural frequency of a finger on its servo
+    pulls: PullSettings | None = None  # the pulls protocol (grasp verify --protocol pulls)
+
+
+@dataclass(frozen=True)
+class PullSettings:
+    """``grasp verify --protocol pulls`` (SI units), as the scenario's ``simulation.pulls``
+    says; ``mu`` and ``torsion`` None keep the scenario's friction, ``object_mass`` None its
+    mass."""
+
+    object_mass: float | None
+    acceleration: float
+    pull_time: float
+    grip: float
+    squeeze_time: float
+    kp_revolute: float
+    kp_prismatic: float
+    dampratio: float
+    servo_frequency: float
+    mu: float | None
+    torsion: float | None
+    displacement: float
+    rotation: float
+    timestep: float
+    impratio: float
+    noslip_iterations: int
+    solref: tuple[float, float]
+    solimp: tuple[float, float, float]
 
 
 def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
@@ -45,6 +72,7 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
         force_scale=force,
         density=density,
         mass=obj.mass,
-        **scn.simulation.model_dump(),
+        **scn.simulation.model_dump(exclude={"pulls"}),
+        pulls=PullSettings(**scn.simulation.pulls.model_dump()),
     )
     return settings, {"length": length_name, "force": force_name}

@@ -20,7 +20,8 @@ from grasp_cli.grasps_file import GraspRecord
 from grasp_cli.problem import Problem, TaskSamples
 from grasp_cli.report import json_text, number, write_files
 from grasp_cli.scoring import ContactSet, ReportRun
-from grasp_cli.sim.scene import build_scene, hand_frame
+from grasp_cli.sim.pulls import NAMES, PullTrial, run_pulls
+from grasp_cli.sim.scene import Scene, build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
 from grasp_cli.sim.trial import Trial, run_trial
 
@@ -132,6 +133,139 @@ def verify(
     return results, facts
 
 
+def _pull_grasp(
+    payload: tuple[Problem, list[Case], SimSettings], index: int
+) -> tuple[PullTrial, Scene]:
+    """One grasp under the pulls protocol."""
+    problem, cases, settings = payload
+    case = cases[index]
+    assert settings.pulls is not None
+    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, settings.pulls)
+    return run_pulls(scene, settings.pulls), scene
+
+
+def verify_pulls(
+    problem: Problem,
+    cases: list[Case],
+    settings: SimSettings,
+    advance: Callable[[int], None] = lambda n: None,
+    workers: int | None = None,
+) -> list[tuple[PullTrial, float | None, float]]:
+    """Every case under the pulls protocol, in order, over ``workers`` processes.
+    returns per case the trial, its grip (the least contact's share of its limit) and the
+    object's simulated mass (kg)"""
+    from grasp_cli.parallel import available_cores, ordered_map
+
+    if workers is None:
+        workers = available_cores() if len(cases) > 1 else 1
+    out = []
+    payload = (problem, cases, settings)
+    for trial, scene in ordered_map(_pull_grasp, payload, list(range(len(cases))), workers):
+        out.append((trial, scene.grip, scene.mass))
+        advance(1)
+    return out
+
+
+def pulls_document(
+    cases: list[Case],
+    found: list[tuple[PullTrial, float | None, float]],
+    settings: SimSettings,
+    scenario: dict[str, str],
+    source: str,
+) -> dict[str, Any]:
+    """The content of verify.json under the pulls protocol (SI units, as the protocol's)."""
+    import mujoco
+
+    assert settings.pulls is not None
+    pulls = settings.pulls
+    mass = found[0][2] if found else None
+    entries = []
+    for case, (trial, grip, _) in zip(cases, found, strict=True):
+        record = case.record
+        entry: dict[str, Any] = {
+            "grasp": record.id,
+            "quality": {k: None if v is None else number(v) for k, v in record.quality.items()},
+        }
+        if record.robust_quality:
+            entry["robust_quality"] = {
+                k: None if v is None else number(v) for k, v in record.robust_quality.items()
+            }
+        entry |= {
+            "held": trial.held,
+            "failed": trial.failed,
+            "grip": None if grip is None else number(grip),
+            "pulls": [
+                {
+                    "direction": p.direction,
+                    "held": p.held,
+                    "displacement": number(p.displacement),
+                    "rotation": number(p.rotation),
+                    "steps": p.steps,
+                }
+                for p in trial.pulls
+            ],
+        }
+        entries.append(entry)
+    held = sum(1 for trial, _, _ in found if trial.held)
+    return {
+        "format": VERIFY_FORMAT,
+        "generator": f"grasp {__version__}",
+        "protocol": "pulls",
+        "scenario": scenario,
+        "grasps_file": source,
+        "simulator": {"engine": "MuJoCo", "version": mujoco.__version__},
+        "settings": {k: number(v) if isinstance(v, float) else v for k, v in asdict(pulls).items()}
+        | {
+            "units": {"length": "m", "force": "N", "mass": "kg", "time": "s", "angle": "rad"},
+            "simulated_mass": None if mass is None else number(mass),
+            "pull_force": None if mass is None else number(pulls.acceleration * mass),
+            "directions": list(NAMES),
+            "gravity": False,
+        },
+        "summary": {"grasps": len(found), "held": held},
+        "results": entries,
+    }
+
+
+def pulls_table(document: dict[str, Any]) -> str:
+    """verify.csv under the pulls protocol: one row per grasp."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    rows = document["results"]
+    tasks = list(rows[0]["quality"]) if rows else []
+    robust = [t for t in tasks if rows and "robust_quality" in rows[0]]
+    writer.writerow(
+        [
+            "grasp",
+            "held",
+            "failed",
+            "grip",
+            *(f"quality_{t}" for t in tasks),
+            *(f"robust_quality_{t}" for t in robust),
+            *(f"displacement_{d}" for d in NAMES),
+            *(f"rotation_{d}" for d in NAMES),
+        ]
+    )
+    for r in rows:
+        writer.writerow(
+            [
+                r["grasp"],
+                "true" if r["held"] else "false",
+                r["failed"] or "",
+                _cell(r["grip"]),
+                *(_cell(r["quality"].get(t)) for t in tasks),
+                *(_cell(r["robust_quality"].get(t)) for t in robust),
+                *(repr(p["displacement"]) for p in r["pulls"]),
+                *(repr(p["rotation"]) for p in r["pulls"]),
+            ]
+        )
+    return buffer.getvalue()
+
+
+def _cell(value: float | None) -> str:
+    return "" if value is None else repr(value)
+
+
 def verify_document(
     results: list[Result],
     settings: SimSettings,
@@ -170,7 +304,7 @@ def verify_document(
         "scenario": scenario,
         "grasps_file": source,
         "simulator": {"engine": "MuJoCo", "version": mujoco.__version__},
-        "settings": asdict(settings)
+        "settings": {k: v for k, v in asdict(settings).items() if k != "pulls"}
         | {
             "units": units,
             "object_size": number(size / scale) if size else None,
@@ -218,11 +352,12 @@ def verify_table(document: dict[str, Any]) -> str:
 
 def write_verify(document: dict[str, Any], directory: Path) -> dict[str, Path]:
     """Write verify.json and verify.csv into ``directory``."""
+    table = pulls_table(document) if document.get("protocol") == "pulls" else verify_table(document)
     return write_files(
         directory,
         {
             "verify": ("verify.json", json_text(document, flat_below=2)),
-            "table": ("verify.csv", verify_table(document)),
+            "table": ("verify.csv", table),
         },
     )
 
@@ -238,16 +373,23 @@ def verify_file(
     own_task: bool = False,
     progress: Any = None,
     plot: bool = False,
+    protocol: str = "tasks",
+    top: int | None = None,
+    rank: str = "quality",
 ) -> ReportRun:
     """Load, check, simulate and write: the whole of ``grasp verify``. With ``own_task``, each
     grasp is tested only under the tasks it is the plan's optimum for; with ``plot``, a picture
-    of each trial (``verify-GRASP-TASK.png``)."""
+    of each trial (``verify-GRASP-TASK.png``); ``protocol`` "pulls" runs the pulls protocol
+    (:mod:`grasp_cli.sim.pulls`) instead of the tasks; ``top`` keeps each chosen task's
+    ``top`` best grasps by ``rank`` ("quality" or "robust")."""
     from grasp_cli.grasps_file import check_origin, load_grasps, select_grasps
     from grasp_cli.problem import build_problem, select_tasks
     from grasp_cli.scenario import load_scenario
     from grasp_cli.scoring import contact_sets, score
     from grasp_cli.sim.settings import sim_settings
 
+    if plot and protocol == "pulls":
+        raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
     scn = load_scenario(scenario_path)
     settings, units = sim_settings(scn)
     problem = build_problem(scn)
@@ -255,8 +397,20 @@ def verify_file(
     warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
     chosen = select_tasks(problem.tasks, tasks, scenario_path)
     records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
+    if top is not None:
+        records = best_records(records, [t.name for t in chosen], top, rank, grasps_path)
     contacts = contact_sets(records, scn)
     cases = grasp_cases(problem, records, contacts, grasps_path)
+    stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}
+    folder = Path(output) if output else Path("grasp-out") / scn.name
+    if protocol == "pulls":
+        if progress is not None:
+            progress.start("pulls", len(cases))
+        advance = progress.advance if progress is not None else (lambda n: None)
+        found = verify_pulls(problem, cases, settings, advance)
+        document = pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
+        paths = write_verify(document, folder)
+        return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
     optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
     pairs = [
         (i, t)
@@ -276,15 +430,7 @@ def verify_file(
         qualities,
         progress.advance if progress is not None else (lambda n: None),
     )
-    document = verify_document(
-        results,
-        settings,
-        units,
-        facts,
-        {"name": scn.name, "fingerprint": scn.fingerprint()},
-        Path(grasps_path).name,
-    )
-    folder = Path(output) if output else Path("grasp-out") / scn.name
+    document = verify_document(results, settings, units, facts, stamp, Path(grasps_path).name)
     paths = write_verify(document, folder)
     if plot:
         from grasp_cli.sim.plot import draw_trial
@@ -298,6 +444,28 @@ def verify_file(
             draw_trial(png, title, r.trial, sigma, kinds[r.task])
             paths[f"picture {r.grasp} {r.task}"] = png
     return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
+
+
+def best_records(
+    records: list[GraspRecord], tasks: list[str], top: int, rank: str, source: str
+) -> list[GraspRecord]:
+    """Each task's ``top`` best grasps that balance it, by the plan's Q (``rank`` "quality")
+    or robust quality ("robust"), smallest first; the union, task by task, best first."""
+    field = "robust_quality" if rank == "robust" else "quality"
+    if rank == "robust" and not any(r.robust_quality for r in records):
+        raise InputError(
+            f"{source} has no robust qualities to rank by: plan with grasp plan --robust"
+        )
+    chosen: dict[str, GraspRecord] = {}
+    for task in tasks:
+        scored = [
+            (value, k, r)
+            for k, r in enumerate(records)
+            if (value := getattr(r, field).get(task)) is not None and value >= 0
+        ]
+        for _, _, r in sorted(scored, key=lambda item: (item[0], item[1]))[:top]:
+            chosen.setdefault(str(r.id), r)
+    return list(chosen.values())
 
 
 def _safe(name: str) -> str:
