@@ -718,6 +718,43 @@ def bench_coacd() -> None:
             print(f"CoACD on {len(mesh.faces):,} faces: {time.perf_counter() - started:.1f} s")
 
 
+def bench_robust() -> None:
+    """The bulb planned with robust qualities (24 perturbed poses a grasp, the plan's own
+    defaults) against the plan without them, in full and with --best-only, on one process and
+    on the cores; and where a robust plan's time goes (closing the fingers again, the LPs)."""
+    from grasp_cli.hand.collision import CollisionCounts
+    from grasp_cli.planner import plan
+    from grasp_cli.problem import build_problem
+    from grasp_cli.robustness import reclose, robust_qualities
+    from grasp_cli.scenario import load_scenario
+
+    scn = load_scenario(BULB)
+    plain, robust = build_problem(scn), build_problem(scn, robust=True)
+    assert robust.robustness is not None
+    for best_only, workers in itertools.product((False, True), (1, None)):
+
+        def planned(problem: object, b: bool = best_only, w: int | None = workers) -> object:
+            return plan(problem, best_only=b, workers=w)  # type: ignore[arg-type]
+
+        t_plain = median_time(lambda: planned(plain), 3)
+        t_robust = median_time(lambda: planned(robust), 3)
+        mode = "--best-only" if best_only else "every grasp"
+        cores = "1 process" if workers == 1 else f"{os.cpu_count()} cores"
+        print(
+            f"robust plan, bulb, {mode}, {cores}: plan {t_plain:.2f} s, with robust qualities "
+            f"{t_robust:.2f} s: {t_robust / t_plain:.1f}x"
+        )
+    grasps = plan(plain, workers=1).grasps
+    shift, turn = robust.robustness.draws()
+    t_close = median_time(lambda: reclose(robust, grasps, shift, turn, CollisionCounts()), 3)
+    t_all = median_time(lambda: robust_qualities(robust, grasps, robust.robustness), 3)
+    print(
+        f"robust qualities of the bulb's {len(grasps)} grasps at {len(shift) - 1} perturbations: "
+        f"{t_all:.2f} s, of which closing the fingers again {t_close:.2f} s and the LPs "
+        f"{t_all - t_close:.2f} s ({len(grasps) * len(shift)} grasps × 1,000 samples)"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true")
@@ -735,6 +772,7 @@ def main() -> None:
     bench_many_fingers()
     bench_mesh_plans()
     bench_verify()
+    bench_robust()
     bench_meshes(args.quick)
     bench_scaling(args.quick)
 

@@ -2,13 +2,16 @@
 under ``grasp verify --protocol pulls``, ranked by Q and by robust quality.
 
 For every object mesh given: ``grasp init`` writes the scenario for the hand (its URDF
-untouched), the placements are set to ``--directions`` directions, ``grasp plan --robust``
-plans it (with the scenario's robustness section when ``--robustness`` gives one), and
-``grasp verify --protocol pulls --top N`` tests each ranking's N best grasps of the ``hold`` task.
+untouched), the placements are set to ``--directions`` directions, a task ``pulls`` is added (the
+protocol's six pulls as a box: forces of up to 10 m/s² × 0.1 kg along each axis through the
+centre of mass, which ``grasp init`` reads from the mesh), ``grasp plan --robust`` plans it (with
+the scenario's robustness section when ``--robustness`` gives one), and ``grasp verify --protocol
+pulls --top N -t TASK`` tests each ranking's N best grasps of ``--task`` (``pulls`` by default,
+or the ``hold`` task that ``grasp init`` writes).
 
     python docs/pulls_study.py --hand HAND.urdf --objects MESH ... [--directions 100] [--top 10]
 
-Prints one markdown row per object: feasible grasps, how many balance ``hold`` (by Q and
+Prints one markdown row per object: feasible grasps, how many balance the task (by Q and
 robustly), and for each ranking how many of its best grasps held, with the pulls that let go.
 """
 
@@ -18,10 +21,35 @@ import argparse
 import json
 import re
 import subprocess
+import sys
 import tempfile
 import time
 from collections import Counter
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+#: the protocol's pull (N): its 0.1 kg object at 10 m/s²
+PULL = 1.0
+
+
+def pulls_task(mesh: Path) -> str:
+    """The task ``pulls``: forces within ±PULL along each axis through the centre of mass, as a
+    box of wrenches about O's origin (moments c × f over the box of forces)."""
+    import numpy as np
+
+    from grasp_cli.scaffold import read_object
+
+    c = read_object(mesh).centre
+    cross = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+    half = np.concatenate([np.full(3, PULL), np.abs(cross) @ np.full(3, PULL)])
+    numbers = ", ".join(f"{v:.6g}" for v in half)
+    lower = ", ".join(f"{-v:.6g}" for v in half)
+    return (
+        "  - name: pulls\n    kind: box   # the pulls protocol's six pulls, and the box they span\n"
+        f"    lower: [{lower}]\n    upper: [{numbers}]\n"
+    )
 
 
 def _run(*command: str) -> subprocess.CompletedProcess[str]:
@@ -34,7 +62,13 @@ def _label(mesh: Path) -> str:
 
 
 def study(
-    hand: Path, mesh: Path, directions: int, top: int, folder: Path, robustness: str | None
+    hand: Path,
+    mesh: Path,
+    directions: int,
+    top: int,
+    folder: Path,
+    robustness: str | None,
+    task: str,
 ) -> str:
     name = _label(mesh)
     scenario = folder / f"{hand.stem}-{name}.yaml"
@@ -44,6 +78,7 @@ def study(
         return f"| {name} | init failed: {init.stderr.strip()[:120]} |"
     text = re.sub(r"near_uniform: \{count: \d+\}", f"near_uniform: {{count: {directions}}}",
                   scenario.read_text())  # fmt: skip
+    text = text.replace("\ntasks:\n", "\ntasks:\n" + pulls_task(mesh), 1)
     if robustness:
         text += f"\nrobustness: {robustness}\n"
     scenario.write_text(text)
@@ -55,13 +90,16 @@ def study(
         return f"| {name} | plan failed: {plan.stderr.strip()[:120]} |"
     document = json.loads((out / "plan.json").read_text())
     grasps = document["grasps"]
-    balanced = sum(1 for g in grasps if (g["quality"]["hold"] or -1) >= 0)
-    robust = sum(1 for g in grasps if (g["robust_quality"]["hold"] or -1) >= 0)
+    balanced = sum(1 for g in grasps if (g["quality"][task] or -1) >= 0)
+    robust = sum(1 for g in grasps if (g["robust_quality"][task] or -1) >= 0)
     cells = []
-    for rank in ("quality", "robust"):
+    for rank, count in (("quality", balanced), ("robust", robust)):
+        if count == 0:
+            cells.append("—")
+            continue
         folder_v = out / f"pulls-{rank}"
         verify = _run("grasp", "verify", str(out / "plan.json"), "-s", str(scenario), "-q",
-                      "--protocol", "pulls", "--top", str(top), "--by", rank, "-t", "hold",
+                      "--protocol", "pulls", "--top", str(top), "--by", rank, "-t", task,
                       "-o", str(folder_v))  # fmt: skip
         if verify.returncode != 0:
             cells.append(f"— ({verify.stderr.strip()[:60]})")
@@ -85,16 +123,18 @@ def main() -> None:
     parser.add_argument("--top", type=int, default=10)
     parser.add_argument("--robustness", help="the scenario's robustness section, as YAML")
     parser.add_argument("--keep", type=Path, help="keep the scenarios and plans here")
+    parser.add_argument("--task", default="pulls", help="the task that ranks the grasps")
     args = parser.parse_args()
-    print("| object | feasible | balance hold | robustly | held, top by Q | held, top by robust "
-          "quality | plan |")  # fmt: skip
+    print(f"| object | feasible | balance {args.task} | robustly | held, top by Q | held, top by "
+          "robust quality | plan |")  # fmt: skip
     print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         folder = args.keep or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
         for mesh in args.objects:
-            print(study(args.hand, mesh, args.directions, args.top, folder, args.robustness),
-                  flush=True)  # fmt: skip
+            row = study(args.hand, mesh, args.directions, args.top, folder, args.robustness,
+                        args.task)  # fmt: skip
+            print(row, flush=True)
 
 
 if __name__ == "__main__":

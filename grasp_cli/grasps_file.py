@@ -83,6 +83,10 @@ class GraspRecord(_Model):
     robust_quality: dict[str, float | None] = Field(
         default_factory=dict, description="the worst quality over perturbed hand poses"
     )
+    robust_share: dict[str, float | None] = Field(
+        default_factory=dict,
+        description="the share of the perturbed poses at which the grasp forms and balances",
+    )
     robust_lower_bound: dict[str, float] = Field(default_factory=dict)
     robust_notes: dict[str, str] = Field(
         default_factory=dict, description="why a robust quality is -1"

@@ -152,20 +152,23 @@ def plan_document(plan: Plan) -> dict[str, Any]:
 
 def _robust_entry(robust: dict[str, RobustSelection], index: int) -> dict[str, Any]:
     """A grasp's robust qualities per task (null where pruned, with the lower bound instead;
-    −1 where some perturbation fails, with the reason)."""
+    −1 where some perturbation fails, with the reason), and the share of its perturbed poses
+    (the planned one included) at which it forms and balances the task."""
     quality: dict[str, float | None] = {}
+    share: dict[str, float | None] = {}
     bounds: dict[str, float] = {}
     notes: dict[str, str] = {}
     for task, sel in robust.items():
         result = sel.qualities.get(index)
         if result is None:
-            quality[task] = None
+            quality[task] = share[task] = None
             bounds[task] = number(sel.lower_bounds[index])
             continue
         quality[task] = None if np.isnan(result.quality) else number(result.quality)
+        share[task] = number(result.share)
         if result.reason:
             notes[task] = result.reason
-    entry: dict[str, Any] = {"robust_quality": quality}
+    entry: dict[str, Any] = {"robust_quality": quality, "robust_share": share}
     if bounds:
         entry["robust_lower_bound"] = bounds
     if notes:
@@ -232,6 +235,7 @@ def grasps_table(document: dict[str, Any]) -> str:
     robust_pruned = any("robust_lower_bound" in g for g in grasps)
     if robust:
         header += [f"robust_quality_{t}" for t in tasks]
+        header += [f"robust_share_{t}" for t in tasks]
     if robust_pruned:
         header += [f"robust_lower_bound_{t}" for t in tasks]
     metrics = _metric_names(grasps)
@@ -250,6 +254,7 @@ def grasps_table(document: dict[str, Any]) -> str:
             row += [_cell(g.get("lower_bound", {}).get(t)) for t in tasks]
         if robust:
             row += [_cell(g["robust_quality"][t]) for t in tasks]
+            row += [_cell(g["robust_share"][t]) for t in tasks]
         if robust_pruned:
             row += [_cell(g.get("robust_lower_bound", {}).get(t)) for t in tasks]
         row += [_cell(g["metrics"][m]) for m in metrics]

@@ -54,11 +54,13 @@ REACH = 4.0
 @dataclass(frozen=True)
 class RobustQuality:
     """A grasp's robust quality for one task: the worst Q over the samples (−1: some sample
-    fails), the sample where it is reached (0 is the planned pose), and why it fails."""
+    fails), the sample where it is reached (0 is the planned pose), why it fails, and the share
+    of the samples at which the grasp forms and balances the task."""
 
     quality: float
     sample: int
     reason: str | None = None
+    share: float = 1.0
 
     @property
     def balanced(self) -> bool:
@@ -578,9 +580,10 @@ def _scores(
 def _worst(q: FloatArray, why: list[str | None]) -> RobustQuality:
     """The robust quality of one grasp from its samples' qualities (sample 0 is the plan)."""
     failed = np.flatnonzero(~(q >= 0))  # −1, or NaN where the solver failed
+    share = 1.0 - len(failed) / len(q)
     if len(failed):
         k = int(failed[0])
         value = float(q[k]) if np.isnan(q[k]) else INFEASIBLE
-        return RobustQuality(value, k, f"perturbation #{k}: {why[k]}")
+        return RobustQuality(value, k, f"perturbation #{k}: {why[k]}", share)
     k = int(np.argmax(q))
-    return RobustQuality(float(q[k]), k)
+    return RobustQuality(float(q[k]), k, None, share)

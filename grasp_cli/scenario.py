@@ -857,9 +857,10 @@ class PullsModel(_Model):
     )
     acceleration: Positive = Field(10.0, description="m/s²: each pull is this times the mass")
     pull_time: Positive = Field(2.0, description="s each pull lasts")
-    grip: Positive = Field(
+    grip: float = Field(
         1.0,
-        le=1.0,
+        gt=0,
+        le=1,
         description="the squeeze presses each contact with at most this share of its force "
         "limit: the grasp's own grip, contact forces in equilibrium with no load",
     )

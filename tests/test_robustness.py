@@ -91,6 +91,7 @@ def test_a_grasp_at_the_edge_of_a_face_is_not_robust(tmp_path: Path) -> None:
     found = robust_qualities(problem, result.grasps, problem.robustness)["lift"][0]
     assert found.quality == -1.0
     assert found.reason is not None and "does not touch the object" in found.reason
+    assert 0.0 < found.share < 1.0  # the planned pose and the shifts down still hold
 
 
 def test_a_grasp_on_a_balls_equator_keeps_nearly_its_quality(tmp_path: Path) -> None:
@@ -228,3 +229,29 @@ def test_the_gripper_on_the_mesh_mug() -> None:
         tiny = np.array([q.quality for q in found[task]])
         ok = (nominal >= 0) & same
         np.testing.assert_allclose(tiny[ok], nominal[ok], rtol=1e-5)
+
+
+def test_ranking_by_robustness_puts_the_robust_grasps_first() -> None:
+    """grasp verify --top N --by robust: grasps robust to every perturbation by their robust
+    quality, then the others by the share of perturbations they survive, then by Q; grasps that
+    do not balance the task at all are left out."""
+    from grasp_cli.grasps_file import GraspRecord
+    from grasp_cli.sim.verify import best_records
+
+    contact = [{"point": [0, 0, 0], "normal": [0, 0, 1]}]
+    rows = [  # id: Q, robust quality, share
+        (1, 0.2, -1.0, 0.5),
+        (2, 0.3, 0.6, 1.0),
+        (3, 0.4, 0.5, 1.0),
+        (4, 0.1, -1.0, 0.9),
+        (5, -1.0, -1.0, 0.0),
+        (6, 0.25, -1.0, 0.9),
+    ]
+    records = [
+        GraspRecord(id=i, contacts=contact, quality={"t": q}, robust_quality={"t": r},
+                    robust_share={"t": f})
+        for i, q, r, f in rows
+    ]  # fmt: skip
+    ranked = [r.id for r in best_records(records, ["t"], 10, "robust", "plan.json")]
+    assert ranked == [3, 2, 4, 6, 1]
+    assert [r.id for r in best_records(records, ["t"], 3, "quality", "plan.json")] == [4, 1, 6]

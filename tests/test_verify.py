@@ -461,10 +461,11 @@ def test_a_pinch_holds_the_pulls_with_friction_and_drops_without(
     scenario.write_text(scenario.read_text() + f"\nsimulation:\n  pulls: {{mu: {mu}}}\n")
     result = runner.invoke(
         app,
-        ["verify", str(out / "plan.json"), "-s", str(scenario), "-o", str(out), "-q",
+        ["verify", str(out / "plan.json"), "-s", str(scenario), "-o", str(out),
          "--protocol", "pulls", "--force"],
     )  # fmt: skip
     assert result.exit_code == 0, result.output
+    assert f"held {int(held)} of 1 grasps" in result.output  # the summary's last lines
     doc = json.loads((out / "verify.json").read_text())
     assert doc["protocol"] == "pulls" and doc["settings"]["mu"] == mu
     assert doc["settings"]["pull_force"] == pytest.approx(1.0)

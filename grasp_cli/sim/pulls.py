@@ -39,6 +39,7 @@ class Pull:
     rotation: float
     steps: int  # simulated (the squeeze's included), up to where it let go
     moved: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, the object's origin at the end
+    squeezed_out: bool = False  # it was too far already when the squeeze ended
 
 
 @dataclass(frozen=True)
@@ -54,8 +55,12 @@ class PullTrial:
 
     @property
     def failed(self) -> str | None:
-        """The first direction that let go."""
-        return next((p.direction for p in self.pulls if not p.held), None)
+        """The first direction that let go, or "squeeze" when the squeeze alone moved the
+        object too far."""
+        first = next((p for p in self.pulls if not p.held), None)
+        if first is None:
+            return None
+        return "squeeze" if first.squeezed_out else first.direction
 
 
 def pull_force(scene: Scene, pulls: PullSettings) -> float:
@@ -105,6 +110,7 @@ def _pull(scene: Scene, pulls: PullSettings, force: FloatArray, name: str) -> Pu
     steps = squeeze_steps(pulls)
     worst = [0.0, 0.0]
     held = _within(data, body, pulls, worst)
+    squeezed_out = not held
     data.xfrc_applied[body, :3] = force
     for _ in range(max(1, round(pulls.pull_time / pulls.timestep))):
         if not held:
@@ -113,7 +119,9 @@ def _pull(scene: Scene, pulls: PullSettings, force: FloatArray, name: str) -> Pu
         steps += 1
         held = _within(data, body, pulls, worst)
     moved = tuple(float(v) for v in data.xpos[body])
-    return Pull(name, held, worst[0], worst[1], steps, (moved[0], moved[1], moved[2]))
+    return Pull(
+        name, held, worst[0], worst[1], steps, (moved[0], moved[1], moved[2]), squeezed_out
+    )
 
 
 def _within(data: Any, body: int, pulls: PullSettings, worst: list[float]) -> bool:

@@ -283,3 +283,10 @@ init_hand_no_finger.urdf:
 init_flat_object.obj:
   command: init-object
   message: 'not a solid: its vertices lie in a plane or on a line'
+robustness_negative.yaml:
+  message: 'robustness.translation: Input should be greater than or equal to 0'
+robustness_unknown_key.yaml:
+  message: 'robustness.sigma: unknown key'
+pulls_grip_above_one.yaml:
+  command: verify-scenario
+  message: 'simulation.pulls.grip: Input should be less than or equal to 1'
