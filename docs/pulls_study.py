@@ -3,8 +3,8 @@ under ``grasp verify --protocol pulls``, ranked by Q and by robust quality.
 
 For every object mesh given: ``grasp init`` writes the scenario for the hand (its URDF
 untouched), the placements are set to ``--directions`` directions, a task ``pulls`` is added (the
-protocol's six pulls as a box: forces of up to 10 m/s² × 0.1 kg along each axis through the
-centre of mass, which ``grasp init`` reads from the mesh), ``grasp plan --robust`` plans it (with
+protocol's six pulls, 10 m/s² × 0.1 kg along ±x, ±y, ±z through the centre of mass, which
+``grasp init`` reads from the mesh, one a sample), ``grasp plan --robust`` plans it (with
 the scenario's robustness section when ``--robustness`` gives one), and ``grasp verify --protocol
 pulls --top N -t TASK`` tests each ranking's N best grasps of ``--task`` (``pulls`` by default,
 or the ``hold`` task that ``grasp init`` writes).
@@ -35,20 +35,26 @@ PULL = 1.0
 
 
 def pulls_task(mesh: Path) -> str:
-    """The task ``pulls``: forces within ±PULL along each axis through the centre of mass, as a
-    box of wrenches about O's origin (moments c × f over the box of forces)."""
-    import numpy as np
-
+    """The task ``pulls``: the protocol's six pulls, one per sample (+x, −x, +y, −y, +z, −z),
+    each PULL newtons through the centre of mass c (which ``grasp init`` reads from the mesh),
+    as wrenches about O's origin: (f, c × f)."""
     from grasp_cli.scaffold import read_object
 
-    c = read_object(mesh).centre
-    cross = np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
-    half = np.concatenate([np.full(3, PULL), np.abs(cross) @ np.full(3, PULL)])
-    numbers = ", ".join(f"{v:.6g}" for v in half)
-    lower = ", ".join(f"{-v:.6g}" for v in half)
+    c = [f"{v:.6g}" for v in read_object(mesh).centre]
+
+    def pick(k: int) -> str:  # 1 at sample k, 0 at the others (samples at t = 0, 1, ..., 5)
+        return f"max(0, 1 - abs(t - {k}))"
+
+    f = [f"{PULL:g}*({pick(2 * i)} - {pick(2 * i + 1)})" for i in range(3)]
+    moment = [
+        f"({c[1]})*{f[2]} - ({c[2]})*{f[1]}",
+        f"({c[2]})*{f[0]} - ({c[0]})*{f[2]}",
+        f"({c[0]})*{f[1]} - ({c[1]})*{f[0]}",
+    ]
+    lines = "".join(f"      - {e}\n" for e in (*f, *moment))
     return (
-        "  - name: pulls\n    kind: box   # the pulls protocol's six pulls, and the box they span\n"
-        f"    lower: [{lower}]\n    upper: [{numbers}]\n"
+        "  - name: pulls\n    kind: trajectory   # the pulls protocol's six pulls, one a sample\n"
+        f"    period: 6\n    samples: 6\n    wrench:\n{lines}"
     )
 
 

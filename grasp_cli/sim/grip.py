@@ -3,9 +3,12 @@
 The squeeze of the pulls protocol (:mod:`grasp_cli.sim.pulls`) presses the fingers on with these
 forces. Among the forces inside each contact's friction pyramid whose wrenches sum to zero, with
 every normal force at most ``grip`` times its limit, the one whose least normal force (relative to
-its limit) is largest: an LP (HiGHS through scipy) over the edge weights λ of the pyramids,
+its limit) is largest, and among those the one that presses hardest in all (the sum of the normal
+forces): two LPs (HiGHS through scipy) over the edge weights λ of the pyramids,
 
-    max t  subject to  Σ λ_ih w_ih = 0,   t ≤ Σ_h λ_ih ≤ grip  for each contact i,   λ ≥ 0.
+    max t  subject to  Σ λ_ih w_ih = 0,   t ≤ Σ_h λ_ih ≤ grip  for each contact i,   λ ≥ 0,
+
+then max Σ λ under the same constraints with t held at the first LP's t*.
 
 Where t = 0 no internal force presses every contact (the grasp is not force closure); the forces
 found still press some of them.
@@ -60,7 +63,14 @@ def internal_forces(
     found = linprog(cost, A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=np.zeros(6), method="highs")
     if found.status != 0:
         raise SolverError(f"HiGHS could not find the grasp's grip forces: {found.message}")
+    least = float(found.x[n])
+    # then, keeping that least load, every contact as hard as it can (the sum of the loads)
+    bounds = [(0, None)] * n + [(least, None)]
+    firmer = linprog(np.r_[-np.ones(n), 0.0], A_ub=a_ub, b_ub=b_ub, A_eq=a_eq,
+                     b_eq=np.zeros(6), bounds=bounds, method="highs")  # fmt: skip
+    if firmer.status == 0:
+        found = firmer
     weights = np.maximum(found.x[:n], 0.0)
     forces = np.zeros((c, 3))
     np.add.at(forces, edges.owner, edges.matrix[:3].T * weights[:, None])
-    return forces, float(found.x[n])
+    return forces, least

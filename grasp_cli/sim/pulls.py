@@ -119,9 +119,7 @@ def _pull(scene: Scene, pulls: PullSettings, force: FloatArray, name: str) -> Pu
         steps += 1
         held = _within(data, body, pulls, worst)
     moved = tuple(float(v) for v in data.xpos[body])
-    return Pull(
-        name, held, worst[0], worst[1], steps, (moved[0], moved[1], moved[2]), squeezed_out
-    )
+    return Pull(name, held, worst[0], worst[1], steps, (moved[0], moved[1], moved[2]), squeezed_out)
 
 
 def _within(data: Any, body: int, pulls: PullSettings, worst: list[float]) -> bool:
