@@ -75,9 +75,13 @@ def study(
     folder: Path,
     robustness: str | None,
     task: str,
+    reuse: bool = False,
 ) -> str:
     name = _label(mesh)
     scenario = folder / f"{hand.stem}-{name}.yaml"
+    out = folder / f"out-{name}"
+    if reuse and (out / "plan.json").exists():
+        return _verdicts(name, scenario, out, top, task, wall=None)
     init = _run("grasp", "init", str(scenario), "--hand", str(hand), "--object", str(mesh),
                 "--force")  # fmt: skip
     if init.returncode != 0:
@@ -88,19 +92,23 @@ def study(
     if robustness:
         text += f"\nrobustness: {robustness}\n"
     scenario.write_text(text)
-    out = folder / f"out-{name}"
     start = time.perf_counter()
     plan = _run("grasp", "plan", str(scenario), "-o", str(out), "-q", "-y", "--robust")
     wall = time.perf_counter() - start
     if plan.returncode not in (0, 1):
         return f"| {name} | plan failed: {plan.stderr.strip()[:120]} |"
+    return _verdicts(name, scenario, out, top, task, wall)
+
+
+def _verdicts(name: str, scenario: Path, out: Path, top: int, task: str, wall: float | None) -> str:
+    """The row of one object whose plan is made: each ranking's best grasps under the pulls."""
     document = json.loads((out / "plan.json").read_text())
     grasps = document["grasps"]
     balanced = sum(1 for g in grasps if (g["quality"][task] or -1) >= 0)
     robust = sum(1 for g in grasps if (g["robust_quality"][task] or -1) >= 0)
     cells = []
-    for rank, count in (("quality", balanced), ("robust", robust)):
-        if count == 0:
+    for rank in ("quality", "robust"):
+        if balanced == 0:
             cells.append("—")
             continue
         folder_v = out / f"pulls-{rank}"
@@ -115,10 +123,8 @@ def study(
         failed = Counter(r["failed"] for r in results if not r["held"])
         why = ", ".join(f"{d} {n}" for d, n in sorted(failed.items()))
         cells.append(f"{held}/{len(results)}" + (f" (let go: {why})" if why else ""))
-    return (
-        f"| {name} | {len(grasps)} | {balanced} | {robust} | {cells[0]} | {cells[1]} "
-        f"| {wall:.0f} s |"
-    )
+    took = "—" if wall is None else f"{wall:.0f} s"
+    return f"| {name} | {len(grasps)} | {balanced} | {robust} | {cells[0]} | {cells[1]} | {took} |"
 
 
 def main() -> None:
@@ -130,6 +136,9 @@ def main() -> None:
     parser.add_argument("--robustness", help="the scenario's robustness section, as YAML")
     parser.add_argument("--keep", type=Path, help="keep the scenarios and plans here")
     parser.add_argument("--task", default="pulls", help="the task that ranks the grasps")
+    parser.add_argument(
+        "--reuse", action="store_true", help="with --keep: test the plans made already again"
+    )
     args = parser.parse_args()
     print(f"| object | feasible | balance {args.task} | robustly | held, top by Q | held, top by "
           "robust quality | plan |")  # fmt: skip
@@ -139,7 +148,7 @@ def main() -> None:
         folder.mkdir(parents=True, exist_ok=True)
         for mesh in args.objects:
             row = study(args.hand, mesh, args.directions, args.top, folder, args.robustness,
-                        args.task)  # fmt: skip
+                        args.task, args.reuse)  # fmt: skip
             print(row, flush=True)
 
 

@@ -35,7 +35,6 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.feasible import Grasp, facing_mask, model_contacts
-from grasp_cli.geometry.parts import ConvexPart, Sphere
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
@@ -45,7 +44,7 @@ from grasp_cli.parallel import ordered_map
 from grasp_cli.perturbations import Perturbations
 from grasp_cli.problem import Problem
 from grasp_cli.quality import INFEASIBLE, programs_for, task_qualities
-from grasp_cli.settle import TrueObject, march, settle_roots
+from grasp_cli.settle import ModelQuery, TrueObject, march, settle_roots
 
 #: a finger may travel this many times the largest distance its tip was moved before it misses
 REACH = 4.0
@@ -78,35 +77,6 @@ class Reclosed:
     points: FloatArray  # (n, c, 3)
     normals: FloatArray  # (n, c, 3) inward
     tangents: FloatArray  # (n, c, 3)
-
-
-class _ModelQuery:
-    """A fingertip's signed distance to the planning model, as :func:`march` needs it."""
-
-    def __init__(self, obj: UnionObject, tip: ConvexPart) -> None:
-        self.obj, self.tip = obj, tip
-        self.ball = isinstance(tip, Sphere)
-        self.rounding = float(tip.extension) + (
-            float(tip.radius) if isinstance(tip, Sphere) else 0.0
-        )
-        lo, hi = tip.bounding_box()
-        self.size = float(np.linalg.norm(hi - lo))
-        self.scale = max(2.0 * obj.bounding_radius, self.size)
-
-    def __call__(
-        self, rotation: FloatArray, position: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        if self.ball:
-            centre = position + np.einsum("nij,j->ni", rotation, self.tip.position)
-            sd, normal, _ = self.obj.signed_distance(centre)
-            return (
-                sd - self.rounding,
-                centre - sd[:, None] * normal,
-                normal,
-                (centre - self.rounding * normal),
-            )
-        rho, normal, point, _ = self.obj.tip_distance(self.tip, rotation, position)
-        return rho, point, normal, point + rho[:, None] * normal
 
 
 def perturbed_poses(
@@ -158,7 +128,7 @@ def reclose_finger(
     n = len(beta0)
     moved = _tip_moves(finger, beta0, *planned, rotation, position)
     on_mesh = truth.surface[part0] >= 0 if truth is not None and truth.any() else np.zeros(n, bool)
-    model = _ModelQuery(obj, finger.tip_shape)
+    model = ModelQuery(obj, finger.tip_shape)
     direct = on_mesh & (moved <= model.rounding)
     beta = beta0.copy()
     touches = np.ones(n, dtype=bool)

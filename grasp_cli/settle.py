@@ -30,6 +30,7 @@ from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart, Polytope, Segment, Sphere
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.true_surface import TrueSurface
+from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Finger
 from grasp_cli.roots import refine_roots
 from grasp_cli.tolerances import tol
@@ -213,6 +214,35 @@ class TipQuery(Protocol):
     def __call__(
         self, rotation: FloatArray, position: FloatArray
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]: ...
+
+
+class ModelQuery:
+    """A fingertip's signed distance to the planning model, as :func:`march` needs it."""
+
+    def __init__(self, obj: UnionObject, tip: ConvexPart) -> None:
+        self.obj, self.tip = obj, tip
+        self.ball = isinstance(tip, Sphere)
+        self.rounding = float(tip.extension) + (
+            float(tip.radius) if isinstance(tip, Sphere) else 0.0
+        )
+        lo, hi = tip.bounding_box()
+        self.size = float(np.linalg.norm(hi - lo))
+        self.scale = max(2.0 * obj.bounding_radius, self.size)
+
+    def __call__(
+        self, rotation: FloatArray, position: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        if self.ball:
+            centre = position + np.einsum("nij,j->ni", rotation, self.tip.position)
+            sd, normal, _ = self.obj.signed_distance(centre)
+            return (
+                sd - self.rounding,
+                centre - sd[:, None] * normal,
+                normal,
+                (centre - self.rounding * normal),
+            )
+        rho, normal, point, _ = self.obj.tip_distance(self.tip, rotation, position)
+        return rho, point, normal, point + rho[:, None] * normal
 
 
 def march(

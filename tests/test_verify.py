@@ -518,3 +518,33 @@ def test_grip_forces_closed_forms() -> None:
     normals = -same_side / np.linalg.norm(same_side, axis=1, keepdims=True)
     _, least = internal_forces(same_side, normals, hint[:2], friction(2), 1.0)
     assert least == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("pulls", [False, True])
+def test_fingers_start_touching_the_simulated_pieces_of_a_mesh(tmp_path: Path, pulls: bool) -> None:
+    """The gripper on the mesh mug: planned contacts lie on the mug's own triangles, inside the
+    convex pieces MuJoCo collides with by up to the model's error; each finger starts where its
+    tip touches the pieces instead, so no contact starts deeper than 1e-5 m (at the planned β
+    the pads sank up to 0.3 mm into them, and kicked the object away)."""
+    from grasp_cli.sim.scene import touching
+
+    out = tmp_path / "gripper"
+    scenario = SCENARIOS / "gripper.yaml"
+    assert runner.invoke(app, ["plan", str(scenario), "-o", str(out), "-q"]).exit_code == 0
+    scn = load_scenario(scenario)
+    problem = build_problem(scn)
+    settings, _ = sim_settings(scn)
+    records = load_grasps(out / "plan.json").grasps[:8]
+    deepest, moved = 0.0, 0.0
+    for case in grasp_cases(problem, records, contact_sets(records, scn), "plan.json"):
+        beta = touching(problem, case.pose, case.beta)
+        moved = max(moved, float(np.max(np.abs(beta - case.beta))))
+        pulled = settings.pulls if pulls else None
+        scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, pulled)
+        data = mujoco.MjData(scene.model)
+        data.qpos[:] = scene.qpos0
+        mujoco.mj_forward(scene.model, data)
+        for k in range(data.ncon):
+            deepest = min(deepest, float(data.contact[k].dist))
+    assert deepest > -1e-5
+    assert moved > 1e-5  # the fingers did move: the planned β sink into the pieces

@@ -32,6 +32,7 @@ from grasp_cli.hand.chains import Finger, Hand, Joint
 from grasp_cli.problem import Problem
 from grasp_cli.scoring import ContactSet
 from grasp_cli.sim.geoms import GeomShape, geom_shape
+from grasp_cli.settle import ModelQuery, march
 from grasp_cli.sim.grip import grip_forces
 from grasp_cli.sim.settings import PullSettings, SimSettings
 
@@ -110,6 +111,7 @@ def build_scene(
     s = settings.length_scale
     hand = problem.hand
     size = 2.0 * problem.object.bounding_radius * s
+    beta = touching(problem, pose, beta)
     spec = mujoco.MjSpec()
     spec.modelname = problem.name
     _options(spec, settings)
@@ -199,6 +201,27 @@ def build_scene(
         mass=float(model.body_mass[obj]),
         grip=grip,
     )
+
+
+def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray:
+    """Each finger's β where its tip touches the simulated object. On a mesh the planned
+    contacts lie on its own triangles, up to the model's error inside the convex pieces the
+    simulator collides with (which hold the triangles); started there, a tip would sink into
+    them and kick the object away. So each finger opens (or closes) from its planned β until
+    it touches the pieces (:func:`grasp_cli.settle.march`); one that cannot keeps its β.
+    pose (4, 4) H in O; beta (m,) -> (m,)"""
+    truth = problem.truth
+    if truth is None or not truth.any():
+        return beta
+    rotation, position = pose[None, :3, :3], pose[None, :3, 3]
+    out = np.array(beta, dtype=np.float64)
+    reach = float(np.max(truth.reach))
+    for i, finger in enumerate(problem.hand.fingers):
+        query = ModelQuery(problem.object, finger.tip_shape)
+        found, _, _, ok = march(query, finger, rotation, position, out[i : i + 1], reach)
+        if ok[0]:
+            out[i] = found[0]
+    return out
 
 
 def _options(spec: Any, settings: SimSettings) -> None:
