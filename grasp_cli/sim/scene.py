@@ -31,8 +31,8 @@ from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.hand.chains import Finger, Hand, Joint
 from grasp_cli.problem import Problem
 from grasp_cli.scoring import ContactSet
-from grasp_cli.sim.geoms import GeomShape, geom_shape
 from grasp_cli.settle import ModelQuery, march
+from grasp_cli.sim.geoms import GeomShape, geom_shape
 from grasp_cli.sim.grip import grip_forces
 from grasp_cli.sim.settings import PullSettings, SimSettings
 
