@@ -172,6 +172,7 @@ def test_collision_checks_agree_with_dense_sampling_on_the_bulb(tmp_path: Path) 
     assert np.all(depth[~accepted] > hand.collision_tolerance)
 
 
+@pytest.mark.slow
 def test_gripper_links_against_dense_sampling_of_the_mug() -> None:
     """The parallel-jaw gripper's boxes (coal's path) against the decomposed mug: the grasps
     the search finds without bodies, checked by collision_free and by sampling (every rejected

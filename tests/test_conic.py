@@ -182,6 +182,7 @@ def _exact_quality(result: Plan, index: int, task: TaskSamples) -> float:
     ).quality
 
 
+@pytest.mark.slow
 def test_the_bulbs_exact_quality_is_between_its_pyramid_bounds(bulb_plan: Plan) -> None:
     """Grasps of the bulb, each task: the exact Q ≤ the shipped 10-edge Q, and ≥ the Q with the
     circumscribed 10-gon (the independent LP, at every sample)."""

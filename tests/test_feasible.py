@@ -262,6 +262,7 @@ def test_the_reach_of_a_tip_bounds_how_far_its_points_move(tmp_path: Path) -> No
         assert bound[k] < 2.0 * largest  # and not loose by much
 
 
+@pytest.mark.slow
 def test_finger_by_finger_search_finds_what_every_finger_everywhere_finds() -> None:
     """The search settles a finger's roots on the mesh only where every finger has roots so far.
     Against the exhaustive route (every finger's settled roots on every placement, in the

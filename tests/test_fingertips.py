@@ -58,6 +58,7 @@ def test_a_ball_made_as_an_ellipsoid_patch_plans_like_the_ball(tmp_path: Path) -
                 assert b.quality == pytest.approx(a.quality, abs=1e-7)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "tip",
     [

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.spatial import Delaunay
+from tiers import tiered
 
 from grasp_cli.errors import InputError
 from grasp_cli.geometry import Frustum, Polytope, Sphere, UnionObject
@@ -162,7 +163,7 @@ def query_points(part: ConvexPart, rng: np.random.Generator, n: int) -> np.ndarr
     return picks + scale * (picks - centre)
 
 
-@pytest.mark.parametrize("index", range(PART_COUNT))
+@pytest.mark.parametrize("index", tiered(range(PART_COUNT), 5))
 def test_closed_form_matches_generic_solver_and_brute_force(index: int) -> None:
     rng = np.random.default_rng(100 + index)
     part = parts_under_test(rng)[index]

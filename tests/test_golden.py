@@ -7,8 +7,13 @@ import json
 import pytest
 from golden_results import GOLDEN, SCENARIOS, compare, summarise
 
+#: the dexterous hands' scenarios plan for half a minute each: the full suite only
+SLOW = ("allegro_mug", "ability_mug")
 
-@pytest.mark.parametrize("name", SCENARIOS)
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW else n for n in SCENARIOS]
+)
 def test_shipped_scenario_matches_its_golden_results(name: str) -> None:
     expected = json.loads((GOLDEN / f"{name}.json").read_text())
     problems = compare(expected, summarise(name), name)

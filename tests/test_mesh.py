@@ -253,6 +253,7 @@ def test_missing_mesh_is_a_located_error(tmp_path: Path) -> None:
     assert "object.parts[0]: mesh file" in result.output and "cup.stl" in result.output
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cutoff", [np.inf, 0.5, 5.0])
 def test_stacked_pieces_answer_as_the_per_piece_route(cutoff: float) -> None:
     """A union of polytopes (the mug's 16 pieces, which share cut planes) queried with all

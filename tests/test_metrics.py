@@ -248,6 +248,7 @@ def test_linf_epsilon_against_the_whole_minkowski_sum() -> None:
         assert grown >= hull_epsilon(np.vstack(wrenches.per_contact))[0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("scenario", "expected"),
     [

@@ -223,6 +223,7 @@ def test_mass_properties_of_a_union_of_overlapping_parts() -> None:
     assert np.allclose(inertia, 0.4 * expected * 4 * np.eye(3), rtol=2e-3, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_a_motion_task_with_a_density_weighs_the_object(tmp_path: Path) -> None:
     """The bulb in water at rest: its weight is ρ V g, with V its union's volume (mm³)."""
     from grasp_cli.geometry.mass import union_mesh

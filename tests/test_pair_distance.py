@@ -14,6 +14,7 @@ import zlib
 import numpy as np
 import pytest
 from test_geometry import parts_under_test, surface_in_object_frame
+from tiers import tiered
 
 from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import (
@@ -129,7 +130,7 @@ PAIRS = [(t, p) for t in TIPS for p in range(len(PARTS))]
 
 
 @pytest.mark.parametrize("regime", ["outside", "contact", "inside"])
-@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS)
+@pytest.mark.parametrize(("tip_name", "part_index"), tiered(PAIRS, 10))
 def test_pair_distance_matches_generic_solver(tip_name: str, part_index: int, regime: str) -> None:
     tip, part = TIPS[tip_name], PARTS[part_index]
     rng = np.random.default_rng(zlib.crc32(f"{tip_name} {part_index} {regime}".encode()))
@@ -163,7 +164,7 @@ def test_pair_distance_matches_generic_solver(tip_name: str, part_index: int, re
     )
 
 
-@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS[::3])
+@pytest.mark.parametrize(("tip_name", "part_index"), tiered(PAIRS[::3], 4))
 def test_pair_distance_matches_brute_force(tip_name: str, part_index: int) -> None:
     tip, part = TIPS[tip_name], PARTS[part_index]
     rng = np.random.default_rng(part_index)
@@ -219,7 +220,7 @@ def test_sign_only_and_cutoff_keep_the_sign() -> None:
     assert np.all(quick.rho[~near] >= 1e-6)
 
 
-@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS)
+@pytest.mark.parametrize(("tip_name", "part_index"), tiered(PAIRS, 10))
 def test_sign_only_values_bound_the_distance_from_the_right_side(
     tip_name: str, part_index: int
 ) -> None:
@@ -347,7 +348,7 @@ def test_an_unconfirmed_coal_answer_is_taken_again(monkeypatch: pytest.MonkeyPat
     assert not np.any(raw[4] & wrong)  # and every wrong raw answer was flagged
 
 
-@pytest.mark.parametrize("tip_name", sorted(TIPS))
+@pytest.mark.parametrize("tip_name", tiered(sorted(TIPS), 3))
 def test_separation_bound_is_a_lower_bound_and_cutoffs_keep_near_pairs_exact(
     tip_name: str,
 ) -> None:

@@ -164,6 +164,7 @@ def test_the_palm_is_pressed_back_onto_the_bulb() -> None:
     np.testing.assert_allclose(palm / 20.0, -again.normals[:, -1], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_pruned_robust_optimum_equals_the_exhaustive_one() -> None:
     problem = build_problem(load_scenario(ROOT / "scenarios" / "bulb.yaml"), robust=True)
     full = plan(problem, workers=1)
@@ -177,6 +178,7 @@ def test_pruned_robust_optimum_equals_the_exhaustive_one() -> None:
             assert bound <= sel.qualities[i].quality
 
 
+@pytest.mark.slow
 def test_robust_qualities_do_not_depend_on_the_workers() -> None:
     problem = build_problem(load_scenario(ROOT / "scenarios" / "bulb.yaml"), robust=True)
     one, two = plan(problem, workers=1), plan(problem, workers=2)

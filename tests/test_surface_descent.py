@@ -17,6 +17,7 @@ from test_pair_distance import (
     placed_support,
     poses,
 )
+from tiers import tiered
 
 from grasp_cli.geometry.pair_distance import _centre, _general, pair_distance
 from grasp_cli.geometry.parts import ConvexPart, EllipsoidPatch, Frustum
@@ -32,7 +33,7 @@ def _descend(part: ConvexPart, tip: ConvexPart, rotation: np.ndarray, position: 
 
 
 @pytest.mark.parametrize("regime", ["outside", "contact", "inside"])
-@pytest.mark.parametrize(("tip_name", "part_index"), PAIRS)
+@pytest.mark.parametrize(("tip_name", "part_index"), tiered(PAIRS, 10))
 def test_bounds_bracket_gjk_and_certified_rows_are_exact(
     tip_name: str, part_index: int, regime: str
 ) -> None:

@@ -520,6 +520,7 @@ def test_grip_forces_closed_forms() -> None:
     assert least == pytest.approx(0.0, abs=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("pulls", [False, True])
 def test_fingers_start_touching_the_simulated_pieces_of_a_mesh(tmp_path: Path, pulls: bool) -> None:
     """The gripper on the mesh mug: planned contacts lie on the mug's own triangles, inside the
