@@ -8,6 +8,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import unit
 
 #: the default shift, relative to the diagonal of the object's bounding box
 DEFAULT_TRANSLATION = 0.01
@@ -28,8 +29,8 @@ class Perturbations:
         """The samples' shifts (S, 3) and turns (S, 3, 3), in O; the planned pose (no shift, no
         turn) first, so S = samples + 1."""
         rng = np.random.default_rng(self.seed)
-        shift = _unit(rng.standard_normal((self.samples, 3))) * self.translation
-        axis = _unit(rng.standard_normal((self.samples, 3))) * self.rotation
+        shift = unit(rng.standard_normal((self.samples, 3))) * self.translation
+        axis = unit(rng.standard_normal((self.samples, 3))) * self.rotation
         turns = Rotation.from_rotvec(axis).as_matrix()
         return np.r_[np.zeros((1, 3)), shift], np.r_[np.eye(3)[None], turns]
 
@@ -41,7 +42,3 @@ class Perturbations:
             "samples": self.samples,
             "seed": self.seed,
         }
-
-
-def _unit(v: FloatArray) -> FloatArray:
-    return np.asarray(v / np.linalg.norm(v, axis=1, keepdims=True))

@@ -169,23 +169,26 @@ def _palm_parts(problem: Problem, part: str) -> list[int]:
 
 
 def _press_palm(
-    problem: Problem, grasp: Grasp, rotation: FloatArray, position: FloatArray
+    problem: Problem,
+    grasp: Grasp,
+    planned: tuple[FloatArray, FloatArray],
+    rotation: FloatArray,
+    position: FloatArray,
 ) -> tuple[FloatArray, FloatArray]:
     """A touching palm pressed back onto its part at perturbed poses of one grasp, along its
     normal (H's z axis): the palm plane moves to the part's support point in its direction, by
-    the change of the gap from the planned pose (so an unperturbed pose stays as it is).
-    rotation (S, 3, 3), position (S, 3) -> position (S, 3), palm contact points (S, 3)"""
+    the change of the gap from the planned pose ``planned`` (R (3, 3), p (3,); so an unperturbed
+    pose stays as it is). rotation (S, 3, 3), position (S, 3) -> position (S, 3), palm contact
+    points (S, 3)"""
     family = problem.families[grasp.family]
-    i = grasp.index
-    rot0, pos0 = family.hand_poses(problem.hand.palm_offset)
-    z0, point0 = rot0[i, :, 2], family.point[i]
+    z0, point0 = planned[0][:, 2], family.point[grasp.index]
     z = rotation[:, :, 2]
     same = np.all(z == z0, axis=1)
     point = np.tile(point0, (len(z), 1))
     if not same.all():
         parts = _palm_parts(problem, family.part)
         point[~same] = problem.object.support_point(-z[~same], parts)
-    gap0 = float(z0 @ (point0 - pos0[i]))
+    gap0 = float(z0 @ (point0 - planned[1]))
     change = np.sum(z * (point - position), axis=1) - gap0
     return position + change[:, None] * z, point
 
@@ -234,16 +237,19 @@ def _reclose_moved(
     """:func:`reclose` at perturbations that move the hand."""
     hand, obj = problem.hand, problem.object
     s, g = len(shift), len(grasps)
-    poses = [problem.families[q.family].hand_poses(hand.palm_offset) for q in grasps]
-    rot0 = np.stack([poses[k][0][q.index] for k, q in enumerate(grasps)])
-    pos0 = np.stack([poses[k][1][q.index] for k, q in enumerate(grasps)])
+    poses = {
+        f: problem.families[f].hand_poses(hand.palm_offset) for f in {q.family for q in grasps}
+    }
+    rot0 = np.stack([poses[q.family][0][q.index] for q in grasps])
+    pos0 = np.stack([poses[q.family][1][q.index] for q in grasps])
     rot, pos = perturbed_poses(rot0, pos0, shift, turn)
     palm_points = np.full((g * s, 3), np.nan)
     palm = np.repeat(["palm" in q.bodies for q in grasps], s)
     for k, q in enumerate(grasps):
         if "palm" in q.bodies:
             rows = slice(k * s, (k + 1) * s)
-            pos[rows], palm_points[rows] = _press_palm(problem, q, rot[rows], pos[rows])
+            planned = (rot0[k], pos0[k])
+            pos[rows], palm_points[rows] = _press_palm(problem, q, planned, rot[rows], pos[rows])
     state = _Fingers(
         beta=np.repeat(np.array([q.beta for q in grasps]).reshape(g, -1), s, axis=0),
         part=np.repeat([[obj.part_index(n) for n in q.parts[: len(hand.fingers)]]
