@@ -104,3 +104,20 @@ def test_init_stops_while_it_decomposes_and_writes_nothing(tmp_path: Path) -> No
     assert "Traceback" not in stderr and "interrupted" in stderr
     left = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
     assert left == ["mug.stl"], left
+
+
+def test_interrupt_while_perturbing_stops_cleanly(tmp_path: Path) -> None:
+    """Ctrl-C during the robust qualities (the bulb at 2,000 perturbed poses a grasp: a minute
+    of work after a fraction of a second of plan) stops with nothing written."""
+    text = (ROOT / "scenarios" / "bulb.yaml").read_text()
+    scenario = tmp_path / "robust.yaml"
+    scenario.write_text(text + "\nrobustness: {samples: 2000}\n")
+    out = tmp_path / "out"
+    process = start("plan", str(scenario), "-o", str(out), "-q")
+    time.sleep(4.0)
+    assert process.poll() is None, "the plan finished before it could be interrupted"
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr[-2000:]
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    assert not out.exists()
