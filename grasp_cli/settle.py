@@ -87,6 +87,14 @@ def settle_roots(
     return out_beta, point, normal, kept
 
 
+def _rounding_and_size(tip: ConvexPart) -> tuple[float, float]:
+    """A tip's spherical rounding (a ball's radius and extension) and the diagonal of its
+    bounding box."""
+    rounding = float(tip.extension) + (float(tip.radius) if isinstance(tip, Sphere) else 0.0)
+    lo, hi = tip.bounding_box()
+    return rounding, float(np.linalg.norm(hi - lo))
+
+
 class _TipQuery:
     """The distance from a fingertip (placed by its link's pose in O) to a true surface: for a
     ball, from its centre (the point query of :class:`TrueSurface`); for any other tip, from its
@@ -97,15 +105,11 @@ class _TipQuery:
     def __init__(self, tip: ConvexPart, surface: TrueSurface) -> None:
         self.surface = surface
         self.ball = isinstance(tip, Sphere)
-        self.rounding = float(tip.extension) + (
-            float(tip.radius) if isinstance(tip, Sphere) else 0.0
-        )
+        self.rounding, self.size = _rounding_and_size(tip)
         self.centre = np.asarray(tip.position, dtype=np.float64)  # in the link's frame
         self.offset = np.eye(4)  # the coal shape's frame in the link's frame
         if not self.ball:
             self.geometry = _coal_core(tip, self.offset)
-        lo, hi = tip.bounding_box()
-        self.size = float(np.linalg.norm(hi - lo))
         self.scale = max(surface.diameter, self.size)  # lengths converge relative to it
 
     def __call__(
@@ -222,11 +226,7 @@ class ModelQuery:
     def __init__(self, obj: UnionObject, tip: ConvexPart) -> None:
         self.obj, self.tip = obj, tip
         self.ball = isinstance(tip, Sphere)
-        self.rounding = float(tip.extension) + (
-            float(tip.radius) if isinstance(tip, Sphere) else 0.0
-        )
-        lo, hi = tip.bounding_box()
-        self.size = float(np.linalg.norm(hi - lo))
+        self.rounding, self.size = _rounding_and_size(tip)
         self.scale = max(2.0 * obj.bounding_radius, self.size)
 
     def __call__(
