@@ -37,11 +37,11 @@ def median_time(fn: Callable[[], object], repeat: int) -> float:
 def bench_quality() -> None:
     from scipy.optimize import linprog
 
-    from grasp_cli.contact import edge_wrenches
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.quality import INFEASIBLE, SigmaProgram, constraint_matrix, task_quality
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.quality.contacts import edge_wrenches
 
     problem = build_problem(load_scenario(BULB))
     result = plan(problem, workers=1)
@@ -81,11 +81,11 @@ def bench_quality() -> None:
 def bench_batched_quality() -> None:
     """Scoring many grasps: each grasp's LPs pivoted alone (a batch of one, the plain
     baseline) against the grasps of one LP shape pivoted together, one process."""
-    from grasp_cli.feasible import search
-    from grasp_cli.planner import make_programs
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import make_programs
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.quality import task_qualities
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.search.feasible import search
 
     with tempfile.TemporaryDirectory() as tmp:
         problem = build_problem(load_scenario(_scaled_bulb(Path(tmp), "pi/32", "pi/16")))
@@ -113,12 +113,13 @@ def bench_exact() -> None:
     """A 500-sample exact-cone Q of one grasp (the bulb's optimum for task a) against the LP
     path: the 10-edge pyramid with basis reuse, and the 720-edge pyramid that stood in for the
     cone before; and the cone program rebuilt for every sample (no in-place update)."""
-    from grasp_cli.conic import ConicProgram
-    from grasp_cli.contact import EXACT, Friction, edge_wrenches
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.quality import SigmaProgram, task_quality
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.quality.conic import ConicProgram
+    from grasp_cli.quality.contacts import edge_wrenches
+    from grasp_cli.quality.friction import EXACT, Friction
 
     problem = build_problem(load_scenario(BULB))
     result = plan(problem, workers=1)
@@ -157,9 +158,9 @@ def bench_exact() -> None:
 def bench_search() -> None:
     from scipy.optimize import brentq
 
-    from grasp_cli.feasible import search
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
 
     problem = build_problem(load_scenario(BULB))
     obj, hand = problem.object, problem.hand
@@ -199,9 +200,9 @@ def bench_grid() -> None:
     against evaluating every joint sample, on the bulb at 4,352 placements."""
     from unittest import mock
 
-    import grasp_cli.feasible as feasible
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    import grasp_cli.search.feasible as feasible
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -247,10 +248,10 @@ def bench_general() -> None:
     from unittest import mock
 
     import grasp_cli.geometry.pair_distance as pd
-    from grasp_cli.feasible import search
     from grasp_cli.geometry.surface_descent import descend
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
 
     tips = {
         "ball (closed form)": "tip: {kind: ball, center: [0, 0, L], radius: r}",
@@ -409,9 +410,9 @@ def bench_hands() -> None:
 
     from threadpoolctl import threadpool_limits
 
-    from grasp_cli.feasible import search
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
 
     for name in ("gripper", "mug_two_link"):
         path = ROOT / "scenarios" / f"{name}.yaml"
@@ -464,8 +465,8 @@ def _with_fingers(text: str, m: int) -> str:
 
 
 def bench_scaling(quick: bool) -> None:
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -493,12 +494,12 @@ def bench_verify() -> None:
     replay) against the bare simulator stepping the same model as many times."""
     import mujoco
 
-    from grasp_cli.grasps_file import load_grasps
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.grasps_file import load_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.quality.contacts import contact_sets
     from grasp_cli.report import write_plan
-    from grasp_cli.scenario import load_scenario
-    from grasp_cli.scoring import contact_sets
     from grasp_cli.sim.scene import build_scene
     from grasp_cli.sim.settings import sim_settings
     from grasp_cli.sim.trial import run_trial
@@ -598,12 +599,12 @@ def bench_many_fingers() -> None:
     settling followed the fingers): the same grasps, bit for bit."""
     import re
 
-    from grasp_cli.feasible import CHUNK, _Roots, finger_roots, search
+    from grasp_cli.commands.init import init_scenario
     from grasp_cli.hand.collision import CollisionCounts, collision_free
+    from grasp_cli.model.scenario import load_scenario
     from grasp_cli.parallel import ordered_map
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scaffold import init_scenario
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import CHUNK, _Roots, finger_roots, search
 
     folder = Path(tempfile.mkdtemp(prefix="grasp-bench-hand-"))
     can = _can_mesh(folder)
@@ -723,10 +724,10 @@ def bench_robust() -> None:
     defaults) against the plan without them, in full and with --best-only, on one process and
     on the cores; and where a robust plan's time goes (closing the fingers again, the LPs)."""
     from grasp_cli.hand.collision import CollisionCounts
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
-    from grasp_cli.robustness import reclose, robust_qualities
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.planning.robustness import reclose, robust_qualities
 
     scn = load_scenario(BULB)
     plain, robust = build_problem(scn), build_problem(scn, robust=True)

@@ -10,13 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-from grasp_cli.contact import Friction, edge_wrenches
-from grasp_cli.feasible import Grasp, search
 from grasp_cli.geometry.transforms import tangent_frames
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem
 from grasp_cli.quality import SigmaProgram, task_quality
-from grasp_cli.scenario import load_scenario
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import Friction
+from grasp_cli.search.feasible import Grasp, search
 
 BULB = Path(__file__).resolve().parent.parent / "scenarios" / "bulb.yaml"
 PAPER = {("a", "a"): 0.8322, ("b", "b"): 0.8321, ("a", "b"): 1.1020, ("b", "a"): 1.1022}
@@ -64,7 +65,7 @@ def main() -> None:
 
 
 def _resample(problem, task: str, times: np.ndarray) -> np.ndarray:
-    from grasp_cli import expr
+    from grasp_cli.model import expr
 
     scn = load_scenario(BULB)
     spec = next(t for t in scn.tasks if t.name == task)

@@ -38,7 +38,7 @@ def pulls_task(mesh: Path) -> str:
     """The task ``pulls``: the protocol's six pulls, one per sample (+x, −x, +y, −y, +z, −z),
     each PULL newtons through the centre of mass c (which ``grasp init`` reads from the mesh),
     as wrenches about O's origin: (f, c × f)."""
-    from grasp_cli.scaffold import read_object
+    from grasp_cli.commands.init import read_object
 
     c = [f"{v:.6g}" for v in read_object(mesh).centre]
 

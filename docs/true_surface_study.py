@@ -50,8 +50,8 @@ MESHES = {
 
 DUMP = """
 import sys, numpy as np
-from grasp_cli.scenario import load_scenario
-from grasp_cli.problem import build_object
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.problem import build_object
 obj = build_object(load_scenario(sys.argv[1]))[0]
 arrays = {}
 for k, p in enumerate(obj.parts):

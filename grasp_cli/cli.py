@@ -157,12 +157,12 @@ def plan_command(
 
     Example: [cyan]grasp plan scenarios/bulb.yaml -o out/bulb[/]
     """
-    from grasp_cli import budget
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning import budget
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.report import write_plan
-    from grasp_cli.scenario import load_scenario
-    from grasp_cli.view import ProgressView, summary
+    from grasp_cli.terminal import ProgressView, summary
 
     _logging(debug, quiet)
     console = Console()
@@ -257,8 +257,8 @@ def score_command(
     The cross comparison of a plan's optima (each optimum under every task):
     [cyan]grasp score grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
     """
-    from grasp_cli.scoring import score_file
-    from grasp_cli.view import score_summary
+    from grasp_cli.commands.score import score_file
+    from grasp_cli.terminal import score_summary
 
     _logging(debug)
     with _guard(debug):
@@ -398,7 +398,7 @@ def _verify(
     rank: str = "quality",
 ) -> None:
     from grasp_cli.sim.verify import verify_file
-    from grasp_cli.view import ProgressView, verify_summary
+    from grasp_cli.terminal import ProgressView, verify_summary
 
     console = Console()
     with (
@@ -490,7 +490,7 @@ def batch_command(
     from grasp_cli.batch.run import run_batch
     from grasp_cli.batch.spec import load_batch
     from grasp_cli.parallel import available_cores
-    from grasp_cli.view import BatchProgressView, batch_summary
+    from grasp_cli.terminal import BatchProgressView, batch_summary
 
     _logging(debug, quiet)
     console = Console()
@@ -587,7 +587,7 @@ def hand_command(
     Example: [cyan]grasp hand scenarios/hands/allegro/allegro_hand_right.urdf[/]
     """
     from grasp_cli.hand.anatomy import analyse
-    from grasp_cli.view import hand_summary
+    from grasp_cli.terminal import hand_summary
 
     _logging(debug)
     with _guard(debug):
@@ -623,7 +623,7 @@ def init_command(
     Example: [cyan]grasp init can.yaml --hand hands/allegro/allegro_hand_right.urdf --object
     meshes/can.obj[/], then [cyan]grasp plan can.yaml[/]
     """
-    from grasp_cli.scaffold import init_scenario
+    from grasp_cli.commands.init import init_scenario
 
     _logging(debug)
     with _guard(debug):
@@ -643,7 +643,7 @@ def schema_command(
     [cyan]# yaml-language-server: $schema=../schemas/scenario.schema.json[/]
     so YAML editors validate and complete them.
     """
-    from grasp_cli.schemas import write_schemas
+    from grasp_cli.commands.schema import write_schemas
 
     for path in write_schemas(output):
         typer.echo(f"wrote {path}")
@@ -655,9 +655,9 @@ def validate_command(
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks.")] = False,
 ) -> None:
     """Check a scenario and print what it describes, without planning."""
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
-    from grasp_cli.view import describe
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.terminal import describe
 
     with _guard(debug):
         scn = load_scenario(scenario)

@@ -13,11 +13,13 @@ from typing import Any
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.meshes import ball_mesh, part_mesh
-from grasp_cli.planner import Plan
-from grasp_cli.problem import Problem, TaskSamples
+from grasp_cli.geometry.tessellation import ball_mesh, part_mesh
+from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.contacts import ContactSet
+from grasp_cli.quality.scoring import PeakDetail
+from grasp_cli.quality.task import TaskSamples
 from grasp_cli.report import write_atomic
-from grasp_cli.scoring import ContactSet, PeakDetail
 
 #: length of drawn normals, and of a force at its contact's limit, relative to the object's size
 NORMAL_SCALE = 0.25
@@ -346,7 +348,7 @@ def draw_grasp(
     glb: Path | None,
 ) -> list[Path]:
     """Score ``grasp`` for ``task`` with detail and draw it; returns the files written."""
-    from grasp_cli.scoring import score
+    from grasp_cli.quality.scoring import score
 
     (scored,) = score([grasp], [task], detail=True)
     tips = tip_meshes(problem, grasp, pose)
@@ -372,10 +374,10 @@ def show_file(
 ) -> list[Path]:
     """The whole of ``grasp show``: pick the grasp and task, draw PNG and GLB."""
     from grasp_cli.errors import InputError
-    from grasp_cli.grasps_file import check_origin, load_grasps
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
-    from grasp_cli.scoring import contact_sets
+    from grasp_cli.model.grasps_file import check_origin, load_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.quality.contacts import contact_sets
 
     scn = load_scenario(scenario_path)
     problem = build_problem(scn)

@@ -19,12 +19,12 @@ import numpy as np
 
 from grasp_cli import __version__
 from grasp_cli.arrays import FloatArray
-from grasp_cli.feasible import Grasp
 from grasp_cli.geometry.transforms import quaternion_from_matrix
-from grasp_cli.planner import Plan
-from grasp_cli.problem import TaskSamples
-from grasp_cli.robustness import RobustSelection
-from grasp_cli.scoring import Scored
+from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.robustness import RobustSelection
+from grasp_cli.quality.scoring import Scored
+from grasp_cli.quality.task import TaskSamples
+from grasp_cli.search.feasible import Grasp
 
 FORMAT = "grasp-plan/1"
 SCORE_FORMAT = "grasp-score/1"
@@ -178,7 +178,7 @@ def _robust_entry(robust: dict[str, RobustSelection], index: int) -> dict[str, A
 
 def metrics_settings(length: float) -> dict[str, Any]:
     """How the classic metrics were computed (their torque scale), for a report."""
-    from grasp_cli.metrics import EXACT_EDGES
+    from grasp_cli.quality.friction import EXACT_EDGES
 
     return {"torque_length": number(length), "edges_for_exact_cones": EXACT_EDGES}
 
@@ -351,7 +351,7 @@ def score_document(
     torque_length: float | None = None,
 ) -> dict[str, Any]:
     """The content of ``score.json``."""
-    from grasp_cli.optimal import best_of
+    from grasp_cli.quality.optimal import best_of
 
     summary = {}
     for task in tasks:

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from grasp_cli.planner import Plan, plan
-from grasp_cli.problem import Problem, build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import Plan, plan
+from grasp_cli.planning.problem import Problem, build_problem
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"

@@ -22,10 +22,10 @@ TOLERANCE = {"quality": 1e-9, "joint": 1e-10, "length": 1e-9, "count": 0}
 
 def summarise(name: str) -> dict[str, Any]:
     """The values CI guards for one shipped scenario."""
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.report import plan_document
-    from grasp_cli.scenario import load_scenario
 
     doc = plan_document(plan(build_problem(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))))
     by_id = {g["id"]: g for g in doc["grasps"]}

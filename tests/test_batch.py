@@ -22,7 +22,7 @@ from processes import run, start
 from grasp_cli.batch.records import OUTPUTS, RECORD
 from grasp_cli.batch.spec import ObjectsModel, find_objects, load_batch
 from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
 
 pytestmark = pytest.mark.slow  # batches of objects in worker processes
 
@@ -247,7 +247,7 @@ def test_a_batch_plan_is_the_plan_of_its_scenario_file(
 def test_fit_and_center_place_each_mesh(local_run: tuple[Path, Path]) -> None:
     """{fit: 0.05} and origin: center, against the mesh's own bounding box (trimesh)."""
     batch, out = local_run
-    from grasp_cli.problem import build_problem
+    from grasp_cli.planning.problem import build_problem
 
     for name in ("blob0", "blob3"):
         mesh = trimesh.load(batch.parent / "meshes" / f"{name}.stl")

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp_cli.planner import Plan, plan
-from grasp_cli.problem import Problem, build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import Plan, plan
+from grasp_cli.planning.problem import Problem, build_problem
 
 BOTTLE = Path(__file__).resolve().parent.parent / "scenarios" / "bottle.yaml"
 

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp_cli.feasible import search
 from grasp_cli.geometry.parts import Polytope, Segment, Sphere
 from grasp_cli.geometry.transforms import matrix_from_rpy
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint
 from grasp_cli.hand.collision import CollisionCounts, body_poses, collision_free
-from grasp_cli.problem import build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.problem import build_problem
+from grasp_cli.search.feasible import search
 
 ROOT = Path(__file__).resolve().parent.parent
 BOX = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)

@@ -14,13 +14,15 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from grasp_cli.conic import ConicProgram
-from grasp_cli.contact import EXACT, Friction, edge_wrenches
 from grasp_cli.geometry.transforms import tangent_frames
-from grasp_cli.planner import Plan, plan
-from grasp_cli.problem import TaskSamples, build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import Plan, plan
+from grasp_cli.planning.problem import build_problem
 from grasp_cli.quality import INFEASIBLE, SigmaProgram, program_for, task_quality
-from grasp_cli.scenario import load_scenario
+from grasp_cli.quality.conic import ConicProgram
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import EXACT, Friction
+from grasp_cli.quality.task import TaskSamples
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -7,11 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp_cli.contact import Friction, edge_wrenches
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem
 from grasp_cli.quality import SigmaProgram, task_quality
-from grasp_cli.scenario import load_scenario
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import Friction
 
 HERE = Path(__file__).resolve().parent
 TWIST = 20.0  # N·mm about the jaw line (x)

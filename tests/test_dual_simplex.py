@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from test_quality import fresh_sigma
 
-from grasp_cli import dual_simplex
-from grasp_cli.contact import Friction, edge_wrenches
-from grasp_cli.planner import Plan
-from grasp_cli.problem import Problem
-from grasp_cli.quality import INFEASIBLE, SigmaProgram, lp_sigmas, task_qualities
+from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality import INFEASIBLE, SigmaProgram, dual_simplex, lp_sigmas, task_qualities
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import Friction
 
 
 def random_grasp(rng: np.random.Generator, contacts: int, edges: int, mu: float) -> tuple:

@@ -15,12 +15,12 @@ import pytest
 import yaml
 from outside_fk import OutsideHand, pose_from_plan
 
-import grasp_cli.feasible as feasible
+import grasp_cli.search.feasible as feasible
 from grasp_cli.hand.collision import body_poses
-from grasp_cli.planner import plan
-from grasp_cli.problem import Problem, build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import Problem, build_problem
 from grasp_cli.report import plan_document
-from grasp_cli.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -328,9 +328,9 @@ def test_verify_puts_the_hand_where_the_robot_would(
 
     import mujoco
 
-    from grasp_cli.grasps_file import load_grasps
+    from grasp_cli.model.grasps_file import load_grasps
+    from grasp_cli.quality.contacts import contact_sets
     from grasp_cli.report import write_plan
-    from grasp_cli.scoring import contact_sets
     from grasp_cli.sim.scene import build_scene
     from grasp_cli.sim.settings import sim_settings
     from grasp_cli.sim.verify import grasp_cases

@@ -4,8 +4,8 @@ import re
 import numpy as np
 import pytest
 
-from grasp_cli import expr
 from grasp_cli.errors import ExpressionError
+from grasp_cli.model import expr
 
 
 @pytest.mark.parametrize(

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from grasp_cli import expr
 from grasp_cli.cli import app
-from grasp_cli.contact import Friction, edge_wrenches
 from grasp_cli.errors import ExpressionError, SolverError
+from grasp_cli.model import expr
 from grasp_cli.quality import SigmaProgram, task_quality
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import Friction
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 runner = CliRunner()
@@ -25,7 +26,7 @@ def test_solver_failure_marks_the_quality_not_computed(
     """A solver that never ends cleanly (HiGHS failing where the pivots leave every sample to
     it): the grasps are still reported, their quality null with the reason; no NaN reaches the
     file."""
-    from grasp_cli import dual_simplex
+    from grasp_cli.quality import dual_simplex
 
     def broken(self: SigmaProgram, rhs: np.ndarray) -> float:
         raise SolverError("HiGHS ended with status 'Unknown' (simulated)")

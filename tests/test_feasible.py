@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from grasp_cli.feasible import search
 from grasp_cli.hand.chains import Coupling, Hand
-from grasp_cli.placement import sphere_latlong
-from grasp_cli.planner import Plan
-from grasp_cli.problem import Problem, build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.problem import Problem, build_problem
+from grasp_cli.search.feasible import search
+from grasp_cli.search.placement import sphere_latlong
 
 PAPER_CONTACTS_A = np.array(
     [[6.764, 0, 18.820], [6.764, -16.299, -9.410], [6.764, 16.299, -9.410], [-20, 0, 0]]
@@ -62,7 +62,7 @@ def test_every_contact_is_on_the_surface_and_every_tip_touches(
 def test_roots_agree_with_a_dense_scan(bulb_problem: Problem) -> None:
     """Count sign changes of ρ(β) on a 20,000-point grid per finger and placement: the search
     (256-point bracketing, facing test disabled by comparing before it) finds the same roots."""
-    from grasp_cli.feasible import finger_roots
+    from grasp_cli.search.feasible import finger_roots
 
     (family,) = bulb_problem.families
     rotation, position = family.hand_poses(bulb_problem.hand.palm_offset)
@@ -149,7 +149,7 @@ def test_the_coarse_to_fine_grid_has_the_brackets_of_the_full_grid(seed: int) ->
     """Random tip paths (wiggly curves) past a ball: the grid evaluated only where its sign is
     unknown has the full grid's sign everywhere, its values at every bracket end, and far fewer
     evaluations."""
-    from grasp_cli.feasible import grid_values
+    from grasp_cli.search.feasible import grid_values
 
     rng = np.random.default_rng(seed)
     count, samples = 40, 301
@@ -180,7 +180,7 @@ def test_the_coarse_to_fine_grid_has_the_brackets_of_the_full_grid(seed: int) ->
 def test_an_overlap_known_by_its_sign_only_settles_nothing() -> None:
     """−inf (a deep overlap whose depth is unknown) is no certificate: its neighbours are
     evaluated, and a sign change next to it is found."""
-    from grasp_cli.feasible import grid_values
+    from grasp_cli.search.feasible import grid_values
 
     rho = np.full((1, 33), 5.0)
     rho[0, :16] = -np.inf
@@ -208,9 +208,9 @@ def test_skipping_grid_samples_finds_the_same_grasps_bit_for_bit(
     level): the same grasps, joints and contacts, to the last bit."""
     from conftest import SCENARIOS
 
-    import grasp_cli.feasible as feasible
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    import grasp_cli.search.feasible as feasible
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
 
     text = (SCENARIOS / "bulb.yaml").read_text()
     text = text.replace("tip: {kind: ball, center: [0, 0, L], radius: r}", tip)
@@ -234,10 +234,10 @@ def test_the_reach_of_a_tip_bounds_how_far_its_points_move(tmp_path: Path) -> No
     spread over an ellipsoid patch tip (its support points in many directions)."""
     from conftest import SCENARIOS
 
-    from grasp_cli.feasible import tip_reach
     from grasp_cli.geometry.transforms import unit
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import tip_reach
 
     text = (
         (SCENARIOS / "bulb.yaml")
@@ -270,7 +270,7 @@ def test_finger_by_finger_search_finds_what_every_finger_everywhere_finds() -> N
     gripper's mug: the same grasps, bit for bit."""
     from conftest import SCENARIOS
 
-    from grasp_cli.feasible import CHUNK, finger_roots
+    from grasp_cli.search.feasible import CHUNK, finger_roots
 
     problem = build_problem(load_scenario(SCENARIOS / "gripper.yaml"))
     grasps, stats = search(

@@ -10,10 +10,10 @@ import pytest
 from conftest import SCENARIOS
 
 from grasp_cli.errors import ScenarioError
-from grasp_cli.feasible import search
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem
+from grasp_cli.search.feasible import search
 
 HERE = Path(__file__).resolve().parent
 

@@ -156,7 +156,7 @@ def _with_mimics(hand: HandAnatomy, values: dict[str, float]) -> dict[str, float
 
 
 def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
 
     out = tmp_path / "allegro_mug.yaml"
     result = CliRunner().invoke(

@@ -8,8 +8,8 @@ import pytest
 from grasp_cli.geometry.parts import Sphere
 from grasp_cli.geometry.transforms import matrices_from_axis_angles, matrix_from_rpy
 from grasp_cli.hand.chains import Coupling, Finger, Joint
-from grasp_cli.placement import plane_polar, sphere_latlong
-from grasp_cli.problem import Problem
+from grasp_cli.planning.problem import Problem
+from grasp_cli.search.placement import plane_polar, sphere_latlong
 
 L, R, ALPHA = 60.0, 10.0, np.pi / 3
 

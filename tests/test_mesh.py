@@ -16,8 +16,8 @@ from grasp_cli.cli import app
 from grasp_cli.geometry import mesh as mesh_module
 from grasp_cli.geometry.parts import Polytope
 from grasp_cli.geometry.support_distance import fibonacci_directions
-from grasp_cli.problem import build_problem
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.problem import build_problem
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 

@@ -15,10 +15,11 @@ from scipy.spatial import ConvexHull
 from typer.testing import CliRunner
 
 from grasp_cli.cli import app
-from grasp_cli.contact import Friction
 from grasp_cli.geometry.parts import Polytope, Sphere
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.metrics import (
+from grasp_cli.planning.planner import Plan
+from grasp_cli.quality.friction import Friction
+from grasp_cli.quality.metrics import (
     QHULL,
     contact_wrenches,
     grasp_metrics,
@@ -28,7 +29,6 @@ from grasp_cli.metrics import (
     metrics_of,
     torque_length,
 )
-from grasp_cli.planner import Plan
 
 ROOT = Path(__file__).resolve().parent.parent
 runner = CliRunner()
@@ -262,9 +262,9 @@ def test_the_papers_optima_metrics(scenario: str, expected: dict[str, float]) ->
     """The values in docs/method.md, each with its second method: ε_L1 = the radial LP along the
     nearest facet's normal, ε_L∞ ≤ the radial L∞ LP along 200 directions, the volume = the cones
     over the facets, the singular value = √ of G Gᵀ's smallest eigenvalue."""
-    from grasp_cli.planner import plan as make_plan
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan as make_plan
+    from grasp_cli.planning.problem import build_problem
 
     result = make_plan(build_problem(load_scenario(ROOT / "scenarios" / f"{scenario}.yaml")))
     length = torque_length(result.problem.object)

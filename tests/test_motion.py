@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from grasp_cli import expr
 from grasp_cli.cli import app
 from grasp_cli.geometry.transforms import matrix_from_rpy
-from grasp_cli.motion import motion_wrenches
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem, task_samples
-from grasp_cli.scenario import MotionTask, load_scenario
+from grasp_cli.model import expr
+from grasp_cli.model.motion import motion_wrenches
+from grasp_cli.model.scenario import MotionTask, load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem, task_samples
 
 ROOT = Path(__file__).resolve().parent.parent
 runner = CliRunner()
@@ -227,7 +227,7 @@ def test_mass_properties_of_a_union_of_overlapping_parts() -> None:
 def test_a_motion_task_with_a_density_weighs_the_object(tmp_path: Path) -> None:
     """The bulb in water at rest: its weight is ρ V g, with V its union's volume (mm³)."""
     from grasp_cli.geometry.mass import union_mesh
-    from grasp_cli.problem import build_object
+    from grasp_cli.planning.problem import build_object
 
     text = (ROOT / "scenarios" / "bulb.yaml").read_text()
     path = tmp_path / "dense.yaml"

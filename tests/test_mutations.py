@@ -15,8 +15,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from grasp_cli import budget
 from grasp_cli.cli import app
+from grasp_cli.planning import budget
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 TEXTS = {name: (SCENARIOS / f"{name}.yaml").read_text() for name in ("bulb", "bottle")}

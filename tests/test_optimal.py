@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grasp_cli.optimal import best_of, select_pruned
-from grasp_cli.planner import Plan, make_programs
+from grasp_cli.planning.planner import Plan, make_programs
+from grasp_cli.quality.optimal import best_of, select_pruned
 
 
 def test_best_of_skips_unbalanced_and_breaks_ties_by_order() -> None:
@@ -54,7 +54,7 @@ def test_pruning_in_units_finds_the_exhaustive_optimum(
     bulb_plan: Plan, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Units with their own incumbents, over two processes: same optimum, valid bounds."""
-    from grasp_cli import planner
+    from grasp_cli.planning import planner
 
     monkeypatch.setattr(planner, "PRUNE_UNIT", 16)
     pruned = planner.plan(bulb_plan.problem, best_only=True, workers=2)
@@ -74,9 +74,8 @@ def test_pruned_batches_of_any_size_with_unbalanced_grasps(
     reported as −1 with a reason, never as the optimum."""
     from test_dual_simplex import random_grasp
 
-    from grasp_cli import optimal
-    from grasp_cli.contact import edge_wrenches
-    from grasp_cli.quality import SigmaProgram, task_qualities
+    from grasp_cli.quality import SigmaProgram, optimal, task_qualities
+    from grasp_cli.quality.contacts import edge_wrenches
 
     monkeypatch.setattr(optimal, "PRUNE_FIRST", first)
     monkeypatch.setattr(optimal, "PRUNE_BATCH", largest)

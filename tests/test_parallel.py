@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasp_cli.planner import plan
-from grasp_cli.problem import Problem
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import Problem
 from grasp_cli.report import plan_document
 
 
@@ -16,7 +16,7 @@ def test_two_workers_equal_one(bulb_problem: Problem) -> None:
 
 
 def test_parallel_search_equals_serial(bulb_problem: Problem) -> None:
-    from grasp_cli.feasible import search
+    from grasp_cli.search.feasible import search
 
     args = (
         bulb_problem.object,

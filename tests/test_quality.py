@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from grasp_cli.contact import Friction, edge_wrenches
-from grasp_cli.planner import Plan
-from grasp_cli.problem import Problem
+from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.problem import Problem
 from grasp_cli.quality import INFEASIBLE, SigmaProgram, constraint_matrix, task_quality
+from grasp_cli.quality.contacts import edge_wrenches
+from grasp_cli.quality.friction import Friction
 
 
 def fresh_sigma(points, normals, hints, friction: Friction, wrenches: np.ndarray) -> np.ndarray:
@@ -169,7 +170,7 @@ def test_dual_simplex_pivots_agree_with_highs(
 ) -> None:
     """The pivots taken here between samples reach the same optimum HiGHS does, sample by
     sample (HiGHS alone when pivoting is switched off)."""
-    import grasp_cli.dual_simplex as dual_simplex
+    import grasp_cli.quality.dual_simplex as dual_simplex
 
     for index in (0, 7, 40, bulb_plan.selections["a"].optimal):
         g = bulb_plan.grasps[index]
@@ -192,9 +193,9 @@ def test_basis_reuse_equals_fresh_lp_on_the_other_scenarios(name: str) -> None:
     """Every grasp's σ on every vertex (bottle) or every 10th sample (mug) against a fresh LP."""
     from conftest import SCENARIOS
 
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
 
     problem = build_problem(load_scenario(SCENARIOS / f"{name}.yaml"))
     result = plan(problem, workers=1)

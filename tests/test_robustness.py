@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from grasp_cli.hand.collision import CollisionCounts
-from grasp_cli.perturbations import Perturbations
-from grasp_cli.planner import plan
-from grasp_cli.problem import Problem, build_problem
-from grasp_cli.robustness import reclose, robust_qualities
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.perturbations import Perturbations
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import Problem, build_problem
+from grasp_cli.planning.robustness import reclose, robust_qualities
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -237,7 +237,7 @@ def test_ranking_by_robustness_puts_the_robust_grasps_first() -> None:
     """grasp verify --top N --by robust: grasps robust to every perturbation by their robust
     quality, then the others by the share of perturbations they survive, then by Q; grasps that
     do not balance the task at all are left out."""
-    from grasp_cli.grasps_file import GraspRecord
+    from grasp_cli.model.grasps_file import GraspRecord
     from grasp_cli.sim.verify import best_records
 
     contact = [{"point": [0, 0, 0], "normal": [0, 0, 1]}]

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from grasp_cli.errors import ScenarioError
-from grasp_cli.scenario import load_scenario
+from grasp_cli.model.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 

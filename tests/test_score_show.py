@@ -13,7 +13,7 @@ import yaml
 from typer.testing import CliRunner
 
 from grasp_cli.cli import app
-from grasp_cli.schemas import render, schemas
+from grasp_cli.commands.schema import render, schemas
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -68,8 +68,8 @@ def test_cross_comparison_of_the_optima(bulb_plan_file: Path, tmp_path: Path) ->
 def test_detail_forces_balance_the_peak_wrench(bulb_plan_file: Path, tmp_path: Path) -> None:
     """Physics check: the reported contact forces cancel the task wrench at the peak sample, lie in
     their friction cones, and the largest load is σ."""
-    from grasp_cli.problem import task_samples
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import task_samples
 
     doc = score(
         [str(bulb_plan_file), "-s", str(SCENARIOS / "bulb.yaml"), "--optimal", "--detail", "-q"],
@@ -116,9 +116,9 @@ def test_hand_written_grasps_file(tmp_path: Path) -> None:
     # Independent check with a fresh LP built here from the same contacts.
     from test_quality import fresh_sigma
 
-    from grasp_cli.contact import Friction
-    from grasp_cli.problem import task_samples
-    from grasp_cli.scenario import load_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import task_samples
+    from grasp_cli.quality.friction import Friction
 
     tasks = {t.name: t for t in task_samples(load_scenario(SCENARIOS / "bulb.yaml"))}
     c = grasps["grasps"][0]["contacts"]

@@ -19,10 +19,10 @@ from grasp_cli.geometry.parts import Polytope
 from grasp_cli.geometry.triangles import closest_points_on_triangles
 from grasp_cli.geometry.true_surface import TrueSurface, closed_surface, surface_error
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem
 from grasp_cli.report import plan_document
-from grasp_cli.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"
@@ -229,7 +229,7 @@ def test_settled_ball_roots_are_where_the_tip_touches_the_mesh(
     duck's triangles, the ball's centre at the radius along the outward normal from it, and
     along the closing motion the tip centre's exact distance from every triangle, less the
     radius, changing sign at the reported β (a dense scan on either side)."""
-    from grasp_cli.feasible import finger_roots
+    from grasp_cli.search.feasible import finger_roots
 
     problem, _, _, _ = duck_plans["two_link"]
     mesh = trimesh.Trimesh(problem.surfaces["duck"].vertices, problem.surfaces["duck"].faces)

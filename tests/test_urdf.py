@@ -12,10 +12,10 @@ import pytest
 from typer.testing import CliRunner
 
 from grasp_cli.cli import app
-from grasp_cli.planner import plan
-from grasp_cli.problem import build_problem
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import plan
+from grasp_cli.planning.problem import build_problem
 from grasp_cli.report import plan_document
-from grasp_cli.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ROOT / "scenarios"

@@ -12,10 +12,10 @@ import pytest
 from typer.testing import CliRunner
 
 from grasp_cli.cli import app
-from grasp_cli.grasps_file import load_grasps
-from grasp_cli.problem import build_problem
-from grasp_cli.scenario import load_scenario
-from grasp_cli.scoring import contact_sets
+from grasp_cli.model.grasps_file import load_grasps
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.problem import build_problem
+from grasp_cli.quality.contacts import contact_sets
 from grasp_cli.sim.scene import build_scene
 from grasp_cli.sim.settings import sim_settings
 from grasp_cli.sim.trial import applied_wrench, task_wrenches
@@ -347,10 +347,10 @@ def test_every_link_of_a_urdf_hand_is_where_the_planner_puts_it(pulls: bool) -> 
     pose and half closed: every collision shape of every link, in the MuJoCo model, spans the
     world box the planner's own shape does (support function along ±x, ±y, ±z), to 0.2 mm
     (the simulator's hulls of curved shapes are inscribed in them)."""
-    from grasp_cli.contact import Friction
     from grasp_cli.geometry.transforms import matrix_from_rpy
     from grasp_cli.hand.collision import body_poses
-    from grasp_cli.scoring import ContactSet
+    from grasp_cli.quality.contacts import ContactSet
+    from grasp_cli.quality.friction import Friction
 
     scn = load_scenario(SCENARIOS / "allegro_mug.yaml")
     problem = build_problem(scn)
@@ -496,7 +496,7 @@ def test_pulls_options_refuse_what_they_cannot_do(tmp_path: Path) -> None:
 def test_grip_forces_closed_forms() -> None:
     """Two opposed contacts press at their limits; three at 120° in a plane press equally;
     two on the same side cannot press at all (t = 0); every grip balances (no net wrench)."""
-    from grasp_cli.contact import Friction
+    from grasp_cli.quality.friction import Friction
     from grasp_cli.sim.grip import internal_forces
 
     def friction(c: int) -> Friction:

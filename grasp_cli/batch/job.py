@@ -28,7 +28,7 @@ from grasp_cli.batch.spec import (
     object_scenario_data,
 )
 from grasp_cli.errors import GraspError
-from grasp_cli.yaml_source import Marks
+from grasp_cli.model.yaml_source import Marks
 
 #: the statuses of an object in a batch
 PLANNED, NO_GRASP, ERROR = "planned", "no_grasp", "error"
@@ -92,9 +92,9 @@ def plan_object(job: Job) -> Outcome:
 
 
 def _plan(job: Job, outcome: Outcome) -> None:
-    from grasp_cli import budget
-    from grasp_cli.planner import plan
-    from grasp_cli.problem import build_problem
+    from grasp_cli.planning import budget
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
     from grasp_cli.report import grasps_table, json_text, plan_document
 
     started = time.perf_counter()

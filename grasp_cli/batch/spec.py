@@ -28,7 +28,7 @@ from pydantic import Discriminator, Field, Tag, ValidationError
 
 from grasp_cli import __version__
 from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.scenario import (
+from grasp_cli.model.scenario import (
     Decomposition,
     HullVertices,
     Positive,
@@ -39,7 +39,7 @@ from grasp_cli.scenario import (
     describe_errors,
     parse_scenario,
 )
-from grasp_cli.yaml_source import Marks, load_yaml_with_marks
+from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 
 #: an object's output folder name is at most this long (a hash of the full name keeps it unique)
 MAX_NAME = 120

@@ -20,9 +20,9 @@ import numpy as np
 from scipy.optimize import linprog
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EXACT, Friction, edge_wrenches
 from grasp_cli.errors import SolverError
-from grasp_cli.scoring import ContactSet
+from grasp_cli.quality.contacts import ContactSet, edge_wrenches
+from grasp_cli.quality.friction import EXACT, Friction
 from grasp_cli.sim.settings import PullSettings
 
 #: pyramid edges standing for an exact cone in the grip's LP

@@ -29,9 +29,9 @@ from grasp_cli.errors import InputError
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.hand.chains import Finger, Hand, Joint
-from grasp_cli.problem import Problem
-from grasp_cli.scoring import ContactSet
-from grasp_cli.settle import ModelQuery, march
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.contacts import ContactSet
+from grasp_cli.search.settle import ModelQuery, march
 from grasp_cli.sim.geoms import GeomShape, geom_shape
 from grasp_cli.sim.grip import grip_forces
 from grasp_cli.sim.settings import PullSettings, SimSettings
@@ -208,7 +208,7 @@ def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray
     contacts lie on its own triangles, up to the model's error inside the convex pieces the
     simulator collides with (which hold the triangles); started there, a tip would sink into
     them and kick the object away. So each finger opens (or closes) from its planned β until
-    it touches the pieces (:func:`grasp_cli.settle.march`); one that cannot keeps its β.
+    it touches the pieces (:func:`grasp_cli.search.settle.march`); one that cannot keeps its β.
     pose (4, 4) H in O; beta (m,) -> (m,)"""
     truth = problem.truth
     if truth is None or not truth.any():

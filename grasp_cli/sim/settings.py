@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from grasp_cli.scenario import Scenario
-from grasp_cli.units import unit_scale
+from grasp_cli.model.scenario import Scenario
+from grasp_cli.model.units import unit_scale
 
 #: kg/m³ of an object whose scenario gives neither mass nor density (water)
 DEFAULT_DENSITY = 1000.0

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.problem import TaskSamples
+from grasp_cli.quality.task import TaskSamples
 from grasp_cli.sim.scene import Scene
 from grasp_cli.sim.settings import SimSettings
 

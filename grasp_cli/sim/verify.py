@@ -15,11 +15,13 @@ import numpy as np
 
 from grasp_cli import __version__
 from grasp_cli.arrays import FloatArray
+from grasp_cli.commands.score import ReportRun
 from grasp_cli.errors import InputError
-from grasp_cli.grasps_file import GraspRecord
-from grasp_cli.problem import Problem, TaskSamples
+from grasp_cli.model.grasps_file import GraspRecord
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.contacts import ContactSet
+from grasp_cli.quality.task import TaskSamples
 from grasp_cli.report import json_text, number, write_files
-from grasp_cli.scoring import ContactSet, ReportRun
 from grasp_cli.sim.pulls import NAMES, PullTrial, run_pulls
 from grasp_cli.sim.scene import Scene, build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
@@ -382,10 +384,11 @@ def verify_file(
     of each trial (``verify-GRASP-TASK.png``); ``protocol`` "pulls" runs the pulls protocol
     (:mod:`grasp_cli.sim.pulls`) instead of the tasks; ``top`` keeps each chosen task's
     ``top`` best grasps by ``rank`` ("quality" or "robust")."""
-    from grasp_cli.grasps_file import check_origin, load_grasps, select_grasps
-    from grasp_cli.problem import build_problem, select_tasks
-    from grasp_cli.scenario import load_scenario
-    from grasp_cli.scoring import contact_sets, score
+    from grasp_cli.model.grasps_file import check_origin, load_grasps, select_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem, select_tasks
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.quality.scoring import score
     from grasp_cli.sim.settings import sim_settings
 
     if plot and protocol == "pulls":

@@ -1,4 +1,5 @@
-"""Errors in the hand's pose, as robust quality samples them (:mod:`grasp_cli.robustness`)."""
+"""Errors in the hand's pose, as robust quality samples them
+(:mod:`grasp_cli.planning.robustness`)."""
 
 from __future__ import annotations
 

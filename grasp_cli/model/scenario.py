@@ -1,8 +1,8 @@
 """The scenario file: pydantic models of the YAML, loading with located errors.
 
 Numbers anywhere in a scenario may be written as expressions (``pi/8``, ``20*cos(pi/6)``) in the
-restricted grammar of :mod:`grasp_cli.expr`; they may use the scenario's ``constants``. Task wrench
-components are expressions in ``t``. Unknown keys and wrong types are errors.
+restricted grammar of :mod:`grasp_cli.model.expr`; they may use the scenario's ``constants``.
+Task wrench components are expressions in ``t``. Unknown keys and wrong types are errors.
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from pydantic import (
     model_validator,
 )
 
-from grasp_cli import expr
 from grasp_cli.errors import ExpressionError, ScenarioError
-from grasp_cli.yaml_source import Marks, load_yaml_with_marks
+from grasp_cli.model import expr
+from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 
 _NUMBER_SCHEMA = {
     "anyOf": [
@@ -549,21 +549,25 @@ HandModel = Annotated[
 ContactKind = Literal["point", "frictionless", "soft"]
 
 
-def _soft_needs_torsion(model: str | None, torsion: float | None) -> None:
-    if model == "soft" and not (torsion or 0) > 0:
-        raise ValueError("a soft contact needs torsion > 0 (a length: |τ| ≤ torsion · f_n)")
-
-
 #: the message for ``edges: exact`` on a contact without a friction cone
 NO_CONE = (
     "edges: exact needs a friction cone, and a frictionless contact has none (it carries a "
     "normal force only): give edges a number, or choose the point or soft model"
 )
+SOFT_NEEDS_TORSION = "a soft contact needs torsion > 0 (a length: |τ| ≤ torsion · f_n)"
 
 
-def _exact_needs_a_cone(model: str | None, edges: int | str | None) -> None:
+def contact_model_problem(
+    model: str | None, edges: int | str | None, torsion: float | None
+) -> str | None:
+    """What is wrong with a contact's model, edges and torsion together, or None: the rules of
+    ``friction`` entries, checked on each entry as read and again on a body's merged values
+    (quality/friction.py)."""
+    if model == "soft" and not (torsion or 0) > 0:
+        return SOFT_NEEDS_TORSION
     if model == "frictionless" and edges == "exact":
-        raise ValueError(NO_CONE)
+        return NO_CONE
+    return None
 
 
 def _edges_kind(value: Any) -> str:
@@ -593,8 +597,9 @@ class FrictionParams(_Model):
 
     @model_validator(mode="after")
     def _torsion(self) -> FrictionParams:
-        _soft_needs_torsion(self.model, self.torsion)
-        _exact_needs_a_cone(self.model, self.edges)
+        problem = contact_model_problem(self.model, self.edges, self.torsion)
+        if problem is not None:
+            raise ValueError(problem)
         return self
 
 

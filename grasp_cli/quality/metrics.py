@@ -32,15 +32,14 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EXACT, Friction
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
+from grasp_cli.quality.friction import EXACT, EXACT_EDGES, Friction
 
 METRICS = ("epsilon_l1", "epsilon_linf", "volume", "min_singular")
 #: pyramid edges of a contact with an exact cone, for the metrics' wrench spaces
-EXACT_EDGES = 16
 #: Qhull options: exact merging for 6-d hulls (Qx), and Qs: search every point for the first
 #: simplex (wrench sets are often nearly flat along some axes, where Qhull's quick choice fails)
 QHULL = "Qc Qx Qs"

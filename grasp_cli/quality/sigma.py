@@ -22,16 +22,15 @@ balanced, a pivot too small to trust, a basis that fails its check.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
 import highspy
 import numpy as np
 
-from grasp_cli import dual_simplex
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EdgeWrenches, Friction, edge_wrenches_of
 from grasp_cli.errors import SolverError
+from grasp_cli.quality import dual_simplex
+from grasp_cli.quality.contacts import EdgeWrenches
 
 INFEASIBLE = dual_simplex.INFEASIBLE
 #: LPs of one shape pivoted together (the memory of a batch grows with it times the samples)
@@ -46,27 +45,6 @@ def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
     a[6 + edges.owner, np.arange(n)] = 1.0
     a[6:, n] = -1.0
     return a
-
-
-@dataclass(frozen=True)
-class SolverCounts:
-    """How σ_min was obtained: HiGHS solves, dual simplex pivots taken here, basis checks."""
-
-    solves: int = 0
-    pivots: int = 0
-    checks: int = 0
-
-    def __add__(self, other: SolverCounts) -> SolverCounts:
-        return SolverCounts(
-            self.solves + other.solves, self.pivots + other.pivots, self.checks + other.checks
-        )
-
-    @staticmethod
-    def of(programs: Sequence[Program]) -> SolverCounts:
-        return sum(
-            (SolverCounts(p.lp_solves, p.pivots, p.basis_checks) for p in programs),
-            SolverCounts(),
-        )
 
 
 class SigmaProgram:
@@ -257,125 +235,3 @@ def lp_sigmas(
                 program.basis = (found.bases.basic[lp].copy(), found.bases.inverse[lp].copy())
             out[i] = errors.get(lp, found.sigma[lp])
     return out
-
-
-class Program(Protocol):
-    """What scoring needs of a grasp's σ_min program: the LP (pyramids) or the cone program."""
-
-    contacts: int
-    diagnosis: str | None
-    lp_solves: int
-    pivots: int
-    basis_checks: int
-
-    def sigmas(self, wrenches: FloatArray, stop_at_infeasible: bool = True) -> FloatArray: ...
-
-    def contact_forces(self, rhs: FloatArray) -> tuple[float, FloatArray]: ...
-
-    def release(self) -> None: ...
-
-
-#: a grasp's contacts as the σ_min program needs them: points, normals, tangent hints (c, 3) each
-#: and their friction
-Contacts = tuple[FloatArray, FloatArray, FloatArray, Friction]
-
-
-def program_for(
-    points: FloatArray, normals: FloatArray, hints: FloatArray, friction: Friction
-) -> Program:
-    """The σ_min program of a grasp: the LP over pyramid edges, or, when some contact has an
-    exact friction cone, the second-order cone program (conic.py)."""
-    return programs_for([(points, normals, hints, friction)])[0]
-
-
-def programs_for(grasps: Sequence[Contacts]) -> list[Program]:
-    """:func:`program_for` of each grasp; the pyramids of grasps whose contacts have the same
-    friction are built together (contact.edge_wrenches_of), with the same values."""
-    out: list[Program | None] = [None] * len(grasps)
-    groups: dict[tuple[object, ...], list[int]] = {}
-    for i, (points, normals, hints, friction) in enumerate(grasps):
-        if friction.exact:
-            from grasp_cli.conic import ConicProgram
-
-            out[i] = ConicProgram(points, normals, hints, friction)
-        else:
-            key = (
-                len(points),
-                friction.edges,
-                friction.mu.tobytes(),
-                friction.force_limit.tobytes(),
-                friction.torsions.tobytes(),
-            )
-            groups.setdefault(key, []).append(i)
-    for members in groups.values():
-        chosen = [grasps[i] for i in members]
-        built = edge_wrenches_of(
-            np.stack([g[0] for g in chosen]),
-            np.stack([g[1] for g in chosen]),
-            np.stack([g[2] for g in chosen]),
-            chosen[0][3],
-        )
-        for i, edges in zip(members, built, strict=True):
-            out[i] = SigmaProgram(edges)
-    return [p for p in out if p is not None]
-
-
-@dataclass(frozen=True)
-class TaskQuality:
-    """Quality of one grasp for one task: Q, the sample where σ peaks, and σ per sample."""
-
-    quality: float  # NaN when it could not be computed (see ``reason``)
-    peak: int
-    sigma: FloatArray  # (K,), −1 where infeasible, NaN where not evaluated
-    reason: str | None = None  # why the quality is −1 or could not be computed
-
-    @property
-    def balanced(self) -> bool:
-        return self.quality >= 0
-
-
-def unbalanced_reason(sample: int, diagnosis: str | None) -> str:
-    """Why a quality is −1, for the report."""
-    why = f"wrench #{sample} of the task (a sample or a vertex) cannot be balanced by the contacts"
-    return f"{why} ({diagnosis})" if diagnosis else why
-
-
-def task_quality(program: Program, wrenches: FloatArray) -> TaskQuality:
-    """Q = max over samples of σ_min, or −1 (with the first infeasible sample as the peak and the
-    reason), or NaN with the reason when the solver failed."""
-    return task_qualities([program], wrenches)[0]
-
-
-def task_qualities(programs: Sequence[Program], wrenches: FloatArray) -> list[TaskQuality]:
-    """:func:`task_quality` of each program; the LPs of one shape are solved together."""
-    return [
-        _quality_of(sigma, len(wrenches), program.diagnosis)
-        for program, sigma in zip(programs, sigmas_of(programs, wrenches), strict=True)
-    ]
-
-
-def sigmas_of(programs: Sequence[Program], wrenches: FloatArray) -> list[FloatArray | SolverError]:
-    """Each program's σ_min of every wrench (as its ``sigmas``), or the solver's error; the LPs
-    of one shape are solved together (:func:`lp_sigmas`). wrenches : (K, 6)"""
-    lps = {i: p for i, p in enumerate(programs) if isinstance(p, SigmaProgram)}
-    found = dict(zip(lps, lp_sigmas(list(lps.values()), wrenches), strict=True))
-    for i, program in enumerate(programs):
-        if i not in found:
-            try:
-                found[i] = program.sigmas(wrenches)
-            except SolverError as exc:
-                found[i] = exc
-    return [found[i] for i in range(len(programs))]
-
-
-def _quality_of(
-    sigma: FloatArray | SolverError, samples: int, diagnosis: str | None
-) -> TaskQuality:
-    if isinstance(sigma, SolverError):
-        return TaskQuality(np.nan, -1, np.full(samples, np.nan), f"not computed: {sigma}")
-    infeasible = np.flatnonzero(sigma == INFEASIBLE)
-    if len(infeasible):
-        k = int(infeasible[0])
-        return TaskQuality(INFEASIBLE, k, sigma, unbalanced_reason(k, diagnosis))
-    peak = int(np.argmax(sigma))
-    return TaskQuality(float(sigma[peak]), peak, sigma)

@@ -15,14 +15,9 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
-from grasp_cli.quality import (
-    INFEASIBLE,
-    Program,
-    TaskQuality,
-    sigmas_of,
-    task_qualities,
-    unbalanced_reason,
-)
+from grasp_cli.quality.dual_simplex import INFEASIBLE
+from grasp_cli.quality.programs import Program
+from grasp_cli.quality.task import TaskQuality, sigmas_of, task_qualities, unbalanced_reason
 
 
 @dataclass

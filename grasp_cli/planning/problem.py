@@ -6,13 +6,10 @@ import itertools
 import logging
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EXACT, Friction
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.mesh import MeshReport, mesh_model
 from grasp_cli.geometry.parts import (
@@ -27,17 +24,8 @@ from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive
-from grasp_cli.perturbations import DEFAULT_TRANSLATION, Perturbations
-from grasp_cli.placement import (
-    Placements,
-    near_uniform_directions,
-    outward_normal,
-    plane_polar,
-    sphere_latlong,
-    with_standoff,
-)
-from grasp_cli.scenario import (
-    NO_CONE,
+from grasp_cli.model import expr
+from grasp_cli.model.scenario import (
     Axis,
     BallTip,
     BoxShape,
@@ -57,20 +45,20 @@ from grasp_cli.scenario import (
     SphereShape,
     UrdfHandModel,
 )
-from grasp_cli.settle import TrueObject
+from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
+from grasp_cli.quality.friction import Friction, hand_friction
+from grasp_cli.quality.task import TaskSamples
+from grasp_cli.search.placement import (
+    Placements,
+    near_uniform_directions,
+    outward_normal,
+    plane_polar,
+    sphere_latlong,
+    with_standoff,
+)
+from grasp_cli.search.settle import TrueObject
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class TaskSamples:
-    """A task as the wrenches that must all be balanced: time samples or polytope vertices."""
-
-    name: str
-    kind: str  # "trajectory", "box" or "motion"
-    wrenches: FloatArray  # (K, 6) in O: forces, then moments about O's origin
-    times: FloatArray | None  # (K,) for trajectories
-    gravity: FloatArray | None = None  # (3,) m/s²: the wrenches include the weight under it
 
 
 @dataclass(frozen=True)
@@ -378,8 +366,8 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
 def _motion_samples(scn: Scenario, task: MotionTask, obj: UnionObject | None) -> TaskSamples:
     """A motion task's wrenches (its weight is among them, turning with the object: no separate
     gravity for the simulator)."""
-    from grasp_cli.motion import motion_wrenches
-    from grasp_cli.units import unit_scale
+    from grasp_cli.model.motion import motion_wrenches
+    from grasp_cli.model.units import unit_scale
 
     who = f"motion task {task.name!r}"
     metres = unit_scale(scn, "length", who)[0]
@@ -402,41 +390,6 @@ def select_tasks(
         if name not in known:
             raise InputError(f"no task {name!r} in {scenario_path}; its tasks are {known}")
     return [t for t in tasks if not names or t.name in names]
-
-
-def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
-    """μ, force limit, edges and torsion of the contacts of ``body`` (a finger or "palm"):
-    its override in ``friction.contacts``, else the default. A frictionless contact has μ = 0,
-    a point or frictionless one no torsion."""
-    d = scn.friction.default
-    o = scn.friction.contacts.get(body)
-
-    def pick(name: str) -> Any:
-        value = None if o is None else getattr(o, name)
-        return getattr(d, name) if value is None else value
-
-    model = pick("model")
-    mu = 0.0 if model == "frictionless" else pick("mu")
-    torsion = pick("torsion") if model == "soft" else 0.0
-    if model == "soft" and not torsion > 0:
-        raise InputError(
-            f"{scn.where('friction', 'contacts', body)}a soft contact needs torsion > 0"
-        )
-    edges = pick("edges")
-    if model == "frictionless" and edges == "exact":
-        raise InputError(f"{scn.where('friction', 'contacts', body)}{NO_CONE}")
-    return float(mu), float(pick("force_limit")), edge_count(edges), float(torsion)
-
-
-def edge_count(edges: int | str) -> int:
-    """A pyramid's edge count, or EXACT for ``edges: exact``."""
-    return EXACT if edges == "exact" else int(edges)
-
-
-def _friction(scn: Scenario) -> Friction:
-    contacts = [f.name for f in scn.hand.fingers] + ["palm"]
-    mu, limit, edges, torsion = zip(*(contact_params(scn, name) for name in contacts), strict=True)
-    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
 
 
 def build_object(
@@ -473,7 +426,7 @@ def build_problem(
         object=obj,
         hand=_hand(scn, obj, coupling_tolerance),
         families=_placements(scn, obj, groups),
-        friction=_friction(scn),
+        friction=hand_friction(scn),
         tasks=task_samples(scn, obj),
         joint_samples=scn.search.joint_samples,
         meshes=meshes,

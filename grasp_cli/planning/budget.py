@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from grasp_cli.errors import InputError
-from grasp_cli.problem import Problem
+from grasp_cli.planning.problem import Problem
 
 #: rough costs on a 2-core machine of 2026 (single process): one signed distance from a point to
 #: one part, in the bracketing grid (root refinement adds about a third) ...

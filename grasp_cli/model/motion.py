@@ -21,9 +21,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from grasp_cli import expr
 from grasp_cli.arrays import FloatArray
-from grasp_cli.scenario import MotionTask
+from grasp_cli.model import expr
+from grasp_cli.model.scenario import MotionTask
 
 _X, _Y, _Z = np.eye(3)
 

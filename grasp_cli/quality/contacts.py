@@ -16,48 +16,17 @@ contact is a point contact with μ = 0.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
+from grasp_cli.quality.friction import Friction, record_friction
 
-#: the edge count that stands for an exact friction cone (``edges: exact``; see conic.py)
-EXACT = 0
-
-
-@dataclass(frozen=True)
-class Friction:
-    """Friction coefficient, normal-force limit and pyramid edge count of each contact."""
-
-    mu: FloatArray  # (c,)
-    force_limit: FloatArray  # (c,)
-    edges: tuple[int, ...]  # (c,) pyramid edges, or EXACT
-    bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
-    torsion: FloatArray | None = None  # (c,) soft contacts' torsion lengths (0: a point contact)
-
-    @property
-    def torsions(self) -> FloatArray:
-        return np.zeros(len(self.mu)) if self.torsion is None else self.torsion
-
-    def of(self, bodies: tuple[str, ...]) -> Friction:
-        """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
-        return self.rows(np.array([self.bodies.index(b) for b in bodies], dtype=np.intp))
-
-    def rows(self, rows: IntArray) -> Friction:
-        """The entries at ``rows``, in that order."""
-        return Friction(
-            self.mu[rows],
-            self.force_limit[rows],
-            tuple(self.edges[i] for i in rows),
-            tuple(self.bodies[i] for i in rows) if self.bodies else (),
-            self.torsions[rows],
-        )
-
-    @property
-    def exact(self) -> bool:
-        """Some contact has an exact friction cone (``edges: exact``)."""
-        return EXACT in self.edges
+if TYPE_CHECKING:
+    from grasp_cli.model.grasps_file import GraspRecord
+    from grasp_cli.model.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -163,3 +132,46 @@ def diagnoses(points: FloatArray, friction: Friction) -> list[str | None]:
     few = "without friction, fewer than 7 contacts cannot resist every wrench"
     otherwise = few if np.all(friction.mu == 0) and points.shape[1] < 7 else None
     return [line if aligned else otherwise for aligned in on_a_line.tolist()]
+
+
+#: a grasp's contacts as the σ_min program needs them: points, normals, tangent hints (c, 3) each
+#: and their friction
+Contacts = tuple[FloatArray, FloatArray, FloatArray, Friction]
+
+
+@dataclass(frozen=True)
+class ContactSet:
+    """A grasp as its contacts: everything the quality needs."""
+
+    id: int | str
+    bodies: tuple[str, ...]  # finger name, "palm", or "contact N" when the file names none
+    points: FloatArray  # (c, 3)
+    normals: FloatArray  # (c, 3) inward
+    tangents: FloatArray  # (c, 3) hints for the pyramids' turn
+    friction: Friction
+
+
+def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
+    """Contacts and their friction: the record's values, else its body's entry, else the default."""
+    out = []
+    for record in records:
+        friction = record_friction(record.contacts, scn)
+        normals = np.array([c.normal for c in record.contacts], dtype=np.float64)
+        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        # Unit to rounding (as in a plan.json) stays bit for bit, so re-scoring is exact.
+        normals = np.where(np.abs(length - 1.0) > 1e-14, normals / length, normals)
+        tangents = np.array(
+            [c.tangent if c.tangent is not None else c.normal for c in record.contacts],
+            dtype=np.float64,
+        )  # a hint along the normal falls back to the least aligned axis
+        out.append(
+            ContactSet(
+                id=record.id,
+                bodies=friction.bodies,
+                points=np.array([c.point for c in record.contacts], dtype=np.float64),
+                normals=normals,
+                tangents=tangents,
+                friction=friction,
+            )
+        )
+    return out

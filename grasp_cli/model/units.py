@@ -4,7 +4,7 @@ the scenario's ``units.length`` and ``units.force`` say what its numbers are."""
 from __future__ import annotations
 
 from grasp_cli.errors import InputError
-from grasp_cli.scenario import Scenario
+from grasp_cli.model.scenario import Scenario
 
 #: metres per unit of length in ``units.length``
 LENGTHS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001, "um": 1e-6, "in": 0.0254, "ft": 0.3048}

@@ -19,7 +19,6 @@ from rich.progress import (
 )
 from rich.table import Table
 
-from grasp_cli.contact import EXACT
 from grasp_cli.geometry.parts import (
     ConvexPart,
     EllipsoidPatch,
@@ -28,12 +27,13 @@ from grasp_cli.geometry.parts import (
     Segment,
     Sphere,
 )
-from grasp_cli.problem import Problem
-from grasp_cli.scenario import Scenario
+from grasp_cli.model.scenario import Scenario
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.friction import EXACT
 
 if TYPE_CHECKING:  # the planner (and HiGHS) only where a plan is shown, not for validate
     from grasp_cli.hand.anatomy import HandAnatomy
-    from grasp_cli.planner import Plan
+    from grasp_cli.planning.planner import Plan
 
 _PHASES = {
     "search": "Searching placements",

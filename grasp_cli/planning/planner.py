@@ -8,12 +8,13 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from grasp_cli.feasible import Grasp, SearchStats, search
-from grasp_cli.optimal import Selection, best_of, select_pruned
 from grasp_cli.parallel import available_cores, ordered_map
-from grasp_cli.problem import Problem
-from grasp_cli.quality import Program, SolverCounts, TaskQuality, programs_for, task_qualities
-from grasp_cli.robustness import RobustSelection, robust_all, robust_pruned
+from grasp_cli.planning.problem import Problem
+from grasp_cli.planning.robustness import RobustSelection, robust_all, robust_pruned
+from grasp_cli.quality.optimal import Selection, best_of, select_pruned
+from grasp_cli.quality.programs import Program, SolverCounts, programs_for
+from grasp_cli.quality.task import TaskQuality, task_qualities
+from grasp_cli.search.feasible import Grasp, SearchStats, search
 
 log = logging.getLogger(__name__)
 
@@ -221,7 +222,7 @@ def plan(
         timings["robustness"] = time.perf_counter() - t3
     per_grasp: list[dict[str, float]] = []
     if metrics:
-        from grasp_cli import metrics as classic
+        from grasp_cli.quality import metrics as classic
 
         t2 = time.perf_counter()
         if torque_length is None:

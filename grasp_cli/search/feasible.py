@@ -23,9 +23,9 @@ from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
-from grasp_cli.placement import Placements
 from grasp_cli.roots import refine_roots
-from grasp_cli.settle import TrueObject, settle_roots
+from grasp_cli.search.placement import Placements
+from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol
 
 Progress = Callable[[int], None]
@@ -216,7 +216,7 @@ def _settled(
     roots: _Roots,
     rejected: int,
 ) -> tuple[_Roots, int, int]:
-    """Roots on mesh parts moved to the true surface (:mod:`grasp_cli.settle`); those
+    """Roots on mesh parts moved to the true surface (:mod:`grasp_cli.search.settle`); those
     that meet no true surface are dropped, and those that no longer face it counted as not
     facing. -> roots, not facing, dropped"""
     p = np.asarray(roots.placement, dtype=np.intp)

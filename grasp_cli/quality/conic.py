@@ -24,10 +24,11 @@ import numpy as np
 from scipy import sparse
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.contact import EXACT, Friction, diagnose, edge_wrenches
 from grasp_cli.errors import SolverError
 from grasp_cli.geometry.transforms import tangent_frames
-from grasp_cli.quality import INFEASIBLE
+from grasp_cli.quality.contacts import diagnose, edge_wrenches
+from grasp_cli.quality.dual_simplex import INFEASIBLE
+from grasp_cli.quality.friction import EXACT, Friction
 
 _SOLVED = ("Solved", "AlmostSolved")
 _INFEASIBLE = ("PrimalInfeasible", "AlmostPrimalInfeasible")

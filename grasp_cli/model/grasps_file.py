@@ -26,8 +26,8 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.scenario import Edges, Scenario, describe_errors
-from grasp_cli.yaml_source import load_yaml_with_marks
+from grasp_cli.model.scenario import Edges, Scenario, describe_errors
+from grasp_cli.model.yaml_source import load_yaml_with_marks
 
 Vec3 = tuple[float, float, float]
 

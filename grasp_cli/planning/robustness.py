@@ -15,7 +15,7 @@ At a perturbed pose the grasp forms again as a robot's would (:func:`reclose`):
   moved less than its rounding (or not at all) marches on the surface it touched (a mesh's own
   triangles, or the model), one that moved more first finds the model's surface, whose signed
   distance tells inside from outside, and settles on the mesh from there, as the search does
-  (:func:`grasp_cli.settle.march`); a tip whose link travels further than four times the
+  (:func:`grasp_cli.search.settle.march`); a tip whose link travels further than four times the
   perturbation's reach, or leaves the finger's bounds, misses;
 - the contacts must face the tips, the fingers' β meet the coupling within its tolerance and no
   link collide, as in the search.
@@ -34,17 +34,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
-from grasp_cli.feasible import Grasp, facing_mask, model_contacts
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
-from grasp_cli.optimal import Selection, best_of
 from grasp_cli.parallel import ordered_map
-from grasp_cli.perturbations import Perturbations
-from grasp_cli.problem import Problem
-from grasp_cli.quality import INFEASIBLE, programs_for, task_qualities
-from grasp_cli.settle import ModelQuery, TrueObject, march, settle_roots
+from grasp_cli.planning.perturbations import Perturbations
+from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.dual_simplex import INFEASIBLE
+from grasp_cli.quality.optimal import Selection, best_of
+from grasp_cli.quality.programs import programs_for
+from grasp_cli.quality.task import task_qualities
+from grasp_cli.search.feasible import Grasp, facing_mask, model_contacts
+from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
 
 #: a finger may travel this many times the largest distance its tip was moved before it misses
 REACH = 4.0

@@ -1,0 +1,108 @@
+"""Friction and contact models: one entry per contact (μ, force limit, pyramid edges or the exact
+cone, torsion), assembled from a scenario's ``friction`` section or a grasps file's contacts.
+
+The rules of a contact model (a soft contact needs a torsion length, a frictionless one has no
+cone) are the scenario's (:func:`grasp_cli.model.scenario.contact_model_problem`); they are
+checked here again on each body's merged values (its override over the default).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.errors import InputError
+from grasp_cli.model.scenario import Scenario, contact_model_problem
+
+if TYPE_CHECKING:
+    from grasp_cli.model.grasps_file import ContactRecord
+
+#: the edge count that stands for an exact friction cone (``edges: exact``; see conic.py)
+EXACT = 0
+#: the edges of the pyramid that stands for an exact cone where a metric needs edges
+EXACT_EDGES = 16
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Friction coefficient, normal-force limit and pyramid edge count of each contact."""
+
+    mu: FloatArray  # (c,)
+    force_limit: FloatArray  # (c,)
+    edges: tuple[int, ...]  # (c,) pyramid edges, or EXACT
+    bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
+    torsion: FloatArray | None = None  # (c,) soft contacts' torsion lengths (0: a point contact)
+
+    @property
+    def torsions(self) -> FloatArray:
+        return np.zeros(len(self.mu)) if self.torsion is None else self.torsion
+
+    def of(self, bodies: tuple[str, ...]) -> Friction:
+        """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
+        return self.rows(np.array([self.bodies.index(b) for b in bodies], dtype=np.intp))
+
+    def rows(self, rows: IntArray) -> Friction:
+        """The entries at ``rows``, in that order."""
+        return Friction(
+            self.mu[rows],
+            self.force_limit[rows],
+            tuple(self.edges[i] for i in rows),
+            tuple(self.bodies[i] for i in rows) if self.bodies else (),
+            self.torsions[rows],
+        )
+
+    @property
+    def exact(self) -> bool:
+        """Some contact has an exact friction cone (``edges: exact``)."""
+        return EXACT in self.edges
+
+
+def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
+    """μ, force limit, edges and torsion of the contacts of ``body`` (a finger or "palm"):
+    its override in ``friction.contacts``, else the default. A frictionless contact has μ = 0,
+    a point or frictionless one no torsion."""
+    d = scn.friction.default
+    o = scn.friction.contacts.get(body)
+
+    def pick(name: str) -> Any:
+        value = None if o is None else getattr(o, name)
+        return getattr(d, name) if value is None else value
+
+    model, edges = pick("model"), pick("edges")
+    mu = 0.0 if model == "frictionless" else pick("mu")
+    torsion = pick("torsion") if model == "soft" else 0.0
+    problem = contact_model_problem(model, edges, torsion)
+    if problem is not None:
+        raise InputError(f"{scn.where('friction', 'contacts', body)}{problem}")
+    return float(mu), float(pick("force_limit")), edge_count(edges), float(torsion)
+
+
+def edge_count(edges: int | str) -> int:
+    """A pyramid's edge count, or EXACT for ``edges: exact``."""
+    return EXACT if edges == "exact" else int(edges)
+
+
+def hand_friction(scn: Scenario) -> Friction:
+    """The friction of a scenario's hand: one entry per finger in order, then the palm."""
+    contacts = [f.name for f in scn.hand.fingers] + ["palm"]
+    mu, limit, edges, torsion = zip(*(contact_params(scn, name) for name in contacts), strict=True)
+    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
+
+
+def record_friction(
+    contacts: tuple[ContactRecord, ...] | list[ContactRecord], scn: Scenario
+) -> Friction:
+    """The friction of a saved grasp's contacts: each record's own values, else its body's entry
+    in the scenario, else the default; a contact with no body is named "contact N"."""
+    mu, limit, edges, torsion, bodies = [], [], [], [], []
+    for k, c in enumerate(contacts):
+        base = contact_params(scn, c.body or "")
+        mu.append(base[0] if c.mu is None else c.mu)
+        limit.append(base[1] if c.force_limit is None else c.force_limit)
+        edges.append(base[2] if c.edges is None else edge_count(c.edges))
+        torsion.append(base[3])
+        bodies.append(c.body or f"contact {k + 1}")
+    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(bodies), np.array(torsion))
