@@ -28,17 +28,38 @@ class ExpressionError(InputError):
         super().__init__(f"{message} at character {position + 1} of {text!r}")
 
 
-class ScenarioError(InputError):
-    """A scenario file could not be read or does not validate.
+class FileError(InputError):
+    """An input file could not be read or does not validate.
 
-    ``problems`` holds one human-readable line per problem, already prefixed with its location.
+    ``problems`` holds one human-readable line per problem, already prefixed with its location
+    (``file:line:col: field: what was expected``).
     """
 
-    def __init__(self, path: str, problems: list[str], what: str = "scenario") -> None:
+    what = "file"
+
+    def __init__(self, path: str, problems: list[str], what: str | None = None) -> None:
         self.path = path
         self.problems = problems
         lines = "\n".join(f"  • {p}" for p in problems)
-        super().__init__(f"Invalid {what} {path}:\n{lines}")
+        super().__init__(f"Invalid {what or self.what} {path}:\n{lines}")
+
+
+class ScenarioError(FileError):
+    """A scenario (or a batch's template scenario) is wrong."""
+
+    what = "scenario"
+
+
+class GraspsFileError(FileError):
+    """A grasps file (or a plan.json read as one) is wrong."""
+
+    what = "grasps file"
+
+
+class BatchFileError(FileError):
+    """A batch file is wrong."""
+
+    what = "batch file"
 
 
 class SolverError(GraspError):

@@ -13,13 +13,13 @@ from typing import Any
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.files import write_atomic
 from grasp_cli.geometry.tessellation import ball_mesh, part_mesh
 from grasp_cli.planning.planner import Plan
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.scoring import PeakDetail
 from grasp_cli.quality.task import TaskSamples
-from grasp_cli.report import write_atomic
 
 #: length of drawn normals, and of a force at its contact's limit, relative to the object's size
 NORMAL_SCALE = 0.25

@@ -92,10 +92,11 @@ def plan_object(job: Job) -> Outcome:
 
 
 def _plan(job: Job, outcome: Outcome) -> None:
+    from grasp_cli.files import json_text
     from grasp_cli.planning import budget
     from grasp_cli.planning.planner import plan
     from grasp_cli.planning.problem import build_problem
-    from grasp_cli.report import grasps_table, json_text, plan_document
+    from grasp_cli.report import grasps_table, plan_document
 
     started = time.perf_counter()
     model = ObjectsModel.model_validate(job.objects)

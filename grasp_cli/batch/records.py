@@ -17,7 +17,7 @@ from typing import Any
 from grasp_cli import __version__
 from grasp_cli.batch.job import ERROR, NO_GRASP, PLANNED, Job, Outcome
 from grasp_cli.batch.spec import Batch, BatchObject
-from grasp_cli.report import json_text, number, write_atomic
+from grasp_cli.files import json_text, number, write_atomic
 
 RECORD = "object.json"
 OBJECT_FORMAT = "grasp-batch-object/1"

@@ -24,28 +24,26 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import Discriminator, Field, Tag, ValidationError
+from pydantic import Discriminator, Field, Tag
 
 from grasp_cli import __version__
-from grasp_cli.errors import InputError, ScenarioError
+from grasp_cli.errors import BatchFileError, InputError, ScenarioError
 from grasp_cli.model.scenario import (
     Decomposition,
     HullVertices,
     Positive,
     Scenario,
     UrdfHandModel,
-    _Model,
-    _where,
-    describe_errors,
     parse_scenario,
 )
+from grasp_cli.model.validation import StrictModel, location, validated
 from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 
 #: an object's output folder name is at most this long (a hash of the full name keeps it unique)
 MAX_NAME = 120
 
 
-class Fit(_Model):
+class Fit(StrictModel):
     """Scale each mesh so that its largest extent (bounding box) has this length."""
 
     fit: Positive = Field(description="the largest extent of every object, in scenario units")
@@ -62,7 +60,7 @@ Scale = Annotated[
 ]
 
 
-class ObjectsModel(_Model):
+class ObjectsModel(StrictModel):
     """Which mesh files become objects, and how each is turned into a mesh part."""
 
     files: str | list[str] = Field(
@@ -84,7 +82,7 @@ class ObjectsModel(_Model):
     )
 
 
-class BatchModel(_Model):
+class BatchModel(StrictModel):
     """One hand, one task set, many objects."""
 
     template: str = Field(min_length=1, description="the scenario file, relative to this file")
@@ -128,16 +126,11 @@ def load_batch(path: str | Path) -> Batch:
         text = Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         problem = f"{source}: cannot read the file: {exc.strerror}"
-        raise ScenarioError(source, [problem], "batch file") from None
-    data, marks = load_yaml_with_marks(text, source, "batch file")
+        raise BatchFileError(source, [problem]) from None
+    data, marks = load_yaml_with_marks(text, source, BatchFileError)
     if not isinstance(data, dict):
-        problem = f"{source}: expected a mapping at the top level"
-        raise ScenarioError(source, [problem], "batch file")
-    try:
-        model = BatchModel.model_validate(data)
-    except ValidationError as exc:
-        problems = describe_errors(exc, data, marks, source, BatchModel)
-        raise ScenarioError(source, problems, "batch file") from None
+        raise BatchFileError(source, [f"{source}: expected a mapping at the top level"])
+    model = validated(BatchModel, data, marks, source, BatchFileError)
     base = Path(path).resolve().parent
     objects = find_objects(model.objects, base, source)
     template_path = base / model.template
@@ -221,7 +214,7 @@ def _unique(items: list[tuple[Path, tuple[str, str]]]) -> list[BatchObject]:
 
 def _template(path: Path, batch_source: str, marks: Marks) -> tuple[dict[str, Any], Marks]:
     """The template's data with its files (URDF, packages) made absolute."""
-    where = _where(batch_source, marks, ("template",))
+    where = location(batch_source, marks, ("template",))
     if not path.is_file():
         raise InputError(f"{where}template: the scenario {str(path)!r} does not exist")
     source = str(path)
@@ -231,7 +224,7 @@ def _template(path: Path, batch_source: str, marks: Marks) -> tuple[dict[str, An
     problems = []
     for i, placement in enumerate(data.get("placements") or []):
         if isinstance(placement, dict) and "part" in placement:
-            at = _where(source, template_marks, ("placements", i, "part"))
+            at = location(source, template_marks, ("placements", i, "part"))
             problems.append(
                 f"{at}placements[{i}].part: in a batch every object is one mesh part, so a "
                 "placement cannot name a part; remove 'part' (or use a placement of the whole "

@@ -77,9 +77,9 @@ def init_scenario(
 ) -> HandAnatomy:
     """Write the scenario ``output`` for the URDF ``hand`` and the object ``mesh``; it is loaded
     (validated) before it replaces anything. Returns the anatomy it was made from."""
+    from grasp_cli.files import write_atomic
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
-    from grasp_cli.report import write_atomic
 
     if output.exists() and not force:
         raise InputError(f"{output} exists: give --force to replace it, or another file name")

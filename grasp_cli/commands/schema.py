@@ -6,9 +6,9 @@ from pathlib import Path
 from typing import Any
 
 from grasp_cli.batch.spec import BatchModel
+from grasp_cli.files import json_text, write_atomic
 from grasp_cli.model.grasps_file import GraspsDocument
 from grasp_cli.model.scenario import Scenario
-from grasp_cli.report import json_text, write_atomic
 
 BASE = "https://grasp.invalid/schemas/"
 

@@ -27,7 +27,6 @@ import logging
 import multiprocessing
 import os
 import signal
-import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -37,6 +36,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray, row_chunks
 from grasp_cli.errors import InputError
+from grasp_cli.files import write_atomic
 from grasp_cli.geometry.parts import Hull, Polytope, hull_signed_distance, qhull
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.true_surface import FIDELITY, SurfaceError, TrueSurface, surface_error
@@ -724,15 +724,6 @@ def _read_model(path: Path) -> MeshModel | None:
 
 def _write_npz(path: Path, arrays: dict[str, Any]) -> None:
     """Arrays as an .npz file, written whole or not at all."""
-    path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    os.chmod(tmp, 0o644)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(buffer.getvalue())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, buffer.getvalue())

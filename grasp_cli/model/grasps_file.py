@@ -23,20 +23,17 @@ import json
 import math
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from grasp_cli.errors import InputError, ScenarioError
-from grasp_cli.model.scenario import Edges, Scenario, describe_errors
+from grasp_cli.errors import GraspsFileError, InputError
+from grasp_cli.model.scenario import Edges, Scenario
+from grasp_cli.model.validation import StrictModel, validated
 from grasp_cli.model.yaml_source import load_yaml_with_marks
 
 Vec3 = tuple[float, float, float]
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class ContactRecord(_Model):
+class ContactRecord(StrictModel):
     """One contact of a saved grasp, in the object frame."""
 
     point: Vec3
@@ -59,7 +56,7 @@ class ContactRecord(_Model):
         return self
 
 
-class GraspRecord(_Model):
+class GraspRecord(StrictModel):
     """A saved grasp: its id and contacts (a plan's placement, joints and quality come along)."""
 
     id: int | str
@@ -93,7 +90,7 @@ class GraspRecord(_Model):
     )
 
 
-class ScenarioStamp(_Model):
+class ScenarioStamp(StrictModel):
     model_config = ConfigDict(extra="ignore", frozen=True)
 
     name: str | None = None
@@ -135,14 +132,10 @@ def load_grasps(path: str | Path) -> GraspsDocument:
             data, marks = json.loads(text), dict[tuple[str | int, ...], tuple[int, int]]()
         except json.JSONDecodeError as exc:
             problem = f"{source}:{exc.lineno}:{exc.colno}: JSON syntax error: {exc.msg}"
-            raise ScenarioError(source, [problem], "grasps file") from None
+            raise GraspsFileError(source, [problem]) from None
     else:
-        data, marks = load_yaml_with_marks(text, source, "grasps file")
-    try:
-        return GraspsDocument.model_validate(data)
-    except ValidationError as exc:
-        problems = describe_errors(exc, data, marks, source, GraspsDocument)
-        raise ScenarioError(source, problems, "grasps file") from None
+        data, marks = load_yaml_with_marks(text, source, GraspsFileError)
+    return validated(GraspsDocument, data, marks, source, GraspsFileError)
 
 
 def check_origin(

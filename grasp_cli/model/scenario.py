@@ -7,7 +7,6 @@ Task wrench components are expressions in ``t``. Unknown keys and wrong types ar
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import math
@@ -15,7 +14,6 @@ from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
-    BaseModel,
     ConfigDict,
     Discriminator,
     Field,
@@ -30,6 +28,7 @@ from pydantic import (
 
 from grasp_cli.errors import ExpressionError, ScenarioError
 from grasp_cli.model import expr
+from grasp_cli.model.validation import StrictModel, describe_errors, dotted, location
 from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 
 _NUMBER_SCHEMA = {
@@ -86,23 +85,14 @@ WrenchExpression = Annotated[
 ]
 
 
-def _positive_check(value: float, what: str) -> None:
-    if not value > 0:
-        raise ValueError(f"{what} must be greater than 0, got {value}")
-
-
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Pose(_Model):
+class Pose(StrictModel):
     """A rigid placement: translation, then URDF roll-pitch-yaw (rad) about fixed x, y, z."""
 
     position: Vec3 = (0.0, 0.0, 0.0)
     rpy: Vec3 = (0.0, 0.0, 0.0)
 
 
-class _Placed(_Model):
+class _Placed(StrictModel):
     pose: Pose = Pose()
 
 
@@ -110,7 +100,7 @@ class _ShapeBase(_Placed):
     extension: NonNegative = Field(0.0, description="radius of the spherical extension (rounding)")
 
 
-class _Named(_Model):
+class _Named(StrictModel):
     name: str = Field(min_length=1)
 
 
@@ -121,7 +111,7 @@ class SphereShape(_ShapeBase):
     radius: Positive
 
 
-class Circle(_Model):
+class Circle(StrictModel):
     z: Number = Field(description="height of the circle on the part's z axis")
     radius: NonNegative
 
@@ -185,7 +175,7 @@ class CapsuleShape(_Placed):
         return self
 
 
-class LatitudeRange(_Model):
+class LatitudeRange(StrictModel):
     lo: Number = Field(-math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
     hi: Number = Field(math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
 
@@ -208,7 +198,7 @@ class EllipsoidPatchShape(_ShapeBase):
     latitude: LatitudeRange = LatitudeRange()
 
 
-class Decomposition(_Model):
+class Decomposition(StrictModel):
     """Settings of CoACD's approximate convex decomposition."""
 
     threshold: float = Field(0.05, gt=0, le=1, description="concavity allowed in each piece")
@@ -298,7 +288,7 @@ Part = Annotated[
 ]
 
 
-class ObjectModel(_Model):
+class ObjectModel(StrictModel):
     """The object: a union of convex parts (and, for ``grasp verify``, its mass)."""
 
     parts: list[Part] = Field(min_length=1)
@@ -326,7 +316,7 @@ class ObjectModel(_Model):
 ShapeField = Annotated[Shape, Field(discriminator="kind")]
 
 
-class JointModel(_Model):
+class JointModel(StrictModel):
     """A joint; its value is ``gain · β + offset`` (rad, or length units when prismatic)."""
 
     name: str = Field(min_length=1)
@@ -348,7 +338,7 @@ class JointModel(_Model):
         return self
 
 
-class BallTip(_Model):
+class BallTip(StrictModel):
     """A ball fingertip: centre in the last link's frame, and radius."""
 
     kind: Literal["ball"]
@@ -368,7 +358,7 @@ Tip = Annotated[
 ]
 
 
-class Bounds(_Model):
+class Bounds(StrictModel):
     lo: Number
     hi: Number
 
@@ -384,7 +374,7 @@ def _nonzero(vector: tuple[float, float, float] | None, what: str) -> None:
         raise ValueError(f"{what} must not be the zero vector")
 
 
-class FingerModel(_Model):
+class FingerModel(StrictModel):
     """A finger: a chain of joints driven by one closing variable β, ending in a fingertip."""
 
     name: str = Field(min_length=1)
@@ -406,7 +396,7 @@ class FingerModel(_Model):
         return self
 
 
-class PalmModel(_Model):
+class PalmModel(StrictModel):
     """The palm: a plane at ``offset`` along the hand's z axis; it touches the object."""
 
     offset: Number
@@ -418,14 +408,14 @@ class PalmModel(_Model):
     )
 
 
-class LinearRow(_Model):
+class LinearRow(StrictModel):
     """One equality ``Σ coefficients[f] · β_f = value``."""
 
     coefficients: dict[str, Number] = Field(min_length=1)
     value: Number = 0.0
 
 
-class CouplingModel(_Model):
+class CouplingModel(StrictModel):
     """Linear equalities between fingers' β, met within ``tolerance``.
 
     ``equal`` lists fingers whose β must agree (``tolerance`` then bounds the largest difference);
@@ -437,7 +427,7 @@ class CouplingModel(_Model):
     tolerance: NonNegative = 0.0
 
 
-class CollisionModel(_Model):
+class CollisionModel(StrictModel):
     """How the hand's link bodies are checked: a grasp is feasible only if no body sinks into an
     object part deeper than ``tolerance`` and (with ``fingers``) no two fingers' bodies overlap
     by more than it."""
@@ -450,7 +440,7 @@ class CollisionModel(_Model):
     fingers: bool = Field(True, description="also reject grasps where two fingers intersect")
 
 
-class _HandBase(_Model):
+class _HandBase(StrictModel):
     palm: PalmModel
     coupling: CouplingModel = CouplingModel()
     collision: CollisionModel = CollisionModel()
@@ -475,7 +465,7 @@ class ChainHandModel(_HandBase):
     fingers: list[FingerModel] = Field(min_length=1)
 
 
-class UrdfSource(_Model):
+class UrdfSource(StrictModel):
     """A URDF file and the part of it that is the hand."""
 
     file: str = Field(min_length=1, description="the URDF file, relative to the scenario")
@@ -495,14 +485,14 @@ class UrdfSource(_Model):
         return self
 
 
-class JointDriveModel(_Model):
+class JointDriveModel(StrictModel):
     """How β drives one joint: ``q = gain · β + offset``."""
 
     gain: Number = 1.0
     offset: Number = 0.0
 
 
-class UrdfFingerModel(_Model):
+class UrdfFingerModel(StrictModel):
     """A finger of a URDF hand: the chain from the root link to ``tip_link``, the joints β
     drives (others on the chain follow their ``<mimic>``, else stay at 0) and the bounds of β."""
 
@@ -581,7 +571,7 @@ Edges = Annotated[
 ]
 
 
-class FrictionParams(_Model):
+class FrictionParams(StrictModel):
     mu: NonNegative = Field(description="Coulomb friction coefficient")
     force_limit: Positive = Field(description="upper bound f_U on the normal force")
     edges: Edges = Field(
@@ -603,7 +593,7 @@ class FrictionParams(_Model):
         return self
 
 
-class FrictionOverride(_Model):
+class FrictionOverride(StrictModel):
     mu: NonNegative | None = None
     force_limit: Positive | None = None
     edges: Edges | None = None
@@ -611,14 +601,14 @@ class FrictionOverride(_Model):
     torsion: NonNegative | None = None
 
 
-class FrictionModel(_Model):
+class FrictionModel(StrictModel):
     """Friction of every contact (``default``), with overrides per finger name or ``palm``."""
 
     default: FrictionParams
     contacts: dict[str, FrictionOverride] = Field(default_factory=dict)
 
 
-class Axis(_Model):
+class Axis(StrictModel):
     """A grid axis ``from, from + step, …`` up to ``to`` (included when ``endpoint``)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
@@ -638,7 +628,7 @@ class Axis(_Model):
         return self
 
 
-class _Standoff(_Model):
+class _Standoff(StrictModel):
     standoff: Axis | None = Field(
         None,
         description="distances d ≥ 0 of the palm plane from the object along the normal (the "
@@ -692,7 +682,7 @@ class PlanePlacement(_Standoff):
         return self
 
 
-class DirectionCount(_Model):
+class DirectionCount(StrictModel):
     """``count`` near-uniform directions (a Fibonacci sphere)."""
 
     count: int = Field(ge=1)
@@ -729,7 +719,7 @@ Placement = Annotated[
 ]
 
 
-class TrajectoryTask(_Model):
+class TrajectoryTask(StrictModel):
     """A wrench varying in time: six expressions in t, sampled K times over one period."""
 
     kind: Literal["trajectory"]
@@ -751,7 +741,7 @@ class TrajectoryTask(_Model):
     )
 
 
-class BoxTask(_Model):
+class BoxTask(StrictModel):
     """A box of wrenches (lower and upper bound per component), represented by its vertices."""
 
     kind: Literal["box"]
@@ -772,7 +762,7 @@ class BoxTask(_Model):
         return self
 
 
-class MotionTask(_Model):
+class MotionTask(StrictModel):
     """A task from the object's motion: at each sample of its path the contacts must supply
     Newton–Euler's force m (a − g) and moment I α + ω × I ω (about the centre of mass), in the
     object's own frame, the moment moved to the object frame's origin."""
@@ -841,13 +831,13 @@ class MotionTask(_Model):
 Task = Annotated[TrajectoryTask | BoxTask | MotionTask, Field(discriminator="kind")]
 
 
-class SearchModel(_Model):
+class SearchModel(StrictModel):
     joint_samples: int = Field(
         256, ge=8, description="grid points per finger used to bracket the contact roots"
     )
 
 
-class PullsModel(_Model):
+class PullsModel(StrictModel):
     """``grasp verify --protocol pulls``, the force-closure test of DexGraspBench (SI units):
     the object free and without gravity, the hand fixed at its pose, every moving joint on a
     position servo; the servos' targets go from the plan to a squeeze past it, then the object
@@ -895,7 +885,7 @@ class PullsModel(_Model):
     )
 
 
-class SimulationModel(_Model):
+class SimulationModel(StrictModel):
     """How ``grasp verify`` tests a grasp in MuJoCo (SI units; sizes relative to the diameter of
     the object's bounding ball)."""
 
@@ -943,7 +933,7 @@ class SimulationModel(_Model):
         return self
 
 
-class RobustnessModel(_Model):
+class RobustnessModel(StrictModel):
     """How ``robust_quality`` perturbs the hand's pose (``grasp plan --robust``): every sample
     shifts the hand frame by exactly ``translation`` along a random direction and turns it by
     exactly ``rotation`` about a random axis through its origin."""
@@ -957,7 +947,7 @@ class RobustnessModel(_Model):
     seed: int = Field(0, ge=0, description="seed of the generator that draws the perturbations")
 
 
-class Scenario(_Model):
+class Scenario(StrictModel):
     """A grasp planning scenario: object, hand, friction, palm placements and tasks."""
 
     name: str = Field(min_length=1)
@@ -1009,7 +999,7 @@ class Scenario(_Model):
 
     def where(self, *path: str | int) -> str:
         """``file:line:col: field.path: `` for a field of the scenario (a message prefix)."""
-        return f"{_where(self._source, self._marks, path)}{_dotted(path)}: "
+        return f"{location(self._source, self._marks, path)}{dotted(path)}: "
 
     @property
     def base_dir(self) -> Path:
@@ -1086,11 +1076,11 @@ def parse_scenario(data: Any, marks: Marks, source: str, base_dir: Path | None =
 def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], list[str]]:
     """Evaluate ``constants`` in order; each may use the ones before it."""
     if not isinstance(raw, dict):
-        return {}, [f"{_where(source, marks, ('constants',))}constants: expected a mapping"]
+        return {}, [f"{location(source, marks, ('constants',))}constants: expected a mapping"]
     values: dict[str, float] = {}
     problems = []
     for name, value in raw.items():
-        where = _where(source, marks, ("constants", name))
+        where = location(source, marks, ("constants", name))
         if not isinstance(name, str) or not name.isidentifier():
             problems.append(f"{where}constants: {name!r} is not a valid name")
             continue
@@ -1102,110 +1092,3 @@ def _constants(raw: Any, marks: Marks, source: str) -> tuple[dict[str, float], l
         except ValueError as exc:
             problems.append(f"{where}constants.{name}: {exc}")
     return values, problems
-
-
-def _where(source: str, marks: Marks, path: tuple[Any, ...]) -> str:
-    """``file:line:col: `` for the deepest known prefix of ``path``."""
-    for cut in range(len(path), -1, -1):
-        if path[:cut] in marks:
-            line, col = marks[path[:cut]]
-            return f"{source}:{line}:{col}: "
-    return f"{source}: "
-
-
-def describe_errors(
-    exc: ValidationError, data: Any, marks: Marks, source: str, root: type[BaseModel]
-) -> list[str]:
-    """One located line per validation problem (``root`` is the model validated, for hints)."""
-    lines = []
-    for error in exc.errors():
-        path, node = _data_path(error["loc"], data)
-        dotted = _dotted(path) or "(top level)"
-        message = error["msg"].removeprefix("Value error, ")
-        if error["type"] == "extra_forbidden":
-            siblings = _known_keys(error["loc"][:-1], root)
-            close = difflib.get_close_matches(str(error["loc"][-1]), siblings, n=1)
-            message = "unknown key" + (f"; did you mean {close[0]!r}?" if close else "")
-        elif error["type"] == "missing":
-            message = "required field is missing"
-        elif "input" in error and error["type"] not in ("value_error", "assertion_error"):
-            message += f" (found {_short(error['input'])})"
-        lines.append(f"{_where(source, marks, path)}{dotted}: {message}")
-    return lines
-
-
-def _data_path(loc: tuple[Any, ...], data: Any) -> tuple[tuple[Any, ...], Any]:
-    """The part of a pydantic location that exists in the data (union tags, phrases such as
-    "chain hand", are dropped); a missing field's name is kept at the end."""
-    path: list[Any] = []
-    node = data
-    for i, item in enumerate(loc):
-        in_dict = isinstance(node, dict) and item in node
-        in_list = isinstance(node, list) and isinstance(item, int) and 0 <= item < len(node)
-        if in_dict or in_list:
-            node = node[item]
-            path.append(item)
-        elif (
-            i == len(loc) - 1
-            and " " not in str(item)
-            and not (isinstance(node, dict) and node.get("kind") == item)
-        ):
-            path.append(item)
-    return tuple(path), node
-
-
-def _dotted(path: tuple[Any, ...]) -> str:
-    out = ""
-    for item in path:
-        out += f"[{item}]" if isinstance(item, int) else (f".{item}" if out else str(item))
-    return out
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
-def _known_keys(loc: tuple[Any, ...], root: type[BaseModel]) -> list[str]:
-    """Field names of the model at ``loc`` (for "did you mean")."""
-    model: Any = root
-    annotation: Any = None
-    for item in loc:
-        if isinstance(item, int) or model is None:
-            continue
-        fields = getattr(model, "model_fields", None)
-        if fields is not None and item in fields:
-            annotation = fields[item].annotation
-            model = _inner_model(annotation)
-        else:  # a union's tag: the member whose kind it is
-            model = _member_by_tag(annotation, str(item)) or model
-    fields = getattr(model, "model_fields", {}) if model is not None else {}
-    return [f.alias or name for name, f in fields.items()]
-
-
-def _models_in(annotation: Any) -> list[type[BaseModel]]:
-    """Every model type inside list[...], dict[..., ...], Optional or a union."""
-    import typing
-
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return [annotation]
-    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
-
-
-def _inner_model(annotation: Any) -> Any:
-    """The first model type inside an annotation, or None."""
-    models = _models_in(annotation)
-    return models[0] if models else None
-
-
-def _member_by_tag(annotation: Any, tag: str) -> Any:
-    """The model of a tagged union whose ``kind`` is ``tag``, or None."""
-    import typing
-
-    for model in _models_in(annotation):
-        kind = model.model_fields.get("kind")
-        if kind is not None and tag in typing.get_args(kind.annotation):
-            return model
-        if getattr(model, "tag", None) == tag:
-            return model
-    return None

@@ -6,13 +6,15 @@ from typing import Any
 
 import yaml
 
-from grasp_cli.errors import ScenarioError
+from grasp_cli.errors import FileError, ScenarioError
 
 Path = tuple[str | int, ...]
 Marks = dict[Path, tuple[int, int]]
 
 
-def load_yaml_with_marks(text: str, source: str, what: str = "scenario") -> tuple[Any, Marks]:
+def load_yaml_with_marks(
+    text: str, source: str, error: type[FileError] = ScenarioError
+) -> tuple[Any, Marks]:
     """Parse ``text``; return the data and a map from each value's path to its 1-based (line, col).
 
     Duplicate keys are an error (PyYAML would silently keep the last one).
@@ -23,15 +25,15 @@ def load_yaml_with_marks(text: str, source: str, what: str = "scenario") -> tupl
         mark = getattr(exc, "problem_mark", None)
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
         problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(source, [f"{where}: YAML syntax error: {problem}"], what) from None
+        raise error(source, [f"{where}: YAML syntax error: {problem}"]) from None
     if node is None:
-        raise ScenarioError(source, [f"{source}: the file is empty"], what)
+        raise error(source, [f"{source}: the file is empty"])
     marks: Marks = {}
     problems: list[str] = []
     constructor = yaml.SafeLoader("")
     data = _build(node, (), marks, problems, source, constructor)
     if problems:
-        raise ScenarioError(source, problems, what)
+        raise error(source, problems)
     return data, marks
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
-from grasp_cli.report import write_atomic
+from grasp_cli.files import write_atomic
 from grasp_cli.sim.trial import Trial
 
 #: the picture's vertical axis ends here at most (a Q of 40 would flatten the rest)

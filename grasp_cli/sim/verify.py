@@ -17,11 +17,11 @@ from grasp_cli import __version__
 from grasp_cli.arrays import FloatArray
 from grasp_cli.commands.score import ReportRun
 from grasp_cli.errors import InputError
+from grasp_cli.files import json_text, number, write_files
 from grasp_cli.model.grasps_file import GraspRecord
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.task import TaskSamples
-from grasp_cli.report import json_text, number, write_files
 from grasp_cli.sim.pulls import NAMES, PullTrial, run_pulls
 from grasp_cli.sim.scene import Scene, build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
