@@ -364,44 +364,6 @@ def draw_grasp(
     return written
 
 
-def show_file(
-    grasps_path: str,
-    scenario_path: str,
-    grasp_id: str | None,
-    task_name: str | None,
-    output: str,
-    force: bool,
-) -> list[Path]:
-    """The whole of ``grasp show``: pick the grasp and task, draw PNG and GLB."""
-    from grasp_cli.errors import InputError
-    from grasp_cli.model.grasps_file import check_origin, load_grasps
-    from grasp_cli.model.scenario import load_scenario
-    from grasp_cli.planning.problem import build_problem
-    from grasp_cli.quality.contacts import contact_sets
-
-    scn = load_scenario(scenario_path)
-    problem = build_problem(scn)
-    doc = load_grasps(grasps_path)
-    check_origin(doc, scn, grasps_path, scenario_path, force)
-    names = [t.name for t in problem.tasks]
-    if task_name is not None and task_name not in names:
-        raise InputError(f"no task {task_name!r} in {scenario_path}; its tasks are {names}")
-    task = problem.tasks[names.index(task_name)] if task_name else problem.tasks[0]
-    if grasp_id is None:
-        optimal = doc.tasks.get(task.name, {}).get("optimal")
-        grasp_id = str(optimal) if optimal is not None else str(doc.grasps[0].id)
-    records = [r for r in doc.grasps if str(r.id) == grasp_id]
-    if not records:
-        raise InputError(f"no grasp with id {grasp_id} in {grasps_path}")
-    record = records[0]
-    (cs,) = contact_sets([record], scn)
-    pose = hand_pose(problem, record.placement, record.joints)
-    png = Path(output)
-    if png.suffix.lower() != ".png":
-        raise InputError(f"-o must name a .png file, got {output!r}")
-    return draw_grasp(problem, cs, pose, task, png, png.with_suffix(".glb"))
-
-
 def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
     """``optimal-TASK.png`` for each task that has an optimum."""
     problem = plan.problem

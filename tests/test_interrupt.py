@@ -49,24 +49,24 @@ def test_an_interrupt_swallowed_by_a_finaliser_is_not_lost(monkeypatch: pytest.M
     handler can fire there); the command remembers it, prints nothing, and stops before it
     writes any report."""
 
-    from grasp_cli import cli
+    from grasp_cli.commands import session
 
-    monkeypatch.setattr(cli, "_interrupted", False)
-    monkeypatch.setattr(sys, "unraisablehook", cli._unraisable)
+    monkeypatch.setattr(session, "_interrupted", False)
+    monkeypatch.setattr(sys, "unraisablehook", session.unraisable)
     printed: list[str] = []
     monkeypatch.setattr(sys, "__unraisablehook__", lambda info: printed.append(str(info)))
 
     class Finalised:
         def __del__(self) -> None:
-            cli._terminate(signal.SIGTERM, None)
+            session.terminate(signal.SIGTERM, None)
 
     Finalised()  # dropped at once: the interruption happens inside __del__
-    assert cli._interrupted
+    assert session._interrupted
     assert printed == []
     with pytest.raises(KeyboardInterrupt):
-        cli._check_interrupt()
+        session.check_interrupt()
     with pytest.raises(KeyboardInterrupt):
-        cli._Checked(type("Quiet", (), {"advance": lambda self, n=1: None})()).advance(1)
+        session.Checked(type("Quiet", (), {"advance": lambda self, n=1: None})()).advance(1)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])

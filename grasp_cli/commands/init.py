@@ -72,6 +72,25 @@ class ObjectGuess:
     closed: bool
 
 
+def run(
+    scenario: Path,
+    hand: Path,
+    mesh: Path,
+    root: str | None = None,
+    force: bool = False,
+    debug: bool = False,
+) -> None:
+    """The whole of ``grasp init``: the scenario written and checked, and what to do next."""
+    import typer
+
+    from grasp_cli.commands.session import configure_logging, guard
+
+    configure_logging(debug)
+    with guard(debug):
+        init_scenario(scenario, hand, mesh, root, force)
+    typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")
+
+
 def init_scenario(
     output: Path, hand: Path, mesh: Path, root: str | None = None, force: bool = False
 ) -> HandAnatomy:

@@ -43,3 +43,11 @@ def write_schemas(directory: Path) -> list[Path]:
         write_atomic(path, render(schema))
         paths.append(path)
     return paths
+
+
+def run(output: Path) -> None:
+    """The whole of ``grasp schema``."""
+    import typer
+
+    for path in write_schemas(output):
+        typer.echo(f"wrote {path}")

@@ -2,26 +2,56 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
-from grasp_cli.model.grasps_file import check_origin, load_grasps, select_grasps
-from grasp_cli.model.scenario import load_scenario
-from grasp_cli.planning.problem import select_tasks, task_samples
-from grasp_cli.quality.contacts import contact_sets
-from grasp_cli.quality.scoring import score
-from grasp_cli.report import score_document, write_score
+from rich.console import Console
+
+from grasp_cli.commands.session import (
+    ReportRun,
+    configure_logging,
+    guard,
+    load_saved,
+    output_folder,
+    warn,
+)
 
 
-@dataclass
-class ReportRun:
-    """What ``grasp score`` (or ``grasp verify``) did: the document written and where, and any
-    warning."""
+def run(
+    grasps: str,
+    scenario: str,
+    *,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal: bool = False,
+    detail: bool = False,
+    force: bool = False,
+    output: str | None = None,
+    metrics: tuple[str, ...] = (),
+    torque_length: float | None = None,
+    quiet: bool = False,
+    debug: bool = False,
+) -> None:
+    """The whole of ``grasp score``: read, score, write, print the table."""
+    from grasp_cli.terminal import score_summary
 
-    document: dict[str, Any]
-    paths: dict[str, str]
-    warnings: list[str]
+    configure_logging(debug)
+    with guard(debug):
+        found = score_file(
+            grasps,
+            scenario,
+            tasks,
+            grasp_ids,
+            optimal,
+            detail,
+            force,
+            output,
+            metrics,
+            torque_length,
+        )
+    warn(found.warnings)
+    if not quiet:
+        for item in score_summary(found.document, found.paths):
+            Console().print(item)
 
 
 def score_file(
@@ -36,12 +66,17 @@ def score_file(
     metrics: tuple[str, ...] = (),
     torque_length: float | None = None,
 ) -> ReportRun:
-    """Load, check, score and write: the whole of ``grasp score``."""
-    scn = load_scenario(scenario_path)
-    doc = load_grasps(grasps_path)
-    warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
+    """Load, check, score and write score.json and score.csv."""
+    from grasp_cli.model.grasps_file import select_grasps
+    from grasp_cli.planning.problem import select_tasks, task_samples
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.quality.scoring import score
+    from grasp_cli.report import score_document, write_score
+
+    saved = load_saved(grasps_path, scenario_path, force)
+    scn = saved.scenario
     chosen_tasks = select_tasks(task_samples(scn), tasks, scenario_path)
-    records = select_grasps(doc, grasps_path, optimal_only, grasp_ids)
+    records = select_grasps(saved.document, grasps_path, optimal_only, grasp_ids)
     sets = contact_sets(records, scn)
     scored = score(sets, chosen_tasks, detail)
     if metrics:
@@ -63,6 +98,5 @@ def score_file(
         {s.id: s.bodies for s in sets},
         torque_length if metrics else None,
     )
-    folder = Path(output) if output else Path("grasp-out") / scn.name
-    paths = write_score(document, folder)
-    return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
+    paths = write_score(document, output_folder(output, scn.name))
+    return ReportRun(document, {k: str(v) for k, v in paths.items()}, saved.warnings)

@@ -997,6 +997,11 @@ class Scenario(StrictModel):
     _source: str = PrivateAttr(default="")
     _marks: Marks = PrivateAttr(default_factory=dict)
 
+    @property
+    def source(self) -> str:
+        """The path the scenario was read from, as given (for messages)."""
+        return self._source
+
     def where(self, *path: str | int) -> str:
         """``file:line:col: field.path: `` for a field of the scenario (a message prefix)."""
         return f"{location(self._source, self._marks, path)}{dotted(path)}: "

@@ -249,7 +249,7 @@ class Fallback(Protocol):
 
 
 @dataclass
-class Outcome:
+class Solutions:
     """What :func:`solve_samples` found and did, per LP."""
 
     sigma: FloatArray  # (G, K): σ_min, INFEASIBLE, or NaN where not evaluated
@@ -267,7 +267,7 @@ def solve_samples(
     started: BoolArray,
     fallback: Fallback,
     stop_at_infeasible: bool = True,
-) -> Outcome:
+) -> Solutions:
     """σ_min of every LP of a batch at every right-hand side, reusing optimal bases.
 
     Samples are taken in order: each LP's current basis covers every pending sample at which it
@@ -346,4 +346,4 @@ def solve_samples(
                 cover(np.array([lp]))
             if np.isnan(value) or (value == INFEASIBLE and stop_at_infeasible):
                 stopped[lp] = True
-    return Outcome(sigma, bases, solved, pivots, checks)
+    return Solutions(sigma, bases, solved, pivots, checks)

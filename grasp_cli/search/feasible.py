@@ -28,7 +28,7 @@ from grasp_cli.search.placement import Placements
 from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol
 
-Progress = Callable[[int], None]
+Advance = Callable[[int], None]
 
 #: on the bracketing grid, distances are exact up to this far beyond contact (a length)
 GRID_EXACT_MARGIN = 1e-6
@@ -425,7 +425,7 @@ def search(
     hand: Hand,
     families: list[Placements],
     samples: int,
-    progress: Progress | None = None,
+    progress: Advance | None = None,
     workers: int = 1,
     truth: TrueObject | None = None,
 ) -> tuple[list[Grasp], SearchStats]:

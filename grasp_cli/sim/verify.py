@@ -15,7 +15,6 @@ import numpy as np
 
 from grasp_cli import __version__
 from grasp_cli.arrays import FloatArray
-from grasp_cli.commands.score import ReportRun
 from grasp_cli.errors import InputError
 from grasp_cli.files import json_text, number, write_files
 from grasp_cli.model.grasps_file import GraspRecord
@@ -364,91 +363,6 @@ def write_verify(document: dict[str, Any], directory: Path) -> dict[str, Path]:
     )
 
 
-def verify_file(
-    grasps_path: str,
-    scenario_path: str,
-    tasks: list[str],
-    grasp_ids: list[str],
-    optimal_only: bool,
-    force: bool,
-    output: str | None,
-    own_task: bool = False,
-    progress: Any = None,
-    plot: bool = False,
-    protocol: str = "tasks",
-    top: int | None = None,
-    rank: str = "quality",
-) -> ReportRun:
-    """Load, check, simulate and write: the whole of ``grasp verify``. With ``own_task``, each
-    grasp is tested only under the tasks it is the plan's optimum for; with ``plot``, a picture
-    of each trial (``verify-GRASP-TASK.png``); ``protocol`` "pulls" runs the pulls protocol
-    (:mod:`grasp_cli.sim.pulls`) instead of the tasks; ``top`` keeps each chosen task's
-    ``top`` best grasps by ``rank`` ("quality" or "robust")."""
-    from grasp_cli.model.grasps_file import check_origin, load_grasps, select_grasps
-    from grasp_cli.model.scenario import load_scenario
-    from grasp_cli.planning.problem import build_problem, select_tasks
-    from grasp_cli.quality.contacts import contact_sets
-    from grasp_cli.quality.scoring import score
-    from grasp_cli.sim.settings import sim_settings
-
-    if plot and protocol == "pulls":
-        raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
-    scn = load_scenario(scenario_path)
-    settings, units = sim_settings(scn)
-    problem = build_problem(scn)
-    doc = load_grasps(grasps_path)
-    warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
-    chosen = select_tasks(problem.tasks, tasks, scenario_path)
-    records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
-    if top is not None:
-        records = best_records(records, [t.name for t in chosen], top, rank, grasps_path)
-    contacts = contact_sets(records, scn)
-    cases = grasp_cases(problem, records, contacts, grasps_path)
-    stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}
-    folder = Path(output) if output else Path("grasp-out") / scn.name
-    if protocol == "pulls":
-        if progress is not None:
-            progress.start("pulls", len(cases))
-        advance = progress.advance if progress is not None else (lambda n: None)
-        found = verify_pulls(problem, cases, settings, advance)
-        document = pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
-        paths = write_verify(document, folder)
-        return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
-    optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
-    pairs = [
-        (i, t)
-        for i, case in enumerate(cases)
-        for t in chosen
-        if not own_task or optimum.get(t.name) == str(case.record.id)
-    ]
-    scored = score(contacts, chosen, detail=False)
-    qualities = {(i, name): q for i, sc in enumerate(scored) for name, q in sc.quality.items()}
-    if progress is not None:
-        progress.start("verify", len(pairs))
-    results, facts = verify(
-        problem,
-        cases,
-        pairs,
-        settings,
-        qualities,
-        progress.advance if progress is not None else (lambda n: None),
-    )
-    document = verify_document(results, settings, units, facts, stamp, Path(grasps_path).name)
-    paths = write_verify(document, folder)
-    if plot:
-        from grasp_cli.sim.plot import draw_trial
-
-        rows = {str(case.record.id): i for i, case in enumerate(cases)}
-        kinds = {t.name: t.kind for t in chosen}
-        for r in results:
-            png = folder / f"verify-{_safe(str(r.grasp))}-{_safe(r.task)}.png"
-            sigma = scored[rows[str(r.grasp)]].sigma[r.task]
-            title = f"{scn.name}: grasp {r.grasp}, task {r.task}, Q = {r.quality:.4f}"
-            draw_trial(png, title, r.trial, sigma, kinds[r.task])
-            paths[f"picture {r.grasp} {r.task}"] = png
-    return ReportRun(document, {k: str(v) for k, v in paths.items()}, warnings)
-
-
 def best_records(
     records: list[GraspRecord], tasks: list[str], top: int, rank: str, source: str
 ) -> list[GraspRecord]:
@@ -481,6 +395,6 @@ def best_records(
     return list(chosen.values())
 
 
-def _safe(name: str) -> str:
+def safe_name(name: str) -> str:
     """A file-name-safe form of a grasp id or task name."""
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)

@@ -1,0 +1,175 @@
+"""What every command shares: logging, the output folder, the inputs of the commands that read
+saved grasps, failures turned into messages and exit codes, and interruptions (Ctrl-C,
+SIGTERM) that leave nothing half-written."""
+
+from __future__ import annotations
+
+import logging
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, NoReturn
+
+import typer
+from rich.console import Console
+
+from grasp_cli.errors import GraspError
+
+if TYPE_CHECKING:
+    from grasp_cli.model.grasps_file import GraspsDocument
+    from grasp_cli.model.scenario import Scenario
+
+err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap them
+#: where a command writes when no -o is given: grasp-out/NAME
+OUTPUT_ROOT = Path("grasp-out")
+
+
+def output_folder(output: str | Path | None, name: str) -> Path:
+    """``output``, else ``grasp-out/NAME``."""
+    return Path(output) if output else OUTPUT_ROOT / name
+
+
+@dataclass(frozen=True)
+class SavedGrasps:
+    """A scenario and the saved grasps to use with it (``grasp score``, ``verify``, ``show``)."""
+
+    scenario: Scenario
+    document: GraspsDocument
+    source: str  # the grasps file's path, for messages
+    warnings: list[str]  # the grasps came from another scenario (used with --force)
+
+
+def load_saved(grasps_path: str, scenario_path: str, force: bool) -> SavedGrasps:
+    """Read the scenario and the grasps file, and check that one was made for the other.
+
+    Raises:
+        InputError: if either file is wrong, or the grasps came from another scenario and
+            ``force`` is not given.
+    """
+    from grasp_cli.model.grasps_file import check_origin, load_grasps
+    from grasp_cli.model.scenario import load_scenario
+
+    scn = load_scenario(scenario_path)
+    doc = load_grasps(grasps_path)
+    warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
+    return SavedGrasps(scn, doc, grasps_path, warnings)
+
+
+@dataclass
+class ReportRun:
+    """What ``grasp score`` or ``grasp verify`` did: the document written and where, and any
+    warning."""
+
+    document: dict[str, Any]
+    paths: dict[str, str]
+    warnings: list[str]
+
+
+def warn(warnings: list[str]) -> None:
+    for warning in warnings:
+        err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
+
+
+def configure_logging(debug: bool, quiet: bool = False) -> None:
+    """Warnings (or everything, with --debug) to stderr; and, unless quiet, the progress lines
+    of long steps that have no bar (a mesh decomposition), terminal or log file alike."""
+    logging.basicConfig(
+        level=logging.DEBUG if debug else logging.WARNING, format="%(name)s: %(message)s"
+    )
+    progress = logging.getLogger("grasp.progress")
+    progress.propagate = False
+    progress.handlers.clear()
+    progress.setLevel(logging.WARNING if quiet else logging.INFO)
+    if not quiet:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        progress.addHandler(handler)
+
+
+INTERRUPTED = "interrupted: reports already in place were left as they were"
+
+
+@contextmanager
+def guard(debug: bool) -> Iterator[None]:
+    """Turn every failure inside a command into a message and an exit code."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        err.print(INTERRUPTED, style="yellow")
+        raise typer.Exit(130) from None
+    except (typer.Exit, typer.Abort):
+        raise
+    except Exception as exc:
+        fail(exc, debug)
+
+
+def fail(exc: Exception, debug: bool) -> NoReturn:
+    """Report a failure without a traceback (unless --debug) and exit with its code:
+    2 for bad input (or a file that cannot be read or written), 3 for an internal failure."""
+    if debug:
+        raise exc
+    if isinstance(exc, GraspError):
+        message, code = str(exc), exc.exit_code
+    elif isinstance(exc, OSError):
+        where = f" {exc.filename}" if exc.filename else ""
+        message, code = f"cannot access{where}: {exc.strerror or exc}", 2
+    else:
+        message = (
+            f"internal error ({type(exc).__name__}: {exc}); this is a bug in grasp: rerun with "
+            "--debug for the traceback and report it"
+        )
+        code = 3
+    err.print(f"error: {message}", highlight=False, markup=False, style="red")
+    raise typer.Exit(code)
+
+
+_interrupted = False
+
+
+def terminate(signum: int, frame: object) -> None:
+    """Ctrl-C and SIGTERM: unwind (so temporary files are removed), and remember it, since a
+    KeyboardInterrupt raised while a finaliser runs is printed and dropped by Python; the
+    command checks again before it writes anything."""
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def check_interrupt() -> None:
+    """Raise the interruption a finaliser swallowed, if any (before reports are written)."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
+def unraisable(info: Any) -> None:
+    """An interruption that landed in a finaliser is kept for :func:`check_interrupt` (not
+    printed as an ignored exception); anything else goes to Python's own hook."""
+    if isinstance(info.exc_value, KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(info)
+
+
+def install_handlers() -> None:
+    """Ctrl-C and SIGTERM go through :func:`terminate` (unless SIGINT is someone else's)."""
+    sys.unraisablehook = unraisable
+    signal.signal(signal.SIGTERM, terminate)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, terminate)
+
+
+class Checked:
+    """Progress that also raises an interruption a finaliser swallowed."""
+
+    def __init__(self, inner: Any) -> None:
+        self._inner = inner
+
+    def start(self, phase: str, total: int) -> None:
+        check_interrupt()
+        self._inner.start(phase, total)
+
+    def advance(self, amount: int = 1) -> None:
+        check_interrupt()
+        self._inner.advance(amount)

@@ -1,0 +1,188 @@
+"""``grasp verify``: planned grasps tested in the MuJoCo simulator, under their tasks or under the
+pulls protocol; and the check of ``grasp plan --verify``, on the plan in memory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from rich.console import Console
+
+from grasp_cli.commands.session import (
+    Checked,
+    ReportRun,
+    configure_logging,
+    guard,
+    load_saved,
+    output_folder,
+    warn,
+)
+from grasp_cli.errors import InputError
+
+if TYPE_CHECKING:
+    from grasp_cli.model.grasps_file import GraspsDocument
+    from grasp_cli.model.scenario import Scenario
+    from grasp_cli.planning.planner import Plan
+    from grasp_cli.planning.problem import Problem
+
+
+def run(
+    grasps: str,
+    scenario: str,
+    *,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal: bool = False,
+    force: bool = False,
+    output: str | None = None,
+    plot: bool = False,
+    protocol: str = "tasks",
+    top: int | None = None,
+    rank: str = "quality",
+    quiet: bool = False,
+    debug: bool = False,
+) -> None:
+    """The whole of ``grasp verify``: read, simulate, write, print the table."""
+    from grasp_cli.planning.problem import build_problem
+
+    configure_logging(debug, quiet)
+
+    def work(progress: Any) -> ReportRun:
+        if plot and protocol == "pulls":
+            raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
+        saved = load_saved(grasps, scenario, force)
+        found = verify_grasps(
+            saved.scenario,
+            build_problem(saved.scenario),
+            saved.document,
+            grasps,
+            tasks,
+            grasp_ids,
+            optimal,
+            output,
+            False,
+            progress,
+            plot,
+            protocol,
+            top,
+            rank,
+        )
+        return ReportRun(found.document, found.paths, saved.warnings)
+
+    _show(work, quiet, debug)
+
+
+def run_plan(
+    plan: Plan,
+    scn: Scenario,
+    plan_path: Path,
+    folder: Path,
+    *,
+    plot: bool,
+    quiet: bool,
+    debug: bool,
+) -> None:
+    """``grasp plan --verify``: each task's optimum under its own task, from the plan and its
+    problem in memory (``plan_path`` names the plan.json written from it)."""
+    from grasp_cli.model.grasps_file import GraspsDocument
+    from grasp_cli.report import plan_document
+
+    def work(progress: Any) -> ReportRun:
+        doc = GraspsDocument.model_validate(plan_document(plan))
+        return verify_grasps(
+            scn, plan.problem, doc, str(plan_path), [], [], True, str(folder), True, progress, plot
+        )
+
+    _show(work, quiet, debug)
+
+
+def _show(work: Any, quiet: bool, debug: bool) -> None:
+    """Run ``work`` with a progress bar, then print its warnings and table."""
+    from grasp_cli.terminal import ProgressView, verify_summary
+
+    console = Console()
+    with (
+        guard(debug),
+        ProgressView(console, enabled=not quiet and console.is_terminal) as progress,
+    ):
+        found = work(Checked(progress))
+    warn(found.warnings)
+    if not quiet:
+        for item in verify_summary(found.document, found.paths):
+            console.print(item)
+
+
+def verify_grasps(
+    scn: Scenario,
+    problem: Problem,
+    doc: GraspsDocument,
+    grasps_path: str,
+    tasks: list[str],
+    grasp_ids: list[str],
+    optimal_only: bool,
+    output: str | None,
+    own_task: bool = False,
+    progress: Any = None,
+    plot: bool = False,
+    protocol: str = "tasks",
+    top: int | None = None,
+    rank: str = "quality",
+) -> ReportRun:
+    """Simulate and write. With ``own_task``, each grasp is tested only under the tasks it is
+    the plan's optimum for; with ``plot``, a picture of each trial (``verify-GRASP-TASK.png``);
+    ``protocol`` "pulls" runs the pulls protocol (:mod:`grasp_cli.sim.pulls`) instead of the
+    tasks; ``top`` keeps each chosen task's ``top`` best grasps by ``rank`` ("quality" or
+    "robust")."""
+    from grasp_cli.model.grasps_file import select_grasps
+    from grasp_cli.planning.problem import select_tasks
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.quality.scoring import score
+    from grasp_cli.sim import verify as sim
+    from grasp_cli.sim.settings import sim_settings
+
+    settings, units = sim_settings(scn)
+    chosen = select_tasks(problem.tasks, tasks, scn.source)
+    records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
+    if top is not None:
+        records = sim.best_records(records, [t.name for t in chosen], top, rank, grasps_path)
+    contacts = contact_sets(records, scn)
+    cases = sim.grasp_cases(problem, records, contacts, grasps_path)
+    stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}
+    folder = output_folder(output, scn.name)
+    advance = progress.advance if progress is not None else (lambda n: None)
+    if protocol == "pulls":
+        if progress is not None:
+            progress.start("pulls", len(cases))
+        found = sim.verify_pulls(problem, cases, settings, advance)
+        document = sim.pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
+        return ReportRun(document, _shown(sim.write_verify(document, folder)), [])
+    optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
+    pairs = [
+        (i, t)
+        for i, case in enumerate(cases)
+        for t in chosen
+        if not own_task or optimum.get(t.name) == str(case.record.id)
+    ]
+    scored = score(contacts, chosen, detail=False)
+    qualities = {(i, name): q for i, sc in enumerate(scored) for name, q in sc.quality.items()}
+    if progress is not None:
+        progress.start("verify", len(pairs))
+    results, facts = sim.verify(problem, cases, pairs, settings, qualities, advance)
+    document = sim.verify_document(results, settings, units, facts, stamp, Path(grasps_path).name)
+    paths = sim.write_verify(document, folder)
+    if plot:
+        from grasp_cli.sim.plot import draw_trial
+
+        rows = {str(case.record.id): i for i, case in enumerate(cases)}
+        kinds = {t.name: t.kind for t in chosen}
+        for r in results:
+            png = folder / f"verify-{sim.safe_name(str(r.grasp))}-{sim.safe_name(r.task)}.png"
+            sigma = scored[rows[str(r.grasp)]].sigma[r.task]
+            title = f"{scn.name}: grasp {r.grasp}, task {r.task}, Q = {r.quality:.4f}"
+            draw_trial(png, title, r.trial, sigma, kinds[r.task])
+            paths[f"picture {r.grasp} {r.task}"] = png
+    return ReportRun(document, _shown(paths), [])
+
+
+def _shown(paths: dict[str, Path]) -> dict[str, str]:
+    return {k: str(v) for k, v in paths.items()}
