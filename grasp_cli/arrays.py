@@ -5,18 +5,16 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from grasp_cli import sizes
+
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
 
-#: the most elements a temporary (rows × width) array may hold in a chunked computation (32 MiB
-#: of float64): a query over many points and many facets is split into row blocks below this
-CHUNK_ELEMENTS = 4 * 2**20
-
 
 def row_chunks(rows: int, width: int) -> list[slice]:
-    """Slices of ``rows`` so that each block × ``width`` stays under CHUNK_ELEMENTS."""
-    step = max(1, CHUNK_ELEMENTS // max(width, 1))
+    """Slices of ``rows`` so that each block × ``width`` stays under ``sizes.CHUNK_ELEMENTS``."""
+    step = max(1, sizes.CHUNK_ELEMENTS // max(width, 1))
     return [slice(start, min(start + step, rows)) for start in range(0, rows, step)]
 
 

@@ -20,6 +20,7 @@ from grasp_cli.files import json_text, number, write_files
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planning.planner import Plan
 from grasp_cli.planning.robustness import RobustSelection
+from grasp_cli.quality.optimal import best_of
 from grasp_cli.quality.scoring import Scored
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.feasible import Grasp
@@ -279,8 +280,6 @@ def score_document(
     torque_length: float | None = None,
 ) -> dict[str, Any]:
     """The content of ``score.json``."""
-    from grasp_cli.quality.optimal import best_of
-
     summary = {}
     for task in tasks:
         best = best_of([s.quality[task.name] for s in scored])

@@ -1,7 +1,14 @@
-"""Every numerical tolerance of the tool, in one place.
+"""The tolerances that several stages share (roots, bases, lengths, vertices, facing).
 
 Lengths are in the scenario's length unit (the shipped scenarios use mm); joint values in rad (or
 the length unit for prismatic joints).
+
+The stopping and guard tolerances of one algorithm live beside it, each an UPPER_CASE constant
+with what it bounds: the dual simplex's pivots and inverses (``quality/dual_simplex.py``), the
+GJK/EPA gaps and tilts (``geometry/pair_distance.py``), the certified descent
+(``geometry/surface_descent.py``), coal's distance (``geometry/coal_distance.py``), the joint grid
+(``search/feasible.py``), a limiting contact's load (``quality/scoring.py``) and a URDF joint
+limit's slack (``hand/urdf.py``). Batch sizes are in ``sizes.py``.
 """
 
 from __future__ import annotations

@@ -270,7 +270,8 @@ def test_finger_by_finger_search_finds_what_every_finger_everywhere_finds() -> N
     gripper's mug: the same grasps, bit for bit."""
     from conftest import SCENARIOS
 
-    from grasp_cli.search.feasible import CHUNK, finger_roots
+    from grasp_cli.search.feasible import finger_roots
+    from grasp_cli.sizes import SEARCH_CHUNK as CHUNK
 
     problem = build_problem(load_scenario(SCENARIOS / "gripper.yaml"))
     grasps, stats = search(

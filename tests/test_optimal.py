@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from grasp_cli import sizes
 from grasp_cli.planning.planner import Plan, make_programs
 from grasp_cli.quality.optimal import best_of, select_pruned
 
@@ -56,7 +57,7 @@ def test_pruning_in_units_finds_the_exhaustive_optimum(
     """Units with their own incumbents, over two processes: same optimum, valid bounds."""
     from grasp_cli.planning import planner
 
-    monkeypatch.setattr(planner, "PRUNE_UNIT", 16)
+    monkeypatch.setattr(sizes, "PRUNE_UNIT", 16)
     pruned = planner.plan(bulb_plan.problem, best_only=True, workers=2)
     for name, full in bulb_plan.selections.items():
         sel = pruned.selections[name]
@@ -77,8 +78,8 @@ def test_pruned_batches_of_any_size_with_unbalanced_grasps(
     from grasp_cli.quality import SigmaProgram, optimal, task_qualities
     from grasp_cli.quality.contacts import edge_wrenches
 
-    monkeypatch.setattr(optimal, "PRUNE_FIRST", first)
-    monkeypatch.setattr(optimal, "PRUNE_BATCH", largest)
+    monkeypatch.setattr(sizes, "PRUNE_FIRST", first)
+    monkeypatch.setattr(sizes, "PRUNE_BATCH", largest)
     monkeypatch.setattr(optimal, "PRUNE_PEAKS", peaks)
     rng = np.random.default_rng(7)
     programs = make_programs(bulb_plan.problem, bulb_plan.grasps[:60])

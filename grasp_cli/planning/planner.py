@@ -8,10 +8,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Protocol
 
+from grasp_cli import sizes
 from grasp_cli.parallel import available_cores, ordered_map
 from grasp_cli.planning.problem import Problem
 from grasp_cli.planning.robustness import RobustSelection, robust_all, robust_pruned
-from grasp_cli.quality.optimal import Selection, best_of, select_pruned
+from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
 from grasp_cli.quality.task import TaskQuality, task_qualities
 from grasp_cli.search.feasible import Grasp, SearchStats, search
@@ -65,15 +66,6 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
     )
 
 
-#: below this many LP right-hand sides (grasps × samples over all tasks) one process is faster
-PARALLEL_THRESHOLD = 50_000
-#: below this many grid evaluations (placements × fingers × joint samples × object parts) the
-#: search stays in one process
-PARALLEL_SEARCH = 2_000_000
-#: grasps per unit of work handed to a worker process (their LPs are pivoted together)
-WORK_UNIT = 256
-
-
 def _score_unit(
     work: tuple[Problem, list[Grasp]], bounds: tuple[int, int]
 ) -> tuple[list[list[TaskQuality]], SolverCounts]:
@@ -88,7 +80,8 @@ def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
 ) -> Iterator[tuple[list[list[TaskQuality]], SolverCounts]]:
     """Score all grasps in order, over ``workers`` processes."""
-    units = [(i, min(i + WORK_UNIT, len(grasps))) for i in range(0, len(grasps), WORK_UNIT)]
+    step = sizes.SCORE_UNIT
+    units = [(i, min(i + step, len(grasps))) for i in range(0, len(grasps), step)]
     return ordered_map(_score_unit, (problem, grasps), units, workers)
 
 
@@ -107,12 +100,8 @@ def score_all(
         counts += unit_counts
         progress.advance(len(unit) * len(problem.tasks))
     for sel in selections.values():
-        sel.optimal = best_of([sel.qualities[i].quality for i in range(len(grasps))])
+        sel.choose()
     return selections, counts
-
-
-#: grasps searched together for an optimum with pruning (each unit keeps its own incumbent)
-PRUNE_UNIT = 1024
 
 
 def _prune_unit(
@@ -139,7 +128,8 @@ def prune_all(
     optimum of all, and a grasp pruned in a unit has a bound at least its unit's optimum, so at
     least the optimum of all. Units are fixed, so the report does not depend on ``workers``.
     """
-    units = [(i, min(i + PRUNE_UNIT, len(grasps))) for i in range(0, len(grasps), PRUNE_UNIT)]
+    step = sizes.PRUNE_UNIT
+    units = [(i, min(i + step, len(grasps))) for i in range(0, len(grasps), step)]
     selections = {task.name: Selection() for task in problem.tasks}
     counts = SolverCounts()
     for (start, stop), (found, unit_counts) in zip(
@@ -153,9 +143,7 @@ def prune_all(
         counts += unit_counts
         progress.advance((stop - start) * len(problem.tasks))
     for sel in selections.values():
-        evaluated = sorted(sel.qualities)
-        best = best_of([sel.qualities[i].quality for i in evaluated])
-        sel.optimal = None if best is None else evaluated[best]
+        sel.choose()
     return selections, counts
 
 
@@ -183,7 +171,7 @@ def plan(
         cores = available_cores()
         grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
         work = grid * problem.joint_samples * len(problem.object.parts)  # a part per distance
-        search_workers = cores if work >= PARALLEL_SEARCH else 1
+        search_workers = cores if work >= sizes.PARALLEL_SEARCH else 1
     else:
         search_workers = workers
     grasps, stats = search(
@@ -202,7 +190,7 @@ def plan(
     progress.start("quality", len(grasps) * len(problem.tasks))
     work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
     if workers is None:
-        workers = available_cores() if work >= PARALLEL_THRESHOLD else 1
+        workers = available_cores() if work >= sizes.PARALLEL_THRESHOLD else 1
     if best_only:
         selections, counts = prune_all(problem, grasps, workers, progress)
     else:
@@ -214,7 +202,7 @@ def plan(
         progress.start("robustness", len(grasps))
         if asked is None:
             rhs = sum(len(t.wrenches) for t in problem.tasks) * (problem.robustness.samples + 1)
-            workers = available_cores() if len(grasps) * rhs >= PARALLEL_THRESHOLD else 1
+            workers = available_cores() if len(grasps) * rhs >= sizes.PARALLEL_THRESHOLD else 1
         if best_only:
             robust = robust_pruned(problem, grasps, selections, workers, progress.advance)
         else:

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from grasp_cli import sizes
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
@@ -434,10 +435,6 @@ class RobustSelection:
         return None if self.optimal is None else self.qualities[self.optimal].quality
 
 
-#: grasps given to a worker process at a time (their perturbed poses closed together)
-WORK_UNIT = 64
-
-
 def _unit(
     work: tuple[Problem, Sequence[Grasp], Perturbations], bounds: tuple[int, int]
 ) -> dict[str, list[RobustQuality]]:
@@ -456,7 +453,8 @@ def _evaluate(
     grasps are fixed, so the values do not depend on ``workers``."""
     assert problem.robustness is not None
     picked = [grasps[i] for i in chosen]
-    units = [(i, min(i + WORK_UNIT, len(picked))) for i in range(0, len(picked), WORK_UNIT)]
+    step = sizes.ROBUST_UNIT
+    units = [(i, min(i + step, len(picked))) for i in range(0, len(picked), step)]
     out: dict[str, dict[int, RobustQuality]] = {t.name: {} for t in problem.tasks}
     work = (problem, picked, problem.robustness)
     for (start, stop), found in zip(units, ordered_map(_unit, work, units, workers), strict=True):
@@ -473,14 +471,8 @@ def robust_all(
     found = _evaluate(problem, grasps, list(range(len(grasps))), workers, advance)
     out = {}
     for name, values in found.items():
-        best = best_of([values[i].quality for i in range(len(grasps))])
-        out[name] = RobustSelection(best, values)
+        out[name] = RobustSelection(best_of({i: v.quality for i, v in values.items()}), values)
     return out
-
-
-#: grasps per task whose robust quality the pruned search takes in its first round (the count
-#: doubles every round)
-PRUNE_ROUND = 4
 
 
 def robust_pruned(
@@ -503,7 +495,7 @@ def robust_pruned(
             b[i] = lb
         bound[name] = b
     done: dict[str, dict[int, RobustQuality]] = {name: {} for name in selections}
-    size = PRUNE_ROUND
+    size = sizes.ROBUST_PRUNE_ROUND
     while True:
         need: set[int] = set()
         for name, b in bound.items():
@@ -520,13 +512,12 @@ def robust_pruned(
     out = {}
     for name, b in bound.items():
         values = done[name]
-        evaluated = sorted(values)
-        top = best_of([values[i].quality for i in evaluated])
+        top = best_of({i: v.quality for i, v in values.items()})
         left = {i: float(b[i]) for i in range(len(grasps)) if i not in values and b[i] >= 0}
         for i in range(len(grasps)):  # a plan that fails its task fails it robustly too
             if i not in values and not b[i] >= 0:
                 values[i] = RobustQuality(float(b[i]), 0, "the planned pose does not balance it")
-        out[name] = RobustSelection(None if top is None else evaluated[top], values, left)
+        out[name] = RobustSelection(top, values, left)
     return out
 
 

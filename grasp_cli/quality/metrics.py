@@ -36,6 +36,7 @@ from grasp_cli.errors import InputError
 from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject
+from grasp_cli.quality.contacts import Contacts
 from grasp_cli.quality.friction import EXACT, EXACT_EDGES, Friction
 
 METRICS = ("epsilon_l1", "epsilon_linf", "volume", "min_singular")
@@ -186,9 +187,6 @@ def grasp_metrics(wrenches: ContactWrenches, names: tuple[str, ...]) -> dict[str
         values = np.linalg.svd(wrenches.grasp_matrix, compute_uv=False)
         out["min_singular"] = float(values[-1]) if len(values) == 6 else 0.0
     return {name: out[name] for name in METRICS if name in out}
-
-
-Contacts = tuple[FloatArray, FloatArray, FloatArray, Friction]  # points, normals, hints, friction
 
 
 def check_request(names: tuple[str, ...], length: float) -> None:

@@ -8,11 +8,12 @@ quality, are all still below the incumbent's quality.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from grasp_cli import sizes
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
 from grasp_cli.quality.dual_simplex import INFEASIBLE
@@ -32,12 +33,20 @@ class Selection:
     def quality(self) -> float | None:
         return None if self.optimal is None else self.qualities[self.optimal].quality
 
+    def choose(self) -> None:
+        """Set the optimum among the grasps evaluated in full (:func:`best_of`)."""
+        self.optimal = best_of({i: q.quality for i, q in self.qualities.items()})
 
-def best_of(qualities: Sequence[float]) -> int | None:
-    """Index of the smallest non-negative quality, the first one on ties; None if there is none."""
-    q = np.asarray(qualities, dtype=np.float64)
+
+def best_of(qualities: Mapping[int, float] | Sequence[float]) -> int | None:
+    """The optimum: the index (or key) of the smallest non-negative quality, the smallest one on
+    ties; None if there is none (every grasp's optimum, exhaustive or pruned, robust or not,
+    is chosen here)."""
+    found = qualities if isinstance(qualities, Mapping) else dict(enumerate(qualities))
+    keys = sorted(found)
+    q = np.array([found[k] for k in keys], dtype=np.float64)
     valid = np.nonzero(q >= 0)[0]
-    return None if len(valid) == 0 else int(valid[np.argmin(q[valid])])
+    return None if len(valid) == 0 else keys[int(valid[np.argmin(q[valid])])]
 
 
 def select_pruned(
@@ -47,11 +56,11 @@ def select_pruned(
 ) -> Selection:
     """The optimum with pruning; equal to the optimum of evaluating every grasp in full.
 
-    Grasps are taken in batches (growing to PRUNE_BATCH): σ_min at the newest incumbents' peak
-    samples (lower bounds on each grasp's quality) for all of them at once, then every grasp whose
-    bound is still below the incumbent's quality in full, also at once; then in order, a grasp
-    whose bound has reached the incumbent's quality (which only falls) is pruned, and the others
-    may become the incumbent."""
+    Grasps are taken in batches (growing to ``sizes.PRUNE_BATCH``): σ_min at the newest
+    incumbents' peak samples (lower bounds on each grasp's quality) for all of them at once, then
+    every grasp whose bound is still below the incumbent's quality in full, also at once; then in
+    order, a grasp whose bound has reached the incumbent's quality (which only falls) is pruned,
+    and the others may become the incumbent."""
     selection = Selection()
     best_q = np.inf
     peaks: list[int] = []  # peak samples of the incumbents, newest last
@@ -79,20 +88,21 @@ def select_pruned(
                 result = results[i]
                 selection.qualities[i] = result
                 if result.balanced and result.quality < best_q:
-                    selection.optimal, best_q = i, result.quality
+                    best_q = result.quality
                     peaks.append(result.peak)
             if advance is not None:
                 advance()
+    selection.choose()
     return selection
 
 
 def _batches(count: int) -> Iterator[range]:
-    """Consecutive ranges of grasps, from PRUNE_FIRST doubling up to PRUNE_BATCH (small at first,
-    while there is no incumbent to prune with)."""
-    start, size = 0, PRUNE_FIRST
+    """Consecutive ranges of grasps, from ``sizes.PRUNE_FIRST`` doubling up to
+    ``sizes.PRUNE_BATCH`` (small at first, while there is no incumbent to prune with)."""
+    start, size = 0, sizes.PRUNE_FIRST
     while start < count:
         yield range(start, min(start + size, count))
-        start, size = start + size, min(2 * size, PRUNE_BATCH)
+        start, size = start + size, min(2 * size, sizes.PRUNE_BATCH)
 
 
 def _bound(
@@ -112,10 +122,7 @@ def _bound(
     return None, bound, -1
 
 
-#: grasps whose bounds at the newest incumbents' peaks are found together: the first batch, the
-#: largest, and how many peaks
-PRUNE_FIRST = 4
-PRUNE_BATCH = 256
+#: how many of the newest incumbents' peaks the bounds are found at (the batches: sizes.py)
 PRUNE_PEAKS = 2
 
 

@@ -27,14 +27,13 @@ from typing import Any
 import highspy
 import numpy as np
 
+from grasp_cli import sizes
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
 from grasp_cli.quality import dual_simplex
 from grasp_cli.quality.contacts import EdgeWrenches
 
 INFEASIBLE = dual_simplex.INFEASIBLE
-#: LPs of one shape pivoted together (the memory of a batch grows with it times the samples)
-BATCH = 256
 
 
 def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
@@ -208,7 +207,8 @@ def lp_sigmas(
     groups: dict[tuple[int, ...], list[int]] = {}
     for i, program in enumerate(programs):
         groups.setdefault((*program.std.shape, program.sigma_column), []).append(i)
-    batches = [m[j : j + BATCH] for m in groups.values() for j in range(0, len(m), BATCH)]
+    step = sizes.LP_BATCH
+    batches = [m[j : j + step] for m in groups.values() for j in range(0, len(m), step)]
     for members in batches:
         group = [programs[i] for i in members]
         errors: dict[int, SolverError] = {}

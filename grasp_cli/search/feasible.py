@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from grasp_cli import sizes
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.transforms import tangent_frames
@@ -41,8 +42,6 @@ GRID_SETTLED = 1e-9
 #: sign-only values are bounds or estimates to 1e-6 relative, see pair_distance; −inf, an
 #: overlap known by its sign only, settles nothing)
 GRID_RELATIVE = 1e-5
-#: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
-CHUNK = 256
 
 
 @dataclass(frozen=True)
@@ -437,9 +436,9 @@ def search(
     truth : the mesh parts' own triangles, on which the contacts settle
     """
     chunks = [
-        (family_index, start, min(start + CHUNK, len(family)))
+        (family_index, start, min(start + sizes.SEARCH_CHUNK, len(family)))
         for family_index, family in enumerate(families)
-        for start in range(0, len(family), CHUNK)
+        for start in range(0, len(family), sizes.SEARCH_CHUNK)
     ]
     grasps: list[Grasp] = []
     stats = SearchStats()
