@@ -131,7 +131,6 @@ def render_png(
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     fig = plt.figure(figsize=(13, 6.2), dpi=110)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
@@ -142,12 +141,38 @@ def render_png(
     everything = np.vstack(
         [object_points] + (pose.chains + [pose.axle] if pose else []) + [v for v, _ in links]
     )
+    _draw_bodies(ax, meshes, list(tips.values()), links)
+    if pose is not None:
+        _draw_palm(ax, pose, size)
+        for chain in pose.chains:
+            ax.plot(*chain.T, color="#555555", lw=2.5, marker="o", ms=3)
+        ax.plot(*pose.axle.T, color="#555555", lw=4)
+    _draw_contacts(ax, grasp, peak, size)
+    normal = pose.palm_normal if pose is not None else grasp.normals.mean(axis=0)
+    _frame(ax, everything, normal, title)
+    _sigma_panel(fig.add_subplot(1, 2, 2), task, sigma, quality, peak)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    plt.close(fig)
+    write_atomic(path, buffer.getvalue())
+
+
+Triangles = tuple[FloatArray, FloatArray]  # vertices (n, 3), triangles (t, 3)
+
+
+def _draw_bodies(
+    ax: Any, parts: list[Triangles], tips: list[Triangles], links: list[Triangles]
+) -> None:
+    """The object's parts (a colour each, in turn), the fingertips and the hand's links."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     palette = itertools.cycle(("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"))
-    for (vertices, triangles), colour in zip(meshes, palette, strict=False):  # palette cycles
+    for (vertices, triangles), colour in zip(parts, palette, strict=False):  # palette cycles
         ax.add_collection3d(
             Poly3DCollection(vertices[triangles], facecolor=colour, edgecolor="none", alpha=0.35)
         )
-    for v, t in tips.values():
+    for v, t in tips:
         ax.add_collection3d(
             Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
         )
@@ -155,11 +180,10 @@ def render_png(
         ax.add_collection3d(
             Poly3DCollection(v[t], facecolor="#8a8a8a", edgecolor="none", alpha=0.35)
         )
-    if pose is not None:
-        _draw_palm(ax, pose, size)
-        for chain in pose.chains:
-            ax.plot(*chain.T, color="#555555", lw=2.5, marker="o", ms=3)
-        ax.plot(*pose.axle.T, color="#555555", lw=4)
+
+
+def _draw_contacts(ax: Any, grasp: ContactSet, peak: PeakDetail | None, size: float) -> None:
+    """The contact points, their inward normals, the forces at the peak and the bodies' names."""
     ax.scatter(*grasp.points.T, color="black", s=18, depthshade=False)
     n_len = NORMAL_SCALE * size
     ax.quiver(
@@ -182,13 +206,16 @@ def render_png(
         )
     for body, point in zip(grasp.bodies, grasp.points, strict=True):
         ax.text(*(point - 0.12 * size * np.array([0, 0, 1])), body, fontsize=8)
+
+
+def _frame(ax: Any, everything: FloatArray, normal: FloatArray, title: str) -> None:
+    """Equal axes around ``everything`` (n, 3), seen against the palm's ``normal``."""
     centre = 0.5 * (everything.min(axis=0) + everything.max(axis=0))
     half = 0.55 * float(np.max(np.ptp(everything, axis=0)))
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1, 1, 1))
-    normal = pose.palm_normal if pose is not None else grasp.normals.mean(axis=0)
     elev, azim = _view(normal / max(float(np.linalg.norm(normal)), 1e-12))
     ax.view_init(elev=elev, azim=azim)
     ax.set_xlabel("x")
@@ -196,12 +223,6 @@ def render_png(
     ax.set_zlabel("z")
     ax.legend(loc="upper left", fontsize=8)
     ax.set_title(title, fontsize=11)
-    _sigma_panel(fig.add_subplot(1, 2, 2), task, sigma, quality, peak)
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png")
-    plt.close(fig)
-    write_atomic(path, buffer.getvalue())
 
 
 def _draw_palm(ax: Any, pose: HandPose, size: float) -> None:

@@ -68,23 +68,30 @@ def score_file(
 ) -> ReportRun:
     """Load, check, score and write score.json and score.csv."""
     from grasp_cli.model.grasps_file import select_grasps
-    from grasp_cli.planning.problem import select_tasks, task_samples
+    from grasp_cli.planning.problem import (
+        build_object,
+        select_tasks,
+        task_samples,
+        tasks_need_object,
+    )
     from grasp_cli.quality.contacts import contact_sets
     from grasp_cli.quality.scoring import score
     from grasp_cli.report import score_document, write_score
 
     saved = load_saved(grasps_path, scenario_path, force)
     scn = saved.scenario
-    chosen_tasks = select_tasks(task_samples(scn), tasks, scenario_path)
+    # the object is built once, if the tasks or the metrics' torque scale need it
+    needed = tasks_need_object(scn) or (bool(metrics) and torque_length is None)
+    obj = build_object(scn)[0] if needed else None
+    chosen_tasks = select_tasks(task_samples(scn, obj), tasks, scenario_path)
     records = select_grasps(saved.document, grasps_path, optimal_only, grasp_ids)
     sets = contact_sets(records, scn)
     scored = score(sets, chosen_tasks, detail)
     if metrics:
-        from grasp_cli.planning.problem import build_object
         from grasp_cli.quality import metrics as classic
 
-        if torque_length is None:
-            torque_length = classic.torque_length(build_object(scn)[0])
+        if torque_length is None:  # obj is built: the or only satisfies the types
+            torque_length = classic.torque_length(obj or build_object(scn)[0])
         values = classic.metrics_of(
             [(s.points, s.normals, s.tangents, s.friction) for s in sets], metrics, torque_length
         )

@@ -363,6 +363,11 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
     return out
 
 
+def tasks_need_object(scn: Scenario) -> bool:
+    """Some task's wrenches follow from the object's geometry (a motion task with a density)."""
+    return any(isinstance(t, MotionTask) and t.density is not None for t in scn.tasks)
+
+
 def _motion_samples(scn: Scenario, task: MotionTask, obj: UnionObject | None) -> TaskSamples:
     """A motion task's wrenches (its weight is among them, turning with the object: no separate
     gravity for the simulator)."""

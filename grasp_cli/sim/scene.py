@@ -19,7 +19,7 @@ towards it. The palm is a pad on a servo of its own along its normal, capped the
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -109,7 +109,6 @@ def build_scene(
     import mujoco
 
     s = settings.length_scale
-    hand = problem.hand
     size = 2.0 * problem.object.bounding_radius * s
     beta = touching(problem, pose, beta)
     spec = mujoco.MjSpec()
@@ -117,77 +116,19 @@ def build_scene(
     _options(spec, settings)
     if pulls is not None:
         _pull_options(spec, pulls)
-    shapes = [
-        geom_shape(part, f"object.{part.name or k + 1}", s)
-        for k, part in enumerate(problem.object.parts)
-    ]
-    volume = sum(g.volume for g in shapes)
-    mass = settings.mass if pulls is None or pulls.object_mass is None else pulls.object_mass
-    density = settings.density if mass is None else mass / volume
-    body = spec.worldbody.add_body(name="object")
-    body.add_freejoint(name="object")
-    for shape in shapes:
-        _add_geom(spec, body, shape, OBJECT_TYPE, float(density or 0.0), None)
+    _add_object(spec, problem, settings, pulls)
     hand_body = spec.worldbody.add_body(
         name="hand", pos=pose[:3, 3] * s, quat=quaternion_from_matrix(pose[:3, :3])
     )
-    surfaces = _surfaces(problem, grasp, s, pulls)
-    drives: list[Drive] = []
-    joints: dict[str, float] = {}
-    carrier = hand_body
-    if hand.palm_contact:  # the palm's shapes ride on a pad whose force is capped, as a finger's
-        pad, disc = _add_palm(hand_body, hand, problem.object.bounding_radius, s, pulls is None)
-        _add_geom(spec, pad, disc, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
-        if pulls is None:
-            servo = _palm_servo(problem, grasp, settings, size)
-            drive = _add_actuator(spec, "palm", "palm", 1.0, 0.0, servo, settings, len(drives))
-            drives.append(drive)
-            joints["palm"] = 0.0
-            carrier = pad
-    for b in hand.bodies:  # links rigid with the palm, each where its chain from H puts it
-        if b.finger is not None:
-            continue
-        link = carrier
-        if b.joints:
-            rot, pos = b.poses(np.zeros(1))
-            link = carrier.add_body(
-                name=f"{b.name}.link", pos=pos[0] * s, quat=quaternion_from_matrix(rot[0])
-            )
-        for k, part in enumerate(b.shapes):
-            geom = geom_shape(part, f"{b.name}.{k + 1}", s)
-            _add_geom(spec, link, geom, HAND_TYPE, settings.hand_density, surfaces["palm"], size)
-    for i, finger in enumerate(hand.fingers):
-        tree = _FingerTree(spec, hand_body, finger, s, size, every_joint=pulls is not None)
-        for b in hand.bodies:
-            if b.finger == i and b.name != finger.tip_body:  # the tip stands for that link
-                tree.attach(b.joints, b.shapes, b.name, settings, surfaces[finger.name])
-        tip = (finger.tip_shape,)
-        tree.attach(finger.joints, tip, f"{finger.name}.tip", settings, surfaces[finger.name])
-        if pulls is not None:
-            drives += tree.joint_servos(float(beta[i]), pulls, len(drives))
-            joints.update(tree.values(float(beta[i])))
-            continue
-        tree.couple()
-        servo = _finger_servo(problem, grasp, pose, finger, float(beta[i]), settings, size)
-        g_d, o_d, _ = tree.moving[tree.driving]
-        drives.append(
-            _add_actuator(
-                spec,
-                finger.name,
-                tree.driving,
-                tree.gear(),
-                o_d / g_d,
-                servo,
-                settings,
-                len(drives),
-            )
-        )
-        joints.update(tree.values(float(beta[i])))
+    built = _Built(spec, problem, grasp, settings, pulls, _surfaces(problem, grasp, s, pulls), size)
+    built.palm_and_links(hand_body)
+    for i in range(len(problem.hand.fingers)):
+        built.finger(hand_body, i, pose, float(beta[i]))
     model = _compile(spec, problem.name)
     qpos0 = model.qpos0.copy()
-    for name, value in joints.items():
+    for name, value in built.joints.items():
         qpos0[model.jnt_qposadr[model.joint(name).id]] = value
-    grip = None
+    drives, grip = built.drives, None
     if pulls is not None:
         forces, grip = grip_forces(grasp, pulls)
         drives = _gripping(model, qpos0, drives, problem, grasp, forces, s, settings.force_scale)
@@ -201,6 +142,115 @@ def build_scene(
         mass=float(model.body_mass[obj]),
         grip=grip,
     )
+
+
+def _add_object(
+    spec: Any, problem: Problem, settings: SimSettings, pulls: PullSettings | None
+) -> None:
+    """The free object: its convex parts, with the mass asked for (or the density)."""
+    s = settings.length_scale
+    shapes = [
+        geom_shape(part, f"object.{part.name or k + 1}", s)
+        for k, part in enumerate(problem.object.parts)
+    ]
+    volume = sum(g.volume for g in shapes)
+    mass = settings.mass if pulls is None or pulls.object_mass is None else pulls.object_mass
+    density = settings.density if mass is None else mass / volume
+    body = spec.worldbody.add_body(name="object")
+    body.add_freejoint(name="object")
+    for shape in shapes:
+        _add_geom(spec, body, shape, OBJECT_TYPE, float(density or 0.0), None)
+
+
+@dataclass
+class _Built:
+    """The hand as it is added to a model: its drives and the joints' starting values so far."""
+
+    spec: Any
+    problem: Problem
+    grasp: ContactSet
+    settings: SimSettings
+    pulls: PullSettings | None
+    surfaces: dict[str, _Surface]
+    size: float
+    drives: list[Drive] = field(default_factory=list)
+    joints: dict[str, float] = field(default_factory=dict)
+
+    def palm_and_links(self, hand_body: Any) -> None:
+        """The palm (on a capped pad, as a finger, when it touches and the tasks are tried) and
+        the links rigid with it, each where its chain from H puts it."""
+        hand, settings, s = self.problem.hand, self.settings, self.settings.length_scale
+        carrier = hand_body
+        if hand.palm_contact:
+            task_trial = self.pulls is None
+            pad, disc = _add_palm(
+                hand_body, hand, self.problem.object.bounding_radius, s, task_trial
+            )
+            _add_geom(
+                self.spec,
+                pad,
+                disc,
+                HAND_TYPE,
+                settings.hand_density,
+                self.surfaces["palm"],
+                self.size,
+            )
+            if task_trial:
+                servo = _palm_servo(self.problem, self.grasp, settings, self.size)
+                self.drives.append(
+                    _add_actuator(
+                        self.spec, "palm", "palm", 1.0, 0.0, servo, settings, len(self.drives)
+                    )
+                )
+                self.joints["palm"] = 0.0
+                carrier = pad
+        for b in hand.bodies:
+            if b.finger is not None:
+                continue
+            link = carrier
+            if b.joints:
+                rot, pos = b.poses(np.zeros(1))
+                link = carrier.add_body(
+                    name=f"{b.name}.link", pos=pos[0] * s, quat=quaternion_from_matrix(rot[0])
+                )
+            for k, part in enumerate(b.shapes):
+                geom = geom_shape(part, f"{b.name}.{k + 1}", s)
+                _add_geom(
+                    self.spec,
+                    link,
+                    geom,
+                    HAND_TYPE,
+                    settings.hand_density,
+                    self.surfaces["palm"],
+                    self.size,
+                )
+
+    def finger(self, hand_body: Any, i: int, pose: FloatArray, beta: float) -> None:
+        """Finger ``i``'s links at ``beta``, with its servo: one capped drive for the tasks, a
+        position servo per moving joint for the pulls."""
+        finger, settings = self.problem.hand.fingers[i], self.settings
+        s, surface = settings.length_scale, self.surfaces[finger.name]
+        tree = _FingerTree(
+            self.spec, hand_body, finger, s, self.size, every_joint=self.pulls is not None
+        )
+        for b in self.problem.hand.bodies:
+            if b.finger == i and b.name != finger.tip_body:  # the tip stands for that link
+                tree.attach(b.joints, b.shapes, b.name, settings, surface)
+        tree.attach(finger.joints, (finger.tip_shape,), f"{finger.name}.tip", settings, surface)
+        if self.pulls is not None:
+            self.drives += tree.joint_servos(beta, self.pulls, len(self.drives))
+            self.joints.update(tree.values(beta))
+            return
+        tree.couple()
+        servo = _finger_servo(self.problem, self.grasp, pose, finger, beta, settings, self.size)
+        g_d, o_d, _ = tree.moving[tree.driving]
+        self.drives.append(
+            _add_actuator(
+                self.spec, finger.name, tree.driving, tree.gear(), o_d / g_d, servo, settings,
+                len(self.drives),
+            )
+        )  # fmt: skip
+        self.joints.update(tree.values(beta))
 
 
 def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray:
