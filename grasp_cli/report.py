@@ -52,6 +52,20 @@ def _contact_rows(grasps: list[Grasp]) -> Iterator[tuple[list[list[float]], ...]
 def plan_document(plan: Plan) -> dict[str, Any]:
     """The content of ``plan.json``."""
     problem = plan.problem
+    return {
+        "format": FORMAT,
+        "generator": f"grasp {__version__}",
+        "scenario": {"name": problem.name, "fingerprint": problem.fingerprint},
+        "settings": _settings(plan),
+        "search": _search_entry(plan),
+        "tasks": _task_entries(plan),
+        "grasps": _grasp_entries(plan),
+    }
+
+
+def _grasp_entries(plan: Plan) -> list[dict[str, Any]]:
+    """Every grasp's entry: contacts, pose, joints, quality per task (or its bound)."""
+    problem = plan.problem
     names = problem.hand.finger_names
     grasps = []
     contacts = _contact_rows(plan.grasps)
@@ -79,6 +93,12 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         if plan.robust is not None:
             entry |= _robust_entry(plan.robust, index)
         grasps.append(entry)
+    return grasps
+
+
+def _task_entries(plan: Plan) -> dict[str, Any]:
+    """Each task's optimum and counts (and its robust optimum)."""
+    problem = plan.problem
     tasks = {}
     for samples in problem.tasks:
         sel = plan.selections[samples.name]
@@ -100,7 +120,12 @@ def plan_document(plan: Plan) -> dict[str, Any]:
                 "robust_balanced": sum(1 for q in rob.qualities.values() if q.balanced),
                 "robust_pruned": len(rob.lower_bounds),
             }
-    s = plan.stats
+    return tasks
+
+
+def _settings(plan: Plan) -> dict[str, Any]:
+    """The settings the plan was made with."""
+    problem = plan.problem
     settings: dict[str, Any] = {
         "coupling_tolerance": number(problem.hand.coupling.tolerance),
         "joint_samples": problem.joint_samples,
@@ -119,6 +144,13 @@ def plan_document(plan: Plan) -> dict[str, Any]:
             name: {k: number(v) if isinstance(v, float) else v for k, v in report.entry().items()}
             for name, report in problem.meshes.items()
         }
+    return settings
+
+
+def _search_entry(plan: Plan) -> dict[str, Any]:
+    """What the search tried and ruled out."""
+    problem = plan.problem
+    s = plan.stats
     search: dict[str, Any] = {
         "placements": s.placements,
         "placements_all_fingers_touch": s.placements_all_fingers_touch,
@@ -132,15 +164,7 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         "rejected_for_collision": s.collisions.rejected,
         "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
     }
-    return {
-        "format": FORMAT,
-        "generator": f"grasp {__version__}",
-        "scenario": {"name": problem.name, "fingerprint": problem.fingerprint},
-        "settings": settings,
-        "search": search,
-        "tasks": tasks,
-        "grasps": grasps,
-    }
+    return search
 
 
 def _robust_entry(robust: dict[str, RobustSelection], index: int) -> dict[str, Any]:

@@ -123,6 +123,41 @@ def _quality_cell(q: Any) -> str:
     return "—" if math.isnan(q.quality) else f"{q.quality:.4f}"
 
 
+def _mesh_notes(problem: Problem) -> list[str]:
+    """What became of each mesh part, and the warnings about it."""
+    notes = [
+        f"{name}: hulls of up to {m.hull_vertices:,} vertices are used with at most "
+        f"{m.vertices} of them, rounded by up to {m.error:.3g} so they contain the exact ones "
+        "(the part's max_vertices sets the count; by default the fewest within the fidelity)"
+        for name, m in problem.meshes.items()
+        if m.error > 0
+    ]
+    notes += [
+        f"{name}: {m.faces:,} faces simplified to {m.simplified_faces:,} before decomposing "
+        "(decomposition.max_faces)"
+        for name, m in problem.meshes.items()
+        if m.simplified_faces is not None
+    ]
+    notes += [
+        f"[yellow]warning[/]: {name}: the planning model stands up to {m.surface_error.inside:.3g} "
+        f"off the mesh's own surface (outside it by {m.surface_error.outside:.3g}), beyond the "
+        f"fidelity {m.fidelity:.3g}: contacts are settled on the mesh, but links are checked "
+        "against the model (a finer decomposition, a smaller threshold, brings it closer)"
+        for name, m in problem.meshes.items()
+        if m.surface_error is not None
+        and m.fidelity is not None
+        and m.surface_error.worst() > m.fidelity
+    ]
+    if not all(m.closed for m in problem.meshes.values()):
+        notes += [
+            f"[yellow]warning[/]: {name}: the mesh's triangles do not close a solid; its "
+            "inside is taken as its hull's"
+            for name, m in problem.meshes.items()
+            if not m.closed
+        ]
+    return notes
+
+
 def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | str]:
     """Renderables for the end of ``grasp plan``."""
     s = plan.stats
@@ -138,36 +173,7 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
             + ", ".join(f"{name} {count}" for name, count in worst)
             + ")"
         )
-    notes = [
-        f"{name}: hulls of up to {m.hull_vertices:,} vertices are used with at most "
-        f"{m.vertices} of them, rounded by up to {m.error:.3g} so they contain the exact ones "
-        "(the part's max_vertices sets the count; by default the fewest within the fidelity)"
-        for name, m in plan.problem.meshes.items()
-        if m.error > 0
-    ]
-    notes += [
-        f"{name}: {m.faces:,} faces simplified to {m.simplified_faces:,} before decomposing "
-        "(decomposition.max_faces)"
-        for name, m in plan.problem.meshes.items()
-        if m.simplified_faces is not None
-    ]
-    notes += [
-        f"[yellow]warning[/]: {name}: the planning model stands up to {m.surface_error.inside:.3g} "
-        f"off the mesh's own surface (outside it by {m.surface_error.outside:.3g}), beyond the "
-        f"fidelity {m.fidelity:.3g}: contacts are settled on the mesh, but links are checked "
-        "against the model (a finer decomposition, a smaller threshold, brings it closer)"
-        for name, m in plan.problem.meshes.items()
-        if m.surface_error is not None
-        and m.fidelity is not None
-        and m.surface_error.worst() > m.fidelity
-    ]
-    if not all(m.closed for m in plan.problem.meshes.values()):
-        notes += [
-            f"[yellow]warning[/]: {name}: the mesh's triangles do not close a solid; its "
-            "inside is taken as its hull's"
-            for name, m in plan.problem.meshes.items()
-            if not m.closed
-        ]
+    notes = _mesh_notes(plan.problem)
     if notes:
         head += "\n" + "\n".join(notes)
     table = Table(title="Optimal grasp per task (Q: smaller is better, > 1 exceeds a limit)")

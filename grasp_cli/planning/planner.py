@@ -147,6 +147,52 @@ def prune_all(
     return selections, counts
 
 
+def _robust(
+    problem: Problem,
+    grasps: list[Grasp],
+    selections: dict[str, Selection],
+    best_only: bool,
+    asked: int | None,
+    workers: int,
+    progress: Progress,
+    samples: int,
+) -> dict[str, RobustSelection]:
+    """The robust qualities at ``samples`` perturbations (each task's robust optimum only, with
+    ``best_only``), over the processes asked for, else over as many as the work is worth."""
+    progress.start("robustness", len(grasps))
+    if asked is None:
+        rhs = sum(len(t.wrenches) for t in problem.tasks) * (samples + 1)
+        workers = available_cores() if len(grasps) * rhs >= sizes.PARALLEL_THRESHOLD else 1
+    if best_only:
+        return robust_pruned(problem, grasps, selections, workers, progress.advance)
+    return robust_all(problem, grasps, workers, progress.advance)
+
+
+def _metrics(
+    problem: Problem,
+    grasps: list[Grasp],
+    metrics: tuple[str, ...],
+    torque_length: float | None,
+    asked: int | None,
+    progress: Progress,
+) -> tuple[list[dict[str, float]], float]:
+    """Every grasp's classic metrics, and the torque scale they used (the object's reach when
+    none is given)."""
+    from grasp_cli.quality import metrics as classic
+
+    if torque_length is None:
+        torque_length = classic.torque_length(problem.object)
+    progress.start("metrics", len(grasps))
+    found = classic.metrics_of(
+        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
+        metrics,
+        torque_length,
+        workers=(available_cores() if len(grasps) > 8 else 1) if asked is None else asked,
+        advance=progress.advance,
+    )
+    return found, torque_length
+
+
 def plan(
     problem: Problem,
     best_only: bool = False,
@@ -199,29 +245,14 @@ def plan(
     robust = None
     if problem.robustness is not None:
         t3 = time.perf_counter()
-        progress.start("robustness", len(grasps))
-        if asked is None:
-            rhs = sum(len(t.wrenches) for t in problem.tasks) * (problem.robustness.samples + 1)
-            workers = available_cores() if len(grasps) * rhs >= sizes.PARALLEL_THRESHOLD else 1
-        if best_only:
-            robust = robust_pruned(problem, grasps, selections, workers, progress.advance)
-        else:
-            robust = robust_all(problem, grasps, workers, progress.advance)
+        samples = problem.robustness.samples
+        robust = _robust(problem, grasps, selections, best_only, asked, workers, progress, samples)
         timings["robustness"] = time.perf_counter() - t3
     per_grasp: list[dict[str, float]] = []
     if metrics:
-        from grasp_cli.quality import metrics as classic
-
         t2 = time.perf_counter()
-        if torque_length is None:
-            torque_length = classic.torque_length(problem.object)
-        progress.start("metrics", len(grasps))
-        per_grasp = classic.metrics_of(
-            [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
-            metrics,
-            torque_length,
-            workers=(available_cores() if len(grasps) > 8 else 1) if asked is None else asked,
-            advance=progress.advance,
+        per_grasp, torque_length = _metrics(
+            problem, grasps, metrics, torque_length, asked, progress
         )
         timings["metrics"] = time.perf_counter() - t2
     return Plan(

@@ -278,20 +278,40 @@ def solve_samples(
     std : (G, m, N) standard forms; edges : n, the λ columns (σ is column n); rhs : (K, 6) −w;
     start : a basis per LP, optimal for some earlier right-hand side where ``started`` (G,)
     """
-    g, k = len(std), len(rhs)
-    sigma_column = edges
-    sigma = np.full((g, k), np.nan)
-    pending = np.ones((g, k), dtype=bool)
-    stopped = np.zeros(g, dtype=bool)
-    solved = started.copy()
-    bases = Bases(start.basic.copy(), start.inverse.copy())
-    pivots = np.zeros(g, dtype=np.intp)
-    checks = np.zeros(g, dtype=np.intp)
+    sweep = _Sweep(std, edges, rhs, Bases(start.basic.copy(), start.inverse.copy()), started)
+    sweep.cover(np.flatnonzero(sweep.solved))
+    while True:
+        active = np.flatnonzero(sweep.pending.any(axis=1) & ~sweep.stopped)
+        if len(active) == 0:
+            break
+        target = sweep.pending[active].argmax(axis=1)
+        settled = sweep.pivot_to(active, target)
+        for lp, sample in zip(active[~settled].tolist(), target[~settled].tolist(), strict=True):
+            sweep.fall_back(lp, sample, fallback, stop_at_infeasible)
+    return Solutions(sweep.sigma, sweep.bases, sweep.solved, sweep.pivots, sweep.checks)
 
-    def cover(lps: IntArray) -> None:
+
+class _Sweep:
+    """The state of :func:`solve_samples`: σ found so far, the samples still pending, each LP's
+    basis and what it cost."""
+
+    def __init__(
+        self, std: FloatArray, edges: int, rhs: FloatArray, bases: Bases, started: BoolArray
+    ) -> None:
+        g, k = len(std), len(rhs)
+        self.std, self.edges, self.rhs, self.bases = std, edges, rhs, bases
+        self.sigma = np.full((g, k), np.nan)
+        self.pending = np.ones((g, k), dtype=bool)
+        self.stopped = np.zeros(g, dtype=bool)
+        self.solved = started.copy()
+        self.pivots = np.zeros(g, dtype=np.intp)
+        self.checks = np.zeros(g, dtype=np.intp)
+
+    def cover(self, lps: IntArray) -> None:
         """Settle every pending sample at which the LPs' bases are optimal. Samples before an
         LP's first pending one are settled already, so LPs are taken in groups of similar first
         pending samples, each from the group's earliest."""
+        pending, bases, k = self.pending, self.bases, len(self.rhs)
         lps = lps[pending[lps].any(axis=1)]
         first = pending[lps].argmax(axis=1)
         order = np.argsort(first, kind="stable")
@@ -300,50 +320,51 @@ def solve_samples(
             if len(group) == 0:
                 continue
             window = Bases(bases.basic[group], bases.inverse[group])
-            take = optimal_at(window, rhs[lo:]) & pending[group, lo:]
+            take = optimal_at(window, self.rhs[lo:]) & pending[group, lo:]
             which, samples = np.nonzero(take)
             samples += lo
-            sigma[group[which], samples] = sigma_at(bases, sigma_column, rhs, group[which], samples)
+            self.sigma[group[which], samples] = sigma_at(
+                bases, self.edges, self.rhs, group[which], samples
+            )
             pending[group[which], samples] = False
-            checks[group] += 1
+            self.checks[group] += 1
 
-    cover(np.flatnonzero(solved))
-    while True:
-        active = np.flatnonzero(pending.any(axis=1) & ~stopped)
-        if len(active) == 0:
-            break
-        target = pending[active].argmax(axis=1)
+    def pivot_to(self, active: IntArray, target: IntArray) -> BoolArray:
+        """Pivot each active LP (a cold basis first, for those without one) to its target
+        sample, and cover what the new bases reach; which targets that settled (len(active),)."""
+        bases, solved = self.bases, self.solved
         usable = solved[active].copy()
         cold = np.flatnonzero(~usable)
         if len(cold):
-            fresh = cold_bases(std[active[cold]], edges)
+            fresh = cold_bases(self.std[active[cold]], self.edges)
             bases.basic[active[cold]] = fresh
-            bases.inverse[active[cold]], usable[cold] = factor(std[active[cold]], fresh)
+            bases.inverse[active[cold]], usable[cold] = factor(self.std[active[cold]], fresh)
         run = active[usable]
         reached, ok, steps = pivot(
-            std[run],
+            self.std[run],
             Bases(bases.basic[run], bases.inverse[run]),
-            sigma_column,
-            rhs[target[usable]],
+            self.edges,
+            self.rhs[target[usable]],
             np.where(solved[run], MAX_PIVOTS, MAX_COLD_PIVOTS),
         )
-        pivots[run] += steps
+        self.pivots[run] += steps
         won = run[ok]
         bases.basic[won], bases.inverse[won] = reached.basic[ok], reached.inverse[ok]
         solved[won] = True
-        cover(won)
+        self.cover(won)
         settled = np.zeros(len(active), dtype=bool)
         settled[np.flatnonzero(usable)[ok]] = True
-        settled &= ~pending[active, target]
-        settle, settle_at = active[~settled], target[~settled]
-        for lp, sample in zip(settle.tolist(), settle_at.tolist(), strict=True):
-            value, basis = fallback(lp, sample)
-            sigma[lp, sample] = value
-            pending[lp, sample] = False
-            if basis is not None:
-                bases.basic[lp], bases.inverse[lp] = basis
-                solved[lp] = True
-                cover(np.array([lp]))
-            if np.isnan(value) or (value == INFEASIBLE and stop_at_infeasible):
-                stopped[lp] = True
-    return Solutions(sigma, bases, solved, pivots, checks)
+        settled &= ~self.pending[active, target]
+        return settled
+
+    def fall_back(self, lp: int, sample: int, fallback: Fallback, stop_at_infeasible: bool) -> None:
+        """Settle one sample with ``fallback``; its basis, if any, covers what it can."""
+        value, basis = fallback(lp, sample)
+        self.sigma[lp, sample] = value
+        self.pending[lp, sample] = False
+        if basis is not None:
+            self.bases.basic[lp], self.bases.inverse[lp] = basis
+            self.solved[lp] = True
+            self.cover(np.array([lp]))
+        if np.isnan(value) or (value == INFEASIBLE and stop_at_infeasible):
+            self.stopped[lp] = True
