@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import typer
 
-from grasp_cli import __version__
 from grasp_cli import options as o
 from grasp_cli.commands import session
 
@@ -23,23 +22,8 @@ app = typer.Typer(
 )
 
 
-def _print_version(value: bool) -> None:
-    """--version: acts while the options are parsed, so no command is needed."""
-    if value:
-        typer.echo(f"grasp {__version__}")
-        raise typer.Exit()
-
-
 @app.callback()
-def _root(
-    version: bool = typer.Option(
-        False,
-        "--version",
-        help="Print the version and exit.",
-        is_eager=True,
-        callback=_print_version,
-    ),
-) -> None:
+def _root(version: o.Version = False) -> None:
     """The options before a command."""
 
 
@@ -52,6 +36,7 @@ def plan(
     plot: o.PlanPlot = False,
     robust: o.Robust = False,
     verify: o.Verify = False,
+    view: o.PlanView = False,
     yes: o.Yes = False,
     metric: o.Metric = None,
     torque_length: o.TorqueLength = None,
@@ -72,7 +57,7 @@ def plan(
 
     command.run(
         scenario, output, best_only=best_only, coupling_tolerance=coupling_tolerance, plot=plot,
-        robust=robust, verify=verify, yes=yes, metrics=tuple(metric or ()),
+        robust=robust, verify=verify, view=view, yes=yes, metrics=tuple(metric or ()),
         torque_length=torque_length, quiet=quiet, debug=debug,
     )  # fmt: skip
 
@@ -203,6 +188,31 @@ def show(
 
     command.run(
         str(grasps), str(scenario), str(output), grasp=grasp, task=task, force=force, debug=debug
+    )
+
+
+@app.command("view")
+def view(
+    grasps: o.Planned,
+    scenario: o.ShowScenario,
+    output: o.Page = None,
+    task: o.ViewTask = None,
+    top: o.ViewTop = None,
+    force: o.Force = False,
+    quiet: o.QuietTable = False,
+    debug: o.Debug = False,
+) -> None:
+    """Write one HTML page of a plan that opens from disk in any browser, with no network:
+    each grasp in 3D (object, hand, contacts, forces where σ peaks), the table of all grasps
+    (sortable by task, filterable, ↑ ↓ to step), σ over the task; orbit, zoom, screenshot.
+
+    Example: [cyan]grasp view grasp-out/mug/plan.json -s scenarios/mug.yaml[/]
+    """
+    from grasp_cli.commands import view as command
+
+    out = None if output is None else str(output)
+    command.run(
+        str(grasps), str(scenario), out, task=task, top=top, force=force, quiet=quiet, debug=debug
     )
 
 

@@ -9,6 +9,23 @@ from typing import Annotated, Any
 
 import typer
 
+from grasp_cli import __version__
+
+
+def _print_version(value: bool) -> None:
+    """--version: acts while the options are parsed, so no command is needed."""
+    if value:
+        typer.echo(f"grasp {__version__}")
+        raise typer.Exit()
+
+
+Version = Annotated[
+    bool,
+    typer.Option(
+        "--version", help="Print the version and exit.", is_eager=True, callback=_print_version
+    ),
+]
+
 
 def _output(what: str) -> Any:
     return typer.Option("-o", "--output", help=f"Folder for {what} (default: grasp-out/NAME).")
@@ -245,3 +262,22 @@ Replace = Annotated[bool, typer.Option("--force", help="Replace the file if it e
 SchemaFolder = Annotated[Path, typer.Option("-o", "--output", help="Folder for the schema files.")]
 #: where grasp schema writes by default
 SCHEMAS = Path("schemas")
+
+# grasp view
+Page = Annotated[
+    Path | None,
+    typer.Option("-o", "--output", help="The page to write (default: view.html beside the plan)."),
+]
+ViewTask = Annotated[
+    str | None, typer.Option("--task", "-t", help="Sort by this task first (default: the first).")
+]
+ViewTop = Annotated[
+    int | None,
+    typer.Option("--top", min=1, help="Keep only each task's N best grasps (by the plan's Q)."),
+]
+PlanView = Annotated[
+    bool,
+    typer.Option(
+        "--view", help="Also write view.html: every grasp in 3D in the browser (see grasp view)."
+    ),
+]

@@ -41,6 +41,7 @@ _PHASES = {
     "metrics": "Classic metrics",
     "robustness": "Perturbing hand poses",
     "verify": "Simulating grasps × tasks",
+    "view": "Scoring for the page",
     "pulls": "Pulling grasps (6 each)",
 }
 

@@ -26,7 +26,7 @@ FLOORS: tuple[frozenset[str], ...] = tuple(
         "quality",  # contacts, friction, the LP and cone programs, the optimum, metrics
         "planning",  # the problem from a scenario, robustness, the whole plan
         "report",  # plan.json, grasps.csv, score.json
-        "sim picture batch",  # the physics check, pictures, many objects
+        "sim picture batch viewer",  # the physics check, pictures, the page, many objects
         "terminal",  # progress bars and tables
         "commands",  # one module per command, the whole work of it
         "options",  # the command line's options and their help

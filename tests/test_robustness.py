@@ -237,8 +237,7 @@ def test_ranking_by_robustness_puts_the_robust_grasps_first() -> None:
     """grasp verify --top N --by robust: grasps robust to every perturbation by their robust
     quality, then the others by the share of perturbations they survive, then by Q; grasps that
     do not balance the task at all are left out."""
-    from grasp_cli.model.grasps_file import GraspRecord
-    from grasp_cli.sim.verify import best_records
+    from grasp_cli.model.grasps_file import GraspRecord, best_records
 
     contact = [{"point": [0, 0, 0], "normal": [0, 0, 1]}]
     rows = [  # id: Q, robust quality, share

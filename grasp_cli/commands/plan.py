@@ -28,6 +28,7 @@ def run(
     plot: bool = False,
     robust: bool = False,
     verify: bool = False,
+    view: bool = False,
     yes: bool = False,
     metrics: tuple[str, ...] = (),
     torque_length: float | None = None,
@@ -36,8 +37,9 @@ def run(
 ) -> None:
     """The whole of ``grasp plan``; exits 1 when no grasp balances any task.
 
-    With ``verify``, each task's optimum is then tried in the simulator under its task, from
-    the plan in memory (the problem is not built again).
+    With ``verify``, each task's optimum is then tried in the simulator under its task, and with
+    ``view`` the page of every grasp is written beside plan.json, both from the plan in memory
+    (the problem is not built again).
     """
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning import budget
@@ -73,6 +75,10 @@ def run(
         shown = {k: str(v) for k, v in paths.items()}
         for item in summary(result, shown, time.perf_counter() - started):
             console.print(item)
+    if view and result.grasps:
+        from grasp_cli.commands import view as viewing
+
+        viewing.run_plan(result, scn, paths["plan"], quiet=quiet, debug=debug)
     if verify and result.has_optimum:
         from grasp_cli.commands import verify as verifying
 

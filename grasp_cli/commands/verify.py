@@ -133,7 +133,7 @@ def verify_grasps(
     ``protocol`` "pulls" runs the pulls protocol (:mod:`grasp_cli.sim.pulls`) instead of the
     tasks; ``top`` keeps each chosen task's ``top`` best grasps by ``rank`` ("quality" or
     "robust")."""
-    from grasp_cli.model.grasps_file import select_grasps
+    from grasp_cli.model.grasps_file import best_records, select_grasps
     from grasp_cli.planning.problem import select_tasks
     from grasp_cli.quality.contacts import contact_sets
     from grasp_cli.quality.scoring import score
@@ -144,7 +144,7 @@ def verify_grasps(
     chosen = select_tasks(problem.tasks, tasks, scn.source)
     records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
     if top is not None:
-        records = sim.best_records(records, [t.name for t in chosen], top, rank, grasps_path)
+        records = best_records(records, [t.name for t in chosen], top, rank, grasps_path)
     contacts = contact_sets(records, scn)
     cases = sim.grasp_cases(problem, records, contacts, grasps_path)
     stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}

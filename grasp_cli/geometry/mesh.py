@@ -454,7 +454,7 @@ def _decomposition(
     total = len(faces)
     seen = total
     if simplify:
-        vertices, faces = _simplified(vertices, faces, max_faces)
+        vertices, faces = simplified(vertices, faces, max_faces)
         seen = len(faces)
     started = time.perf_counter()
     pieces = _coacd_in_child(vertices, faces, settings, path, seen)
@@ -474,7 +474,7 @@ def _decomposition(
     return pieces, found, (seen if simplify else None), seconds
 
 
-def _simplified(vertices: FloatArray, faces: Any, max_faces: int) -> tuple[FloatArray, Any]:
+def simplified(vertices: FloatArray, faces: Any, max_faces: int) -> tuple[FloatArray, Any]:
     """Quadric decimation to ``max_faces`` faces (fast-simplification, through trimesh)."""
     import trimesh
 

@@ -473,3 +473,44 @@ def _bodies(
         finger = next(iter(movers)) if movers else None
         out.append(Body(link, finger, _chain_joints(src, chain, drives, base), tuple(shapes)))
     return out
+
+
+def link_visuals(
+    model: UrdfHandModel, base_dir: Path, links: list[str], max_faces: int
+) -> dict[str, tuple[FloatArray, Any]]:
+    """The visual meshes of ``links`` (a URDF's own look of them, for pictures), each link's
+    <visual> elements merged into one mesh in the link's frame and decimated to at most
+    ``max_faces`` faces; links whose visuals are not meshes, or whose files cannot be read, are
+    left out (a picture then shows their collision shapes). -> link -> (vertices, faces)"""
+    from grasp_cli.geometry.mesh import load_vertices_faces, simplified
+
+    path = base_dir / model.urdf.file
+    packages = {name: base_dir / folder for name, folder in model.urdf.packages.items()}
+    src = _Source(path, packages)
+    out = {}
+    for link in links:
+        parts: list[tuple[FloatArray, Any]] = []
+        offset = 0
+        for visual in src.links[link].visuals if link in src.links else []:
+            mesh = visual.geometry.mesh
+            resolved = Path(src.handler(mesh.filename)) if mesh is not None else None
+            if resolved is None or not resolved.is_file():
+                parts = []
+                break
+            try:
+                vertices, faces = load_vertices_faces(resolved, 1.0)
+            except InputError:
+                parts = []
+                break
+            scale = 1.0 if mesh.scale is None else np.asarray(mesh.scale, dtype=np.float64)
+            origin = _origin(src, "link", link, visual.origin)
+            placed = (np.asarray(vertices) * scale) @ origin[:3, :3].T + origin[:3, 3]
+            parts.append((placed, np.asarray(faces) + offset))
+            offset += len(placed)
+        if parts:
+            vertices = np.concatenate([p for p, _ in parts])
+            faces = np.concatenate([f for _, f in parts])
+            if len(faces) > max_faces:
+                vertices, faces = simplified(vertices, faces, max_faces)
+            out[link] = (vertices, faces)
+    return out

@@ -172,3 +172,35 @@ def select_grasps(
             raise InputError(f"no grasp with id {', '.join(missing)} in {grasps_path}")
         records = [r for r in records if str(r.id) in set(grasp_ids)]
     return records
+
+
+def best_records(
+    records: list[GraspRecord], tasks: list[str], top: int, rank: str, source: str
+) -> list[GraspRecord]:
+    """Each task's ``top`` best grasps that balance it, smallest first, by the plan's Q
+    (``rank`` "quality") or robust quality ("robust": those robust to every perturbation first,
+    then the others by the share of perturbations they survive, most first, then by Q); the
+    union, task by task, best first."""
+    if rank == "robust" and not any(r.robust_quality for r in records):
+        raise InputError(
+            f"{source} has no robust qualities to rank by: plan with grasp plan --robust"
+        )
+    chosen: dict[str, GraspRecord] = {}
+    for task in tasks:
+        scored = []
+        for k, r in enumerate(records):
+            q = r.quality.get(task)
+            if q is None or q < 0:
+                continue
+            if rank == "robust":
+                robust = r.robust_quality.get(task)
+                share = r.robust_share.get(task)
+                if robust is None or robust < 0:  # pruned, or fails some perturbation
+                    scored.append(((1, -(share or 0.0), q), k, r))
+                else:
+                    scored.append(((0, robust, q), k, r))
+            else:
+                scored.append(((0, q, q), k, r))
+        for _, _, r in sorted(scored, key=lambda item: (item[0], item[1]))[:top]:
+            chosen.setdefault(str(r.id), r)
+    return list(chosen.values())
