@@ -17,7 +17,7 @@ from grasp_cli.cli import app
 from grasp_cli.model.grasps_file import load_grasps
 from grasp_cli.model.scenario import load_scenario
 from grasp_cli.picture import hand_pose
-from grasp_cli.planning.problem import build_problem
+from grasp_cli.planning.problem import Problem, build_problem
 from grasp_cli.quality.contacts import contact_sets
 from grasp_cli.quality.scoring import score
 from grasp_cli.viewer.scene import hand_shapes, shape_poses, sigma_curve, view_document
@@ -214,3 +214,25 @@ def test_ten_thousand_grasps(bulb_plan_file: Path, tmp_path: Path) -> None:
         assert max(steps) < 1.0, steps
         assert seen.page.evaluate("graspView.lastSelectMs") < 1000
         assert seen.errors == []
+
+
+def test_a_large_mesh_is_decimated_for_display_and_said_so(bulb_problem: Problem) -> None:
+    """A 100k-face surface is shown with at most MAX_FACES faces, still on the surface, and the
+    page's notes say so."""
+    import dataclasses
+
+    import trimesh
+
+    from grasp_cli.geometry.true_surface import TrueSurface
+    from grasp_cli.viewer.scene import MAX_FACES, object_meshes
+
+    ball = trimesh.creation.uv_sphere(radius=30.0, count=[230, 230])
+    assert len(ball.faces) > 100_000
+    surface = TrueSurface("ball", np.asarray(ball.vertices), np.asarray(ball.faces))
+    problem = dataclasses.replace(bulb_problem, surfaces={"ball": surface})
+    true, _, notes = object_meshes(problem)
+    shown = next(m for m in true if m["name"] == "ball")
+    assert shown["faces"] <= MAX_FACES and shown["source"] == len(ball.faces)
+    vertices = _decode(shown["positions"], "float32").reshape(-1, 3)
+    assert np.allclose(np.linalg.norm(vertices, axis=1), 30.0, rtol=5e-3)
+    assert any("decimated for display" in n and "ball" in n for n in notes)
