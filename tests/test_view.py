@@ -104,10 +104,12 @@ def test_the_page_carries_the_scored_forces_and_sigma(gripper_plan: Path) -> Non
 
 
 def test_sigma_curve_keeps_each_bins_peak() -> None:
+    """A bin shows its largest σ, or −1 when one of its samples cannot be balanced."""
     sigma = np.array([0.1, 0.5, 0.2, -1.0, 0.3, np.nan, 0.9, 0.4])
     assert np.array_equal(sigma_curve(sigma, 8), sigma, equal_nan=True)
-    assert np.allclose(sigma_curve(sigma, 4), [0.5, 0.2, 0.3, 0.9])
-    assert np.allclose(sigma_curve(sigma, 2), [0.5, 0.9])
+    assert np.allclose(sigma_curve(sigma, 4), [0.5, -1.0, 0.3, 0.9])
+    assert np.allclose(sigma_curve(sigma, 2), [-1.0, 0.9])
+    assert np.isnan(sigma_curve(np.array([np.nan, np.nan, 1.0]), 2)[0])
 
 
 def test_the_page_opens_offline_and_steps_between_grasps(gripper_plan: Path) -> None:
@@ -236,3 +238,27 @@ def test_a_large_mesh_is_decimated_for_display_and_said_so(bulb_problem: Problem
     vertices = _decode(shown["positions"], "float32").reshape(-1, 3)
     assert np.allclose(np.linalg.norm(vertices, axis=1), 30.0, rtol=5e-3)
     assert any("decimated for display" in n and "ball" in n for n in notes)
+
+
+def test_a_grasps_file_of_contacts_and_hostile_ids(tmp_path: Path) -> None:
+    """Contacts without hand poses: the page draws them alone and says so; an id that looks like
+    markup is shown as text, and breaks neither the page nor its script."""
+    hostile = "</script><b>x</b>"
+    grasps = tmp_path / "contacts.yaml"
+    grasps.write_text(
+        "grasps:\n"
+        f"  - id: {json.dumps(hostile)}\n"
+        "    contacts:\n"
+        "      - {point: [0, 30, 0], normal: [0, -1, 0], body: f1}\n"
+        "      - {point: [0, -30, 0], normal: [0, 1, 0], body: f2}\n"
+        "      - {point: [30, 0, 0], normal: [-1, 0, 0], body: f3}\n"
+    )
+    page = tmp_path / "view.html"
+    args = ["view", str(grasps), "-s", str(SCENARIOS / "bulb.yaml"), "-o", str(page), "-q"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    with visit(page) as seen:
+        assert seen.errors == [] and seen.requests == []
+        assert seen.page.locator("#grasps tbody tr td").nth(1).inner_text() == hostile
+        assert "no hand poses" in seen.page.locator("#notes").inner_text()
+        assert _drawn_share(seen.canvas()) > 0.02

@@ -170,15 +170,15 @@ def shape_poses(
 
 
 def sigma_curve(sigma: FloatArray, points: int = SIGMA_POINTS) -> FloatArray:
-    """σ at no more than ``points`` points: each the largest σ of its bin of samples (NaN and −1
-    kept where a whole bin is). sigma (K,) -> (min(K, points),)"""
+    """σ at no more than ``points`` points, each standing for its bin of samples: −1 if some
+    sample of the bin cannot be balanced (worse than any σ), else the bin's largest σ, NaN where
+    none was evaluated. sigma (K,) -> (min(K, points),)"""
     if len(sigma) <= points:
         return sigma
-    bins = np.array_split(sigma, points)
     out = np.empty(points)
-    for k, b in enumerate(bins):
+    for k, b in enumerate(np.array_split(sigma, points)):
         finite = b[np.isfinite(b)]
-        out[k] = np.nan if len(finite) == 0 else float(finite.max())
+        out[k] = np.nan if len(finite) == 0 else -1.0 if np.any(finite < 0) else finite.max()
     return out
 
 

@@ -267,12 +267,17 @@
       if (open) ctx.lineTo(x(k), y(v)); else { ctx.moveTo(x(k), y(v)); open = true; }
     });
     ctx.stroke();
+    ctx.fillStyle = "#1f4e9c"; // a sample with no finite neighbour draws no line: a dot
+    const drawn = (v) => Number.isFinite(v) && v >= 0;
+    sigma.forEach((v, k) => {
+      if (drawn(v) && !drawn(sigma[k - 1]) && !drawn(sigma[k + 1])) ctx.fillRect(x(k) - 2, y(v) - 2, 4, 4);
+    });
     ctx.fillStyle = "#c03030";
     sigma.forEach((v, k) => { if (v === -1) ctx.fillRect(x(k) - 2, h - down - 6, 4, 6); });
     ctx.fillStyle = "#333";
     const axis = task.kind === "box" ? "box vertex" : task.kind === "trajectory" ? "sample" : "sample";
     const binned = perTask[state.task].points < task.samples;
-    ctx.fillText(`${axis} (${task.samples})${binned ? ", each point the largest σ of its bin" : ""}`, left, h - 6);
+    ctx.fillText(`${axis} (${task.samples})${binned ? ", each point the largest σ of its bin (−1 if one cannot be balanced)" : ""}`, left, h - 6);
     const e = G.tasks[state.task];
     const q = e.quality[i];
     const limiting = e.limiting[i].length ? `limited by ${e.limiting[i].join(", ")}` : "";
