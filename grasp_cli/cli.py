@@ -193,13 +193,13 @@ def show(
 
 @app.command("view")
 def view(
-    grasps: o.Planned,
+    grasps: o.SavedGrasps,
     scenario: o.ShowScenario,
     output: o.Page = None,
     task: o.ViewTask = None,
     top: o.ViewTop = None,
     force: o.Force = False,
-    quiet: o.QuietTable = False,
+    quiet: o.Quiet = False,
     debug: o.Debug = False,
 ) -> None:
     """Write one HTML page of a plan that opens from disk in any browser, with no network:
