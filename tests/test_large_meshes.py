@@ -152,7 +152,7 @@ def test_large_meshes_are_simplified_before_decomposing(tmp_path: Path) -> None:
     simplified surface stays on the original: each of its vertices within 0.5 % of the radius of
     the original surface (trimesh's closest points), and the original's vertices within 1 % of
     it."""
-    from grasp_cli.geometry.mesh import _simplified
+    from grasp_cli.geometry.mesh import simplified as _simplified
 
     mesh = _blob(6, 0.1)
     path = tmp_path / "blob.stl"
