@@ -21,7 +21,7 @@ from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planning.planner import Plan
 from grasp_cli.planning.robustness import RobustSelection
 from grasp_cli.quality.optimal import best_of
-from grasp_cli.quality.scoring import Scored
+from grasp_cli.quality.scoring import PeakDetail, Scored
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.feasible import Grasp
 
@@ -329,15 +329,7 @@ def score_document(
                     "sigma": number(d.sigma),
                     "limiting": list(d.limiting),
                     "contacts": [
-                        {
-                            "body": b,
-                            "force": _vector(f),
-                            "normal_force": number(fn),
-                            "load": number(load),
-                        }
-                        for b, f, fn, load in zip(
-                            bodies[s.id], d.forces, d.normal_forces, d.loads, strict=True
-                        )
+                        _contact_detail(d, k, body) for k, body in enumerate(bodies[s.id])
                     ],
                 }
                 for name, d in s.detail.items()
@@ -354,6 +346,20 @@ def score_document(
         document["metrics"] = metrics_settings(torque_length)
     document["grasps"] = grasps
     return document
+
+
+def _contact_detail(d: PeakDetail, k: int, body: str) -> dict[str, Any]:
+    """Contact ``k``'s force at the peak (and each patch vertex's, for a patch)."""
+    entry: dict[str, Any] = {
+        "body": body,
+        "force": _vector(d.forces[k]),
+        "normal_force": number(d.normal_forces[k]),
+        "load": number(d.loads[k]),
+    }
+    patch = d.patch_forces[k] if d.patch_forces else None
+    if patch is not None:
+        entry["patch_forces"] = [_vector(v) for v in patch]
+    return entry
 
 
 def score_table(document: dict[str, Any]) -> str:

@@ -14,6 +14,13 @@ contact's ``body`` (a finger name or ``palm``) picks its entry, otherwise the de
 ``force_limit`` and ``edges`` on the contact override it. ``tangent`` fixes the turn of the
 friction pyramid (the direction of its first edge's tangential part); without it the scenario's
 rule cannot apply (there is no hand pose), so the least aligned coordinate axis is projected.
+A flat pad pressed on a flat face touches along a polygon: ``patch`` lists its vertices (in the
+contact's plane) and the contact becomes a patch (:mod:`grasp_cli.quality.patches`), each vertex
+a point contact, their total normal force within ``force_limit``::
+
+          - {body: left, point: [0, 0, 20], normal: [0, 0, -1],
+             patch: [[8, 8, 20], [-8, 8, 20], [-8, -8, 20], [8, -8, 20]]}
+
 A ``plan.json`` is a grasps file: its other keys are read and ignored.
 """
 
@@ -33,6 +40,11 @@ from grasp_cli.model.yaml_source import load_yaml_with_marks
 Vec3 = tuple[float, float, float]
 
 
+#: a patch vertex may stand this far (relative to its distance from the point, at least 1)
+#: off the contact's plane
+PATCH_PLANE = 1e-6
+
+
 class ContactRecord(StrictModel):
     """One contact of a saved grasp, in the object frame."""
 
@@ -44,15 +56,30 @@ class ContactRecord(StrictModel):
     mu: float | None = Field(None, ge=0)
     force_limit: float | None = Field(None, gt=0)
     edges: Edges | None = Field(None, description="pyramid edges, or exact (the true cone)")
+    patch: list[Vec3] | None = Field(
+        None,
+        min_length=1,
+        description="a flat contact's polygon (its vertices, in the plane through point normal "
+        "to normal): each vertex a point contact, their total normal force within force_limit",
+    )
 
     @model_validator(mode="after")
     def _finite_unit(self) -> ContactRecord:
         values = [*self.point, *self.normal, *(self.tangent or ())]
+        values += [v for vertex in self.patch or () for v in vertex]
         if not all(math.isfinite(v) for v in values):
-            raise ValueError("point, normal and tangent must be finite numbers")
+            raise ValueError("point, normal, tangent and patch must be finite numbers")
         length = math.hypot(*self.normal)
         if abs(length - 1.0) > 1e-6:
             raise ValueError(f"normal must be a unit vector, its length is {length:.6g}")
+        for k, vertex in enumerate(self.patch or ()):
+            off = sum((v - p) * n for v, p, n in zip(vertex, self.point, self.normal, strict=True))
+            span = max(math.dist(vertex, self.point), 1.0)
+            if abs(off) > PATCH_PLANE * span:
+                raise ValueError(
+                    f"patch vertex {k + 1} is {abs(off):.3g} off the contact's plane (the plane "
+                    "through point, normal to normal): a patch is flat"
+                )
         return self
 
 

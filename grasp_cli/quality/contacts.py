@@ -37,6 +37,9 @@ class EdgeWrenches:
     owner: IntArray  # (Σ l_i [+ 2 per soft contact],): which contact each column belongs to
     contacts: int
     diagnosis: str | None = None  # why these contacts cannot balance every wrench, if known
+    #: with patch contacts (quality/patches.py): the patch vertex of each column, counted over
+    #: all the grasp's vertices in contact order
+    vertex: IntArray | None = None
 
 
 def edge_wrenches(
@@ -149,6 +152,8 @@ class ContactSet:
     normals: FloatArray  # (c, 3) inward
     tangents: FloatArray  # (c, 3) hints for the pyramids' turn
     friction: Friction
+    #: per contact, None for a point contact or its patch's vertices (k, 3); () when all are points
+    patches: tuple[FloatArray | None, ...] = ()
 
 
 def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
@@ -172,6 +177,16 @@ def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
                 normals=normals,
                 tangents=tangents,
                 friction=friction,
+                patches=_patches(record),
             )
         )
     return out
+
+
+def _patches(record: GraspRecord) -> tuple[FloatArray | None, ...]:
+    """The record's patches, or () when every contact is a point."""
+    if all(c.patch is None for c in record.contacts):
+        return ()
+    return tuple(
+        None if c.patch is None else np.array(c.patch, dtype=np.float64) for c in record.contacts
+    )

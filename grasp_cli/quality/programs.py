@@ -13,6 +13,7 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.quality.conic import ConicProgram
 from grasp_cli.quality.contacts import Contacts, edge_wrenches_of
 from grasp_cli.quality.friction import Friction
+from grasp_cli.quality.patches import patch_edge_wrenches
 from grasp_cli.quality.sigma import SigmaProgram
 
 
@@ -61,13 +62,17 @@ def program_for(
     return programs_for([(points, normals, hints, friction)])[0]
 
 
-def programs_for(grasps: Sequence[Contacts]) -> list[Program]:
+def programs_for(
+    grasps: Sequence[Contacts], patches: Sequence[Sequence[FloatArray | None]] | None = None
+) -> list[Program]:
     """:func:`program_for` of each grasp; the pyramids of grasps whose contacts have the same
     friction are built together (contact.edge_wrenches_of), with the same values."""
     out: list[Program | None] = [None] * len(grasps)
     groups: dict[tuple[object, ...], list[int]] = {}
     for i, (points, normals, hints, friction) in enumerate(grasps):
-        if friction.exact:
+        if patches is not None and len(patches[i]):  # a grasp with patches: its own pyramids
+            out[i] = SigmaProgram(patch_edge_wrenches(points, normals, hints, friction, patches[i]))
+        elif friction.exact:
             out[i] = ConicProgram(points, normals, hints, friction)
         else:
             key = (

@@ -8,7 +8,9 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.quality.contacts import ContactSet
+from grasp_cli.quality.patches import vertex_forces
 from grasp_cli.quality.programs import Program, programs_for
+from grasp_cli.quality.sigma import SigmaProgram
 from grasp_cli.quality.task import TaskSamples, task_qualities
 
 #: a contact limits the grasp when its load is within this fraction of σ
@@ -26,6 +28,8 @@ class PeakDetail:
     normal_forces: FloatArray  # (c,)
     loads: FloatArray  # (c,) normal force / limit
     limiting: tuple[str, ...]  # bodies whose load equals σ
+    #: per contact, None for a point or the force at each patch vertex (k, 3); () without patches
+    patch_forces: tuple[FloatArray | None, ...] = ()
 
 
 @dataclass
@@ -50,12 +54,24 @@ def _peak_detail(program: Program, grasp: ContactSet, task: TaskSamples, peak: i
         if sigma > 0 and load >= sigma * (1 - LIMITING)
     )
     time = None if task.times is None else float(task.times[peak])
-    return PeakDetail(peak, time, sigma, forces, normal_forces, loads, limiting)
+    patch_forces: tuple[FloatArray | None, ...] = ()
+    if grasp.patches and isinstance(program, SigmaProgram):
+        _, weights = program.solve_with_weights(-task.wrenches[peak])
+        at = vertex_forces(program.edges, weights)
+        counts = [1 if p is None else len(p) for p in grasp.patches]
+        starts = np.r_[0, np.cumsum(counts)]
+        patch_forces = tuple(
+            None if p is None else at[starts[i] : starts[i + 1]]
+            for i, p in enumerate(grasp.patches)
+        )
+    return PeakDetail(peak, time, sigma, forces, normal_forces, loads, limiting, patch_forces)
 
 
 def score(grasps: list[ContactSet], tasks: list[TaskSamples], detail: bool) -> list[Scored]:
     """Every grasp's quality for every task; with ``detail``, the forces at each peak."""
-    programs = programs_for([(g.points, g.normals, g.tangents, g.friction) for g in grasps])
+    programs = programs_for(
+        [(g.points, g.normals, g.tangents, g.friction) for g in grasps], [g.patches for g in grasps]
+    )
     out = [Scored(g.id) for g in grasps]
     for task in tasks:
         found = task_qualities(programs, task.wrenches)
