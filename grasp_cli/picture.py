@@ -206,6 +206,9 @@ def _draw_contacts(ax: Any, grasp: ContactSet, peak: PeakDetail | None, size: fl
         )
     for body, point in zip(grasp.bodies, grasp.points, strict=True):
         ax.text(*(point - 0.12 * size * np.array([0, 0, 1])), body, fontsize=8)
+    for patch in grasp.patches:  # a patch contact's polygon, closed
+        if patch is not None and len(patch) > 1:
+            ax.plot(*np.vstack([patch, patch[:1]]).T, color="#111111", lw=1.6)
 
 
 def _frame(ax: Any, everything: FloatArray, normal: FloatArray, title: str) -> None:

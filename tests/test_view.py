@@ -241,15 +241,16 @@ def test_a_large_mesh_is_decimated_for_display_and_said_so(bulb_problem: Problem
 
 
 def test_a_grasps_file_of_contacts_and_hostile_ids(tmp_path: Path) -> None:
-    """Contacts without hand poses: the page draws them alone and says so; an id that looks like
-    markup is shown as text, and breaks neither the page nor its script."""
+    """Contacts without hand poses (one of them a patch): the page draws them alone and says so;
+    an id that looks like markup is shown as text, and breaks neither the page nor its script."""
     hostile = "</script><b>x</b>"
     grasps = tmp_path / "contacts.yaml"
     grasps.write_text(
         "grasps:\n"
         f"  - id: {json.dumps(hostile)}\n"
         "    contacts:\n"
-        "      - {point: [0, 30, 0], normal: [0, -1, 0], body: f1}\n"
+        "      - {point: [0, 30, 0], normal: [0, -1, 0], body: f1,\n"
+        "         patch: [[3, 30, 3], [-3, 30, 3], [-3, 30, -3], [3, 30, -3]]}\n"
         "      - {point: [0, -30, 0], normal: [0, 1, 0], body: f2}\n"
         "      - {point: [30, 0, 0], normal: [-1, 0, 0], body: f3}\n"
     )
@@ -257,6 +258,8 @@ def test_a_grasps_file_of_contacts_and_hostile_ids(tmp_path: Path) -> None:
     args = ["view", str(grasps), "-s", str(SCENARIOS / "bulb.yaml"), "-o", str(page), "-q"]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
+    data = page.read_text()
+    assert '"patches":{"counts"' in data  # the patch's polygon is in the page
     with visit(page) as seen:
         assert seen.errors == [] and seen.requests == []
         assert seen.page.locator("#grasps tbody tr td").nth(1).inner_text() == hostile

@@ -325,8 +325,27 @@ def _grasp_entries(
         "normals": encode(normals, "float32"),
         "limits": encode(limits, "float32"),
         "poses": None if poses is None else encode(poses, "float32"),
+        "patches": _patch_entries(sets),
         "tasks": per_task,
         "metrics": {m: [_number(r.metrics.get(m)) for r in records] for m in metric_names},
+    }
+
+
+def _patch_entries(sets: list[ContactSet]) -> dict[str, str] | None:
+    """Every contact's patch polygon (none for a point), or None when no grasp has a patch:
+    ``counts`` the vertices of each contact in order (0 for a point), ``vertices`` them all."""
+    if not any(s.patches for s in sets):
+        return None
+    counts, vertices = [], []
+    for s in sets:
+        for k in range(len(s.points)):
+            patch = s.patches[k] if s.patches else None
+            counts.append(0 if patch is None else len(patch))
+            if patch is not None:
+                vertices.append(patch)
+    return {
+        "counts": encode(counts, "uint32"),
+        "vertices": encode(np.concatenate(vertices), "float32"),
     }
 
 

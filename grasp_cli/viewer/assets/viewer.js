@@ -26,6 +26,11 @@
   const normals = f32(G.normals);
   const limits = f32(G.limits);
   const poses = G.poses ? f32(G.poses) : null;
+  // patch contacts: the polygon of each contact (0 vertices for a point)
+  const patchCounts = G.patches ? u32(G.patches.counts) : null;
+  const patchVertices = G.patches ? f32(G.patches.vertices) : null;
+  const patchStart = patchCounts ? new Uint32Array(patchCounts.length + 1) : null;
+  if (patchCounts) for (let c = 0; c < patchCounts.length; c++) patchStart[c + 1] = patchStart[c] + patchCounts[c];
   const perTask = {};
   for (const t of data.tasks) {
     const e = G.tasks[t.name];
@@ -150,6 +155,20 @@
           const arrow = new THREE.ArrowHelper(f.normalize(), p, scaled, 0xd62728, 0.18 * scaled, 0.09 * scaled);
           contactGroup.add(onTop(arrow));
         }
+      }
+    }
+    if (patchCounts) {
+      for (let c = offsets[i]; c < offsets[i + 1]; c++) {
+        const n = patchCounts[c];
+        if (n < 2) continue;
+        const ring = [];
+        for (let v = 0; v <= n; v++) {
+          const k = 3 * (patchStart[c] + (v % n));
+          ring.push(patchVertices[k], patchVertices[k + 1], patchVertices[k + 2]);
+        }
+        const g = new THREE.BufferGeometry();
+        g.setAttribute("position", new THREE.Float32BufferAttribute(ring, 3));
+        contactGroup.add(onTop(new THREE.Line(g, new THREE.LineBasicMaterial({ color: 0x111111 }))));
       }
     }
     labels.replaceChildren(...G.bodies[i].map((body) => {
