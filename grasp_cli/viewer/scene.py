@@ -273,7 +273,7 @@ def _task_entry(
         "samples": int(len(task.wrenches)),
         "optimal": optimal if optimal is not None and str(optimal) in kept else None,
         "robust_optimal": robust if robust is not None and str(robust) in kept else None,
-        "times": None if task.times is None else encode(sigma_curve(task.times), "float32"),
+        "span": None if task.times is None else [float(task.times[0]), float(task.times[-1])],
     }
 
 

@@ -39,7 +39,6 @@
       sigma: u16(e.sigma),
       scale: f32(e.sigma_scale),
       points: e.sigma_points,
-      times: t.times ? f32(t.times) : null,
     };
   }
   const unit = data.units.length || "";
@@ -294,9 +293,10 @@
     ctx.fillStyle = "#c03030";
     sigma.forEach((v, k) => { if (v === -1) ctx.fillRect(x(k) - 2, h - down - 6, 4, 6); });
     ctx.fillStyle = "#333";
-    const axis = task.kind === "box" ? "box vertex" : task.kind === "trajectory" ? "sample" : "sample";
+    const axis = task.kind === "box" ? "box vertex" : "sample";
     const binned = perTask[state.task].points < task.samples;
-    ctx.fillText(`${axis} (${task.samples})${binned ? ", each point the largest σ of its bin (−1 if one cannot be balanced)" : ""}`, left, h - 6);
+    const span = task.span ? `, t from ${+task.span[0].toPrecision(3)} to ${+task.span[1].toPrecision(3)}` : "";
+    ctx.fillText(`${axis} (${task.samples}${span})${binned ? ", each point the largest σ of its bin (−1 if one cannot be balanced)" : ""}`, left, h - 6);
     const e = G.tasks[state.task];
     const q = e.quality[i];
     const limiting = e.limiting[i].length ? `limited by ${e.limiting[i].join(", ")}` : "";
