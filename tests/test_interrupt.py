@@ -121,3 +121,27 @@ def test_interrupt_while_perturbing_stops_cleanly(tmp_path: Path) -> None:
     assert process.returncode == 130, stderr[-2000:]
     assert "Traceback" not in stderr and "interrupted" in stderr
     assert not out.exists()
+
+
+def test_a_long_view_stops_when_asked(bulb_plan_file: Path, tmp_path: Path) -> None:
+    """The page of 5,000 grasps (the bulb's again and again: about 10 s of scoring over worker
+    processes): Ctrl-C stops it within a few seconds, exit 130, and no page is written."""
+    import json
+
+    plan = json.loads(bulb_plan_file.read_text())
+    base = plan["grasps"]
+    plan["grasps"] = [{**base[k % len(base)], "id": k + 1} for k in range(5_000)]
+    big = tmp_path / "plan.json"
+    big.write_text(json.dumps(plan))
+    page = tmp_path / "view.html"
+    bulb = str(ROOT / "scenarios" / "bulb.yaml")
+    process = start("view", str(big), "-s", bulb, "-o", str(page), "-q")
+    time.sleep(4.0)
+    assert process.poll() is None, "the page was written before it could be interrupted"
+    sent = time.monotonic()
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert time.monotonic() - sent < 5.0
+    assert process.returncode == 130, stderr[-2000:]
+    assert "Traceback" not in stderr and "interrupted" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]

@@ -85,7 +85,7 @@ def score_file(
     obj = build_object(scn)[0] if needed else None
     chosen_tasks = select_tasks(task_samples(scn, obj), tasks, scenario_path)
     records = select_grasps(saved.document, grasps_path, optimal_only, grasp_ids)
-    sets = contact_sets(records, scn)
+    sets = contact_sets(records, scn, grasps_path)
     scored = score(sets, chosen_tasks, detail)
     if metrics:
         from grasp_cli.quality import metrics as classic

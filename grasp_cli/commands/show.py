@@ -57,6 +57,6 @@ def show_file(
     if not records:
         raise InputError(f"no grasp with id {grasp_id} in {grasps_path}")
     record = records[0]
-    (cs,) = contact_sets([record], scn)
+    (cs,) = contact_sets([record], scn, grasps_path)
     pose = hand_pose(problem, record.placement, record.joints)
     return draw_grasp(problem, cs, pose, task, png, png.with_suffix(".glb"))

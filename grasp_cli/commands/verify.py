@@ -145,7 +145,7 @@ def verify_grasps(
     records = select_grasps(doc, grasps_path, optimal_only or own_task, grasp_ids)
     if top is not None:
         records = best_records(records, [t.name for t in chosen], top, rank, grasps_path)
-    contacts = contact_sets(records, scn)
+    contacts = contact_sets(records, scn, grasps_path)
     cases = sim.grasp_cases(problem, records, contacts, grasps_path)
     stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}
     folder = output_folder(output, scn.name)

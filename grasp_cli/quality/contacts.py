@@ -21,8 +21,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.errors import InputError
 from grasp_cli.geometry.transforms import tangent_frames
-from grasp_cli.quality.friction import Friction, record_friction
+from grasp_cli.quality.friction import EXACT, Friction, record_friction
 
 if TYPE_CHECKING:
     from grasp_cli.model.grasps_file import GraspRecord
@@ -156,11 +157,23 @@ class ContactSet:
     patches: tuple[FloatArray | None, ...] = ()
 
 
-def contact_sets(records: list[GraspRecord], scn: Scenario) -> list[ContactSet]:
-    """Contacts and their friction: the record's values, else its body's entry, else the default."""
+def contact_sets(
+    records: list[GraspRecord], scn: Scenario, source: str = "the grasps file"
+) -> list[ContactSet]:
+    """Contacts and their friction: the record's values, else its body's entry, else the default.
+
+    Raises:
+        InputError: for a patch contact whose friction is the exact cone (naming ``source``).
+    """
     out = []
     for record in records:
         friction = record_friction(record.contacts, scn)
+        for k, c in enumerate(record.contacts):
+            if c.patch is not None and friction.edges[k] == EXACT:
+                raise InputError(
+                    f"{source}: grasp {record.id}: contact {k + 1} is a patch with edges: exact "
+                    "(its own or the scenario's); a patch takes a pyramid: give edges a number"
+                )
         normals = np.array([c.normal for c in record.contacts], dtype=np.float64)
         length = np.linalg.norm(normals, axis=1, keepdims=True)
         # Unit to rounding (as in a plan.json) stays bit for bit, so re-scoring is exact.

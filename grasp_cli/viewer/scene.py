@@ -230,7 +230,7 @@ def view_document(
 ) -> dict[str, Any]:
     """Everything the page shows, for ``records`` (the grasps kept) of the plan ``doc`` (read
     from ``source``, made with ``settings``)."""
-    sets = contact_sets(records, scn)
+    sets = contact_sets(records, scn, source)
     scored = scored_in_parallel(sets, tasks, advance)
     true, pieces, notes = object_meshes(problem)
     shapes = hand_shapes(problem, urdf_visuals(scn, problem))

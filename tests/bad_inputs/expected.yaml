@@ -290,3 +290,12 @@ robustness_unknown_key.yaml:
 pulls_grip_above_one.yaml:
   command: verify-scenario
   message: 'simulation.pulls.grip: Input should be less than or equal to 1'
+grasps_patch_off_plane.yaml:
+  command: score
+  message: "patch vertex 4 is 2 off the contact's plane"
+grasps_patch_empty.yaml:
+  command: score
+  message: 'grasps[0].contacts[0].patch: List should have at least 1 item'
+grasps_patch_exact.yaml:
+  command: score
+  message: 'grasp pads: contact 1 is a patch with edges: exact'
