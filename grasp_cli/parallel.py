@@ -38,6 +38,11 @@ def _call(item: Any) -> Any:
     return _FUNCTION(_PAYLOAD, item)
 
 
+def spans(count: int, step: int) -> list[tuple[int, int]]:
+    """``[start, stop)`` ranges of at most ``step`` items covering ``count``: units of work."""
+    return [(i, min(i + step, count)) for i in range(0, count, step)]
+
+
 def ordered_map(
     function: Callable[[Any, Item], Result],
     payload: Any,

@@ -76,7 +76,7 @@ def test_the_page_carries_the_scored_forces_and_sigma(gripper_plan: Path) -> Non
     problem = build_problem(scn)
     doc = load_grasps(gripper_plan / "plan.json")
     records = list(doc.grasps)
-    document = view_document(scn, problem, doc, records, "plan.json", {}, problem.tasks)
+    document = view_document(scn, problem, doc, records, "plan.json", problem.tasks)
     scored = score(contact_sets(records, scn), problem.tasks, detail=True)
     grasps = document["grasps"]
     assert grasps["count"] == len(records) == len(scored)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -42,9 +41,8 @@ def run(
         page = _target(output, grasps)
         saved = load_saved(grasps, scenario, force)
         problem = build_problem(saved.scenario)
-        settings = _settings(grasps)
         written = write_view(
-            saved.scenario, problem, saved.document, grasps, settings, page, task, top, progress
+            saved.scenario, problem, saved.document, grasps, page, task, top, progress
         )
     warn(saved.warnings)
     if not quiet:
@@ -60,10 +58,7 @@ def run_plan(plan: Any, scn: Scenario, plan_path: Path, quiet: bool, debug: bool
         document = plan_document(plan)
         doc = GraspsDocument.model_validate(document)
         page = plan_path.with_name("view.html")
-        settings = document["settings"]
-        written = write_view(
-            scn, plan.problem, doc, str(plan_path), settings, page, None, None, progress
-        )
+        written = write_view(scn, plan.problem, doc, str(plan_path), page, None, None, progress)
     if not quiet:
         typer.echo(f"wrote {written}")
 
@@ -86,20 +81,11 @@ def _target(output: str | None, grasps: str) -> Path:
     return page
 
 
-def _settings(grasps: str) -> dict[str, Any]:
-    """A plan's settings (empty for a grasps file of contacts)."""
-    if not grasps.endswith(".json"):
-        return {}
-    found = json.loads(Path(grasps).read_text(encoding="utf-8")).get("settings", {})
-    return found if isinstance(found, dict) else {}
-
-
 def write_view(
     scn: Scenario,
     problem: Problem,
     doc: GraspsDocument,
     source: str,
-    settings: dict[str, Any],
     page: Path,
     task: str | None,
     top: int | None,
@@ -125,7 +111,7 @@ def write_view(
         checked = Checked(progress)
         checked.start("view", len(records))
         advance = checked.advance
-    document = view_document(scn, problem, doc, records, source, settings, tasks, advance)
+    document = view_document(scn, problem, doc, records, source, tasks, advance)
     text = render(document)
     size = len(text.encode("utf-8"))
     if size > MAX_BYTES:

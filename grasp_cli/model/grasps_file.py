@@ -135,6 +135,9 @@ class GraspsDocument(BaseModel):
     tasks: dict[str, dict[str, object]] = Field(
         default_factory=dict, description="a plan's tasks (their optimal grasp ids)"
     )
+    settings: dict[str, object] = Field(
+        default_factory=dict, description="the settings a plan was made with"
+    )
 
     @model_validator(mode="after")
     def _unique(self) -> GraspsDocument:

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from grasp_cli import sizes
-from grasp_cli.parallel import available_cores, ordered_map
+from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.planning.problem import Problem
 from grasp_cli.planning.robustness import RobustSelection, robust_all, robust_pruned
 from grasp_cli.quality.optimal import Selection, select_pruned
@@ -80,8 +80,7 @@ def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
 ) -> Iterator[tuple[list[list[TaskQuality]], SolverCounts]]:
     """Score all grasps in order, over ``workers`` processes."""
-    step = sizes.SCORE_UNIT
-    units = [(i, min(i + step, len(grasps))) for i in range(0, len(grasps), step)]
+    units = spans(len(grasps), sizes.SCORE_UNIT)
     return ordered_map(_score_unit, (problem, grasps), units, workers)
 
 
@@ -128,8 +127,7 @@ def prune_all(
     optimum of all, and a grasp pruned in a unit has a bound at least its unit's optimum, so at
     least the optimum of all. Units are fixed, so the report does not depend on ``workers``.
     """
-    step = sizes.PRUNE_UNIT
-    units = [(i, min(i + step, len(grasps))) for i in range(0, len(grasps), step)]
+    units = spans(len(grasps), sizes.PRUNE_UNIT)
     selections = {task.name: Selection() for task in problem.tasks}
     counts = SolverCounts()
     for (start, stop), (found, unit_counts) in zip(

@@ -39,7 +39,7 @@ from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
-from grasp_cli.parallel import ordered_map
+from grasp_cli.parallel import ordered_map, spans
 from grasp_cli.planning.perturbations import Perturbations
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.dual_simplex import INFEASIBLE
@@ -453,8 +453,7 @@ def _evaluate(
     grasps are fixed, so the values do not depend on ``workers``."""
     assert problem.robustness is not None
     picked = [grasps[i] for i in chosen]
-    step = sizes.ROBUST_UNIT
-    units = [(i, min(i + step, len(picked))) for i in range(0, len(picked), step)]
+    units = spans(len(picked), sizes.ROBUST_UNIT)
     out: dict[str, dict[int, RobustQuality]] = {t.name: {} for t in problem.tasks}
     work = (problem, picked, problem.robustness)
     for (start, stop), found in zip(units, ordered_map(_unit, work, units, workers), strict=True):

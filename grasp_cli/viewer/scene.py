@@ -20,7 +20,7 @@ from grasp_cli import __version__, sizes
 from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.tessellation import part_mesh
 from grasp_cli.hand.collision import body_poses
-from grasp_cli.parallel import available_cores, ordered_map
+from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.quality.contacts import ContactSet, contact_sets
 from grasp_cli.quality.scoring import Scored, score
 
@@ -169,17 +169,27 @@ def shape_poses(
     return np.stack(poses, axis=1)
 
 
-def sigma_curve(sigma: FloatArray, points: int = SIGMA_POINTS) -> FloatArray:
-    """σ at no more than ``points`` points, each standing for its bin of samples: −1 if some
-    sample of the bin cannot be balanced (worse than any σ), else the bin's largest σ, NaN where
-    none was evaluated. sigma (K,) -> (min(K, points),)"""
-    if len(sigma) <= points:
+def sigma_curves(sigma: FloatArray, points: int = SIGMA_POINTS) -> FloatArray:
+    """σ of G grasps at no more than ``points`` points each, every point standing for its bin
+    of samples (the bins of ``np.array_split``): −1 if some sample of the bin cannot be balanced
+    (worse than any σ), else the bin's largest σ, NaN where none was evaluated.
+
+    sigma (G, K) -> (G, min(K, points))"""
+    if sigma.shape[1] <= points:
         return sigma
-    out = np.empty(points)
-    for k, b in enumerate(np.array_split(sigma, points)):
-        finite = b[np.isfinite(b)]
-        out[k] = np.nan if len(finite) == 0 else -1.0 if np.any(finite < 0) else finite.max()
-    return out
+    widths = [len(b) for b in np.array_split(np.arange(sigma.shape[1]), points)]
+    starts = np.cumsum([0, *widths[:-1]])
+    finite = np.isfinite(sigma)
+    largest = np.maximum.reduceat(np.where(finite, sigma, -np.inf), starts, axis=1)
+    smallest = np.minimum.reduceat(np.where(finite, sigma, np.inf), starts, axis=1)
+    evaluated = np.add.reduceat(finite, starts, axis=1) > 0
+    return np.asarray(np.where(~evaluated, np.nan, np.where(smallest < 0, -1.0, largest)))
+
+
+def sigma_curve(sigma: FloatArray, points: int = SIGMA_POINTS) -> FloatArray:
+    """:func:`sigma_curves` of one grasp. sigma (K,) -> (min(K, points),)"""
+    curve: FloatArray = sigma_curves(sigma[None], points)[0]
+    return curve
 
 
 def _quantised(curves: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -206,8 +216,7 @@ def scored_in_parallel(
 ) -> list[Scored]:
     """score --detail of every grasp (σ per sample, forces at each peak), in units of
     ``sizes.SCORE_UNIT`` grasps over the cores when there is work enough; in order."""
-    step = sizes.SCORE_UNIT
-    units = [(i, min(i + step, len(sets))) for i in range(0, len(sets), step)]
+    units = spans(len(sets), sizes.SCORE_UNIT)
     work = len(sets) * sum(len(t.wrenches) for t in tasks)
     workers = available_cores() if work >= sizes.PARALLEL_THRESHOLD else 1
     out: list[Scored] = []
@@ -224,12 +233,11 @@ def view_document(
     doc: GraspsDocument,
     records: list[GraspRecord],
     source: str,
-    settings: dict[str, Any],
     tasks: list[TaskSamples],
     advance: Callable[[int], None] | None = None,
 ) -> dict[str, Any]:
     """Everything the page shows, for ``records`` (the grasps kept) of the plan ``doc`` (read
-    from ``source``, made with ``settings``)."""
+    from ``source``)."""
     sets = contact_sets(records, scn, source)
     scored = scored_in_parallel(sets, tasks, advance)
     true, pieces, notes = object_meshes(problem)
@@ -241,7 +249,7 @@ def view_document(
         "format": "grasp-view/1",
         "generator": f"grasp {__version__}",
         "scenario": {"name": scn.name, "fingerprint": scn.fingerprint(), "file": scn.source},
-        "plan": {"file": source, "settings": settings, "grasps": len(doc.grasps)},
+        "plan": {"file": source, "settings": doc.settings, "grasps": len(doc.grasps)},
         "units": {"length": scn.units.get("length", "")},
         "notes": notes,
         "size": float(2.0 * problem.object.bounding_radius),
@@ -297,7 +305,9 @@ def _grasp_entries(
             for sc, s in zip(scored, sets, strict=True)
         ]
         curves = (
-            np.array([sigma_curve(sc.sigma[name]) for sc in scored]) if scored else np.zeros((0, 0))
+            sigma_curves(np.array([sc.sigma[name] for sc in scored]))
+            if scored
+            else np.zeros((0, 0))
         )
         codes, scales = _quantised(curves) if len(curves) else (curves, np.zeros(0))
         per_task[name] = {
