@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from grasp_cli.commands.session import configure_logging, err, guard, output_folder
+from grasp_cli.commands.session import configure_logging, err, guard, output_folder, shown
 
 
 def run(
@@ -46,7 +46,7 @@ def run(
                 progress=progress if bar else None,
             )
     if not quiet:
-        paths = {k: str(v) for k, v in done.paths.items()}
+        paths = shown(done.paths)
         for item in batch_summary(done.records, done.resumed, done.seconds, paths):
             console.print(item)
     if done.interrupted:

@@ -10,7 +10,6 @@ can correct it. The file is checked by loading it before it replaces anything.
 
 from __future__ import annotations
 
-import logging
 import math
 import os
 import warnings
@@ -26,8 +25,6 @@ from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analys
 
 if TYPE_CHECKING:
     from grasp_cli.planning.problem import Problem
-
-log = logging.getLogger(__name__)
 
 #: the object's density for its weight (kg/m³): packaged goods and household objects are mostly
 #: 200-1000; water is 1000

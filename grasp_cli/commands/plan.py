@@ -16,6 +16,7 @@ from grasp_cli.commands.session import (
     err,
     guard,
     output_folder,
+    shown,
 )
 
 
@@ -72,8 +73,7 @@ def run(
             for task, png in draw_optima(result, folder).items():
                 paths[f"picture {task}"] = png
     if not quiet:
-        shown = {k: str(v) for k, v in paths.items()}
-        for item in summary(result, shown, time.perf_counter() - started):
+        for item in summary(result, shown(paths), time.perf_counter() - started):
             console.print(item)
     if view and result.grasps:
         from grasp_cli.commands import view as viewing

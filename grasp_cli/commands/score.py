@@ -12,6 +12,7 @@ from grasp_cli.commands.session import (
     guard,
     load_saved,
     output_folder,
+    shown,
     warn,
 )
 
@@ -106,4 +107,4 @@ def score_file(
         torque_length if metrics else None,
     )
     paths = write_score(document, output_folder(output, scn.name))
-    return ReportRun(document, {k: str(v) for k, v in paths.items()}, saved.warnings)
+    return ReportRun(document, shown(paths), saved.warnings)

@@ -68,6 +68,11 @@ class ReportRun:
     warnings: list[str]
 
 
+def shown(paths: dict[str, Path]) -> dict[str, str]:
+    """Written files by what they are, as the summaries print them."""
+    return {k: str(v) for k, v in paths.items()}
+
+
 def warn(warnings: list[str]) -> None:
     for warning in warnings:
         err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)

@@ -15,6 +15,7 @@ from grasp_cli.commands.session import (
     guard,
     load_saved,
     output_folder,
+    shown,
     warn,
 )
 from grasp_cli.errors import InputError
@@ -155,7 +156,7 @@ def verify_grasps(
             progress.start("pulls", len(cases))
         found = sim.verify_pulls(problem, cases, settings, advance)
         document = sim.pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
-        return ReportRun(document, _shown(sim.write_verify(document, folder)), [])
+        return ReportRun(document, shown(sim.write_verify(document, folder)), [])
     optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
     pairs = [
         (i, t)
@@ -181,8 +182,4 @@ def verify_grasps(
             title = f"{scn.name}: grasp {r.grasp}, task {r.task}, Q = {r.quality:.4f}"
             draw_trial(png, title, r.trial, sigma, kinds[r.task])
             paths[f"picture {r.grasp} {r.task}"] = png
-    return ReportRun(document, _shown(paths), [])
-
-
-def _shown(paths: dict[str, Path]) -> dict[str, str]:
-    return {k: str(v) for k, v in paths.items()}
+    return ReportRun(document, shown(paths), [])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -15,8 +14,6 @@ if TYPE_CHECKING:
     from grasp_cli.model.grasps_file import GraspRecord, GraspsDocument
     from grasp_cli.model.scenario import Scenario
     from grasp_cli.planning.problem import Problem
-
-log = logging.getLogger(__name__)
 
 #: a page over this size is not written unless the user keeps fewer grasps (--top) or says so
 MAX_BYTES = 20 * 2**20

@@ -13,7 +13,7 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.quality.conic import ConicProgram
 from grasp_cli.quality.contacts import Contacts, edge_wrenches_of
 from grasp_cli.quality.friction import Friction
-from grasp_cli.quality.patches import patch_edge_wrenches
+from grasp_cli.quality.patches import Patches, patch_edge_wrenches
 from grasp_cli.quality.sigma import SigmaProgram
 
 
@@ -63,7 +63,7 @@ def program_for(
 
 
 def programs_for(
-    grasps: Sequence[Contacts], patches: Sequence[Sequence[FloatArray | None]] | None = None
+    grasps: Sequence[Contacts], patches: Sequence[Patches] | None = None
 ) -> list[Program]:
     """:func:`program_for` of each grasp; the pyramids of grasps whose contacts have the same
     friction are built together (contact.edge_wrenches_of), with the same values."""

@@ -9,7 +9,6 @@ of a three-fingered hand is a few MB, where JSON numbers would be tens.
 from __future__ import annotations
 
 import base64
-import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -29,8 +28,6 @@ if TYPE_CHECKING:
     from grasp_cli.model.scenario import Scenario
     from grasp_cli.planning.problem import Problem
     from grasp_cli.quality.task import TaskSamples
-
-log = logging.getLogger(__name__)
 
 #: the object's own mesh is shown with at most this many faces (decimated above, and said so)
 MAX_FACES = 60_000
