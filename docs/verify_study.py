@@ -5,6 +5,9 @@ of docs/method.md: the fraction of trials held per bin of planned Q (−1: canno
 above 1: some contact would need more than its limit).
 
     python docs/verify_study.py [SCENARIO ...] [-o OUT]
+
+A SCENARIO is a shipped scenario's name or a scenario file's path (docs/box_scenarios.py writes
+the gripper on public box meshes).
 """
 
 from __future__ import annotations
@@ -32,9 +35,10 @@ def _bin(q: float) -> str:
 
 
 def run(name: str, out: Path) -> list[dict[str, object]]:
-    """Plan and verify one shipped scenario; returns verify.json's results."""
-    scenario = ROOT / "scenarios" / f"{name}.yaml"
-    folder = out / name
+    """Plan and verify one scenario (a shipped one's name, or a path); returns verify.json's
+    results."""
+    scenario = Path(name) if name.endswith(".yaml") else ROOT / "scenarios" / f"{name}.yaml"
+    folder = out / scenario.stem
     grasp = [sys.executable, "-m", "grasp_cli"]
     subprocess.run([*grasp, "plan", str(scenario), "-o", str(folder), "-q"], check=False)
     plan = folder / "plan.json"
@@ -60,7 +64,7 @@ def main() -> None:
             cell[0] += bool(r["held"])
             cell[1] += 1
         cells = [f"{h}/{n}" if n else "—" for h, n in counts.values()]
-        print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
+        print(f"| {Path(name).stem} | " + " | ".join(cells) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -214,16 +214,20 @@ def pose_entry(matrix: FloatArray) -> dict[str, list[float]]:
 def _grasp_entry(
     grasp: Grasp, finger_names: list[str], contacts: tuple[list[list[float]], ...]
 ) -> dict[str, Any]:
+    entries: list[dict[str, Any]] = [
+        {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
+        for body, part, p, n, o in zip(grasp.bodies, grasp.parts, *contacts, strict=True)
+    ]
+    for entry, patch in zip(entries, grasp.patches, strict=False):
+        if patch is not None:
+            entry["patch"] = (np.asarray(patch, dtype=np.float64) + 0.0).tolist()
     return {
         "id": grasp.id,
         "placement": {k: number(v) for k, v in grasp.placement.items()},
         "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
         "hand_pose": pose_entry(grasp.hand_pose),
         "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},
-        "contacts": [
-            {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
-            for body, part, p, n, o in zip(grasp.bodies, grasp.parts, *contacts, strict=True)
-        ],
+        "contacts": entries,
     }
 
 
@@ -257,6 +261,8 @@ def grasps_table(document: dict[str, Any]) -> str:
         header += [f"robust_lower_bound_{t}" for t in tasks]
     metrics = _metric_names(grasps)
     header += [f"metric_{m}" for m in metrics]
+    patched = _patched_bodies(grasps)
+    header += [f"patch_{b}" for b in patched]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
@@ -275,8 +281,20 @@ def grasps_table(document: dict[str, Any]) -> str:
         if robust_pruned:
             row += [_cell(g.get("robust_lower_bound", {}).get(t)) for t in tasks]
         row += [_cell(g["metrics"][m]) for m in metrics]
+        if patched:
+            vertices = {c["body"]: len(c.get("patch", ())) for c in g["contacts"]}
+            row += [str(vertices.get(b, 0)) for b in patched]
         writer.writerow(row)
     return buffer.getvalue()
+
+
+def _patched_bodies(grasps: list[dict[str, Any]]) -> list[str]:
+    """The bodies that make a contact patch in some grasp, in the order first met (each gets a
+    column: its patch's vertex count, 0 for a point contact)."""
+    out: list[str] = []
+    for g in grasps:
+        out += [c["body"] for c in g["contacts"] if "patch" in c and c["body"] not in out]
+    return out
 
 
 def _cell(value: float | None) -> str:

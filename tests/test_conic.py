@@ -226,12 +226,15 @@ def test_exact_cones_at_many_edges_meet_the_pyramid(bulb_plan: Plan) -> None:
 
 
 def test_a_scenario_with_exact_cones_plans_with_them(tmp_path: Path) -> None:
-    """edges: exact in a scenario: every grasp's Q is at most its 8-edge pyramid's."""
+    """edges: exact in a scenario: every grasp's Q is at most its 8-edge pyramid's (point
+    contacts both: a patch takes a pyramid, so the pyramid's plan is asked for none)."""
     source = (ROOT / "tests" / "gripper_pads.yaml").read_text()
     assert "edges: 8" in source
     path = tmp_path / "exact.yaml"
     path.write_text(source.replace("edges: 8", "edges: exact"))
-    pyramid = plan(build_problem(load_scenario(ROOT / "tests" / "gripper_pads.yaml")), workers=1)
+    points = tmp_path / "points.yaml"
+    points.write_text(source.replace("edges: 8", "edges: 8, patch: false"))
+    pyramid = plan(build_problem(load_scenario(points)), workers=1)
     exact = plan(build_problem(load_scenario(path)), workers=1)
     from typer.testing import CliRunner
 

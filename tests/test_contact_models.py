@@ -39,7 +39,7 @@ def test_soft_pads_hold_a_twist_that_point_contacts_cannot(tmp_path: Path, torsi
     """Two opposed pads with the line between them along x: with point contacts no moment about
     that line can be resisted (Q = −1); soft pads share the twist, each up to torsion · f_n, so
     Q = M / (2 · torsion · f_U) in closed form."""
-    point_text = "  default: {mu: 0.5, force_limit: 20, edges: 8}"
+    point_text = "  default: {mu: 0.5, force_limit: 20, edges: 8, patch: false}"
     soft_text = point_text[:-1] + f", model: soft, torsion: {torsion}}}"
     point = plan(build_problem(load_scenario(_pads(tmp_path, point_text))))
     soft = plan(build_problem(load_scenario(_pads(tmp_path, soft_text))))

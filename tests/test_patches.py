@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 
 from grasp_cli.cli import app
 from grasp_cli.errors import InputError
+from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.quality import SigmaProgram
 from grasp_cli.quality.contacts import edge_wrenches
@@ -185,3 +186,170 @@ def test_a_bad_patch_is_refused(tmp_path: Path, z_off: float, edges: str, messag
     assert result.exit_code == 2, result.output
     assert message in result.output and "Traceback" not in result.output
     assert not out.exists()
+
+
+# --- patches found where a flat pad meets a flat face (geometry/patch.py, search/patches.py) ---
+
+RULE = PatchTolerance(gap=0.2, angle=np.radians(5.0))
+BLOCK = Faces(  # a 100 × 100 × 40 block, its top face at z = 0
+    np.array([[x, y, z] for x in (-50, 50) for y in (-50, 50) for z in (-40, 0)], dtype=float),
+    np.vstack([np.eye(3), -np.eye(3)]),
+)
+
+
+def _pad(centre: np.ndarray, rotation: np.ndarray, half: tuple[float, float, float]) -> Faces:
+    """A box pad (half sizes) at ``centre`` turned by ``rotation``: its vertices and normals."""
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * half
+    normals = np.vstack([np.eye(3), -np.eye(3)])
+    return Faces(centre + corners @ rotation.T, normals @ rotation.T)
+
+
+def _turn(axis: int, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [k for k in range(3) if k != axis]
+    out = np.eye(3)
+    out[i, i], out[i, j], out[j, i], out[j, j] = c, -s, s, c
+    return out
+
+
+def _area(vertices: np.ndarray) -> float:
+    x, y = vertices[:, 0], vertices[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+UP = np.array([0.0, 0.0, 1.0])  # the block's outward normal at its top face
+
+
+def test_a_pad_flat_on_a_face_touches_along_its_whole_face() -> None:
+    """Closed forms: a 20 × 20 pad face down on the block's top is its square; overhanging the
+    edge by 5 mm, the 15 × 20 rectangle left on the face; turned 45° about the normal, the turned
+    square (area 400); a pad face smaller than nothing: a vertex gives no patch."""
+    flat = contact_patch(_pad(np.array([0, 0, 2.0]), np.eye(3), (10, 10, 2)), BLOCK,
+                         np.zeros(3), UP, RULE)  # fmt: skip
+    assert flat is not None and len(flat) == 4
+    assert np.allclose(np.sort(np.abs(flat[:, :2]), axis=0), 10.0, atol=1e-12)
+    assert np.allclose(flat[:, 2], 0.0, atol=1e-12)
+    edge = contact_patch(_pad(np.array([45, 0, 2.0]), np.eye(3), (10, 10, 2)), BLOCK,
+                         np.array([45.0, 0, 0]), UP, RULE)  # fmt: skip
+    assert edge is not None
+    assert np.allclose(sorted(set(np.round(edge[:, 0], 9))), [35.0, 50.0])
+    assert _area(edge) == pytest.approx(15 * 20, rel=1e-12)
+    turned = contact_patch(_pad(np.array([0, 0, 2.0]), _turn(2, np.pi / 4), (10, 10, 2)), BLOCK,
+                           np.zeros(3), UP, RULE)  # fmt: skip
+    assert turned is not None and _area(turned) == pytest.approx(400.0, rel=1e-12)
+    assert np.max(np.abs(turned[:, :2])) == pytest.approx(10 * np.sqrt(2), rel=1e-12)
+
+
+def test_a_tilted_pad_seats_within_the_angle_and_touches_by_its_edge_beyond() -> None:
+    """Tilted 3° (within 5°) the pad seats flat: its whole face, projected. Tilted 10° it
+    touches by its lower edge: a 20 mm segment. Tilted about two axes by 30° it touches by a
+    corner: a point contact (None)."""
+    half = (10.0, 10.0, 2.0)
+    for tilt, count, extent in ((3.0, 4, 20 * np.cos(np.radians(3))), (10.0, 2, 20.0)):
+        rotation = _turn(1, np.radians(tilt))
+        pad = _pad(np.zeros(3), rotation, half)
+        lift = -pad.vertices[:, 2].min()
+        pad = Faces(pad.vertices + [0, 0, lift], pad.normals)
+        patch = contact_patch(pad, BLOCK, np.zeros(3), UP, RULE)
+        assert patch is not None and len(patch) == count
+        assert float(np.ptp(patch[:, 0 if count == 4 else 1])) == pytest.approx(extent, rel=1e-9)
+    corner = _pad(np.zeros(3), _turn(0, np.radians(30)) @ _turn(1, np.radians(30)), half)
+    corner = Faces(corner.vertices + [0, 0, -corner.vertices[:, 2].min()], corner.normals)
+    assert contact_patch(corner, BLOCK, np.zeros(3), UP, RULE) is None
+
+
+def test_a_curved_tip_stays_a_point_contact() -> None:
+    """A faceted ball (an icosphere's hull as a polytope tip) has facets of several planes
+    within the angle of the normal: it is curved, and its contact a point."""
+    import trimesh
+
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=10.0)
+    tip = Faces(np.asarray(ball.vertices) + [0, 0, 10.0], np.asarray(ball.face_normals))
+    assert contact_patch(tip, BLOCK, np.zeros(3), UP, RULE) is None
+
+
+def test_patch_area_against_a_dense_grid() -> None:
+    """Random prism pads (a convex polygon of 5 to 14 sides, extruded) on a block face, partly
+    over its edge: the patch's area against a grid count of the points inside both the pad's
+    polygon and the face (half-plane tests, no shapely), within 1 %; and every vertex of the
+    patch, cut to at most 8, lies in both."""
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(5)
+    step = 0.1
+    grid = np.stack(np.meshgrid(np.arange(-80, 80, step), np.arange(-80, 80, step)), -1)
+    grid = grid.reshape(-1, 2)
+    for _ in range(6):
+        sides = int(rng.integers(5, 15))
+        angles = np.sort(rng.uniform(0, 2 * np.pi, sides))
+        polygon = np.c_[15 * np.cos(angles), 15 * np.sin(angles)] * rng.uniform(
+            0.6, 1.0, (sides, 1)
+        )
+        polygon += rng.uniform(-45, 45, 2)
+        hull = ConvexHull(polygon)
+        prism = np.vstack([np.c_[polygon, np.zeros(sides)], np.c_[polygon, np.full(sides, 3.0)]])
+        tip = Faces(prism, np.asarray(ConvexHull(prism).equations[:, :3]))
+        patch = contact_patch(tip, BLOCK, np.zeros(3), UP, RULE)
+        inside_pad = np.all(grid @ hull.equations[:, :2].T + hull.equations[:, 2] <= 0, axis=1)
+        inside_face = np.all(np.abs(grid) <= 50, axis=1)
+        expected = float(np.sum(inside_pad & inside_face)) * step**2
+        assert patch is not None and len(patch) <= 8
+        area = _area(patch)
+        full = min(len(polygon), 8) == len(patch)
+        if full:
+            assert area == pytest.approx(expected, rel=1e-2)
+        else:  # cut to 8 vertices: smaller, never larger
+            assert area <= expected * 1.01
+        assert np.all(patch[:, :2] @ hull.equations[:, :2].T + hull.equations[:, 2] <= 1e-9)
+        assert np.all(np.abs(patch[:, :2]) <= 50 + 1e-9)
+
+
+def test_planned_pads_on_a_block_are_patches_scored_as_the_lp_written_out(tmp_path: Path) -> None:
+    """The pads scenario (8 × 8 pad cores on a 40 × 30 × 20 block): every grasp whose jaws close
+    along x touches by two patches, each the pad core's 8 × 8 face on the block's side; its
+    σ_min under the twist task is the one scipy's HiGHS finds for those vertices, and σ's value
+    survives plan.json (grasp score reads the patches back)."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text()
+    text = text.replace("palm: {offset: h, contact: true}", "palm: {offset: h, contact: false}")
+    text += "  - name: twist\n    kind: box\n    lower: [0, 0, 0, -20, 0, 0]\n"
+    text += "    upper: [0, 0, 0, 20, 0, 0]\n"
+    path = tmp_path / "pads.yaml"
+    path.write_text(text)
+    result = plan(build_problem(load_scenario(path)), workers=1)
+    along_x = [g for g in result.grasps if abs(g.normals[0, 0]) > 1 - 1e-12]
+    assert len(along_x) >= 4
+    friction = result.problem.friction
+    for g in along_x:
+        assert len(g.patches) == 2 and all(p is not None and len(p) == 4 for p in g.patches)
+        for patch in g.patches:
+            assert patch is not None
+            assert np.allclose(np.abs(patch[:, 0]), 20.0, atol=1e-9)  # on the block's side
+            assert _area(patch[:, 1:]) == pytest.approx(64.0, rel=1e-9)
+        index = result.grasps.index(g)
+        q = result.selections["twist"].qualities[index].quality
+        worst = max(
+            _independent_sigma(
+                [np.asarray(p) for p in g.patches if p is not None],
+                g.normals,
+                g.tangents,
+                float(friction.mu[0]),
+                float(friction.force_limit[0]),
+                8,
+                np.array(w),
+            )  # fmt: skip
+            for w in result.problem.tasks[-1].wrenches
+        )
+        assert q == pytest.approx(worst, rel=1e-7)
+    out = tmp_path / "out"
+    assert runner.invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    scored = tmp_path / "scored"
+    args = ["score", str(out / "plan.json"), "-s", str(path), "-o", str(scored), "-q"]
+    assert runner.invoke(app, args).exit_code == 0
+    planned = json.loads((out / "plan.json").read_text())["grasps"]
+    again = json.loads((scored / "score.json").read_text())["grasps"]
+    assert [g["quality"] for g in again] == [g["quality"] for g in planned]
+    assert any("patch" in c for g in planned for c in g["contacts"])

@@ -584,6 +584,22 @@ class FrictionParams(StrictModel):
         "a moment about the normal, |τ| ≤ torsion · f_n: a pad)",
     )
     torsion: NonNegative = Field(0.0, description="a soft contact's torsion length")
+    patch: bool = Field(
+        True,
+        description="a polytope tip's flat face (or edge) pressed on the object touches along "
+        "the faces' overlap, a contact patch, instead of at a point (with a pyramid; not with "
+        "edges: exact)",
+    )
+    patch_gap: NonNegative | None = Field(
+        None,
+        description="a length: the object's surface within it of a pad's face touches the pad "
+        "(default: the hand's collision tolerance, the depth a body may be pressed in)",
+    )
+    patch_angle: NonNegative | None = Field(
+        None,
+        description="rad: a pad's face out of line with the object's face by at most this "
+        "seats flat on it, as a grip turns a box to sit between its jaws (default 0.0873, 5°)",
+    )
 
     @model_validator(mode="after")
     def _torsion(self) -> FrictionParams:
@@ -599,6 +615,9 @@ class FrictionOverride(StrictModel):
     edges: Edges | None = None
     model: ContactKind | None = None
     torsion: NonNegative | None = None
+    patch: bool | None = None
+    patch_gap: NonNegative | None = None
+    patch_angle: NonNegative | None = None
 
 
 class FrictionModel(StrictModel):

@@ -62,7 +62,8 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
     grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
     return programs_for(
-        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps]
+        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
+        [g.patches for g in grasps],
     )
 
 
@@ -226,6 +227,7 @@ def plan(
         progress.advance,
         workers=search_workers,
         truth=problem.truth,
+        patch_rules=problem.patch_rules,
     )
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)

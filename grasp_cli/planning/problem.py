@@ -20,6 +20,7 @@ from grasp_cli.geometry.parts import (
     Segment,
     Sphere,
 )
+from grasp_cli.geometry.patch import PatchTolerance
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
@@ -46,7 +47,7 @@ from grasp_cli.model.scenario import (
     UrdfHandModel,
 )
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
-from grasp_cli.quality.friction import Friction, hand_friction
+from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.placement import (
     Placements,
@@ -78,6 +79,8 @@ class Problem:
     surfaces: dict[str, TrueSurface] = field(default_factory=dict)
     owners: tuple[str, ...] = ()  # convex part -> the scenario part it is of
     robustness: Perturbations | None = None  # robust qualities asked for
+    #: per finger, how its flat tip face makes a contact patch (None: it makes none)
+    patch_rules: tuple[PatchTolerance | None, ...] | None = None
 
     @property
     def truth(self) -> TrueObject | None:
@@ -425,11 +428,12 @@ def build_problem(
     asks for robust qualities (with the scenario's ``robustness`` or its defaults), as the
     section's presence does."""
     obj, groups, meshes, surfaces = build_object(scn)
+    hand = _hand(scn, obj, coupling_tolerance)
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),
         object=obj,
-        hand=_hand(scn, obj, coupling_tolerance),
+        hand=hand,
         families=_placements(scn, obj, groups),
         friction=hand_friction(scn),
         tasks=task_samples(scn, obj),
@@ -438,6 +442,7 @@ def build_problem(
         surfaces=surfaces,
         owners=_owners(groups, len(obj.parts)),
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
+        patch_rules=patch_rules(scn, hand.collision_tolerance),
     )
 
 

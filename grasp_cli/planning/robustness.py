@@ -29,7 +29,7 @@ the report names the first such sample and why.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from grasp_cli.quality.optimal import Selection, best_of
 from grasp_cli.quality.programs import programs_for
 from grasp_cli.quality.task import task_qualities
 from grasp_cli.search.feasible import Grasp, facing_mask, model_contacts
+from grasp_cli.search.patches import finger_patches
 from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
 
 #: a finger may travel this many times the largest distance its tip was moved before it misses
@@ -80,6 +81,8 @@ class Reclosed:
     points: FloatArray  # (n, c, 3)
     normals: FloatArray  # (n, c, 3) inward
     tangents: FloatArray  # (n, c, 3)
+    #: (n,) each row's contact patches, as :attr:`Grasp.patches` (() where none is a patch)
+    patches: list[tuple[FloatArray | None, ...]] = field(default_factory=list)
 
 
 def perturbed_poses(
@@ -227,7 +230,10 @@ def reclose(
     fields["points"][rows] = again.points
     fields["normals"][rows] = again.normals
     fields["tangents"][rows] = again.tangents
-    return Reclosed(formed, failure, beta, **fields)
+    patches = [q.patches for q in grasps for _ in range(s)]
+    for r, patch in zip(rows, again.patches, strict=True):
+        patches[r] = patch
+    return Reclosed(formed, failure, beta, **fields, patches=patches)
 
 
 def _reclose_moved(
@@ -278,7 +284,40 @@ def _reclose_moved(
         free = collision_free(obj, hand, state.beta[live], rot[live], pos[live], counts)
         state.fail(live[~free], "a link collides")
     palm_hints = np.stack([problem.families[q.family].o[q.index] for q in grasps])
-    return _contacts(grasps, state, rot, palm_points, palm_hints, turn)
+    again = _contacts(grasps, state, rot, palm_points, palm_hints, turn)
+    return replace(again, patches=_patches(problem, state, rot, pos, again))
+
+
+def _patches(
+    problem: Problem, state: _Fingers, rot: FloatArray, pos: FloatArray, again: Reclosed
+) -> list[tuple[FloatArray | None, ...]]:
+    """The contact patches of the perturbed grasps that formed, as the search makes them."""
+    n, contacts = again.points.shape[:2]
+    out: list[tuple[FloatArray | None, ...]] = [()] * n
+    rules = problem.patch_rules or ()
+    rows = np.flatnonzero(state.formed)
+    if not any(r is not None for r in rules) or not len(rows):
+        return out
+    columns = [
+        finger_patches(
+            problem.object,
+            problem.truth,
+            finger,
+            rules[k],
+            rot[rows],
+            pos[rows],
+            state.beta[rows, k],
+            state.points[rows, k],
+            state.outward[rows, k],
+            state.part[rows, k],
+        )  # fmt: skip
+        for k, finger in enumerate(problem.hand.fingers)
+    ]
+    for i, r in enumerate(rows):
+        patches = tuple(column[i] for column in columns)
+        if any(p is not None for p in patches):
+            out[r] = patches + (None,) * (contacts - len(patches))
+    return out
 
 
 #: Gauss–Newton steps by which coupled fingers re-centre the object (see :class:`_Fingers`)
@@ -527,7 +566,8 @@ def _scores(
     friction = problem.friction.of(bodies)
     rows = np.flatnonzero(again.formed)
     programs = programs_for(
-        [(again.points[r], again.normals[r], again.tangents[r], friction) for r in rows]
+        [(again.points[r], again.normals[r], again.tangents[r], friction) for r in rows],
+        [again.patches[r] for r in rows] if again.patches else None,
     )
     grasps = len(again.formed) // samples
     out: dict[str, list[RobustQuality]] = {}

@@ -15,6 +15,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.errors import InputError
+from grasp_cli.geometry.patch import SEATING_ANGLE, PatchTolerance
 from grasp_cli.model.scenario import Scenario, contact_model_problem
 
 if TYPE_CHECKING:
@@ -60,24 +61,45 @@ class Friction:
         return EXACT in self.edges
 
 
+def _merged(scn: Scenario, body: str, name: str) -> Any:
+    """A ``friction`` value of ``body`` (a finger or "palm"): its override, else the default."""
+    o = scn.friction.contacts.get(body)
+    value = None if o is None else getattr(o, name)
+    return getattr(scn.friction.default, name) if value is None else value
+
+
 def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
     """μ, force limit, edges and torsion of the contacts of ``body`` (a finger or "palm"):
     its override in ``friction.contacts``, else the default. A frictionless contact has μ = 0,
     a point or frictionless one no torsion."""
-    d = scn.friction.default
-    o = scn.friction.contacts.get(body)
-
-    def pick(name: str) -> Any:
-        value = None if o is None else getattr(o, name)
-        return getattr(d, name) if value is None else value
-
-    model, edges = pick("model"), pick("edges")
-    mu = 0.0 if model == "frictionless" else pick("mu")
-    torsion = pick("torsion") if model == "soft" else 0.0
+    model, edges = _merged(scn, body, "model"), _merged(scn, body, "edges")
+    mu = 0.0 if model == "frictionless" else _merged(scn, body, "mu")
+    torsion = _merged(scn, body, "torsion") if model == "soft" else 0.0
     problem = contact_model_problem(model, edges, torsion)
     if problem is not None:
         raise InputError(f"{scn.where('friction', 'contacts', body)}{problem}")
-    return float(mu), float(pick("force_limit")), edge_count(edges), float(torsion)
+    return float(mu), float(_merged(scn, body, "force_limit")), edge_count(edges), float(torsion)
+
+
+def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchTolerance | None, ...]:
+    """Per finger, how its tip's flat face makes a contact patch, or None where it makes none:
+    ``patch: false``, or the exact cone (a patch takes a pyramid)."""
+    out: list[PatchTolerance | None] = []
+    for finger in scn.hand.fingers:
+        if not _merged(scn, finger.name, "patch") or _merged(scn, finger.name, "edges") == "exact":
+            out.append(None)
+            continue
+        gap, angle = (
+            _merged(scn, finger.name, "patch_gap"),
+            _merged(scn, finger.name, "patch_angle"),
+        )
+        out.append(
+            PatchTolerance(
+                float(collision_tolerance if gap is None else gap),
+                float(SEATING_ANGLE if angle is None else angle),
+            )
+        )
+    return tuple(out)
 
 
 def edge_count(edges: int | str) -> int:

@@ -19,12 +19,14 @@ import numpy as np
 from grasp_cli import sizes
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.patch import PatchTolerance
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
 from grasp_cli.roots import refine_roots
+from grasp_cli.search.patches import finger_patches
 from grasp_cli.search.placement import Placements
 from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol
@@ -60,6 +62,8 @@ class Grasp:
     hand_pose: FloatArray = field(default_factory=lambda: np.eye(4))  # (4, 4) T_O_root
     joint_positions: dict[str, float] = field(default_factory=dict)  # every named joint
     index: int = -1  # the placement's index in its family
+    #: per contact, None (a point) or its patch's vertices (v, 3) in O; () where none is a patch
+    patches: tuple[FloatArray | None, ...] = ()
 
 
 @dataclass
@@ -427,6 +431,7 @@ def search(
     progress: Advance | None = None,
     workers: int = 1,
     truth: TrueObject | None = None,
+    patch_rules: tuple[PatchTolerance | None, ...] | None = None,
 ) -> tuple[list[Grasp], SearchStats]:
     """Every feasible grasp over all placement families, in placement order.
 
@@ -434,6 +439,8 @@ def search(
     progress : called with the number of placements just finished
     workers : processes sharing the chunks of placements (the result does not depend on it)
     truth : the mesh parts' own triangles, on which the contacts settle
+    patch_rules : per finger, how its tip's flat face makes a contact patch
+        (:mod:`grasp_cli.search.patches`), or None where it makes none
     """
     chunks = [
         (family_index, start, min(start + sizes.SEARCH_CHUNK, len(family)))
@@ -442,7 +449,8 @@ def search(
     ]
     grasps: list[Grasp] = []
     stats = SearchStats()
-    work = (obj, hand, families, samples, truth)
+    rules = patch_rules if patch_rules is not None else (None,) * len(hand.fingers)
+    work = (obj, hand, families, samples, truth, rules)
     for found, chunk_stats, count in ordered_map(_search_chunk, work, chunks, workers):
         grasps += [replace(g, id=len(grasps) + k + 1) for k, g in enumerate(found)]
         stats.merge(chunk_stats)
@@ -453,11 +461,18 @@ def search(
 
 
 def _search_chunk(
-    work: tuple[UnionObject, Hand, list[Placements], int, TrueObject | None],
+    work: tuple[
+        UnionObject,
+        Hand,
+        list[Placements],
+        int,
+        TrueObject | None,
+        tuple[PatchTolerance | None, ...],
+    ],
     chunk: tuple[int, int, int],
 ) -> tuple[list[Grasp], SearchStats, int]:
     """The grasps (ids still 0) of placements [start, stop) of one family."""
-    obj, hand, families, samples, truth = work
+    obj, hand, families, samples, truth, rules = work
     family_index, start, stop = chunk
     family = families[family_index]
     rotation, position = family.hand_poses(hand.palm_offset)
@@ -510,7 +525,52 @@ def _search_chunk(
         _make_grasp(family_index, family, start + local, rot[local], pos[local], hand, beta, c, t)
         for (local, _, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
     ]
+    if any(r is not None for r in rules):
+        found = _with_patches(obj, truth, hand, rules, combos, rot, pos, per_finger, found)
     return found, stats, stop - start
+
+
+def _with_patches(
+    obj: UnionObject,
+    truth: TrueObject | None,
+    hand: Hand,
+    rules: tuple[PatchTolerance | None, ...],
+    combos: list[tuple[int, tuple[int, ...], FloatArray]],
+    rot: FloatArray,
+    pos: FloatArray,
+    per_finger: list[_Roots],
+    found: list[Grasp],
+) -> list[Grasp]:
+    """The grasps with their fingers' contact patches (the palm's contact stays a point)."""
+    if not combos:
+        return found
+    rows = np.array([c[0] for c in combos])
+    columns = []
+    for k, finger in enumerate(hand.fingers):
+        j = np.array([c[1][k] for c in combos])
+        r = per_finger[k]
+        columns.append(
+            finger_patches(
+                obj,
+                truth,
+                finger,
+                rules[k],
+                rot[rows],
+                pos[rows],
+                r.beta[j],
+                r.contact[j],
+                r.normal[j],
+                r.part[j],
+            )  # fmt: skip
+        )
+    out = []
+    for i, grasp in enumerate(found):
+        patches = tuple(column[i] for column in columns)
+        if any(p is not None for p in patches):
+            patches += (None,) * (len(grasp.points) - len(patches))
+            grasp = replace(grasp, patches=patches)
+        out.append(grasp)
+    return out
 
 
 class _Contacts(NamedTuple):

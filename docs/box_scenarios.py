@@ -1,0 +1,56 @@
+"""The shipped gripper on public box-like meshes: scenarios/gripper.yaml with only the object
+changed (``convex: hull``), for ``docs/verify_study.py`` and the patch rows of docs/method.md.
+
+    python docs/box_scenarios.py YCB_OBJECTS PYBULLET_DATA -o OUT
+
+YCB_OBJECTS is pybullet-object-models' ``pybullet_object_models/ycb_objects`` folder (the YCB
+scans, in m), PYBULLET_DATA pybullet's data folder (``python -c "import pybullet_data;
+print(pybullet_data.getDataPath())"``: its wooden block and domino). Prints the written paths.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+YCB = ["YcbCrackerBox", "YcbGelatinBox", "YcbPottedMeatCan", "YcbFoamBrick"]
+#: pybullet_data meshes and the scale that makes them a wooden block (a 50 mm cube) and a domino
+DATA = {"jenga": ("jenga/jenga.obj", 0.05), "domino": ("domino/domino.obj", 1.0)}
+
+
+def write(name: str, mesh: Path, scale: float, out: Path) -> Path:
+    """gripper.yaml with the object replaced by one mesh part (its convex hull)."""
+    scenario = yaml.safe_load((ROOT / "scenarios" / "gripper.yaml").read_text())
+    scenario["name"] = f"gripper_{name}"
+    scenario["description"] = f"The shipped gripper on {mesh.name} ({name})"
+    scenario["object"] = {
+        "parts": [
+            {"name": name, "kind": "mesh", "file": str(mesh.resolve()), "scale": scale,
+             "convex": "hull"}
+        ]
+    }  # fmt: skip
+    hand = scenario["hand"]
+    hand["urdf"]["file"] = str((ROOT / "scenarios" / hand["urdf"]["file"]).resolve())
+    path = out / f"gripper_{name}.yaml"
+    path.write_text(yaml.safe_dump(scenario, sort_keys=False, allow_unicode=True))
+    return path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("ycb", type=Path)
+    parser.add_argument("data", type=Path)
+    parser.add_argument("-o", "--output", type=Path, default=Path("grasp-out/boxes"))
+    args = parser.parse_args()
+    args.output.mkdir(parents=True, exist_ok=True)
+    for name in YCB:
+        print(write(name, args.ycb / name / "textured_simple_reoriented.obj", 1.0, args.output))
+    for name, (file, scale) in DATA.items():
+        print(write(name, args.data / file, scale, args.output))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+"""Where a flat fingertip face meets the object: the contact patch.
+
+A polytope fingertip pressed on the object touches it wherever the two surfaces come within
+``gap`` of each other (the depth a pad may be pressed in). At a contact with point ``c`` and
+the object's outward normal ``u``, in the contact plane P (through ``c``, normal ``u``):
+
+- the tip's **feature** is its face turned toward the object within ``angle`` (the tolerance on
+  parallelism: a grip seats a pad that much out of line flat on the face, as a parallel jaw
+  turns a box in its grip), the face being every hull facet within that angle, which must be
+  one plane. Facets of several planes within the angle are a curved tip: its contact stays a
+  point (a soft point where the model says so). With no face that close, the tip's vertices
+  within ``gap`` of its support plane make its feature if they lie on a line (an edge: a
+  segment); a vertex touches at a point.
+- the object's feature is the touched convex part's (a polytope, a mesh's hull or piece: the
+  shapes the simulator collides too) vertices within ``gap`` of its support plane along the
+  normal, with the face most in line with the normal when one is within ``angle``: a face, an
+  edge (a segment) or a vertex (a point).
+
+The patch is the overlap of the two features projected on P (their convex hulls intersected, by
+shapely), lifted onto P: a polygon, a segment, or nothing more than a point (then the contact
+is a point). A polygon of more than :data:`MAX_VERTICES` vertices keeps that many, dropping the
+ones whose removal loses least area (Visvalingam): the patch shrinks, never grows, so the
+forces found on it are ones the true patch can carry.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.transforms import tangent_frames
+
+#: a tip's feature is flat when its vertices lie within this fraction of ``gap`` of one plane
+FLAT = 0.1
+#: a patch whose extent is below this fraction of the tip's size is a point
+SMALLEST = 1e-3
+#: the most vertices a patch keeps
+MAX_VERTICES = 8
+#: a face out of line with the object's by at most this (rad, 5°) seats flat on it, by default
+SEATING_ANGLE = 0.0873
+
+
+class Faces(NamedTuple):
+    """A polytope's vertices (k, 3) and its facets' outward unit normals (t, 3), placed in O."""
+
+    vertices: FloatArray
+    normals: FloatArray
+
+
+class PatchTolerance(NamedTuple):
+    """How a finger's flat tip face makes a patch: the depth a pad may be pressed in (a length)
+    and the tilt at which a face still seats flat (rad)."""
+
+    gap: float
+    angle: float
+
+
+def contact_patch(
+    tip: Faces,
+    part: Faces,
+    point: FloatArray,
+    outward: FloatArray,
+    rule: PatchTolerance,
+) -> FloatArray | None:
+    """The patch of a contact, or None where the contact is a point.
+
+    tip, part: the tip's and the touched part's vertices (k, 3) and facets' outward unit
+    normals (t, 3) in O, without rounding; point (3,) the contact; outward (3,) the object's unit
+    outward normal there -> (v, 3) in P, v ≥ 2
+    """
+    u = np.asarray(outward, dtype=np.float64)
+    face = tip_feature(tip, u, rule)
+    if face is None:
+        return None
+    touched = part_feature(part, u, rule)
+    frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
+    size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
+    overlap = _overlap((face - point) @ frame.T, (touched - point) @ frame.T, SMALLEST * size)
+    if overlap is None:
+        return None
+    return np.asarray(point + overlap @ frame, dtype=np.float64)
+
+
+def tip_feature(tip: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray | None:
+    """The tip's vertices that touch the object: the face turned toward it within the rule's
+    angle (all the tip's facets that near must be one plane), else the edge within its gap of
+    the support plane; None for a vertex or a curved tip. u (3,) the object's outward normal
+    -> (f, 3)"""
+    align = tip.normals @ -u
+    near = align >= np.cos(rule.angle)
+    if np.any(near):
+        m = tip.normals[int(np.argmax(align))]
+        if np.max(np.linalg.norm(tip.normals[near] - m, axis=1)) > 1e-6:
+            return None  # facets of several planes face the object: a curved tip
+        return _plane_vertices(tip.vertices, m, FLAT * rule.gap)
+    edge = _plane_vertices(tip.vertices, -u, rule.gap)
+    return edge if _flat(edge, rule.gap) else None
+
+
+def part_feature(part: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray:
+    """The part's vertices that a pad pressed on it touches: those within the rule's gap of its
+    support plane along u, and the face most in line with u when one is within the angle (a
+    scan's hull has many nearly coplanar facets: the vertices near the top of its face count).
+    u (3,) -> (f, 3)"""
+    top = _plane_vertices(part.vertices, u, rule.gap)
+    align = part.normals @ u
+    if float(align.max()) < np.cos(rule.angle):
+        return top
+    m = part.normals[int(np.argmax(align))]
+    return np.concatenate([top, _plane_vertices(part.vertices, m, FLAT * rule.gap)])
+
+
+def _plane_vertices(vertices: FloatArray, direction: FloatArray, depth: float) -> FloatArray:
+    """The vertices (k, 3) within ``depth`` of their support plane along ``direction``."""
+    height = vertices @ direction
+    return np.asarray(vertices[height >= height.max() - depth])
+
+
+def _hint(u: FloatArray) -> FloatArray:
+    """A fixed direction off the normal, so a patch's frame depends on the normal alone."""
+    axes = np.eye(3)
+    return np.asarray(axes[int(np.argmin(np.abs(u)))], dtype=np.float64)
+
+
+def _flat(points: FloatArray, gap: float) -> bool:
+    """Whether points (k, 3) lie in one plane (or on a line) within FLAT · gap; one point is a
+    vertex, not a face."""
+    if len(points) < 2:
+        return False
+    centred = points - points.mean(axis=0)
+    if len(points) < 4:
+        return True
+    normal = np.linalg.svd(centred, full_matrices=False)[2][-1]
+    return bool(np.max(np.abs(centred @ normal)) <= FLAT * gap)
+
+
+def _overlap(a: FloatArray, b: FloatArray, smallest: float) -> FloatArray | None:
+    """The overlap of the convex hulls of two 2-D point sets: a polygon's vertices (counter-
+    clockwise), a segment's two ends, or None (empty, or a point: extent below ``smallest``).
+
+    a (k, 2), b (j, 2) -> (v, 2)"""
+    import shapely
+
+    if not len(a) or not len(b):
+        return None
+    hull_a = shapely.MultiPoint(a).convex_hull
+    hull_b = shapely.MultiPoint(b).convex_hull
+    common = hull_a.intersection(hull_b)
+    if common.is_empty:
+        return None
+    coords = np.asarray(shapely.get_coordinates(common.convex_hull), dtype=np.float64)
+    if len(coords) < 2 or float(np.max(np.ptp(coords, axis=0))) < smallest:
+        return None
+    if common.convex_hull.geom_type == "Polygon":
+        ring = coords[:-1]  # shapely closes the ring
+        if shapely.Polygon(ring).exterior.is_ccw is False:
+            ring = ring[::-1]
+        return _fewest(ring)
+    ends = coords[[0, -1]]
+    return ends
+
+
+def _fewest(ring: FloatArray) -> FloatArray:
+    """A convex polygon (v, 2) cut to at most MAX_VERTICES vertices, dropping each time the
+    vertex whose triangle with its neighbours is smallest."""
+    while len(ring) > MAX_VERTICES:
+        before, after = np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0)
+        e, f = ring - before, after - before
+        area = np.abs(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0])
+        ring = np.delete(ring, int(np.argmin(area)), axis=0)
+    return ring
