@@ -39,9 +39,13 @@ class HandPose:
 
 
 def hand_pose(
-    problem: Problem, placement: dict[str, float], joints: dict[str, float]
+    problem: Problem,
+    placement: dict[str, float],
+    joints: dict[str, float],
+    shift: FloatArray | None = None,
 ) -> HandPose | None:
-    """Rebuild the hand pose of a planned grasp from its placement parameters and joints."""
+    """Rebuild the hand pose of a planned grasp from its placement parameters and joints (and
+    its shift from the placement, where coupled fingers re-centred the object)."""
     for family in problem.families:
         if set(family.names) != set(placement) or not joints:
             continue
@@ -51,6 +55,8 @@ def hand_pose(
             continue
         rotation, position = family.hand_poses(problem.hand.palm_offset)
         r, p = rotation[rows[0]], position[rows[0]]
+        moved = np.zeros(3) if shift is None else np.asarray(shift, dtype=np.float64)
+        p = p + moved
         chains = [
             p + f.chain_points(joints[f.name]) @ r.T
             for f in problem.hand.fingers
@@ -62,7 +68,7 @@ def hand_pose(
                 link_rot, link_pos = f.link_poses(np.array([joints[f.name]]))
                 v, t = part_mesh(f.tip_shape)
                 tips[f.name] = (p + (link_pos[0] + v @ link_rot[0].T) @ r.T, t)
-        palm = family.point[rows[0]]
+        palm = family.point[rows[0]] + moved
         beta = np.array([joints.get(n, 0.0) for n in problem.hand.finger_names])
         links = link_meshes(problem, r, p, beta)
         return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips, links)
@@ -398,10 +404,11 @@ def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
             continue
         g = plan.grasps[index]
         cs = ContactSet(
-            g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction.of(g.bodies)
-        )
+            g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction.of(g.bodies),
+            patches=g.patches,
+        )  # fmt: skip
         joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))
-        pose = hand_pose(problem, g.placement, joints)
+        pose = hand_pose(problem, g.placement, joints, g.shift)
         png = folder / f"optimal-{task.name}.png"
         draw_grasp(problem, cs, pose, task, png, None)
         out[task.name] = png

@@ -160,6 +160,8 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
     }
     if problem.surfaces:  # roots on the model whose finger met no true surface
         search["roots_off_the_mesh"] = s.roots_off_the_mesh
+    if problem.recentre:  # near misses of coupled fingers that re-centring made grasps
+        search["recentred"] = s.recentred
     search |= {
         "rejected_for_collision": s.collisions.rejected,
         "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
@@ -218,12 +220,16 @@ def _grasp_entry(
         {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
         for body, part, p, n, o in zip(grasp.bodies, grasp.parts, *contacts, strict=True)
     ]
-    for entry, patch in zip(entries, grasp.patches, strict=False):
+    for contact, patch in zip(entries, grasp.patches, strict=False):
         if patch is not None:
-            entry["patch"] = (np.asarray(patch, dtype=np.float64) + 0.0).tolist()
-    return {
+            contact["patch"] = (np.asarray(patch, dtype=np.float64) + 0.0).tolist()
+    entry: dict[str, Any] = {
         "id": grasp.id,
         "placement": {k: number(v) for k, v in grasp.placement.items()},
+    }
+    if grasp.shift is not None:
+        entry["shift"] = _vector(grasp.shift)
+    return entry | {
         "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
         "hand_pose": pose_entry(grasp.hand_pose),
         "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},

@@ -45,6 +45,7 @@ friction:   # rubber pads, 40 N grip per finger; a pad also resists a twist abou
 placements:
   - kind: outward_normal
     near_uniform: {count: 60}
+    faces: 6           # also over the middle of the hull's six largest flat faces, lined up
     names: [lat, lon]
     rotation: {name: theta, from: 0, to: pi, step: pi/6, endpoint: false}
     standoff: {name: depth, from: 0.01, to: 0.04, step: 0.01}

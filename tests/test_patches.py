@@ -353,3 +353,59 @@ def test_planned_pads_on_a_block_are_patches_scored_as_the_lp_written_out(tmp_pa
     again = json.loads((scored / "score.json").read_text())["grasps"]
     assert [g["quality"] for g in again] == [g["quality"] for g in planned]
     assert any("patch" in c for g in planned for c in g["contacts"])
+
+
+def _pads_scenario(tmp_path: Path, placements: str, search: str) -> Path:
+    """tests/gripper_pads.yaml without the palm contact, with other placements and search."""
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text()
+    text = text.replace("palm: {offset: h, contact: true}", "palm: {offset: h, contact: false}")
+    start, stop = text.index("placements:"), text.index("tasks:")
+    text = text[:start] + placements + text[stop:] + search
+    path = tmp_path / "pads.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_coupled_jaws_recentre_on_a_free_block(tmp_path: Path) -> None:
+    """A palm placement 3 mm off the block's middle at 45°, jaws along y (θ = 0): the jaws
+    touch at β 6·sin 45° apart, far outside the coupling (1e−6), so without re-centring there
+    is no grasp. With ``search.recentre`` the hand shifts by −3 sin 45° along y (closed form:
+    the block's sides are at y = ±15) and nowhere else, the jaws close equally, both pads are
+    patches, and the shift reaches plan.json, grasp score and grasp show's rebuilt hand."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.picture import hand_pose
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+
+    placements = (
+        "placements:\n  - kind: plane_polar\n    part: block\n    origin: [0, 0, 0]\n"
+        "    outward_normal: [0, 0, 1]\n    x_axis: [1, 0, 0]\n"
+        "    radius: {name: rho, from: 3, to: 3, step: 1}\n"
+        "    angle: {name: psi, from: pi/4, to: pi/4, step: 1}\n"
+        "    rotation: {name: theta, from: 0, to: 0, step: 1}\n"
+    )
+    fixed = plan(build_problem(load_scenario(_pads_scenario(tmp_path, placements, ""))))
+    assert fixed.grasps == []
+    path = _pads_scenario(tmp_path, placements, "search: {recentre: true}\n")
+    problem = build_problem(load_scenario(path))
+    result = plan(problem, workers=1)
+    assert result.stats.recentred == 1 and len(result.grasps) == 1
+    g = result.grasps[0]
+    assert g.shift is not None
+    assert np.allclose(g.shift, [0, -3 * np.sin(np.pi / 4), 0], atol=1e-9)
+    assert abs(g.beta[0] - g.beta[1]) <= 1e-6
+    assert len(g.patches) == 2 and all(p is not None and len(p) == 4 for p in g.patches)
+    T_O_H = problem.hand.hand_in_object(g.hand_pose)
+    assert np.allclose(T_O_H[:2, 3], [3 * np.cos(np.pi / 4), 0], atol=1e-9)
+    out, scored = tmp_path / "out", tmp_path / "scored"
+    assert runner.invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    document = json.loads((out / "plan.json").read_text())
+    assert document["search"]["recentred"] == 1
+    entry = document["grasps"][0]
+    assert np.allclose(entry["shift"], g.shift, atol=1e-12)
+    args = ["score", str(out / "plan.json"), "-s", str(path), "-o", str(scored), "-q"]
+    assert runner.invoke(app, args).exit_code == 0
+    again = json.loads((scored / "score.json").read_text())["grasps"][0]["quality"]
+    assert again == entry["quality"]
+    rebuilt = hand_pose(problem, entry["placement"], entry["joints"], np.array(entry["shift"]))
+    assert rebuilt is not None and np.allclose(rebuilt.axle[0], T_O_H[:3, 3], atol=1e-9)

@@ -9,10 +9,11 @@ import pytest
 
 from grasp_cli.hand.collision import CollisionCounts
 from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.closing import reclose
 from grasp_cli.planning.perturbations import Perturbations
 from grasp_cli.planning.planner import plan
 from grasp_cli.planning.problem import Problem, build_problem
-from grasp_cli.planning.robustness import reclose, robust_qualities
+from grasp_cli.planning.robustness import robust_qualities
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import typer
 
 from grasp_cli.commands.session import configure_logging, guard, load_saved
@@ -58,5 +59,6 @@ def show_file(
         raise InputError(f"no grasp with id {grasp_id} in {grasps_path}")
     record = records[0]
     (cs,) = contact_sets([record], scn, grasps_path)
-    pose = hand_pose(problem, record.placement, record.joints)
+    shift = None if record.shift is None else np.array(record.shift)
+    pose = hand_pose(problem, record.placement, record.joints, shift)
     return draw_grasp(problem, cs, pose, task, png, png.with_suffix(".glb"))

@@ -89,6 +89,11 @@ class GraspRecord(StrictModel):
     id: int | str
     contacts: list[ContactRecord] = Field(min_length=1)
     placement: dict[str, float] = Field(default_factory=dict)
+    shift: Vec3 | None = Field(
+        None,
+        description="how far the hand stands from its placement (in O): coupled fingers "
+        "re-centred the free object (search.recentre)",
+    )
     joints: dict[str, float] = Field(default_factory=dict)
     hand_pose: dict[str, list[float]] | None = Field(
         None, description="the hand's root link in the object frame (matrix, position, quaternion)"

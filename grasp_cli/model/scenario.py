@@ -718,6 +718,12 @@ class NormalPlacement(_Standoff):
     latitude: Axis | None = None
     longitude: Axis | None = None
     near_uniform: DirectionCount | None = None
+    faces: int = Field(
+        0,
+        ge=0,
+        description="also the palm over the middle of the hull's N largest flat faces, facing "
+        "each, θ from the face's long axis (so a jaw lines up with a box)",
+    )
     names: tuple[str, str] = ("lat", "lon")
     rotation: Axis
 
@@ -853,6 +859,12 @@ Task = Annotated[TrajectoryTask | BoxTask | MotionTask, Field(discriminator="kin
 class SearchModel(StrictModel):
     joint_samples: int = Field(
         256, ge=8, description="grid points per finger used to bracket the contact roots"
+    )
+    recentre: bool = Field(
+        False,
+        description="where coupled fingers all touch but their β miss the coupling (and the "
+        "palm does not touch), let them push the free object until it holds: the hand shifts "
+        "from its placement (plan.json's shift), as a parallel jaw centres a box",
     )
 
 

@@ -5,11 +5,14 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
+
+import numpy as np
 
 from grasp_cli import sizes
 from grasp_cli.parallel import available_cores, ordered_map, spans
+from grasp_cli.planning.closing import recentre
 from grasp_cli.planning.problem import Problem
 from grasp_cli.planning.robustness import RobustSelection, robust_all, robust_pruned
 from grasp_cli.quality.optimal import Selection, select_pruned
@@ -56,6 +59,29 @@ class Plan:
     def has_optimum(self) -> bool:
         """Some task has an optimum (a feasible grasp that balances it)."""
         return any(s.optimal is not None for s in self.selections.values())
+
+
+def _with_recentred(
+    problem: Problem, grasps: list[Grasp], stats: SearchStats, workers: int
+) -> list[Grasp]:
+    """The search's grasps and, after them, its near misses re-centred (planning/closing.py),
+    each pose once: a re-centred grasp that lands where a grasp already stands is dropped."""
+    scale = 1e-6 * max(problem.object.bounding_radius, 1e-300)
+
+    def key(g: Grasp) -> tuple[int, ...]:
+        values = np.concatenate([g.hand_pose[:3, 3] / scale, g.hand_pose[:3, :3].ravel() * 1e6])
+        return tuple(np.round(values).astype(np.int64).tolist())
+
+    seen = {key(g) for g in grasps}
+    out = list(grasps)
+    for g in recentre(problem, stats.misses, stats.collisions, workers):
+        if key(g) not in seen:
+            seen.add(key(g))
+            out.append(replace(g, id=len(out) + 1))
+    stats.recentred = len(out) - len(grasps)
+    stats.feasible = len(out)
+    stats.misses = []
+    return out
 
 
 def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
@@ -228,7 +254,10 @@ def plan(
         workers=search_workers,
         truth=problem.truth,
         patch_rules=problem.patch_rules,
+        recentre=problem.recentre,
     )
+    if stats.misses:
+        grasps = _with_recentred(problem, grasps, stats, search_workers)
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)
 

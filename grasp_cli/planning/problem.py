@@ -11,6 +11,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
+from grasp_cli.geometry.hull_faces import largest_faces
 from grasp_cli.geometry.mesh import MeshReport, mesh_model
 from grasp_cli.geometry.parts import (
     ConvexPart,
@@ -21,6 +22,7 @@ from grasp_cli.geometry.parts import (
     Sphere,
 )
 from grasp_cli.geometry.patch import PatchTolerance
+from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
@@ -51,6 +53,8 @@ from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.placement import (
     Placements,
+    face_placements,
+    joined,
     near_uniform_directions,
     outward_normal,
     plane_polar,
@@ -81,6 +85,8 @@ class Problem:
     robustness: Perturbations | None = None  # robust qualities asked for
     #: per finger, how its flat tip face makes a contact patch (None: it makes none)
     patch_rules: tuple[PatchTolerance | None, ...] | None = None
+    #: re-centre the search's near misses of coupled fingers (search.recentre)
+    recentre: bool = False
 
     @property
     def truth(self) -> TrueObject | None:
@@ -330,14 +336,36 @@ def _normal_placements(
             for g in np.meshgrid(axis_values(p.latitude), axis_values(p.longitude), indexing="ij")
         )
     indices = groups[p.part] if p.part else None
-    return outward_normal(
+    names = (p.names[0], p.names[1], p.rotation.name)
+    around = outward_normal(
         lambda z: obj.support_point(z, indices),
         lat,
         lon,
         axis_values(p.rotation),
-        names=(p.names[0], p.names[1], p.rotation.name),
+        names=names,
         part=p.part or "",
     )
+    if not p.faces:
+        return around
+    faces = largest_faces(_hull_points(obj, indices), p.faces)
+    return joined(around, face_placements(faces, axis_values(p.rotation), names, p.part or ""))
+
+
+#: support directions that stand for a curved part in the hull whose faces are placed on
+HULL_DIRECTIONS = 642
+
+
+def _hull_points(obj: UnionObject, indices: list[int] | None) -> FloatArray:
+    """Points whose hull is the hull of the object's parts (or of ``indices``): a polytope's
+    vertices, a curved part's support points in HULL_DIRECTIONS directions. -> (n, 3)"""
+    points = []
+    for k in range(len(obj.parts)) if indices is None else indices:
+        part = obj.parts[k]
+        if isinstance(part, Polytope) and part.extension == 0:
+            points.append(part.position + part.hull_vertices @ part.rotation.T)
+        else:
+            points.append(part.support_point(fibonacci_directions(HULL_DIRECTIONS)))
+    return np.concatenate(points)
 
 
 def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamples]:
@@ -443,6 +471,7 @@ def build_problem(
         owners=_owners(groups, len(obj.parts)),
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
+        recentre=scn.search.recentre and len(hand.coupling.rhs) > 0,
     )
 
 

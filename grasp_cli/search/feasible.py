@@ -64,6 +64,9 @@ class Grasp:
     index: int = -1  # the placement's index in its family
     #: per contact, None (a point) or its patch's vertices (v, 3) in O; () where none is a patch
     patches: tuple[FloatArray | None, ...] = ()
+    #: (3,) in O: how far the hand moved from its placement when coupled fingers re-centred the
+    #: free object (None: it stands at its placement)
+    shift: FloatArray | None = None
 
 
 @dataclass
@@ -81,6 +84,11 @@ class SearchStats:
     spreads: list[float] = field(default_factory=list)
     #: combinations that met the coupling but that a link body ruled out
     collisions: CollisionCounts = field(default_factory=CollisionCounts)
+    #: with ``recentre``: each placement where every finger touched (the palm not) but no
+    #: combination met the coupling, as a grasp of its closest combination (id 0), to re-centre
+    misses: list[Grasp] = field(default_factory=list)
+    #: the grasps that re-centring added (see planning/closing.py)
+    recentred: int = 0
 
     def merge(self, other: SearchStats) -> None:
         """Add another chunk's counts (in order)."""
@@ -92,6 +100,8 @@ class SearchStats:
         self.roots_rejected_facing += other.roots_rejected_facing
         self.roots_off_the_mesh += other.roots_off_the_mesh
         self.spreads += other.spreads
+        self.misses += other.misses
+        self.recentred += other.recentred
 
 
 @dataclass(frozen=True)
@@ -432,6 +442,7 @@ def search(
     workers: int = 1,
     truth: TrueObject | None = None,
     patch_rules: tuple[PatchTolerance | None, ...] | None = None,
+    recentre: bool = False,
 ) -> tuple[list[Grasp], SearchStats]:
     """Every feasible grasp over all placement families, in placement order.
 
@@ -441,6 +452,7 @@ def search(
     truth : the mesh parts' own triangles, on which the contacts settle
     patch_rules : per finger, how its tip's flat face makes a contact patch
         (:mod:`grasp_cli.search.patches`), or None where it makes none
+    recentre : keep the near misses of coupled fingers in ``stats.misses``
     """
     chunks = [
         (family_index, start, min(start + sizes.SEARCH_CHUNK, len(family)))
@@ -450,7 +462,7 @@ def search(
     grasps: list[Grasp] = []
     stats = SearchStats()
     rules = patch_rules if patch_rules is not None else (None,) * len(hand.fingers)
-    work = (obj, hand, families, samples, truth, rules)
+    work = (obj, hand, families, samples, truth, rules, recentre)
     for found, chunk_stats, count in ordered_map(_search_chunk, work, chunks, workers):
         grasps += [replace(g, id=len(grasps) + k + 1) for k, g in enumerate(found)]
         stats.merge(chunk_stats)
@@ -468,11 +480,12 @@ def _search_chunk(
         int,
         TrueObject | None,
         tuple[PatchTolerance | None, ...],
+        bool,
     ],
     chunk: tuple[int, int, int],
 ) -> tuple[list[Grasp], SearchStats, int]:
     """The grasps (ids still 0) of placements [start, stop) of one family."""
-    obj, hand, families, samples, truth, rules = work
+    obj, hand, families, samples, truth, rules, recentre = work
     family_index, start, stop = chunk
     family = families[family_index]
     rotation, position = family.hand_poses(hand.palm_offset)
@@ -499,19 +512,29 @@ def _search_chunk(
             stats.roots_off_the_mesh += lost
     coupling = hand.coupling
     combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
+    misses: list[tuple[int, tuple[int, ...], FloatArray]] = []
     for local in range(stop - start):
         options = [np.flatnonzero(r.placement == local) for r in per_finger]
         stats.placements += 1
         if any(len(o) == 0 for o in options):
             continue
         stats.placements_all_fingers_touch += 1
+        closest: tuple[float, tuple[int, ...], FloatArray] | None = None
+        met = False
         for combo in itertools.product(*options):
             beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
             stats.combinations += 1
             residual = np.abs(coupling.matrix @ beta - coupling.rhs)
-            stats.spreads.append(float(np.max(residual)) if len(residual) else 0.0)
+            spread = float(np.max(residual)) if len(residual) else 0.0
+            stats.spreads.append(spread)
             if coupling.satisfied(beta[None, :])[0]:
                 combos.append((local, tuple(int(j) for j in combo), beta))
+                met = True
+            elif closest is None or spread < closest[0]:
+                closest = (spread, tuple(int(j) for j in combo), beta)
+        palm = hand.palm_contact and family.distances[start + local] == 0
+        if recentre and not met and closest is not None and not palm:
+            misses.append((local, closest[1], closest[2]))
     if combos and hand.bodies:
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
@@ -527,6 +550,14 @@ def _search_chunk(
     ]
     if any(r is not None for r in rules):
         found = _with_patches(obj, truth, hand, rules, combos, rot, pos, per_finger, found)
+    near = [
+        _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
+        for local, combo, _ in misses
+    ]
+    stats.misses = [
+        _make_grasp(family_index, family, start + local, rot[local], pos[local], hand, beta, c, t)
+        for (local, _, beta), c, t in zip(misses, near, _tangents(near), strict=True)
+    ]
     return found, stats, stop - start
 
 

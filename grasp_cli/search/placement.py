@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.hull_faces import Faces
 from grasp_cli.geometry.transforms import matrix_about_z, unit
 
 
@@ -136,6 +137,48 @@ def outward_normal(
         theta=theta,
         family="normal",
         part=part,
+    )
+
+
+def face_placements(
+    faces: Faces, thetas: FloatArray, names: tuple[str, str, str], part: str = ""
+) -> Placements:
+    """Palm over the middle of each flat face of a hull, facing it, θ measured from the face's
+    long axis: lined up with a box. Reported like :func:`outward_normal`'s, by the latitude and
+    longitude of the face's outward normal and θ."""
+    pair, theta = _grid(np.arange(len(faces.areas), dtype=np.float64), thetas)
+    rows = pair.astype(np.intp)
+    radial, o = faces.normals[rows], faces.axes[rows]
+    lat = np.arcsin(np.clip(radial[:, 2], -1.0, 1.0))
+    lon = np.mod(np.arctan2(radial[:, 1], radial[:, 0]), 2 * np.pi)
+    return Placements(
+        names=names,
+        values=np.stack([lat, lon, theta], axis=1),
+        point=faces.centres[rows],
+        normal=-radial,
+        o=o,
+        t=np.cross(-radial, o),
+        theta=theta,
+        family="normal",
+        part=part,
+    )
+
+
+def joined(first: Placements, second: Placements) -> Placements:
+    """Two batches of placements with the same parameters, one after the other."""
+
+    def both(a: FloatArray | None, b: FloatArray | None) -> FloatArray | None:
+        return None if a is None or b is None else np.concatenate([a, b])
+
+    return replace(
+        first,
+        values=np.concatenate([first.values, second.values]),
+        point=np.concatenate([first.point, second.point]),
+        normal=np.concatenate([first.normal, second.normal]),
+        o=np.concatenate([first.o, second.o]),
+        t=np.concatenate([first.t, second.t]),
+        theta=np.concatenate([first.theta, second.theta]),
+        standoff=both(first.standoff, second.standoff),
     )
 
 
