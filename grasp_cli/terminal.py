@@ -174,7 +174,9 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
             + ", ".join(f"{name} {count}" for name, count in worst)
             + ")"
         )
-    notes = _mesh_notes(plan.problem)
+    if s.recentred:
+        head += f"; {s.recentred} of them with the object re-centred by the coupled fingers"
+    notes = _mesh_notes(plan.problem) + _patch_notes(plan)
     if notes:
         head += "\n" + "\n".join(notes)
     table = Table(title="Optimal grasp per task (Q: smaller is better, > 1 exceeds a limit)")
@@ -186,6 +188,7 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         table.add_column("robust Q", justify="right")
     table.add_column("placement")
     table.add_column("β")
+    table.add_column("contacts")
     names = [t.name for t in plan.problem.tasks]
     angular = [f.angular for f in plan.problem.hand.fingers]
     for name in names:
@@ -197,7 +200,7 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
             rows.append((f"{task.name} (robust)", task.name, robust[task.name].optimal))
     for label, name, index in rows:
         if index is None:
-            blank = [""] * (len(names) + (2 if robust is None else 3))
+            blank = [""] * (len(names) + (3 if robust is None else 4))
             table.add_row(label, "—", "none balances it", *blank)
             continue
         g = plan.grasps[index]
@@ -209,7 +212,8 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         own = [_quality_cell(plan.selections[name].qualities.get(index))]
         if robust is not None:
             own.append(_quality_cell(robust[name].qualities.get(index)))
-        table.add_row(label, str(g.id), *own, place, _betas(list(g.beta), angular), *cross)
+        kinds = _contact_kinds(g.patches, len(g.points))
+        table.add_row(label, str(g.id), *own, place, _betas(list(g.beta), angular), kinds, *cross)
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     tail = (
         f"σ_min: {plan.counts.solves} HiGHS solves, {plan.counts.pivots} dual simplex pivots, "
@@ -217,6 +221,29 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         f"{elapsed:.2f} s in all\nwrote " + "  ".join(paths.values())
     )
     return [head, table, tail]
+
+
+def _contact_kinds(patches: tuple[Any, ...], count: int) -> str:
+    """Each contact as ``point``, ``segment`` or ``patch N`` (its vertex count)."""
+    out = []
+    for k in range(count):
+        patch = patches[k] if k < len(patches) else None
+        size = 0 if patch is None else len(patch)
+        out.append("point" if size == 0 else "segment" if size == 2 else f"patch {size}")
+    return ", ".join(out)
+
+
+def _patch_notes(plan: Plan) -> list[str]:
+    """How many finger contacts touch along a patch or a segment (the rest are points)."""
+    sizes = [0 if p is None else len(p) for g in plan.grasps for p in g.patches]
+    polygons, segments = sum(s > 2 for s in sizes), sum(s == 2 for s in sizes)
+    if not polygons and not segments:
+        return []
+    total = sum(len(g.points) for g in plan.grasps)
+    return [
+        f"contacts: {polygons} patches and {segments} segments (flat tip faces and edges on flat "
+        f"faces) of {total}; the rest are points"
+    ]
 
 
 #: rows shown in the terminal; the files hold all of them

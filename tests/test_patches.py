@@ -409,3 +409,41 @@ def test_coupled_jaws_recentre_on_a_free_block(tmp_path: Path) -> None:
     assert again == entry["quality"]
     rebuilt = hand_pose(problem, entry["placement"], entry["joints"], np.array(entry["shift"]))
     assert rebuilt is not None and np.allclose(rebuilt.axle[0], T_O_H[:3, 3], atol=1e-9)
+
+
+def test_perturbed_pads_form_their_patches_again(tmp_path: Path) -> None:
+    """Robust quality re-forms the patches: at perturbations of 1e−9 the pads' patches and Q
+    come back within 1e−6; turned by 2° (within the 5° that seats a face) each pad still
+    touches by a four-vertex patch on the block's side."""
+    from grasp_cli.hand.collision import CollisionCounts
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.closing import reclose
+    from grasp_cli.planning.perturbations import Perturbations
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.planning.robustness import robust_qualities
+
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text()
+    placements = text[text.index("placements:") : text.index("tasks:")]
+    problem = build_problem(load_scenario(_pads_scenario(tmp_path, placements, "")))
+    result = plan(problem, workers=1)
+    grasps = [g for g in result.grasps if g.patches][:4]
+    assert len(grasps) == 4
+    tiny = Perturbations(1e-9, 1e-9, 3, 0)
+    shift, turn = tiny.draws()
+    again = reclose(problem, grasps, shift, turn, CollisionCounts())
+    assert again.formed.all()
+    samples = len(shift)
+    for k, g in enumerate(grasps):
+        for row in range(k * samples, (k + 1) * samples):
+            for planned, formed in zip(g.patches, again.patches[row], strict=True):
+                assert planned is not None and formed is not None
+                assert np.allclose(np.sort(formed, axis=0), np.sort(planned, axis=0), atol=1e-6)
+    found = robust_qualities(problem, grasps, tiny)
+    for task, sel in result.selections.items():
+        nominal = [sel.qualities[result.grasps.index(g)].quality for g in grasps]
+        assert np.allclose([q.quality for q in found[task]], nominal, rtol=1e-6)
+    turned = reclose(problem, grasps, *Perturbations(0.0, np.radians(2), 4, 1).draws(),
+                     CollisionCounts())  # fmt: skip
+    formed = [p for row, ok in zip(turned.patches, turned.formed, strict=True) if ok for p in row]
+    assert formed and all(p is not None and len(p) == 4 for p in formed)

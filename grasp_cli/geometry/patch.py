@@ -12,9 +12,10 @@ the object's outward normal ``u``, in the contact plane P (through ``c``, normal
   within ``gap`` of its support plane make its feature if they lie on a line (an edge: a
   segment); a vertex touches at a point.
 - the object's feature is the touched convex part's (a polytope, a mesh's hull or piece: the
-  shapes the simulator collides too) vertices within ``gap`` of its support plane along the
-  normal, with the face most in line with the normal when one is within ``angle``: a face, an
-  edge (a segment) or a vertex (a point).
+  shapes the simulator collides too) vertices within ``gap`` of its support plane along its
+  face most in line with the contact normal, when one is within ``angle`` (the pad seats on
+  that face; a scan's contact normal, taken from its own triangles, is noisy), else along the
+  normal: a face, an edge (a segment) or a vertex (a point).
 
 The patch is the overlap of the two features projected on P (their convex hulls intersected, by
 shapely), lifted onto P: a polygon, a segment, or nothing more than a point (then the contact
@@ -71,10 +72,10 @@ def contact_patch(
     outward normal there -> (v, 3) in P, v ≥ 2
     """
     u = np.asarray(outward, dtype=np.float64)
-    face = tip_feature(tip, u, rule)
+    touched, seat = part_feature(part, u, rule)
+    face = tip_feature(tip, seat, rule)
     if face is None:
         return None
-    touched = part_feature(part, u, rule)
     frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
     size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
     overlap = _overlap((face - point) @ frame.T, (touched - point) @ frame.T, SMALLEST * size)
@@ -86,8 +87,8 @@ def contact_patch(
 def tip_feature(tip: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray | None:
     """The tip's vertices that touch the object: the face turned toward it within the rule's
     angle (all the tip's facets that near must be one plane), else the edge within its gap of
-    the support plane; None for a vertex or a curved tip. u (3,) the object's outward normal
-    -> (f, 3)"""
+    the support plane; None for a vertex or a curved tip. u (3,) the outward normal the pad seats
+    on (the part's face's, or the contact's) -> (f, 3)"""
     align = tip.normals @ -u
     near = align >= np.cos(rule.angle)
     if np.any(near):
@@ -99,17 +100,17 @@ def tip_feature(tip: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray |
     return edge if _flat(edge, rule.gap) else None
 
 
-def part_feature(part: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray:
-    """The part's vertices that a pad pressed on it touches: those within the rule's gap of its
-    support plane along u, and the face most in line with u when one is within the angle (a
-    scan's hull has many nearly coplanar facets: the vertices near the top of its face count).
-    u (3,) -> (f, 3)"""
-    top = _plane_vertices(part.vertices, u, rule.gap)
+def part_feature(part: Faces, u: FloatArray, rule: PatchTolerance) -> tuple[FloatArray, FloatArray]:
+    """The part's vertices that a pad pressed on it touches, and the normal the pad seats on:
+    where one of the part's faces is within the rule's angle of u, that face's normal and the
+    vertices within the rule's gap of the part's support plane along it (a box's face; the top
+    of a scan hull's face, whose many nearly coplanar facets the simulator collides too), else
+    u and the vertices within the gap of the support plane along u (an edge, a vertex).
+    u (3,) -> (f, 3), (3,)"""
     align = part.normals @ u
-    if float(align.max()) < np.cos(rule.angle):
-        return top
-    m = part.normals[int(np.argmax(align))]
-    return np.concatenate([top, _plane_vertices(part.vertices, m, FLAT * rule.gap)])
+    best = int(np.argmax(align))
+    seat = part.normals[best] if align[best] >= np.cos(rule.angle) else u
+    return _plane_vertices(part.vertices, seat, rule.gap), np.asarray(seat)
 
 
 def _plane_vertices(vertices: FloatArray, direction: FloatArray, depth: float) -> FloatArray:
