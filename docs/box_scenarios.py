@@ -5,7 +5,8 @@ changed (``convex: hull``), for ``docs/verify_study.py`` and the patch rows of d
 
 YCB_OBJECTS is pybullet-object-models' ``pybullet_object_models/ycb_objects`` folder (the YCB
 scans, in m), PYBULLET_DATA pybullet's data folder (``python -c "import pybullet_data;
-print(pybullet_data.getDataPath())"``: its wooden block and domino). Prints the written paths.
+print(pybullet_data.getDataPath())"``: its wooden block, domino and toy brick). Prints the
+written paths.
 """
 
 from __future__ import annotations
@@ -17,8 +18,13 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 YCB = ["YcbCrackerBox", "YcbGelatinBox", "YcbPottedMeatCan", "YcbFoamBrick"]
-#: pybullet_data meshes and the scale that makes them a wooden block (a 50 mm cube) and a domino
-DATA = {"jenga": ("jenga/jenga.obj", 0.05), "domino": ("domino/domino.obj", 1.0)}
+#: pybullet_data meshes and the scale that makes them a wooden block (a 50 mm cube), a domino and
+#: a toy brick (32 × 23 × 32 mm, its studs on top)
+DATA = {
+    "jenga": ("jenga/jenga.obj", 0.05),
+    "domino": ("domino/domino.obj", 1.0),
+    "lego": ("lego/lego.obj", 0.1),
+}
 
 
 def write(name: str, mesh: Path, scale: float, out: Path) -> Path:

@@ -370,3 +370,24 @@ def test_separation_bound_is_a_lower_bound_and_cutoffs_keep_near_pairs_exact(
         near = exact < cutoff
         assert cut[near] == pytest.approx(exact[near], abs=1e-9)
         assert np.all(cut[~near] >= cutoff - 1e-9)
+
+
+def test_a_flat_tetrahedron_with_opposite_edges_is_not_taken_as_a_volume() -> None:
+    """A GJK simplex met on a cone's hull (a batch object's gripper search): its last two edges
+    are exact opposites, so it spans no volume. The affine solve flags it; an LU solve raised
+    'Singular matrix' where rounding left the determinant just above the test."""
+    from grasp_cli.geometry.pair_distance import _affine_weights
+
+    ws = np.array(
+        [[[0.0026147749461439655, 0.003153756212229599, -0.007274570079753264],
+          [-0.00012975607179715326, -0.024711934522174454, 0.052725429920246744],
+          [-0.00012975607179715153, 0.0034240686171351335, -0.007274570079753264],
+          [0.005359305964085083, 0.0028834438073240647, -0.007274570079753264]]]
+    )  # fmt: skip
+    weights, regular = _affine_weights(ws)
+    assert not regular[0]
+    assert np.all(np.isfinite(weights))
+    # a true tetrahedron still gives the origin's barycentric weights
+    tetra = np.array([[[1.0, 1, 1], [-1, -1, 1], [-1, 1, -1], [1, -1, -1]]])
+    weights, regular = _affine_weights(tetra)
+    assert regular[0] and np.allclose(weights, 0.25) and np.allclose(weights @ tetra[0], 0)

@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from grasp_cli.cli import app
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch
+from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch, seating_angle
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.quality import SigmaProgram
 from grasp_cli.quality.contacts import edge_wrenches
@@ -413,8 +413,9 @@ def test_coupled_jaws_recentre_on_a_free_block(tmp_path: Path) -> None:
 
 def test_perturbed_pads_form_their_patches_again(tmp_path: Path) -> None:
     """Robust quality re-forms the patches: at perturbations of 1e−9 the pads' patches and Q
-    come back within 1e−6; turned by 2° (within the 5° that seats a face) each pad still
-    touches by a four-vertex patch on the block's side."""
+    come back within 1e−6. Turned by 2°, a pad whose face may seat within 5° (patch_angle)
+    still touches by a four-vertex patch on the block's side; with the default angle (its far
+    side within the gap: here 0.06 over 13, 0.3°) it touches by an edge, a segment."""
     from grasp_cli.hand.collision import CollisionCounts
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.closing import reclose
@@ -443,7 +444,34 @@ def test_perturbed_pads_form_their_patches_again(tmp_path: Path) -> None:
     for task, sel in result.selections.items():
         nominal = [sel.qualities[result.grasps.index(g)].quality for g in grasps]
         assert np.allclose([q.quality for q in found[task]], nominal, rtol=1e-6)
-    turned = reclose(problem, grasps, *Perturbations(0.0, np.radians(2), 4, 1).draws(),
-                     CollisionCounts())  # fmt: skip
-    formed = [p for row, ok in zip(turned.patches, turned.formed, strict=True) if ok for p in row]
+    turn = Perturbations(0.0, np.radians(2), 4, 1).draws()
+    moved = np.tile(~np.all(turn[1] == np.eye(3), axis=(1, 2)), len(grasps))  # not the plan
+    turned = reclose(problem, grasps, *turn, CollisionCounts())
+    formed = [p for row, ok in zip(turned.patches, turned.formed & moved, strict=True) if ok
+              for p in row]  # fmt: skip
+    assert formed and all(p is None or len(p) == 2 for p in formed)
+    seating = tmp_path / "seating.yaml"
+    seating.write_text(
+        (tmp_path / "pads.yaml").read_text().replace("edges: 8}", "edges: 8, patch_angle: 0.0873}")
+    )
+    loose = build_problem(load_scenario(seating))
+    again = reclose(loose, plan(loose, workers=1).grasps[:4], *turn, CollisionCounts())
+    formed = [p for row, ok in zip(again.patches, again.formed & moved, strict=True) if ok
+              for p in row]  # fmt: skip
     assert formed and all(p is not None and len(p) == 4 for p in formed)
+
+
+def test_by_default_a_face_seats_while_its_far_side_is_within_the_gap() -> None:
+    """Without patch_angle the seating angle is atan(gap / the tip's size), and past it a face
+    whose vertices all stay within the gap of the support plane still counts: a 20 × 20 pad
+    face with a gap of 0.2 touches whole up to a tilt of atan(0.2 / 20) and by its lower edge
+    beyond it."""
+    rule = PatchTolerance(gap=0.2)
+    limit = seating_angle(0.2, float(np.sqrt(20**2 + 4**2 + 20**2)))
+    assert limit == pytest.approx(np.arctan(0.2 / np.sqrt(816)), rel=1e-12)
+    edge = np.arctan(0.2 / 20.0)
+    for tilt, count in ((0.9 * limit, 4), (0.95 * edge, 4), (1.05 * edge, 2)):
+        pad = _pad(np.zeros(3), _turn(1, tilt), (10.0, 10.0, 2.0))
+        pad = Faces(pad.vertices + [0, 0, -pad.vertices[:, 2].min()], pad.normals)
+        patch = contact_patch(pad, BLOCK, np.zeros(3), UP, rule)
+        assert patch is not None and len(patch) == count

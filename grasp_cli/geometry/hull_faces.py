@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.parts import qhull
 from grasp_cli.geometry.transforms import tangent_frames, unit
 
@@ -34,6 +34,22 @@ class Faces(NamedTuple):
     areas: FloatArray
 
 
+def facet_groups(normals: FloatArray, areas: FloatArray, angle: float = FACE_ANGLE) -> IntArray:
+    """Which face each of a hull's triangles belongs to: largest first, a triangle whose normal
+    is within ``angle`` of a face's first triangle's joins that face, else starts one.
+
+    normals (t, 3) unit, areas (t,) -> (t,) face index, faces numbered by their first triangle's
+    place in the order of area"""
+    label = np.full(len(areas), -1, dtype=np.intp)
+    faces = 0
+    for seed in np.argsort(-areas, kind="stable"):
+        if label[seed] >= 0:
+            continue
+        label[(label < 0) & (normals @ normals[seed] >= np.cos(angle))] = faces
+        faces += 1
+    return label
+
+
 def largest_faces(points: FloatArray, count: int) -> Faces:
     """The ``count`` largest flat faces of the hull of points (n, 3) (fewer if it has fewer)."""
     hull = qhull(points)
@@ -42,14 +58,11 @@ def largest_faces(points: FloatArray, count: int) -> Faces:
     areas = 0.5 * np.linalg.norm(
         np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]), axis=1
     )
+    label = facet_groups(normals, areas)
     diameter = float(np.linalg.norm(np.ptp(points, axis=0)))
-    free = np.ones(len(areas), dtype=bool)
     found: list[tuple[float, FloatArray, FloatArray, FloatArray]] = []
-    for seed in np.argsort(-areas, kind="stable"):
-        if not free[seed]:
-            continue
-        member = free & (normals @ normals[seed] >= np.cos(FACE_ANGLE))
-        free &= ~member
+    for face in range(int(label.max(initial=-1)) + 1):
+        member = label == face
         area = float(areas[member].sum())
         normal = unit((areas[member, None] * normals[member]).sum(axis=0)[None, :])[0]
         height = points[hull.vertices] @ normal

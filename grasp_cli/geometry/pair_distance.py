@@ -509,10 +509,24 @@ def _affine_weights(ws: FloatArray) -> tuple[FloatArray, BoolArray]:
             / safe[:, None]
         )
         return lam, regular
-    det = np.linalg.det(edges)
+    # Σ_j μ_j e_j = −w0 by Cramer's rule (triple products): unlike an LU solve it cannot fail
+    # on a tetrahedron whose rounding left a volume just above the test (exactly collinear
+    # edges, e.g. two opposite ones, can leave one at 1e−22 of their lengths' product)
+    e1, e2, e3 = edges[:, 0], edges[:, 1], edges[:, 2]
+    det = np.einsum("ni,ni->n", e1, _cross(e2, e3))
     regular = np.abs(det) > 1e-15 * np.prod(lengths, axis=1)
-    safe = np.where(regular[:, None, None], edges, np.eye(3))
-    mu = np.linalg.solve(safe.transpose(0, 2, 1), -w0[..., None])[..., 0]
+    safe = np.where(regular, det, 1.0)
+    mu = (
+        np.stack(
+            [
+                np.einsum("ni,ni->n", -w0, _cross(e2, e3)),
+                np.einsum("ni,ni->n", e1, _cross(-w0, e3)),
+                np.einsum("ni,ni->n", e1, _cross(e2, -w0)),
+            ],
+            axis=1,
+        )
+        / safe[:, None]
+    )
     return np.concatenate([1.0 - mu.sum(axis=1, keepdims=True), mu], axis=1), regular
 
 

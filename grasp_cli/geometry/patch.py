@@ -5,11 +5,12 @@ A polytope fingertip pressed on the object touches it wherever the two surfaces 
 the object's outward normal ``u``, in the contact plane P (through ``c``, normal ``u``):
 
 - the tip's **feature** is its face turned toward the object within ``angle`` (the tolerance on
-  parallelism: a grip seats a pad that much out of line flat on the face, as a parallel jaw
-  turns a box in its grip), the face being every hull facet within that angle, which must be
-  one plane. Facets of several planes within the angle are a curved tip: its contact stays a
-  point (a soft point where the model says so). With no face that close, the tip's vertices
-  within ``gap`` of its support plane make its feature if they lie on a line (an edge: a
+  parallelism; by default the tilt at which the tip's far side, its size away, is still
+  within ``gap``: :func:`seating_angle`), the face being every hull facet within that angle,
+  which must be one plane. Facets of several planes within the angle are a curved tip: its
+  contact stays a point (a soft point where the model says so). With no face that close, the
+  tip's vertices within ``gap`` of its support plane make its feature if they lie in a plane
+  (a face tilted so little that its far side is within the gap) or on a line (an edge: a
   segment); a vertex touches at a point.
 - the object's feature is the touched convex part's (a polytope, a mesh's hull or piece: the
   shapes the simulator collides too) vertices within ``gap`` of its support plane along its
@@ -39,8 +40,6 @@ FLAT = 0.1
 SMALLEST = 1e-3
 #: the most vertices a patch keeps
 MAX_VERTICES = 8
-#: a face out of line with the object's by at most this (rad, 5°) seats flat on it, by default
-SEATING_ANGLE = 0.0873
 
 
 class Faces(NamedTuple):
@@ -52,10 +51,16 @@ class Faces(NamedTuple):
 
 class PatchTolerance(NamedTuple):
     """How a finger's flat tip face makes a patch: the depth a pad may be pressed in (a length)
-    and the tilt at which a face still seats flat (rad)."""
+    and the tilt at which a face still seats flat (rad; None: :func:`seating_angle`)."""
 
     gap: float
-    angle: float
+    angle: float | None = None
+
+
+def seating_angle(gap: float, size: float) -> float:
+    """The default tilt at which a tip's face counts as flat on the object: its far side, a tip's
+    size (its bounding diagonal) away, is then still within ``gap``. rad"""
+    return float(np.arctan2(gap, size))
 
 
 def contact_patch(
@@ -72,12 +77,14 @@ def contact_patch(
     outward normal there -> (v, 3) in P, v ≥ 2
     """
     u = np.asarray(outward, dtype=np.float64)
+    size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
+    if rule.angle is None:  # the tilt at which the tip's far side stays within the gap
+        rule = rule._replace(angle=seating_angle(rule.gap, size))
     touched, seat = part_feature(part, u, rule)
     face = tip_feature(tip, seat, rule)
     if face is None:
         return None
     frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
-    size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
     overlap = _overlap((face - point) @ frame.T, (touched - point) @ frame.T, SMALLEST * size)
     if overlap is None:
         return None
@@ -90,7 +97,7 @@ def tip_feature(tip: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray |
     the support plane; None for a vertex or a curved tip. u (3,) the outward normal the pad seats
     on (the part's face's, or the contact's) -> (f, 3)"""
     align = tip.normals @ -u
-    near = align >= np.cos(rule.angle)
+    near = align >= np.cos(_angle(rule))
     if np.any(near):
         m = tip.normals[int(np.argmax(align))]
         if np.max(np.linalg.norm(tip.normals[near] - m, axis=1)) > 1e-6:
@@ -109,8 +116,13 @@ def part_feature(part: Faces, u: FloatArray, rule: PatchTolerance) -> tuple[Floa
     u (3,) -> (f, 3), (3,)"""
     align = part.normals @ u
     best = int(np.argmax(align))
-    seat = part.normals[best] if align[best] >= np.cos(rule.angle) else u
+    seat = part.normals[best] if align[best] >= np.cos(_angle(rule)) else u
     return _plane_vertices(part.vertices, seat, rule.gap), np.asarray(seat)
+
+
+def _angle(rule: PatchTolerance) -> float:
+    assert rule.angle is not None, "contact_patch resolves the default"
+    return rule.angle
 
 
 def _plane_vertices(vertices: FloatArray, direction: FloatArray, depth: float) -> FloatArray:

@@ -537,6 +537,7 @@ class _Anatomist:
         """Directions the palm may face: the outward normals of the palm hull's larger facets
         (5 % of its area or more, one per 5°), else (no palm geometry, or a flat one) 200
         directions all round. (k, 3)"""
+        from grasp_cli.geometry.hull_faces import facet_groups
         from grasp_cli.geometry.parts import qhull
 
         if self.palm is None:
@@ -550,15 +551,12 @@ class _Anatomist:
             np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1
         )
         normals = hull.equations[:, :3]
-        # merge facets whose normals agree within 5° (a box's face is two triangles)
-        merged: list[tuple[FloatArray, float]] = []
-        for k in np.argsort(-areas, kind="stable"):
-            for m, (normal, area) in enumerate(merged):
-                if float(normal @ normals[k]) >= math.cos(math.radians(5.0)):
-                    merged[m] = (normal, area + float(areas[k]))
-                    break
-            else:
-                merged.append((normals[k], float(areas[k])))
+        # merge facets whose normals agree within 5° (a box's face is two triangles); each face
+        # faces along its first (largest) facet's normal
+        label = facet_groups(normals, areas)
+        order = np.argsort(-areas, kind="stable")
+        first = order[np.unique(label[order], return_index=True)[1]]  # by face number
+        merged = [(normals[k], float(areas[label == label[k]].sum())) for k in first]
         total = float(areas.sum())
         large = [normal for normal, area in merged if area >= FACET_SHARE * total]
         return np.array(large) if large else fibonacci_directions(BALL_DIRECTIONS)

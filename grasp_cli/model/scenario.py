@@ -598,7 +598,8 @@ class FrictionParams(StrictModel):
     patch_angle: NonNegative | None = Field(
         None,
         description="rad: a pad's face out of line with the object's face by at most this "
-        "seats flat on it, as a grip turns a box to sit between its jaws (default 0.0873, 5°)",
+        "touches it flat (default: the tilt at which its far side, the tip's size away, stays "
+        "within patch_gap)",
     )
 
     @model_validator(mode="after")

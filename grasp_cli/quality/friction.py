@@ -15,7 +15,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.errors import InputError
-from grasp_cli.geometry.patch import SEATING_ANGLE, PatchTolerance
+from grasp_cli.geometry.patch import PatchTolerance
 from grasp_cli.model.scenario import Scenario, contact_model_problem
 
 if TYPE_CHECKING:
@@ -96,7 +96,7 @@ def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchToleran
         out.append(
             PatchTolerance(
                 float(collision_tolerance if gap is None else gap),
-                float(SEATING_ANGLE if angle is None else angle),
+                None if angle is None else float(angle),
             )
         )
     return tuple(out)
