@@ -299,3 +299,9 @@ grasps_patch_empty.yaml:
 grasps_patch_exact.yaml:
   command: score
   message: 'grasp pads: contact 1 is a patch with edges: exact'
+patch_gap_negative.yaml:
+  message: "patch_gap_negative.yaml:67:61: friction.default.patch_gap: Input should be greater than or equal to 0"
+patch_not_a_switch.yaml:
+  message: "patch_not_a_switch.yaml:67:57: friction.default.patch: Input should be a valid boolean"
+faces_negative.yaml:
+  message: "faces_negative.yaml:72:12: placements[0].faces: Input should be greater than or equal to 0"
