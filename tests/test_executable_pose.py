@@ -399,3 +399,42 @@ def test_a_broken_hand_frame_is_refused_with_its_place(
     assert result.exit_code == 2
     assert message in " ".join(result.output.split())
     assert "Traceback" not in result.output and not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("recentre", [False, True])
+def test_patches_lie_on_the_pads_a_robot_puts_there(recentre: bool, tmp_path: Path) -> None:
+    """The shipped gripper on a 60 × 50 × 40 mm box mesh (``faces: 6``; with and without
+    re-centring): at plan.json's hand pose and joints, posed by the outside kinematics, every
+    patch vertex lies on its pad's box (within 1e−6 m) and on the box's surface (trimesh, within
+    the 0.2 mm the pad may be pressed in); re-centred grasps carry their shift and still do."""
+    import trimesh
+
+    data, folder = _copy_scenario("gripper.yaml", tmp_path)
+    box = trimesh.creation.box(extents=[0.06, 0.05, 0.04])
+    box.export(folder / "box.stl")
+    data["object"] = {"parts": [{"name": "box", "kind": "mesh", "file": "box.stl",
+                                 "convex": "hull"}]}  # fmt: skip
+    data["placements"][0]["near_uniform"]["count"] = 8
+    data["search"]["recentre"] = recentre
+    scenario = _write_scenario(data, folder, "box.yaml")
+    problem = build_problem(load_scenario(scenario))
+    document = plan_document(plan(problem, workers=1))
+    hand = OutsideHand(folder / data["hand"]["urdf"]["file"])
+    root, tips = data["hand"]["urdf"]["root"], _tip_links(data)
+    vertices = shifted = 0
+    for g in document["grasps"]:
+        shifted += "shift" in g
+        hand.set_joints(g["joint_positions"])
+        T_O_root = pose_from_plan(g)
+        for c in g["contacts"]:
+            if "patch" not in c:
+                continue
+            patch = np.array(c["patch"])
+            pads = hand.geometry_in_object(tips[c["body"]], root, T_O_root)
+            on_pad = np.min([p.distance(patch) for p in pads], axis=0)
+            assert np.all(np.abs(on_pad) <= 1e-6)
+            on_box = trimesh.proximity.signed_distance(box, patch)
+            assert np.all(np.abs(on_box) <= 2e-4 + 1e-9)
+            vertices += len(patch)
+    assert vertices >= 16
+    assert (shifted > 0) == recentre
