@@ -205,10 +205,10 @@ def test_the_draws_are_deterministic_and_of_the_stated_sizes() -> None:
 @pytest.mark.slow
 def test_the_gripper_on_the_mesh_mug() -> None:
     """Mesh contacts with box pads: after a tiny perturbation every pad settles again on the
-    mug's own triangles with its β and normal (to 1e-6), and the qualities agree wherever the
-    contact point stayed; a pad flat on a flat patch of the mesh may touch it at another point
-    of the patch (its nearest point is not unique: one point contact stands for a patch), and
-    its Q moves with it. No perturbation gives Q bit for bit."""
+    mug's own triangles with its β and normal (to 1e-6). A pad flat on a flat face may touch
+    it at another point of the face (its nearest point is not unique); it is then a contact
+    patch, and the same patch forms again. The qualities agree wherever every contact stayed or
+    formed the same patch (nine in ten rows or more). No perturbation gives Q bit for bit."""
     problem = build_problem(load_scenario(ROOT / "scenarios" / "gripper.yaml"))
     result = plan(problem)
     grasps = result.grasps[:: max(1, len(result.grasps) // 40)]
@@ -220,7 +220,20 @@ def test_the_gripper_on_the_mesh_mug() -> None:
                for name in ("beta", "points", "normals")}  # fmt: skip
     np.testing.assert_allclose(again.beta, planned["beta"], atol=1e-6)
     np.testing.assert_allclose(again.normals, planned["normals"], atol=1e-6)
-    stayed = np.abs(again.points - planned["points"]).max(axis=(1, 2)) < 1e-6
+    stayed = np.abs(again.points - planned["points"]).max(axis=2) < 1e-6  # (rows, contacts)
+
+    def patch_of(patches: tuple[np.ndarray | None, ...], k: int) -> np.ndarray | None:
+        return patches[k] if patches else None
+
+    for r, k in np.ndindex(*stayed.shape):  # a point may move within the same patch
+        before, after = patch_of(grasps[rows[r]].patches, k), patch_of(again.patches[r], k)
+        if before is None or after is None:
+            stayed[r, k] &= before is None and after is None
+            continue
+        stayed[r, k] = before.shape == after.shape and np.allclose(
+            np.sort(before, axis=0), np.sort(after, axis=0), atol=1e-6
+        )
+    stayed = stayed.all(axis=1)
     assert stayed.mean() > 0.9
     found = robust_qualities(problem, grasps, Perturbations(1e-9, 1e-9, 2, 0))
     zero = robust_qualities(problem, grasps, Perturbations(0.0, 0.0, 2, 0))
