@@ -23,7 +23,7 @@ from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map, spans
 from grasp_cli.planning.problem import Problem
 from grasp_cli.search.feasible import Grasp, facing_mask, model_contacts
-from grasp_cli.search.patches import finger_patches
+from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
 
 #: a finger may travel this many times the largest distance its tip was moved before it misses
@@ -413,25 +413,11 @@ def _patches(
     rows = np.flatnonzero(state.formed)
     if not any(r is not None for r in rules) or not len(rows):
         return out
-    columns = [
-        finger_patches(
-            problem.object,
-            problem.truth,
-            finger,
-            rules[k],
-            rot[rows],
-            pos[rows],
-            state.beta[rows, k],
-            state.points[rows, k],
-            state.outward[rows, k],
-            state.part[rows, k],
-        )  # fmt: skip
-        for k, finger in enumerate(problem.hand.fingers)
-    ]
-    for i, r in enumerate(rows):
-        patches = tuple(column[i] for column in columns)
-        if any(p is not None for p in patches):
-            out[r] = patches + (None,) * (contacts - len(patches))
+    found = grasp_patches(problem.object, problem.hand, rules, rot[rows], pos[rows],
+                          state.beta[rows], state.points[rows], state.outward[rows],
+                          state.part[rows], contacts)  # fmt: skip
+    for r, patches in zip(rows.tolist(), found, strict=True):
+        out[r] = patches
     return out
 
 

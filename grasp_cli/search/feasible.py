@@ -26,7 +26,7 @@ from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map
 from grasp_cli.roots import refine_roots
-from grasp_cli.search.patches import finger_patches
+from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
 from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol
@@ -549,7 +549,7 @@ def _search_chunk(
         for (local, _, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
     ]
     if any(r is not None for r in rules):
-        found = _with_patches(obj, truth, hand, rules, combos, rot, pos, per_finger, found)
+        found = _with_patches(obj, hand, rules, combos, rot, pos, per_finger, found)
     near = [
         _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
         for local, combo, _ in misses
@@ -563,7 +563,6 @@ def _search_chunk(
 
 def _with_patches(
     obj: UnionObject,
-    truth: TrueObject | None,
     hand: Hand,
     rules: tuple[PatchTolerance | None, ...],
     combos: list[tuple[int, tuple[int, ...], FloatArray]],
@@ -576,32 +575,14 @@ def _with_patches(
     if not combos:
         return found
     rows = np.array([c[0] for c in combos])
-    columns = []
-    for k, finger in enumerate(hand.fingers):
-        j = np.array([c[1][k] for c in combos])
-        r = per_finger[k]
-        columns.append(
-            finger_patches(
-                obj,
-                truth,
-                finger,
-                rules[k],
-                rot[rows],
-                pos[rows],
-                r.beta[j],
-                r.contact[j],
-                r.normal[j],
-                r.part[j],
-            )  # fmt: skip
-        )
-    out = []
-    for i, grasp in enumerate(found):
-        patches = tuple(column[i] for column in columns)
-        if any(p is not None for p in patches):
-            patches += (None,) * (len(grasp.points) - len(patches))
-            grasp = replace(grasp, patches=patches)
-        out.append(grasp)
-    return out
+    taken = [np.array([c[1][k] for c in combos]) for k in range(len(per_finger))]
+    beta, contact, normal, part = (
+        np.stack([getattr(r, name)[j] for r, j in zip(per_finger, taken, strict=True)], axis=1)
+        for name in ("beta", "contact", "normal", "part")
+    )  # (grasps, fingers, ...): the root each grasp takes of each finger
+    patches = grasp_patches(obj, hand, rules, rot[rows], pos[rows], beta, contact, normal, part,
+                            len(found[0].points))  # fmt: skip
+    return [replace(g, patches=p) if p else g for g, p in zip(found, patches, strict=True)]
 
 
 class _Contacts(NamedTuple):

@@ -305,3 +305,6 @@ patch_not_a_switch.yaml:
   message: "patch_not_a_switch.yaml:67:57: friction.default.patch: Input should be a valid boolean"
 faces_negative.yaml:
   message: "faces_negative.yaml:72:12: placements[0].faces: Input should be greater than or equal to 0"
+grasps_shift_not_a_vector.yaml:
+  command: score
+  message: "grasps_shift_not_a_vector.yaml:4:12: grasps[0].shift[2]: required field is missing"
