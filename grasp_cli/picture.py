@@ -176,15 +176,21 @@ def _draw_bodies(
     palette = itertools.cycle(("#9fb4c7", "#c7b49f", "#a9c79f", "#c79fc0"))
     for (vertices, triangles), colour in zip(parts, palette, strict=False):  # palette cycles
         ax.add_collection3d(
-            Poly3DCollection(vertices[triangles], facecolor=colour, edgecolor="none", alpha=0.35)
+            Poly3DCollection(
+                vertices[triangles.astype(np.intp)], facecolor=colour, edgecolor="none", alpha=0.35
+            )
         )
     for v, t in tips:
         ax.add_collection3d(
-            Poly3DCollection(v[t], facecolor="#e3a857", edgecolor="none", alpha=0.55)
+            Poly3DCollection(
+                v[t.astype(np.intp)], facecolor="#e3a857", edgecolor="none", alpha=0.55
+            )
         )
     for v, t in links:
         ax.add_collection3d(
-            Poly3DCollection(v[t], facecolor="#8a8a8a", edgecolor="none", alpha=0.35)
+            Poly3DCollection(
+                v[t.astype(np.intp)], facecolor="#8a8a8a", edgecolor="none", alpha=0.35
+            )
         )
 
 

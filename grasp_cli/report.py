@@ -23,7 +23,9 @@ from grasp_cli.planning.robustness import RobustSelection
 from grasp_cli.quality.optimal import best_of
 from grasp_cli.quality.scoring import PeakDetail, Scored
 from grasp_cli.quality.task import TaskSamples
+from grasp_cli.search.borderline import DECISIONS
 from grasp_cli.search.feasible import Grasp
+from grasp_cli.tolerances import tol
 
 FORMAT = "grasp-plan/1"
 SCORE_FORMAT = "grasp-score/1"
@@ -165,6 +167,11 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
     search |= {
         "rejected_for_collision": s.collisions.rejected,
         "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
+        "borderline": {  # decisions within rounding of their thresholds (search/borderline.py)
+            "relative_distance": number(tol.borderline),
+            "decisions": {d: s.borderline.get(d, 0) for d in DECISIONS},
+            "placements": [b.entry() for b in s.borderline_placements],
+        },
     }
     return search
 

@@ -15,6 +15,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from grasp_cli.arrays import BoolArray, FloatArray
+
 
 @dataclass(frozen=True)
 class Tolerances:
@@ -31,6 +35,19 @@ class Tolerances:
     #: a fingertip faces the object when the cosine of the angle between its approach direction and
     #: the outward contact normal is below ``-facing`` (0 accepts any strictly facing tip)
     facing: float = 0.0
+    #: a yes/no taken at a threshold is *borderline* when its value lies within this relative
+    #: distance of the threshold (lengths relative to the object's diameter, cosines and speed
+    #: ratios to 1, coupling residuals to the coupling's tolerance): rounding in the last bits,
+    #: which differ between machines, could take it either way (see search/borderline.py)
+    borderline: float = 1e-7
 
 
 tol = Tolerances()
+
+
+def within_rounding(
+    value: FloatArray | float, threshold: FloatArray | float, scale: float
+) -> BoolArray:
+    """Which values lie within ``tol.borderline · scale`` of their threshold: decisions taken
+    there are borderline (see search/borderline.py). (n,) -> (n,)"""
+    return np.asarray(np.abs(np.asarray(value) - threshold) <= tol.borderline * scale)

@@ -80,14 +80,15 @@ def _capture_checks(monkeypatch: pytest.MonkeyPatch) -> list[tuple[np.ndarray, .
     """Record every call of the link check: (β, rotation, position) of the candidates and which
     passed, in the order the grasps are made."""
     calls: list[tuple[np.ndarray, ...]] = []
-    original = feasible.collision_free
+    original = feasible.collision_hits
 
-    def recording(obj: Any, hand: Any, beta: Any, rotation: Any, position: Any, counts: Any) -> Any:
-        free = original(obj, hand, beta, rotation, position, counts)
+    def recording(obj: Any, hand: Any, beta: Any, rotation: Any, position: Any) -> Any:
+        hits, near = original(obj, hand, beta, rotation, position)
+        free = ~np.any(list(hits.values()), axis=0) if hits else np.ones(len(beta), bool)
         calls.append((beta[free], rotation[free], position[free]))
-        return free
+        return hits, near
 
-    monkeypatch.setattr(feasible, "collision_free", recording)
+    monkeypatch.setattr(feasible, "collision_hits", recording)
     return calls
 
 

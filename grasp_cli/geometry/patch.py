@@ -33,6 +33,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.transforms import tangent_frames
+from grasp_cli.tolerances import within_rounding
 
 #: a tip's feature is flat when its vertices lie within this fraction of ``gap`` of one plane
 FLAT = 0.1
@@ -69,55 +70,83 @@ def contact_patch(
     point: FloatArray,
     outward: FloatArray,
     rule: PatchTolerance,
+    near: list[bool] | None = None,
 ) -> FloatArray | None:
     """The patch of a contact, or None where the contact is a point.
 
     tip, part: the tip's and the touched part's vertices (k, 3) and facets' outward unit
     normals (t, 3) in O, without rounding; point (3,) the contact; outward (3,) the object's unit
-    outward normal there -> (v, 3) in P, v ≥ 2
+    outward normal there; near: gets whether any of the patch's decisions (a face within the
+    angle, a vertex within the gap, flat or not, large enough) was borderline, lengths taken
+    relative to the tip's size (:mod:`grasp_cli.search.borderline`) -> (v, 3) in P, v ≥ 2
     """
     u = np.asarray(outward, dtype=np.float64)
     size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
     if rule.angle is None:  # the tilt at which the tip's far side stays within the gap
         rule = rule._replace(angle=seating_angle(rule.gap, size))
-    touched, seat = part_feature(part, u, rule)
-    face = tip_feature(tip, seat, rule)
-    if face is None:
-        return None
-    frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
-    overlap = _overlap((face - point) @ frame.T, (touched - point) @ frame.T, SMALLEST * size)
+    flags = _Flags(size)
+    touched, seat = part_feature(part, u, rule, flags)
+    face = tip_feature(tip, seat, rule, flags)
+    overlap = None
+    if face is not None:
+        frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
+        a, b = (face - point) @ frame.T, (touched - point) @ frame.T
+        overlap = _overlap(a, b, SMALLEST * size, flags)
+    if near is not None:
+        near.append(flags.any)
     if overlap is None:
         return None
     return np.asarray(point + overlap @ frame, dtype=np.float64)
 
 
-def tip_feature(tip: Faces, u: FloatArray, rule: PatchTolerance) -> FloatArray | None:
+class _Flags:
+    """Whether any decision of one patch was borderline; lengths relative to ``scale``."""
+
+    def __init__(self, scale: float) -> None:
+        self.scale, self.any = scale, False
+
+    def cosine(self, value: FloatArray, threshold: float) -> None:
+        self.any |= bool(np.any(within_rounding(value, threshold, 1.0)))
+
+    def length(self, value: FloatArray | float, threshold: float | FloatArray) -> None:
+        self.any |= bool(np.any(within_rounding(np.asarray(value), threshold, self.scale)))
+
+
+def tip_feature(
+    tip: Faces, u: FloatArray, rule: PatchTolerance, flags: _Flags | None = None
+) -> FloatArray | None:
     """The tip's vertices that touch the object: the face turned toward it within the rule's
     angle (all the tip's facets that near must be one plane), else the edge within its gap of
     the support plane; None for a vertex or a curved tip. u (3,) the outward normal the pad seats
     on (the part's face's, or the contact's) -> (f, 3)"""
+    flags = flags or _Flags(1.0)
     align = tip.normals @ -u
-    near = align >= np.cos(_angle(rule))
-    if np.any(near):
+    seated = align >= np.cos(_angle(rule))
+    flags.cosine(align, float(np.cos(_angle(rule))))
+    if np.any(seated):
         m = tip.normals[int(np.argmax(align))]
-        if np.max(np.linalg.norm(tip.normals[near] - m, axis=1)) > 1e-6:
+        if np.max(np.linalg.norm(tip.normals[seated] - m, axis=1)) > 1e-6:
             return None  # facets of several planes face the object: a curved tip
-        return _plane_vertices(tip.vertices, m, FLAT * rule.gap)
-    edge = _plane_vertices(tip.vertices, -u, rule.gap)
-    return edge if _flat(edge, rule.gap) else None
+        return _plane_vertices(tip.vertices, m, FLAT * rule.gap, flags)
+    edge = _plane_vertices(tip.vertices, -u, rule.gap, flags)
+    return edge if _flat(edge, rule.gap, flags) else None
 
 
-def part_feature(part: Faces, u: FloatArray, rule: PatchTolerance) -> tuple[FloatArray, FloatArray]:
+def part_feature(
+    part: Faces, u: FloatArray, rule: PatchTolerance, flags: _Flags | None = None
+) -> tuple[FloatArray, FloatArray]:
     """The part's vertices that a pad pressed on it touches, and the normal the pad seats on:
     where one of the part's faces is within the rule's angle of u, that face's normal and the
     vertices within the rule's gap of the part's support plane along it (a box's face; the top
     of a scan hull's face, whose many nearly coplanar facets the simulator collides too), else
     u and the vertices within the gap of the support plane along u (an edge, a vertex).
     u (3,) -> (f, 3), (3,)"""
+    flags = flags or _Flags(1.0)
     align = part.normals @ u
     best = int(np.argmax(align))
     seat = part.normals[best] if align[best] >= np.cos(_angle(rule)) else u
-    return _plane_vertices(part.vertices, seat, rule.gap), np.asarray(seat)
+    flags.cosine(align[best], float(np.cos(_angle(rule))))
+    return _plane_vertices(part.vertices, seat, rule.gap, flags), np.asarray(seat)
 
 
 def _angle(rule: PatchTolerance) -> float:
@@ -125,9 +154,12 @@ def _angle(rule: PatchTolerance) -> float:
     return rule.angle
 
 
-def _plane_vertices(vertices: FloatArray, direction: FloatArray, depth: float) -> FloatArray:
+def _plane_vertices(
+    vertices: FloatArray, direction: FloatArray, depth: float, flags: _Flags
+) -> FloatArray:
     """The vertices (k, 3) within ``depth`` of their support plane along ``direction``."""
     height = vertices @ direction
+    flags.length(height, height.max() - depth)
     return np.asarray(vertices[height >= height.max() - depth])
 
 
@@ -137,7 +169,7 @@ def _hint(u: FloatArray) -> FloatArray:
     return np.asarray(axes[int(np.argmin(np.abs(u)))], dtype=np.float64)
 
 
-def _flat(points: FloatArray, gap: float) -> bool:
+def _flat(points: FloatArray, gap: float, flags: _Flags) -> bool:
     """Whether points (k, 3) lie in one plane (or on a line) within FLAT · gap; one point is a
     vertex, not a face."""
     if len(points) < 2:
@@ -146,10 +178,12 @@ def _flat(points: FloatArray, gap: float) -> bool:
     if len(points) < 4:
         return True
     normal = np.linalg.svd(centred, full_matrices=False)[2][-1]
-    return bool(np.max(np.abs(centred @ normal)) <= FLAT * gap)
+    off = float(np.max(np.abs(centred @ normal)))
+    flags.length(off, FLAT * gap)
+    return off <= FLAT * gap
 
 
-def _overlap(a: FloatArray, b: FloatArray, smallest: float) -> FloatArray | None:
+def _overlap(a: FloatArray, b: FloatArray, smallest: float, flags: _Flags) -> FloatArray | None:
     """The overlap of the convex hulls of two 2-D point sets: a polygon's vertices (counter-
     clockwise), a segment's two ends, or None (empty, or a point: extent below ``smallest``).
 
@@ -164,6 +198,8 @@ def _overlap(a: FloatArray, b: FloatArray, smallest: float) -> FloatArray | None
     if common.is_empty:
         return None
     coords = np.asarray(shapely.get_coordinates(common.convex_hull), dtype=np.float64)
+    if len(coords) >= 2:
+        flags.length(float(np.max(np.ptp(coords, axis=0))), smallest)
     if len(coords) < 2 or float(np.max(np.ptp(coords, axis=0))) < smallest:
         return None
     if common.convex_hull.geom_type == "Polygon":

@@ -128,6 +128,10 @@ class UnionObject:
         rho, which, _ = _nearest_parts(bounds, cutoff, [normal, point], evaluate)
         return rho, normal, point, which
 
+    def ball_list(self) -> list[tuple[FloatArray, float]]:
+        """Each part's bounding ball: centre (3,) and radius."""
+        return list(self._balls)
+
     @property
     def bounding_radius(self) -> float:
         """Half the diagonal of the union's axis-aligned bounding box (a size of the object)."""

@@ -19,6 +19,7 @@ from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Hand
+from grasp_cli.tolerances import within_rounding
 
 
 @dataclass
@@ -32,6 +33,15 @@ class CollisionCounts:
         count = int(np.count_nonzero(hits))
         if count:
             self.by_body[name] = self.by_body.get(name, 0) + count
+
+    def take(self, hits: dict[str, BoolArray], n: int) -> BoolArray:
+        """Add the hits of n grasps by body (:func:`collision_hits`); -> which are free (n,)"""
+        bad = np.zeros(n, dtype=bool)
+        for name, body_hits in hits.items():
+            self.add(name, body_hits)
+            bad |= body_hits
+        self.rejected += int(np.count_nonzero(bad))
+        return ~bad
 
     def merge(self, other: CollisionCounts) -> None:
         self.rejected += other.rejected
@@ -68,10 +78,11 @@ def penetration(
     return rho
 
 
-def object_hits(
-    obj: UnionObject, shape: ConvexPart, rotation: FloatArray, position: FloatArray, limit: float
-) -> BoolArray:
-    """Where ``shape`` (posed in O) sinks deeper than ``limit`` into some part. -> (n,) bool
+def object_depth(
+    obj: UnionObject, shape: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> FloatArray:
+    """The signed distance of ``shape`` (posed in O) from the object: exact near contact and in
+    overlap, a positive lower bound when apart. -> (n,)
 
     The union's signed distance is the least over its parts (culled by bounding balls), so it
     is below −limit exactly where some part is penetrated deeper than that."""
@@ -79,7 +90,7 @@ def object_hits(
     deep = np.flatnonzero(~np.isfinite(rho))
     if len(deep):  # known by sign only: the true depth from EPA
         rho[deep] = obj.tip_distance(shape, rotation[deep], position[deep])[0]
-    return np.asarray(rho < -limit)
+    return rho
 
 
 def collision_free(
@@ -94,9 +105,28 @@ def collision_free(
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> (n,) bool
     """
+    hits, _ = collision_hits(obj, hand, beta, rotation, position)
+    return counts.take(hits, len(beta))
+
+
+def collision_hits(
+    obj: UnionObject,
+    hand: Hand,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+) -> tuple[dict[str, BoolArray], BoolArray]:
+    """Which of n grasps each body (or pair of fingers' bodies) rules out, and which grasps
+    have a depth within rounding of the tolerance (borderline, see search/borderline.py; the
+    object's diameter is the length scale).
+
+    beta : (n, m), rotation (n, 3, 3), position (n, 3) -> {name: (n,) bool}, (n,) bool
+    """
     n = len(beta)
     limit = hand.collision_tolerance
-    bad = np.zeros(n, dtype=bool)
+    scale = 2.0 * obj.bounding_radius
+    hits: dict[str, BoolArray] = {}
+    borderline = np.zeros(n, dtype=bool)
     poses = [body_poses(b, beta, rotation, position) for b in hand.bodies]
     # a tip link whose geometry is the tip touches the object at its contact by construction
     # (on a mesh, the true surface, where the model's grown pieces overlap it)
@@ -104,23 +134,25 @@ def collision_free(
     for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
         if body.name in tips:
             continue
-        hits = np.zeros(n, dtype=bool)
+        body_hits = np.zeros(n, dtype=bool)
         for shape in body.shapes:
-            hits |= object_hits(obj, shape, rot, pos, limit)
-        counts.add(body.name, hits)
-        bad |= hits
+            rho = object_depth(obj, shape, rot, pos)
+            body_hits |= rho < -limit
+            borderline |= within_rounding(rho, -limit, scale)
+        hits[body.name] = body_hits
     if hand.check_fingers:
-        bad |= _finger_hits(hand, poses, limit, counts)
-    counts.rejected += int(np.count_nonzero(bad))
-    return ~bad
+        for name, pair_hits, pair_near in _finger_hits(hand, poses, limit, scale):
+            hits[name] = pair_hits
+            borderline |= pair_near
+    return hits, borderline
 
 
 def _finger_hits(
-    hand: Hand, poses: list[tuple[FloatArray, FloatArray]], limit: float, counts: CollisionCounts
-) -> BoolArray:
-    """Where a body of one finger sinks into a body of another deeper than ``limit``."""
-    n = len(poses[0][0]) if poses else 0
-    bad = np.zeros(n, dtype=bool)
+    hand: Hand, poses: list[tuple[FloatArray, FloatArray]], limit: float, scale: float
+) -> list[tuple[str, BoolArray, BoolArray]]:
+    """Where a body of one finger sinks into a body of another deeper than ``limit``, per pair
+    of bodies: its name, the hits (n,) and the depths within rounding of the limit (n,)."""
+    out = []
     moving = [(b, p) for b, p in zip(hand.bodies, poses, strict=True) if b.finger is not None]
     for i, (a, (rot_a, pos_a)) in enumerate(moving):
         for b, (rot_b, pos_b) in moving[i + 1 :]:
@@ -129,13 +161,14 @@ def _finger_hits(
             # b in a's link frame
             rel_rot = np.einsum("nji,njk->nik", rot_a, rot_b)
             rel_pos = np.einsum("nji,nj->ni", rot_a, pos_b - pos_a)
-            hits = np.zeros(n, dtype=bool)
+            hits = np.zeros(len(rel_pos), dtype=bool)
+            borderline = np.zeros(len(rel_pos), dtype=bool)
             for sa in a.shapes:
                 for sb in b.shapes:
                     rows = np.flatnonzero(~hits)
                     if len(rows):
                         rho = penetration(sa, sb, rel_rot[rows], rel_pos[rows])
                         hits[rows[rho < -limit]] = True
-            counts.add(f"{a.name} × {b.name}", hits)
-            bad |= hits
-    return bad
+                        borderline[rows[within_rounding(rho, -limit, scale)]] = True
+            out.append((f"{a.name} × {b.name}", hits, borderline))
+    return out

@@ -77,8 +77,8 @@ def reclose_finger(
     # on the model: to its surface, then settled on a mesh's triangles where it touches one
     rows = np.flatnonzero(~direct)
     if len(rows):
-        b, _, _, ok = march(model, finger, rotation[rows], position[rows], beta0[rows],
-                            REACH * moved[rows])  # fmt: skip
+        b, _, _, ok, _ = march(model, finger, rotation[rows], position[rows], beta0[rows],
+                               REACH * moved[rows])  # fmt: skip
         beta[rows], touches[rows] = b, ok
         c, u, p = model_contacts(obj, finger, rotation[rows], position[rows], b)
         contact[rows], normal[rows], part[rows] = c, u, p
@@ -88,7 +88,7 @@ def reclose_finger(
     rows = np.flatnonzero(direct)
     if len(rows):
         assert truth is not None
-        b, point, outward, kept = settle_roots(
+        b, point, outward, kept, _ = settle_roots(
             truth, finger, rotation[rows], position[rows], beta[rows], part[rows],
             extra=REACH * moved[rows],
         )  # fmt: skip

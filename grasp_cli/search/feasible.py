@@ -12,24 +12,26 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from grasp_cli import sizes
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.patch import PatchTolerance
 from grasp_cli.geometry.transforms import tangent_frames
 from grasp_cli.geometry.union import UnionObject, bounding_ball
 from grasp_cli.hand.chains import Finger, Hand
-from grasp_cli.hand.collision import CollisionCounts, collision_free
+from grasp_cli.hand.collision import CollisionCounts, collision_hits
 from grasp_cli.parallel import ordered_map
 from grasp_cli.roots import refine_roots
+from grasp_cli.search.borderline import Borderline, BorderlinePlacement
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
 from grasp_cli.search.settle import TrueObject, settle_roots
-from grasp_cli.tolerances import tol
+from grasp_cli.tolerances import tol, within_rounding
 
 Advance = Callable[[int], None]
 
@@ -89,6 +91,10 @@ class SearchStats:
     misses: list[Grasp] = field(default_factory=list)
     #: the grasps that re-centring added (see planning/closing.py)
     recentred: int = 0
+    #: decisions taken within rounding of their threshold, by kind (search/borderline.py)
+    borderline: dict[str, int] = field(default_factory=dict)
+    #: the placements where they were taken, with their share of every count
+    borderline_placements: list[BorderlinePlacement] = field(default_factory=list)
 
     def merge(self, other: SearchStats) -> None:
         """Add another chunk's counts (in order)."""
@@ -102,6 +108,9 @@ class SearchStats:
         self.spreads += other.spreads
         self.misses += other.misses
         self.recentred += other.recentred
+        for name, count in other.borderline.items():
+            self.borderline[name] = self.borderline.get(name, 0) + count
+        self.borderline_placements += other.borderline_placements
 
 
 @dataclass(frozen=True)
@@ -162,17 +171,35 @@ def finger_roots(
     rotation : (P, 3, 3), position : (P, 3)"""
     roots, rejected = model_roots(obj, finger, rotation, position, samples)
     if truth is None or not truth.any():
-        return roots, rejected, 0
-    return _settled(truth, finger, rotation, position, roots, rejected)
+        return roots, len(rejected), 0
+    scale = 2.0 * obj.bounding_radius
+    roots, flipped, lost = _settled(truth, finger, rotation, position, roots, scale)
+    return roots, len(rejected) + len(flipped), len(lost)
 
 
 def model_roots(
-    obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, samples: int
-) -> tuple[_Roots, int]:
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+    near: Borderline | None = None,
+    patches: bool = False,
+) -> tuple[_Roots, IntArray]:
     """The facing roots of one finger on the planning model (before any settling on a mesh's
-    own triangles), and the count of roots that do not face the object."""
+    own triangles), and the placement of each root that does not face the object; ``near``
+    gets the placements of borderline decisions (a grid sample's sign, a root's facing, the
+    part it touches; ``patches``: the finger makes contact patches)."""
     on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
-    return on_model(obj, finger, rotation, position, samples)
+    roots, grid, rejected = on_model(obj, finger, rotation, position, samples)
+    if near is not None:
+        scale = 2.0 * obj.bounding_radius
+        near.add("grid_sign", np.nonzero(within_rounding(grid, 0.0, scale))[0])
+        near.add("facing", rejected.borderline)
+        p = roots.placement
+        tied = tied_parts(obj, finger, rotation[p], position[p], roots.beta, roots.part, patches)
+        near.add("part", p[tied])
+    return roots, rejected.placement
 
 
 def _subset(roots: _Roots, rows: BoolArray) -> _Roots:
@@ -186,8 +213,9 @@ def _ball_roots(
     rotation: FloatArray,
     position: FloatArray,
     samples: int,
-) -> tuple[_Roots, int]:
-    """:func:`finger_roots` on the model for a ball tip, and the roots not facing."""
+) -> tuple[_Roots, FloatArray, _Rejected]:
+    """:func:`finger_roots` on the model for a ball tip, its grid of ρ (P, G) and the roots not
+    facing."""
     radius = finger.ball_radius
     assert radius is not None
     count = len(position)
@@ -218,7 +246,8 @@ def _ball_roots(
     contact, normal, part = model_contacts(
         obj, finger, rotation[placement], position[placement], beta
     )
-    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    return roots, rho, rejected
 
 
 def _settled(
@@ -227,13 +256,15 @@ def _settled(
     rotation: FloatArray,
     position: FloatArray,
     roots: _Roots,
-    rejected: int,
-) -> tuple[_Roots, int, int]:
+    scale: float,
+    near: Borderline | None = None,
+) -> tuple[_Roots, IntArray, IntArray]:
     """Roots on mesh parts moved to the true surface (:mod:`grasp_cli.search.settle`); those
     that meet no true surface are dropped, and those that no longer face it counted as not
-    facing. -> roots, not facing, dropped"""
+    facing; ``near`` gets the placements of borderline marches and facing tests (lengths
+    relative to ``scale``). -> roots, the placements of those not facing and of those dropped"""
     p = np.asarray(roots.placement, dtype=np.intp)
-    beta, point, outward, kept = settle_roots(
+    beta, point, outward, kept, marched_near = settle_roots(
         truth, finger, rotation[p], position[p], roots.beta, roots.part
     )
     moved = np.isfinite(point[:, 0])
@@ -243,7 +274,10 @@ def _settled(
     again, flipped = _facing(
         finger, rotation, position, p[k], beta[k], contact[k], normal[k], roots.part[k]
     )
-    return again, rejected + flipped, int(len(p) - len(k))
+    if near is not None:
+        near.add("march", p[marched_near])
+        near.add("facing", flipped.borderline)
+    return again, flipped.placement, p[~kept]
 
 
 def grid_values(
@@ -323,11 +357,22 @@ def _facing(
     contact: FloatArray,
     normal: FloatArray,
     part: IntArray,
-) -> tuple[_Roots, int]:
-    """Keep the roots whose tip faces the object (:func:`facing_mask`)."""
-    facing = facing_mask(finger, rotation[placement], position[placement], beta, contact, normal)
+) -> tuple[_Roots, _Rejected]:
+    """Keep the roots whose tip faces the object (:func:`facing_mask`); and the placements of
+    those that do not, and of every test taken within rounding of its threshold."""
+    cosine = facing_cosines(finger, rotation[placement], position[placement], beta, contact,
+                            normal)  # fmt: skip
+    facing = cosine < -tol.facing
     roots = _Roots(placement[facing], beta[facing], contact[facing], normal[facing], part[facing])
-    return roots, int(np.count_nonzero(~facing))
+    near = placement[within_rounding(cosine, -tol.facing, 1.0)]
+    return roots, _Rejected(placement[~facing], near)
+
+
+class _Rejected(NamedTuple):
+    """The placements of roots that do not face the object, and of borderline facing tests."""
+
+    placement: IntArray
+    borderline: IntArray
 
 
 def model_contacts(
@@ -343,6 +388,68 @@ def model_contacts(
     return contact, normal, part
 
 
+def tied_parts(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    part: IntArray,
+    patches: bool,
+) -> BoolArray:
+    """Which contacts of a finger at (pose, β) pairs have another part of the object within
+    rounding of the part taken as touched, where the choice matters: a seam or a shared face
+    between pieces, with another normal there, or (``patches``: the finger makes contact
+    patches) any other part, since a patch is the overlap with the touched part's face. Parts
+    whose bounding ball is further than the touched part's distance are not evaluated.
+    rotation (n, 3, 3), position (n, 3), beta (n,), part (n,) -> (n,)"""
+    n = len(beta)
+    if n == 0 or len(obj.parts) < 2:
+        return np.zeros(n, dtype=bool)
+    band = tol.borderline * 2.0 * obj.bounding_radius
+    Value = Callable[[int, IntArray], tuple[FloatArray, FloatArray]]
+    value: Value
+    if finger.ball_radius is not None:
+        centre_h, _ = finger.tip(beta)
+        centre = position + np.einsum("nij,nj->ni", rotation, centre_h)
+        size = finger.ball_radius
+
+        def ball_value(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray]:
+            sd, normal = obj.parts[k].signed_distance(centre[rows])
+            return sd - size, normal
+
+        value = ball_value
+    else:
+        link_rot, link_pos = finger.link_poses(beta)
+        tip_rot = rotation @ link_rot
+        tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
+        tip_centre, size = bounding_ball(finger.tip_shape)
+        centre = tip_pos + np.einsum("nij,j->ni", tip_rot, tip_centre)
+
+        def set_value(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray]:
+            found = pair_distance(obj.parts[k], finger.tip_shape, tip_rot[rows], tip_pos[rows])
+            return found.rho, found.normal
+
+        value = set_value
+    own, own_normal = np.full(n, np.inf), np.zeros((n, 3))
+    for k in np.unique(part):
+        rows = np.flatnonzero(part == k)
+        own[rows], own_normal[rows] = value(int(k), rows)
+    tied = np.zeros(n, dtype=bool)
+    for k, (c, r) in enumerate(obj.ball_list()):
+        bound = np.linalg.norm(centre - c, axis=1) - r - size
+        rows = np.flatnonzero((part != k) & (bound <= own + band) & ~tied)
+        if not len(rows):
+            continue
+        rho, normal = value(k, rows)
+        close = np.abs(rho - own[rows]) <= band
+        if not patches:
+            turned = np.linalg.norm(normal - own_normal[rows], axis=1) > tol.borderline
+            close &= turned
+        tied[rows[close]] = True
+    return tied
+
+
 def facing_mask(
     finger: Finger,
     rotation: FloatArray,
@@ -355,14 +462,28 @@ def facing_mask(
     without an approach direction, closing further (β growing) moves the tip's contact point
     into the object. rotation (n, 3, 3), position (n, 3) hand poses; beta (n,); contact,
     normal (n, 3) -> (n,)"""
+    cosine = facing_cosines(finger, rotation, position, beta, contact, normal)
+    return np.asarray(cosine < -tol.facing)
+
+
+def facing_cosines(
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    contact: FloatArray,
+    normal: FloatArray,
+) -> FloatArray:
+    """The cosine between each tip's approach direction (or closing velocity) and the outward
+    normal at its contact (NaN where the tip does not move); arguments as
+    :func:`facing_mask`. -> (n,)"""
     _, approach_h = finger.tip(beta)
     if approach_h is None:
         local = np.einsum("nji,nj->ni", rotation, contact - position)
         approach_h = finger.closing_velocity(beta, local)
     approach = np.einsum("nij,nj->ni", rotation, approach_h)
-    return np.asarray(
-        np.sum(approach * normal, axis=1) < -tol.facing * np.linalg.norm(approach, axis=1)
-    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.asarray(np.sum(approach * normal, axis=1) / np.linalg.norm(approach, axis=1))
 
 
 def tip_reach(
@@ -387,8 +508,9 @@ def _set_tip_roots(
     rotation: FloatArray,
     position: FloatArray,
     samples: int,
-) -> tuple[_Roots, int]:
-    """:func:`finger_roots` on the model for a convex tip other than a ball. The grid needs
+) -> tuple[_Roots, FloatArray, _Rejected]:
+    """:func:`finger_roots` on the model for a convex tip other than a ball (and its grid of ρ,
+    and the roots not facing, as :func:`_ball_roots`). The grid needs
     only the sign of ρ (GJK stops at a separating plane or an enclosing simplex); the brackets
     are refined on exact values near contact (deep overlaps, known by sign only, make bisection
     steps); the contact comes from the full set-to-set distance at the root."""
@@ -430,7 +552,8 @@ def _set_tip_roots(
     contact, normal, part = model_contacts(
         obj, finger, rotation[placement], position[placement], beta
     )
-    return _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
+    return roots, rho, rejected
 
 
 def search(
@@ -469,6 +592,13 @@ def search(
         if progress is not None:
             progress(count)
     stats.feasible = len(grasps)
+    at: dict[tuple[int, int], list[int]] = {}
+    for g in grasps:
+        at.setdefault((g.family, g.index), []).append(g.id)
+    stats.borderline_placements = [
+        replace(b, grasps=tuple(at.get((b.family, b.index), ())))
+        for b in stats.borderline_placements
+    ]
     return grasps, stats
 
 
@@ -490,43 +620,49 @@ def _search_chunk(
     family = families[family_index]
     rotation, position = family.hand_poses(hand.palm_offset)
     rot, pos = rotation[start:stop], position[start:stop]
+    n = stop - start
     stats = SearchStats()
+    near = Borderline()
+    tally = _Tally(n, truth is not None and truth.any())
     part_names = [p.name for p in obj.parts]
     per_finger = []
-    for finger in hand.fingers:
-        roots, rejected = model_roots(obj, finger, rot, pos, samples)
+    for finger, rule in zip(hand.fingers, rules, strict=True):
+        roots, rejected = model_roots(obj, finger, rot, pos, samples, near, rule is not None)
         per_finger.append(roots)
-        stats.roots_rejected_facing += rejected
+        np.add.at(tally.not_facing, rejected, 1)
     if truth is not None and truth.any():
         # settling on a mesh's triangles is the costly step: only where every finger still has
         # a root (a grasp needs one of each; each root settles on its own, so the roots kept
         # are the same)
-        alive = np.arange(stop - start)
+        alive = np.arange(n)
         for roots in per_finger:
             alive = np.intersect1d(alive, roots.placement)
         for k, finger in enumerate(hand.fingers):
             here = _subset(per_finger[k], np.isin(per_finger[k].placement, alive))
-            per_finger[k], flipped, lost = _settled(truth, finger, rot, pos, here, 0)
+            per_finger[k], flipped, lost = _settled(
+                truth, finger, rot, pos, here, 2.0 * obj.bounding_radius, near
+            )
             alive = np.intersect1d(alive, per_finger[k].placement)
-            stats.roots_rejected_facing += flipped
-            stats.roots_off_the_mesh += lost
+            np.add.at(tally.not_facing, flipped, 1)
+            np.add.at(tally.off_mesh, lost, 1)
     coupling = hand.coupling
     combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
     misses: list[tuple[int, tuple[int, ...], FloatArray]] = []
-    for local in range(stop - start):
+    for local in range(n):
         options = [np.flatnonzero(r.placement == local) for r in per_finger]
-        stats.placements += 1
         if any(len(o) == 0 for o in options):
             continue
-        stats.placements_all_fingers_touch += 1
+        tally.all_touch[local] = True
         closest: tuple[float, tuple[int, ...], FloatArray] | None = None
         met = False
         for combo in itertools.product(*options):
             beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
-            stats.combinations += 1
+            tally.combinations[local] += 1
             residual = np.abs(coupling.matrix @ beta - coupling.rhs)
             spread = float(np.max(residual)) if len(residual) else 0.0
             stats.spreads.append(spread)
+            if np.any(within_rounding(residual, coupling.tolerance, coupling.tolerance)):
+                near.add("coupling", [local])
             if coupling.satisfied(beta[None, :])[0]:
                 combos.append((local, tuple(int(j) for j in combo), beta))
                 met = True
@@ -538,7 +674,10 @@ def _search_chunk(
     if combos and hand.bodies:
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
-        free = collision_free(obj, hand, betas, rot[rows], pos[rows], stats.collisions)
+        hits, touching = collision_hits(obj, hand, betas, rot[rows], pos[rows])
+        near.add("collision", rows[touching])
+        tally.collisions(rows, hits)
+        free = stats.collisions.take(hits, len(combos))
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
     contacts = [
         _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
@@ -549,16 +688,71 @@ def _search_chunk(
         for (local, _, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
     ]
     if any(r is not None for r in rules):
-        found = _with_patches(obj, hand, rules, combos, rot, pos, per_finger, found)
-    near = [
+        found, seated = _with_patches(obj, hand, rules, combos, rot, pos, per_finger, found)
+        near.add("patch", [c[0] for c, flag in zip(combos, seated, strict=True) if flag])
+    np.add.at(tally.feasible, np.array([c[0] for c in combos], dtype=np.intp), 1)
+    near_misses = [
         _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
         for local, combo, _ in misses
     ]
     stats.misses = [
         _make_grasp(family_index, family, start + local, rot[local], pos[local], hand, beta, c, t)
-        for (local, _, beta), c, t in zip(misses, near, _tangents(near), strict=True)
+        for (local, _, beta), c, t in zip(misses, near_misses, _tangents(near_misses), strict=True)
     ]
-    return found, stats, stop - start
+    tally.into(stats)
+    stats.borderline = near.counts()
+    stats.borderline_placements = [
+        BorderlinePlacement(
+            family_index, start + local, tuple(near.decisions_at(local)), tally.at(local)
+        )  # fmt: skip
+        for local in near.placements()
+    ]
+    return found, stats, n
+
+
+class _Tally:
+    """A chunk's counts per placement (so a borderline placement's share of each is known)."""
+
+    def __init__(self, n: int, on_mesh: bool) -> None:
+        self.on_mesh = on_mesh
+        self.not_facing = np.zeros(n, dtype=np.intp)
+        self.off_mesh = np.zeros(n, dtype=np.intp)
+        self.all_touch = np.zeros(n, dtype=bool)
+        self.combinations = np.zeros(n, dtype=np.intp)
+        self.rejected = np.zeros(n, dtype=np.intp)
+        self.feasible = np.zeros(n, dtype=np.intp)
+        self.by_body: dict[str, IntArray] = {}
+
+    def collisions(self, rows: IntArray, hits: dict[str, BoolArray]) -> None:
+        """The collision hits of combinations at placements ``rows`` (k,), by body."""
+        bad = np.zeros(len(rows), dtype=bool)
+        for name, body_hits in hits.items():
+            count = self.by_body.setdefault(name, np.zeros(len(self.feasible), dtype=np.intp))
+            np.add.at(count, rows[body_hits], 1)
+            bad |= body_hits
+        np.add.at(self.rejected, rows[bad], 1)
+
+    def into(self, stats: SearchStats) -> None:
+        stats.placements = len(self.feasible)
+        stats.placements_all_fingers_touch = int(np.count_nonzero(self.all_touch))
+        stats.combinations = int(self.combinations.sum())
+        stats.roots_rejected_facing = int(self.not_facing.sum())
+        stats.roots_off_the_mesh = int(self.off_mesh.sum())
+
+    def at(self, local: int) -> dict[str, Any]:
+        """Placement ``local``'s share of each count, by plan.json's names."""
+        out: dict[str, Any] = {
+            "placements": 1,
+            "placements_all_fingers_touch": int(self.all_touch[local]),
+            "root_combinations": int(self.combinations[local]),
+            "feasible_grasps": int(self.feasible[local]),
+            "roots_not_facing": int(self.not_facing[local]),
+        }
+        if self.on_mesh:
+            out["roots_off_the_mesh"] = int(self.off_mesh[local])
+        by_body = {k: int(v[local]) for k, v in sorted(self.by_body.items()) if v[local]}
+        return out | {"rejected_for_collision": int(self.rejected[local]),
+                      "collisions_by_body": by_body}  # fmt: skip
 
 
 def _with_patches(
@@ -570,19 +764,21 @@ def _with_patches(
     pos: FloatArray,
     per_finger: list[_Roots],
     found: list[Grasp],
-) -> list[Grasp]:
-    """The grasps with their fingers' contact patches (the palm's contact stays a point)."""
+) -> tuple[list[Grasp], list[bool]]:
+    """The grasps with their fingers' contact patches (the palm's contact stays a point), and
+    which took a borderline decision on a patch."""
     if not combos:
-        return found
+        return found, []
     rows = np.array([c[0] for c in combos])
     taken = [np.array([c[1][k] for c in combos]) for k in range(len(per_finger))]
     beta, contact, normal, part = (
         np.stack([getattr(r, name)[j] for r, j in zip(per_finger, taken, strict=True)], axis=1)
         for name in ("beta", "contact", "normal", "part")
     )  # (grasps, fingers, ...): the root each grasp takes of each finger
+    near: list[bool] = []
     patches = grasp_patches(obj, hand, rules, rot[rows], pos[rows], beta, contact, normal, part,
-                            len(found[0].points))  # fmt: skip
-    return [replace(g, patches=p) if p else g for g, p in zip(found, patches, strict=True)]
+                            len(found[0].points), near)  # fmt: skip
+    return [replace(g, patches=p) if p else g for g, p in zip(found, patches, strict=True)], near
 
 
 class _Contacts(NamedTuple):

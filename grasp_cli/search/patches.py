@@ -33,13 +33,16 @@ def grasp_patches(
     outward: FloatArray,
     part: IntArray,
     contacts: int,
+    near: list[bool] | None = None,
 ) -> list[tuple[Patch, ...]]:
     """Each of n grasps' contact patches, as :attr:`Grasp.patches`: per contact None or its
     vertices, the fingers' first and None for the rest (the palm), or () where none is a patch.
 
     rotation (n, 3, 3), position (n, 3) hand poses; beta (n, m); contact, outward (n, m, 3) the
-    object's points and outward unit normals; part (n, m) the parts touched; contacts ≥ m"""
+    object's points and outward unit normals; part (n, m) the parts touched; contacts ≥ m;
+    near: gets, per grasp, whether a decision of its patches was borderline"""
     faces: dict[int, Faces | None] = {}
+    flags: list[list[bool]] = [[] for _ in hand.fingers]
     columns = [
         finger_patches(
             obj,
@@ -52,9 +55,12 @@ def grasp_patches(
             outward[:, k],
             part[:, k],
             faces,
+            flags[k],
         )  # fmt: skip
         for k, finger in enumerate(hand.fingers)
     ]
+    if near is not None:
+        near += [any(row) for row in zip(*flags, strict=True)] if flags else [False] * len(beta)
     out: list[tuple[Patch, ...]] = []
     for row in zip(*columns, strict=True):
         touching = any(p is not None for p in row)
@@ -73,15 +79,19 @@ def finger_patches(
     outward: FloatArray,
     part: IntArray,
     faces: dict[int, Faces | None] | None = None,
+    near: list[bool] | None = None,
 ) -> list[Patch]:
     """The patch (or None) of each of n contacts of one finger.
 
     rotation (n, 3, 3), position (n, 3) hand poses; beta (n,); contact, outward (n, 3) the
     object's point and outward unit normal; part (n,) the convex part touched; rule None: the
-    finger makes no patches; faces: the parts' placed faces met so far (filled in)"""
+    finger makes no patches; faces: the parts' placed faces met so far (filled in); near: gets,
+    per contact, whether a decision of its patch was borderline"""
     n = len(beta)
     tip = finger.tip_shape
+    flags = near if near is not None else []
     if rule is None or not isinstance(tip, Polytope) or n == 0:
+        flags += [False] * n
         return [None] * n
     known = {} if faces is None else faces
     link_rot, link_pos = finger.link_poses(beta)
@@ -96,11 +106,12 @@ def finger_patches(
         if k not in known:
             known[k] = _part_faces(obj, k)
         surface = known[k]
-        out.append(
-            None
-            if surface is None
-            else contact_patch(Faces(placed[i], normals[i]), surface, contact[i], outward[i], rule)
-        )
+        if surface is None:
+            flags.append(False)
+            out.append(None)
+            continue
+        tip_faces = Faces(placed[i], normals[i])
+        out.append(contact_patch(tip_faces, surface, contact[i], outward[i], rule, flags))
     return out
 
 

@@ -22,7 +22,7 @@ object there.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Finger
 from grasp_cli.roots import refine_roots
-from grasp_cli.tolerances import tol
+from grasp_cli.tolerances import tol, within_rounding
 
 #: Newton steps from the free side before a root is given up
 MAX_STEPS = 60
@@ -62,19 +62,20 @@ def settle_roots(
     beta: FloatArray,
     part: IntArray,
     extra: FloatArray | None = None,
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
+) -> Marched:
     """Roots of a finger on the model moved to the true surfaces of the parts they touch.
 
     rotation (n, 3, 3), position (n, 3) hand poses; beta (n,) the model's roots; part (n,) the
     convex part touched; extra (n,) how much further than the model's error each may travel
-    -> β (n,), contact point (n, 3), outward normal (n, 3), and which roots are kept (those on
-    a part that is its own truth are unchanged; their point and normal NaN)
+    -> :class:`Marched`: β, contact point, outward normal, which roots are kept (those on a part
+    that is its own truth are unchanged; their point and normal NaN) and which are borderline
     """
     n = len(beta)
     out_beta = beta.copy()
     point = np.full((n, 3), np.nan)
     normal = np.full((n, 3), np.nan)
     kept = np.ones(n, dtype=bool)
+    borderline = np.zeros(n, dtype=bool)
     which = truth.surface[part] if n else np.zeros(0, dtype=np.intp)
     for s, surface in enumerate(truth.surfaces):
         rows = np.flatnonzero(which == s)
@@ -82,9 +83,10 @@ def settle_roots(
             continue
         query = _TipQuery(finger.tip_shape, surface)
         reach = truth.reach[s] if extra is None else truth.reach[s] + extra[rows]
-        b, p, u, ok = march(query, finger, rotation[rows], position[rows], beta[rows], reach)
-        out_beta[rows], point[rows], normal[rows], kept[rows] = b, p, u, ok
-    return out_beta, point, normal, kept
+        m = march(query, finger, rotation[rows], position[rows], beta[rows], reach)
+        out_beta[rows], point[rows], normal[rows], kept[rows] = m.beta, m.point, m.normal, m.touches
+        borderline[rows] = m.borderline
+    return Marched(out_beta, point, normal, kept, borderline)
 
 
 def _rounding_and_size(tip: ConvexPart) -> tuple[float, float]:
@@ -252,12 +254,16 @@ def march(
     position: FloatArray,
     beta0: FloatArray,
     reach: float | FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
+) -> Marched:
     """A finger closed (or opened) from β0 until its tip touches the surface of ``query``, at n
     hand poses, as the module's docstring says; a tip whose link moves more than ``reach`` (n,)
     or a scalar, plus twice the tip's size, or leaves the finger's bounds, is lost.
-    rotation (n, 3, 3), position (n, 3), beta0 (n,) -> β (n,), the surface's contact point
-    (n, 3), the outward normal there (n, 3), which tips touch (n,)"""
+
+    A march is borderline (:mod:`grasp_cli.search.borderline`) where its first step's direction
+    is taken on a rate within rounding of 0 (the closing motion tangent to the surface: either
+    way may be taken, and they end far apart), where it comes within rounding of the finger's
+    bounds or of the distance at which it is given up, or where it runs out of steps.
+    rotation (n, 3, 3), position (n, 3), beta0 (n,) -> see :class:`Marched`"""
     n = len(beta0)
     scale = query.scale
     thickness = 0.25 * max(query.rounding, 0.1 * query.size)  # a step's overshoot at most
@@ -267,6 +273,8 @@ def march(
     closing = np.zeros(n)  # the sign of the β step that moves the tip into the object
     state = np.zeros(n, dtype=np.int8)  # 0 marching, 1 converged, 2 bracketed, 3 lost
     last_beta, last_f = beta.copy(), np.full(n, np.nan)
+    borderline = np.zeros(n, dtype=bool)
+    span = finger.beta_hi - finger.beta_lo
     for step in range(MAX_STEPS):
         rows = np.flatnonzero(state == 0)
         if not len(rows):
@@ -279,13 +287,18 @@ def march(
         rate = np.sum(normal * velocity, axis=1)  # df/dβ
         if step == 0:
             closing[rows] = np.where(rate < 0.0, 1.0, -1.0)
+            borderline[rows] |= within_rounding(rate / np.maximum(fastest, 1e-300), 0.0, 1.0)
         converged = np.abs(f) <= tol.root_residual * max(1.0, scale)
         crossed = np.isfinite(last_f[rows]) & (np.sign(f) != np.sign(last_f[rows])) & ~converged
-        gone = (
-            (np.linalg.norm(link_pos - start[rows], axis=1) > limit[rows])
-            | (beta[rows] < finger.beta_lo - tol.root)
-            | (beta[rows] > finger.beta_hi + tol.root)
-        ) & ~(converged | crossed)
+        travel = np.linalg.norm(link_pos - start[rows], axis=1)
+        low, high = finger.beta_lo - tol.root, finger.beta_hi + tol.root
+        gone = ((travel > limit[rows]) | (beta[rows] < low) | (beta[rows] > high)) & ~(
+            converged | crossed
+        )
+        borderline[rows] |= ~(converged | crossed) & (
+            within_rounding(travel, limit[rows], scale) | within_rounding(beta[rows], low, span)
+            | within_rounding(beta[rows], high, span)
+        )  # fmt: skip
         state[rows[converged]] = 1
         state[rows[crossed]] = 2
         state[rows[gone]] = 3
@@ -300,6 +313,7 @@ def march(
         newton = np.where(np.sign(toward) == direction, np.abs(toward), np.inf)
         cap = (np.abs(f[go]) + thickness) / np.maximum(fastest[go], 1e-300)
         beta[r] = beta[r] + direction * np.minimum(np.nan_to_num(newton, nan=np.inf), cap)
+    borderline |= state == 0  # out of steps: one step more or less could have ended it
     state[state == 0] = 3
     idx = np.flatnonzero(state == 2)
     if len(idx):
@@ -316,4 +330,16 @@ def march(
         f_hi = np.where(low_is_now, last_f[idx], f_now)
         beta[idx] = refine_roots(f_of, lo, hi, f_lo, f_hi)
     _, nearest, normal, _ = query(*_link_poses(finger, rotation, position, beta))
-    return beta, nearest, normal, state != 3
+    return Marched(beta, nearest, normal, state != 3, borderline)
+
+
+class Marched(NamedTuple):
+    """Where n fingers closing on a surface stopped: β (n,), the surface's contact point
+    (n, 3), the outward normal there (n, 3), which touch it (n,), and which marches took a
+    borderline decision (n,)."""
+
+    beta: FloatArray
+    point: FloatArray
+    normal: FloatArray
+    touches: BoolArray
+    borderline: BoolArray

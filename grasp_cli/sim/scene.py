@@ -268,7 +268,7 @@ def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray
     reach = float(np.max(truth.reach))
     for i, finger in enumerate(problem.hand.fingers):
         query = ModelQuery(problem.object, finger.tip_shape)
-        found, _, _, ok = march(query, finger, rotation, position, out[i : i + 1], reach)
+        found, _, _, ok, _ = march(query, finger, rotation, position, out[i : i + 1], reach)
         if ok[0]:
             out[i] = found[0]
     return out
