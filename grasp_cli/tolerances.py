@@ -16,8 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from grasp_cli.arrays import BoolArray, FloatArray
+import numpy.typing as npt
 
 
 @dataclass(frozen=True)
@@ -46,8 +45,8 @@ tol = Tolerances()
 
 
 def within_rounding(
-    value: FloatArray | float, threshold: FloatArray | float, scale: float
-) -> BoolArray:
+    value: npt.NDArray[np.float64] | float, threshold: npt.NDArray[np.float64] | float, scale: float
+) -> npt.NDArray[np.bool_]:
     """Which values lie within ``tol.borderline · scale`` of their threshold: decisions taken
     there are borderline (see search/borderline.py). (n,) -> (n,)"""
     return np.asarray(np.abs(np.asarray(value) - threshold) <= tol.borderline * scale)

@@ -21,6 +21,7 @@ from grasp_cli.geometry.parts import Polytope
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Hand
 from grasp_cli.hand.collision import collision_hits
+from grasp_cli.planning.problem import Problem
 from grasp_cli.tolerances import tol, within_rounding
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
@@ -147,3 +148,43 @@ def test_an_optimum_that_changes_to_a_tie_passes_and_otherwise_fails() -> None:
     worse["qualities"][task][best - 1] = before["tasks"][task]["quality"] - 0.1
     problems = compare_plans(before_tie, worse, "gripper")
     assert any(p.startswith(f"gripper.tasks.{task}.optimal: changed") for p in problems)
+
+
+#: two 10 × 20 × 10 boxes side by side, sharing the plane z = 0 as their top face; the seam at
+#: x = 0 (part 0 on the left, part 1 on the right)
+SLABS = UnionObject(
+    (
+        Polytope(name="left", vertices=BOX * [5.0, 10.0, 5.0], position=np.array([-5, 0, -5.0])),
+        Polytope(name="right", vertices=BOX * [5.0, 10.0, 5.0], position=np.array([5, 0, -5.0])),
+    )
+)
+
+
+def _touch(finger: object, x: float) -> tuple[int, bool]:
+    """The part a ball tip resting on the slabs' top face at x is said to touch, and whether
+    that choice is borderline."""
+    from grasp_cli.search.feasible import model_contacts
+
+    beta = np.array([0.5 * (finger.beta_lo + finger.beta_hi)])  # type: ignore[attr-defined]
+    centre_h, _ = finger.tip(beta)  # type: ignore[attr-defined]
+    target = np.array([[x, 1.0, finger.ball_radius]])  # type: ignore[attr-defined]
+    found = model_contacts(SLABS, finger, np.eye(3)[None], target - centre_h, beta)  # type: ignore[arg-type]
+    return int(found.part[0]), bool(found.borderline[0])
+
+
+def test_a_tip_on_a_shared_face_touches_the_lower_numbered_part(bulb_problem: Problem) -> None:
+    """Over the seam both slabs are at the tip's distance to rounding: whichever rounding makes
+    nearer, the part taken is the left one (0), and the choice is not borderline; a tip whose
+    distance from the left slab lies between 0.5 and 2 times the band from the right's is
+    borderline, one further off is the right slab's (closed form: a ball of radius r resting at
+    x > 0 is x² / 2r + O(x⁴) from the left slab's edge)."""
+    finger = bulb_problem.hand.fingers[0]
+    r = finger.ball_radius
+    band = tol.borderline * 2.0 * SLABS.bounding_radius
+    for x in (-1e-12, 0.0, 1e-12, 2e-12):
+        assert _touch(finger, x) == (0, False), x
+    assert _touch(finger, np.sqrt(2 * r * 0.2 * band)) == (0, False)  # within the band: tied
+    assert _touch(finger, np.sqrt(2 * r * 1.5 * band)) == (1, True)  # at the band's edge
+    assert _touch(finger, np.sqrt(2 * r * 4.0 * band)) == (1, False)  # clearly the right one
+    assert _touch(finger, -3.0) == (0, False)
+    assert _touch(finger, 3.0) == (1, False)

@@ -24,9 +24,11 @@ def test_shipped_scenario_matches_its_golden_results(name: str) -> None:
 
 
 def test_compare_names_what_moved() -> None:
+    from grasp_cli.comparison import compare_values
+
     old = {"tasks": {"a": {"quality": 0.5, "optimal": 3}}}
     new = {"tasks": {"a": {"quality": 0.5000001, "optimal": 4}}}
-    problems = compare(old, new, "bulb")
+    problems = compare_values(old, new, "bulb")
     assert (
         "bulb.tasks.a.quality: moved from 0.5 to 0.5000001 (by +1e-07, tolerance 1e-09)" in problems
     )

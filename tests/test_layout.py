@@ -25,11 +25,11 @@ FLOORS: tuple[frozenset[str], ...] = tuple(
         "search",  # palm placements, contacts settled, the feasible grasps
         "quality",  # contacts, friction, the LP and cone programs, the optimum, metrics
         "planning",  # the problem from a scenario, robustness, the whole plan
-        "report",  # plan.json, grasps.csv, score.json
+        "report comparison",  # plan.json, grasps.csv, score.json; two plans compared
         "sim picture batch viewer",  # the physics check, pictures, the page, many objects
         "terminal",  # progress bars and tables
         "commands",  # one module per command, the whole work of it
-        "options",  # the command line's options and their help
+        "options help_text",  # the command line's options and their help, the help as prose
         "cli",  # option parsing
         "__main__",
     )

@@ -80,7 +80,7 @@ def reclose_finger(
         b, _, _, ok, _ = march(model, finger, rotation[rows], position[rows], beta0[rows],
                                REACH * moved[rows])  # fmt: skip
         beta[rows], touches[rows] = b, ok
-        c, u, p = model_contacts(obj, finger, rotation[rows], position[rows], b)
+        c, u, p, _ = model_contacts(obj, finger, rotation[rows], position[rows], b)
         contact[rows], normal[rows], part[rows] = c, u, p
         if truth is not None and truth.any():
             direct |= np.isin(np.arange(n), rows) & (truth.surface[part] >= 0) & touches

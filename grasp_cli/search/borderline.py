@@ -1,10 +1,11 @@
 """Decisions that the last bits of the arithmetic could flip: borderline placements.
 
 The search takes yes/no decisions at thresholds: a joint sample's ρ is negative or not (a root
-exists), a tip faces the object or not, a root's contact is on one part or on another at a seam
-between them, a finger closing on a mesh's triangles touches them or
-slides off (and which way it starts), the fingers' β meet the coupling or not, a link sinks
-deeper than the collision tolerance or not, a pad's face seats flat and which vertices touch.
+exists), a tip faces the object or not, a root touches one part or another where they share a
+face (taken with a margin: :func:`grasp_cli.search.feasible.model_contacts`), a finger closing
+on a mesh's triangles touches them or slides off (and which way it starts), the fingers' β meet
+the coupling or not, a link sinks deeper than the collision tolerance or not, a pad's face seats
+flat and which vertices touch.
 Values a few ulps apart (another CPU's SIMD paths, another BLAS, another order of a sum) agree on
 every such decision except those whose value lies within rounding of its threshold. No margin
 removes that: a margin is a threshold too. So each decision whose value lies within
@@ -12,7 +13,7 @@ removes that: a margin is a threshold too. So each decision whose value lies wit
 *borderline*, and the placement it belongs to is reported as such in plan.json
 (``search.borderline``), with what it added to every count. A comparison of two plans (the
 goldens, a user's regression test) then sets the borderline placements of either side aside and
-requires everything else to match exactly; see ``tests/golden_results.py``.
+requires everything else to match exactly (:mod:`grasp_cli.comparison`).
 
 Placements are independent in the search (each one's roots, combinations, collisions and
 patches depend on it alone), so a flip at one placement moves that placement's counts and

@@ -184,21 +184,21 @@ def model_roots(
     position: FloatArray,
     samples: int,
     near: Borderline | None = None,
-    patches: bool = False,
 ) -> tuple[_Roots, IntArray]:
     """The facing roots of one finger on the planning model (before any settling on a mesh's
     own triangles), and the placement of each root that does not face the object; ``near``
-    gets the placements of borderline decisions (a grid sample's sign, a root's facing, the
-    part it touches; ``patches``: the finger makes contact patches)."""
+    gets the placements of borderline decisions (a grid sample's sign, the part a root touches,
+    a root's facing)."""
     on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
-    roots, grid, rejected = on_model(obj, finger, rotation, position, samples)
+    placement, beta, grid = on_model(obj, finger, rotation, position, samples)
+    found = model_contacts(obj, finger, rotation[placement], position[placement], beta)
+    roots, rejected = _facing(finger, rotation, position, placement, beta, found.contact,
+                              found.normal, found.part)  # fmt: skip
     if near is not None:
         scale = 2.0 * obj.bounding_radius
         near.add("grid_sign", np.nonzero(within_rounding(grid, 0.0, scale))[0])
+        near.add("part", placement[found.borderline])
         near.add("facing", rejected.borderline)
-        p = roots.placement
-        tied = tied_parts(obj, finger, rotation[p], position[p], roots.beta, roots.part, patches)
-        near.add("part", p[tied])
     return roots, rejected.placement
 
 
@@ -213,9 +213,9 @@ def _ball_roots(
     rotation: FloatArray,
     position: FloatArray,
     samples: int,
-) -> tuple[_Roots, FloatArray, _Rejected]:
-    """:func:`finger_roots` on the model for a ball tip, its grid of ρ (P, G) and the roots not
-    facing."""
+) -> tuple[IntArray, FloatArray, FloatArray]:
+    """The roots on the model of a ball tip: their placements (k,) and β (k,), in order, and
+    the grid of ρ (P, G) they were bracketed on."""
     radius = finger.ball_radius
     assert radius is not None
     count = len(position)
@@ -243,11 +243,7 @@ def _ball_roots(
         rho[p_idx, g_idx + 1],
     )
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
-    contact, normal, part = model_contacts(
-        obj, finger, rotation[placement], position[placement], beta
-    )
-    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
-    return roots, rho, rejected
+    return placement, beta, rho
 
 
 def _settled(
@@ -375,79 +371,115 @@ class _Rejected(NamedTuple):
     borderline: IntArray
 
 
+class ModelContacts(NamedTuple):
+    """Where fingers touch the planning model: the object's contact points (n, 3), outward
+    normals (n, 3), the parts touched (n,), and where that part was a borderline choice (n,)."""
+
+    contact: FloatArray
+    normal: FloatArray
+    part: IntArray
+    borderline: BoolArray
+
+
 def model_contacts(
     obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, beta: FloatArray
-) -> tuple[FloatArray, FloatArray, IntArray]:
+) -> ModelContacts:
     """Where a finger at (pose, β) pairs touches the planning model: the object's contact point,
-    the outward normal and the part. rotation (n, 3, 3), position (n, 3), beta (n,)
-    -> (n, 3), (n, 3), (n,)"""
+    the outward normal and the part.
+
+    Two parts tie where they meet at a seam or share a face (a decomposed mesh's pieces do,
+    often): their distances from the tip differ by rounding, and the nearest is a matter of the
+    last bits. So the part is the lowest-numbered of those within ``tol.borderline`` (relative
+    to the object's diameter) of the nearest, and the contact and normal are that part's; only a
+    part between half and twice that distance away, which could fall on either side of it, makes
+    the choice borderline. rotation (n, 3, 3), position (n, 3), beta (n,)"""
     if finger.ball_radius is not None:
         _, centre, normal, part = _tip_distance(obj, finger, rotation, position, beta)
-        return centre - finger.ball_radius * normal, normal, part
-    _, normal, contact, part = _set_tip_distance(obj, finger, rotation, position, beta)
-    return contact, normal, part
+        contact = centre - finger.ball_radius * normal
+    else:
+        _, normal, contact, part = _set_tip_distance(obj, finger, rotation, position, beta)
+    return _lowest_tied(obj, finger, rotation, position, beta, contact, normal, part)
 
 
-def tied_parts(
+def _lowest_tied(
     obj: UnionObject,
     finger: Finger,
     rotation: FloatArray,
     position: FloatArray,
     beta: FloatArray,
+    contact: FloatArray,
+    normal: FloatArray,
     part: IntArray,
-    patches: bool,
-) -> BoolArray:
-    """Which contacts of a finger at (pose, β) pairs have another part of the object within
-    rounding of the part taken as touched, where the choice matters: a seam or a shared face
-    between pieces, with another normal there, or (``patches``: the finger makes contact
-    patches) any other part, since a patch is the overlap with the touched part's face. Parts
-    whose bounding ball is further than the touched part's distance are not evaluated.
-    rotation (n, 3, 3), position (n, 3), beta (n,), part (n,) -> (n,)"""
+) -> ModelContacts:
+    """:func:`model_contacts`' tie between parts resolved: the lowest-numbered part within the
+    band of the nearest. Only parts whose bounding ball lies within twice the band of the
+    nearest are evaluated."""
     n = len(beta)
+    none = np.zeros(n, dtype=bool)
     if n == 0 or len(obj.parts) < 2:
-        return np.zeros(n, dtype=bool)
+        return ModelContacts(contact, normal, part, none)
     band = tol.borderline * 2.0 * obj.bounding_radius
-    Value = Callable[[int, IntArray], tuple[FloatArray, FloatArray]]
-    value: Value
+    value, centre, size = _part_distances(obj, finger, rotation, position, beta)
+    own = np.empty(n)
+    for k in np.unique(part):
+        rows = np.flatnonzero(part == k)
+        own[rows] = value(int(k), rows)[0]
+    others = []  # (part, rows, ρ, normal, point) of every other part that may be tied
+    for k, (c, r) in enumerate(obj.ball_list()):
+        bound = np.linalg.norm(centre - c, axis=1) - r - size
+        rows = np.flatnonzero((part != k) & (bound <= own + 2.0 * band))
+        if len(rows):
+            others.append((k, rows, *value(k, rows)))
+    best = own.copy()
+    for _, rows, rho, _, _ in others:
+        best[rows] = np.minimum(best[rows], rho)
+
+    def edge(gap: FloatArray) -> BoolArray:  # could fall on either side of the band
+        return np.asarray((gap >= 0.5 * band) & (gap <= 2.0 * band))
+
+    unset = np.iinfo(np.intp).max
+    chosen = np.where(own - best <= band, part, unset)
+    borderline = edge(own - best)
+    out_contact, out_normal = contact.copy(), normal.copy()
+    for k, rows, rho, u, point in others:  # in increasing part number
+        gap = rho - best[rows]
+        lower = k < chosen[rows]
+        borderline[rows[lower & edge(gap)]] = True
+        take = lower & (gap <= band)
+        chosen[rows[take]], out_normal[rows[take]], out_contact[rows[take]] = (
+            k,
+            u[take],
+            point[take],
+        )
+    return ModelContacts(out_contact, out_normal, chosen, borderline)
+
+
+def _part_distances(
+    obj: UnionObject, finger: Finger, rotation: FloatArray, position: FloatArray, beta: FloatArray
+) -> tuple[Callable[[int, IntArray], tuple[FloatArray, FloatArray, FloatArray]], FloatArray, float]:
+    """The tip's distance from one part at chosen rows, with the outward normal and the
+    object's contact point there (``value(k, rows)``); the tip's bounding ball's centres (n, 3)
+    and radius."""
     if finger.ball_radius is not None:
         centre_h, _ = finger.tip(beta)
         centre = position + np.einsum("nij,nj->ni", rotation, centre_h)
-        size = finger.ball_radius
+        radius = finger.ball_radius
 
-        def ball_value(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray]:
-            sd, normal = obj.parts[k].signed_distance(centre[rows])
-            return sd - size, normal
+        def ball(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+            sd, u = obj.parts[k].signed_distance(centre[rows])
+            return sd - radius, u, centre[rows] - radius * u
 
-        value = ball_value
-    else:
-        link_rot, link_pos = finger.link_poses(beta)
-        tip_rot = rotation @ link_rot
-        tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
-        tip_centre, size = bounding_ball(finger.tip_shape)
-        centre = tip_pos + np.einsum("nij,j->ni", tip_rot, tip_centre)
+        return ball, centre, radius
+    link_rot, link_pos = finger.link_poses(beta)
+    tip_rot = rotation @ link_rot
+    tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
+    tip_centre, tip_radius = bounding_ball(finger.tip_shape)
 
-        def set_value(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray]:
-            found = pair_distance(obj.parts[k], finger.tip_shape, tip_rot[rows], tip_pos[rows])
-            return found.rho, found.normal
+    def shape(k: int, rows: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        found = pair_distance(obj.parts[k], finger.tip_shape, tip_rot[rows], tip_pos[rows])
+        return found.rho, found.normal, found.part_point
 
-        value = set_value
-    own, own_normal = np.full(n, np.inf), np.zeros((n, 3))
-    for k in np.unique(part):
-        rows = np.flatnonzero(part == k)
-        own[rows], own_normal[rows] = value(int(k), rows)
-    tied = np.zeros(n, dtype=bool)
-    for k, (c, r) in enumerate(obj.ball_list()):
-        bound = np.linalg.norm(centre - c, axis=1) - r - size
-        rows = np.flatnonzero((part != k) & (bound <= own + band) & ~tied)
-        if not len(rows):
-            continue
-        rho, normal = value(k, rows)
-        close = np.abs(rho - own[rows]) <= band
-        if not patches:
-            turned = np.linalg.norm(normal - own_normal[rows], axis=1) > tol.borderline
-            close &= turned
-        tied[rows[close]] = True
-    return tied
+    return shape, tip_pos + np.einsum("nij,j->ni", tip_rot, tip_centre), tip_radius
 
 
 def facing_mask(
@@ -508,12 +540,12 @@ def _set_tip_roots(
     rotation: FloatArray,
     position: FloatArray,
     samples: int,
-) -> tuple[_Roots, FloatArray, _Rejected]:
-    """:func:`finger_roots` on the model for a convex tip other than a ball (and its grid of ρ,
-    and the roots not facing, as :func:`_ball_roots`). The grid needs
-    only the sign of ρ (GJK stops at a separating plane or an enclosing simplex); the brackets
-    are refined on exact values near contact (deep overlaps, known by sign only, make bisection
-    steps); the contact comes from the full set-to-set distance at the root."""
+) -> tuple[IntArray, FloatArray, FloatArray]:
+    """The roots on the model of a convex tip other than a ball, as :func:`_ball_roots`. The
+    grid needs only the sign of ρ (GJK stops at a separating plane or an enclosing simplex); the
+    brackets are refined on exact values near contact (deep overlaps, known by sign only, make
+    bisection steps); the contacts come from the full set-to-set distance at the roots
+    (:func:`model_contacts`)."""
     count = len(position)
     grid = np.linspace(finger.beta_lo, finger.beta_hi, samples)
     # the link's pose depends on β alone: once per grid value, then placed at every pose
@@ -549,11 +581,7 @@ def _set_tip_roots(
     inside = ~np.isfinite(rho_at(refined, np.arange(len(p_idx))))
     refined[inside] = np.where(outside_hi, hi, lo)[inside]
     placement, beta = _sorted_roots(np.concatenate([p_idx, z_p]), np.r_[refined, grid[z_g]])
-    contact, normal, part = model_contacts(
-        obj, finger, rotation[placement], position[placement], beta
-    )
-    roots, rejected = _facing(finger, rotation, position, placement, beta, contact, normal, part)
-    return roots, rho, rejected
+    return placement, beta, rho
 
 
 def search(
@@ -626,8 +654,8 @@ def _search_chunk(
     tally = _Tally(n, truth is not None and truth.any())
     part_names = [p.name for p in obj.parts]
     per_finger = []
-    for finger, rule in zip(hand.fingers, rules, strict=True):
-        roots, rejected = model_roots(obj, finger, rot, pos, samples, near, rule is not None)
+    for finger in hand.fingers:
+        roots, rejected = model_roots(obj, finger, rot, pos, samples, near)
         per_finger.append(roots)
         np.add.at(tally.not_facing, rejected, 1)
     if truth is not None and truth.any():
