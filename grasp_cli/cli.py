@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import typer
 
+from grasp_cli import help_text
 from grasp_cli import options as o
 from grasp_cli.commands import session
 
@@ -260,9 +261,9 @@ def init(
 def schema(output: o.SchemaFolder = o.SCHEMAS) -> None:
     """Write the JSON Schemas of scenario and grasps files (for editors and validators).
 
-    Shipped scenarios start with the line
+    Shipped scenarios start with this line, so YAML editors validate and complete them:
+
     [cyan]# yaml-language-server: $schema=../schemas/scenario.schema.json[/]
-    so YAML editors validate and complete them.
     """
     from grasp_cli.commands import schema as command
 
@@ -275,6 +276,10 @@ def validate(scenario: o.Scenario, debug: o.Tracebacks = False) -> None:
     from grasp_cli.commands import validate as command
 
     command.run(scenario, debug)
+
+
+help_text.reflow_commands(app)
+help_text.show_flags_as_flags()
 
 
 def main() -> None:

@@ -474,11 +474,14 @@ def _decomposition(
     return pieces, found, (seen if simplify else None), seconds
 
 
-def simplified(vertices: FloatArray, faces: Any, max_faces: int) -> tuple[FloatArray, Any]:
-    """Quadric decimation to ``max_faces`` faces (fast-simplification, through trimesh)."""
+def simplified(
+    vertices: FloatArray, faces: Any, max_faces: int, purpose: str = "before decomposing"
+) -> tuple[FloatArray, Any]:
+    """Quadric decimation to ``max_faces`` faces (fast-simplification, through trimesh); the
+    progress line says what for (``purpose``)."""
     import trimesh
 
-    progress.info("simplifying %d faces to %d before decomposing", len(faces), max_faces)
+    progress.info("simplifying %d faces to %d %s", len(faces), max_faces, purpose)
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     small = mesh.simplify_quadric_decimation(face_count=max_faces)
     return np.asarray(small.vertices, dtype=np.float64), np.asarray(small.faces)

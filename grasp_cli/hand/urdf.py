@@ -511,6 +511,7 @@ def link_visuals(
             vertices = np.concatenate([p for p, _ in parts])
             faces = np.concatenate([f for _, f in parts])
             if len(faces) > max_faces:
-                vertices, faces = simplified(vertices, faces, max_faces)
+                purpose = f"to draw link {link} (its visual mesh, for display only)"
+                vertices, faces = simplified(vertices, faces, max_faces, purpose)
             out[link] = (vertices, faces)
     return out
