@@ -10,7 +10,7 @@ import csv
 import io
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,13 +19,15 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.files import json_text, number, write_files
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planning.planner import Plan
-from grasp_cli.planning.robustness import RobustSelection
 from grasp_cli.quality.optimal import best_of
 from grasp_cli.quality.scoring import PeakDetail, Scored
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.borderline import DECISIONS
 from grasp_cli.search.feasible import Grasp
 from grasp_cli.tolerances import tol
+
+if TYPE_CHECKING:
+    from grasp_cli.planning.robustness import RobustSelection
 
 FORMAT = "grasp-plan/1"
 SCORE_FORMAT = "grasp-score/1"

@@ -6,7 +6,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.geometry.transforms import unit
@@ -32,6 +31,8 @@ class Perturbations:
         rng = np.random.default_rng(self.seed)
         shift = unit(rng.standard_normal((self.samples, 3))) * self.translation
         axis = unit(rng.standard_normal((self.samples, 3))) * self.rotation
+        from scipy.spatial.transform import Rotation  # slow to import: only where asked
+
         turns = Rotation.from_rotvec(axis).as_matrix()
         return np.r_[np.zeros((1, 3)), shift], np.r_[np.eye(3)[None], turns]
 

@@ -6,19 +6,20 @@ import logging
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from grasp_cli import sizes
 from grasp_cli.parallel import available_cores, ordered_map, spans
-from grasp_cli.planning.closing import recentre
 from grasp_cli.planning.problem import Problem
-from grasp_cli.planning.robustness import RobustSelection, robust_all, robust_pruned
 from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
 from grasp_cli.quality.task import TaskQuality, task_qualities
 from grasp_cli.search.feasible import Grasp, SearchStats, search
+
+if TYPE_CHECKING:  # robustness and re-centring are imported only where a plan asks for them
+    from grasp_cli.planning.robustness import RobustSelection
 
 log = logging.getLogger(__name__)
 
@@ -74,6 +75,8 @@ def _with_recentred(
 
     seen = {key(g) for g in grasps}
     out = list(grasps)
+    from grasp_cli.planning.closing import recentre
+
     for g in recentre(problem, stats.misses, stats.collisions, workers):
         if key(g) not in seen:
             seen.add(key(g))
@@ -184,6 +187,8 @@ def _robust(
 ) -> dict[str, RobustSelection]:
     """The robust qualities at ``samples`` perturbations (each task's robust optimum only, with
     ``best_only``), over the processes asked for, else over as many as the work is worth."""
+    from grasp_cli.planning.robustness import robust_all, robust_pruned
+
     progress.start("robustness", len(grasps))
     if asked is None:
         rhs = sum(len(t.wrenches) for t in problem.tasks) * (samples + 1)

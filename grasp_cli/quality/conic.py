@@ -21,7 +21,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from scipy import sparse
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
@@ -95,6 +94,8 @@ class ConicProgram:
                 rows.append(_row(sigma + 1, {s: -1.0, a: -1.0}))
             cones.append(np.stack([_row(sigma + 1, {c: -1.0}) for c in (a, u, v)]))
         self._balance_columns = balance
+        from scipy import sparse  # slow to import: only exact cones need it
+
         self._matrix = sparse.csc_matrix(np.vstack([balance, *rows, *cones]))
         self._rows, self._cones, self._sigma = len(rows), len(cones), sigma
         self._starts, self._soft = starts, soft
@@ -113,8 +114,11 @@ class ConicProgram:
             size = self._matrix.shape[1]
             cost = np.zeros(size)
             cost[self._sigma] = 1.0
+            from scipy import sparse
+
+            no_quadratic = sparse.csc_matrix((size, size))
             self._solver = clarabel.DefaultSolver(
-                sparse.csc_matrix((size, size)), cost, self._matrix, b, cones, settings
+                no_quadratic, cost, self._matrix, b, cones, settings
             )
         else:
             self._solver.update(b=b)

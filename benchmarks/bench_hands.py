@@ -1,0 +1,127 @@
+"""URDF hands: whole plans and the link checks, the four-fingered Allegro on a can."""
+
+from __future__ import annotations
+
+import itertools
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from common import (  # noqa: E402
+    ROOT,
+    _can_mesh,
+    median_time,
+    run_plan,
+)
+
+
+def bench_hands() -> None:
+    """The URDF hands: whole plans, and what the link-body checks add to the search."""
+    from dataclasses import replace
+
+    from threadpoolctl import threadpool_limits
+
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
+
+    for name in ("gripper", "mug_two_link"):
+        path = ROOT / "scenarios" / f"{name}.yaml"
+        problem = build_problem(load_scenario(path))  # decomposition cached
+        bare = replace(problem.hand, bodies=())
+
+        def run(hand: object, problem: object = problem) -> object:
+            p = problem
+            return search(p.object, hand, p.families, p.joint_samples)  # type: ignore[attr-defined,arg-type]
+
+        full = problem.hand
+        with threadpool_limits(limits=1, user_api="blas"):  # as in the planner's workers
+            with_bodies = median_time(lambda full=full: run(full), 3)  # type: ignore[misc]
+            without = median_time(lambda bare=bare: run(bare), 3)  # type: ignore[misc]
+        walls = [run_plan(path)[0] for _ in range(3)]
+        print(
+            f"grasp plan scenarios/{name}.yaml: median {statistics.median(walls):.2f} s wall; "
+            f"search {with_bodies:.2f} s with link bodies, {without:.2f} s without "
+            f"(collision checks add {with_bodies / without - 1:.0%})"
+        )
+
+
+def bench_many_fingers() -> None:
+    """The four-fingered Allegro hand (16 joints, 701-vertex mesh fingertips, 20 box links) on
+    the can of `_can_mesh` (decomposed with CoACD's threshold 0.02: 7 pieces): 2,400 placements
+    (`grasp init`'s scenario, 100 directions), 64 joint samples, two workers. The search against
+    the same search settling every finger's roots on the mesh everywhere (how it ran before
+    settling followed the fingers): the same grasps, bit for bit."""
+    import re
+
+    from grasp_cli.commands.init import init_scenario
+    from grasp_cli.hand.collision import CollisionCounts, collision_free
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.parallel import ordered_map
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import _Roots, finger_roots, search
+    from grasp_cli.sizes import SEARCH_CHUNK as CHUNK
+
+    folder = Path(tempfile.mkdtemp(prefix="grasp-bench-hand-"))
+    can = _can_mesh(folder)
+    scenario = folder / "allegro_can.yaml"
+    init_scenario(scenario, ROOT / "scenarios/hands/allegro/allegro_hand_right.urdf", can)
+    text = re.sub(
+        r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", scenario.read_text()
+    )
+    # CoACD's default threshold keeps a can whole; a finer one splits it (7 pieces), as a scan is
+    text = text.replace("{max_hulls: 16}", "{max_hulls: 16, threshold: 0.02}")
+    scenario.write_text(text)
+    problem = build_problem(load_scenario(scenario))
+    assert sum(len(f) for f in problem.families) == 2400
+    hand, obj, truth = problem.hand, problem.object, problem.truth
+
+    def everywhere(work: object, chunk: tuple[int, int, int]) -> list[tuple[object, ...]]:
+        family_index, start, stop = chunk
+        family = problem.families[family_index]
+        rotation, position = family.hand_poses(hand.palm_offset)
+        rot, pos = rotation[start:stop], position[start:stop]
+        roots: list[_Roots] = [
+            finger_roots(obj, f, rot, pos, problem.joint_samples, truth)[0] for f in hand.fingers
+        ]
+        out = []
+        for p in range(stop - start):
+            options = [r.beta[r.placement == p] for r in roots]
+            for beta in itertools.product(*options):
+                b = np.array(beta)
+                if (
+                    hand.coupling.satisfied(b[None])[0]
+                    and collision_free(obj, hand, b[None], rot[[p]], pos[[p]], CollisionCounts())[0]
+                ):
+                    out.append((family_index, start + p, beta))
+        return out
+
+    chunks = [
+        (f, start, min(start + CHUNK, len(family)))
+        for f, family in enumerate(problem.families)
+        for start in range(0, len(family), CHUNK)
+    ]
+    found: list[object] = []
+
+    def baseline() -> None:
+        found[:] = [g for part in ordered_map(everywhere, None, chunks, 2) for g in part]
+
+    grasps: list[object] = []
+
+    def followed() -> None:
+        grasps[:] = search(obj, hand, problem.families, problem.joint_samples, workers=2,
+                           truth=truth)[0]  # fmt: skip
+
+    t_base, t_new = median_time(baseline, 1), median_time(followed, 3)
+    same = sorted(tuple(g[2]) for g in found) == sorted(tuple(g.beta) for g in grasps)  # type: ignore[attr-defined]
+    print(
+        f"four-fingered hand on a {can.stem.split('-')[1]}-face can "
+        f"({len(problem.object.parts)} pieces), "
+        f"2,400 placements, 2 workers: settling everywhere {t_base:.1f} s, following the fingers "
+        f"{t_new:.1f} s (median of 3): {t_base / t_new:.1f}x; {len(grasps)} grasps, "
+        f"{'the same' if same else 'DIFFERENT'}"
+    )

@@ -1,0 +1,68 @@
+"""Start-up: a command imports what it uses and nothing more. The light bulb (the paper's case:
+primitives, ball tips, no robustness, no metrics) plans without scipy, the mesh, patch, robust,
+simulation, picture and batch code; ``grasp --help`` without numpy."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: what the bulb's plan has no use for: a library (any module of it) or one of the package's
+NOT_FOR_THE_BULB = (
+    "scipy", "mujoco", "shapely", "dask", "distributed", "trimesh", "matplotlib", "clarabel",
+    "coacd", "coal", "yourdfpy", "manifold3d", "fast_simplification",
+    "grasp_cli.planning.robustness", "grasp_cli.planning.closing", "grasp_cli.quality.metrics",
+    "grasp_cli.sim", "grasp_cli.viewer", "grasp_cli.batch", "grasp_cli.picture",
+    "grasp_cli.hand.urdf", "grasp_cli.hand.anatomy",
+)  # fmt: skip
+NOT_FOR_HELP = ("numpy", "yaml", "pydantic", "grasp_cli.model", "grasp_cli.planning")
+
+
+def _imported(*args: str, cwd: Path) -> list[str]:
+    """The modules loaded by ``grasp ARGS`` run to its end in a fresh interpreter."""
+    code = (
+        "import json, sys\n"
+        f"sys.argv = ['grasp', *{list(args)!r}]\n"
+        "from grasp_cli.cli import main\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass\n"
+        "sys.stderr.write('\\nMODULES ' + json.dumps(sorted(sys.modules)))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
+    assert "MODULES " in done.stderr, done.stderr[-2000:]
+    return list(json.loads(done.stderr.rsplit("MODULES ", 1)[1]))
+
+
+def _unneeded(modules: list[str], names: tuple[str, ...]) -> list[str]:
+    return sorted(m for m in modules if any(m == n or m.startswith(n + ".") for n in names))
+
+
+@pytest.mark.parametrize("quiet", [(), ("-q",)])
+def test_planning_the_bulb_imports_only_what_it_uses(tmp_path: Path, quiet: tuple[str]) -> None:
+    modules = _imported("plan", str(ROOT / "scenarios" / "bulb.yaml"), *quiet, "-o",
+                        str(tmp_path / "out"), cwd=tmp_path)  # fmt: skip
+    assert (tmp_path / "out" / "plan.json").is_file()
+    assert "grasp_cli.search.feasible" in modules  # it did plan
+    assert _unneeded(modules, NOT_FOR_THE_BULB) == []
+
+
+def test_help_imports_no_numerical_code(tmp_path: Path) -> None:
+    modules = _imported("--help", cwd=tmp_path)
+    assert "typer" in modules
+    assert _unneeded(modules, NOT_FOR_HELP) == []
+
+
+@pytest.mark.parametrize("name", ["NOT_FOR_THE_BULB", "NOT_FOR_HELP"])
+def test_the_lists_name_real_modules(name: str) -> None:
+    """A name that no longer exists would make its check pass for nothing."""
+    import importlib.util
+
+    for module in globals()[name]:
+        assert importlib.util.find_spec(module) is not None, module
