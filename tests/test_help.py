@@ -111,9 +111,7 @@ def test_reflow_keeps_paragraphs_and_examples_on_their_own_lines() -> None:
     )
 
 
-def test_decimating_a_hand_mesh_for_a_page_says_it_is_for_display(
-    caplog: pytest.LogCaptureFixture,
-) -> None:
+def test_decimating_a_hand_mesh_for_a_page_says_it_is_for_display() -> None:
     """The page decimates a hand's visual meshes for display only; its progress line says so
     (it used to say 'before decomposing', which the page does not do)."""
     from grasp_cli.geometry.mesh import simplified
@@ -122,7 +120,18 @@ def test_decimating_a_hand_mesh_for_a_page_says_it_is_for_display(
     vertices = np.column_stack([grid, np.zeros(len(grid))])
     faces = np.array([[i * 12 + j, i * 12 + j + 1, (i + 1) * 12 + j]
                       for i in range(11) for j in range(11)])  # fmt: skip
-    with caplog.at_level(logging.INFO):
+    lines: list[str] = []
+    handler = logging.Handler(logging.INFO)
+    handler.emit = lambda record: lines.append(record.getMessage())  # type: ignore[method-assign]
+    logger = logging.getLogger("grasp.progress")  # a command's session stops its propagation
+    level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    try:
         simplified(vertices, faces, 40, "to draw link palm (its visual mesh, for display only)")
-    assert "simplifying 121 faces to 40 to draw link palm" in caplog.text
-    assert "before decomposing" not in caplog.text
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
+    text = "\n".join(lines)
+    assert "simplifying 121 faces to 40 to draw link palm" in text
+    assert "before decomposing" not in text
