@@ -394,11 +394,11 @@ def model_contacts(
     part between half and twice that distance away, which could fall on either side of it, makes
     the choice borderline. rotation (n, 3, 3), position (n, 3), beta (n,)"""
     if finger.ball_radius is not None:
-        _, centre, normal, part = _tip_distance(obj, finger, rotation, position, beta)
+        rho, centre, normal, part = _tip_distance(obj, finger, rotation, position, beta)
         contact = centre - finger.ball_radius * normal
     else:
-        _, normal, contact, part = _set_tip_distance(obj, finger, rotation, position, beta)
-    return _lowest_tied(obj, finger, rotation, position, beta, contact, normal, part)
+        rho, normal, contact, part = _set_tip_distance(obj, finger, rotation, position, beta)
+    return _lowest_tied(obj, finger, rotation, position, beta, (rho, contact, normal, part))
 
 
 def _lowest_tied(
@@ -407,23 +407,18 @@ def _lowest_tied(
     rotation: FloatArray,
     position: FloatArray,
     beta: FloatArray,
-    contact: FloatArray,
-    normal: FloatArray,
-    part: IntArray,
+    nearest: tuple[FloatArray, FloatArray, FloatArray, IntArray],
 ) -> ModelContacts:
     """:func:`model_contacts`' tie between parts resolved: the lowest-numbered part within the
-    band of the nearest. Only parts whose bounding ball lies within twice the band of the
-    nearest are evaluated."""
+    band of the nearest (``nearest``: the union's ρ, contact, normal and part). Only parts
+    whose bounding ball lies within twice the band of the nearest are evaluated."""
+    own, contact, normal, part = nearest
     n = len(beta)
     none = np.zeros(n, dtype=bool)
     if n == 0 or len(obj.parts) < 2:
         return ModelContacts(contact, normal, part, none)
     band = tol.borderline * 2.0 * obj.bounding_radius
     value, centre, size = _part_distances(obj, finger, rotation, position, beta)
-    own = np.empty(n)
-    for k in np.unique(part):
-        rows = np.flatnonzero(part == k)
-        own[rows] = value(int(k), rows)[0]
     others = []  # (part, rows, ρ, normal, point) of every other part that may be tied
     for k, (c, r) in enumerate(obj.ball_list()):
         bound = np.linalg.norm(centre - c, axis=1) - r - size
