@@ -25,16 +25,15 @@ def reflow(doc: str) -> str:
 def _join(lines: list[str]) -> str:
     out: list[str] = []
     for line in (s.strip() for s in lines):
-        alone = line.startswith("[cyan]") and line.endswith("[/]")
-        if out and not alone and not _ends_alone(out[-1]):
+        if out and not _example(line) and not _example(out[-1]):
             out[-1] = f"{out[-1]} {line}"
         else:
             out.append(line)
     return "\n".join(out)
 
 
-def _ends_alone(line: str) -> bool:
-    """Whether a line so far is an example standing on its own (nothing joins onto it)."""
+def _example(line: str) -> bool:
+    """Whether a line is a command example standing on its own (nothing joins onto it)."""
     return line.startswith("[cyan]") and line.endswith("[/]")
 
 
