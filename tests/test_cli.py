@@ -55,12 +55,14 @@ def test_plan_json_has_the_papers_optima(bulb_out: Path) -> None:
             "id",
             "placement",
             "joints",
+            "fingers",
             "hand_pose",
             "joint_positions",
             "contacts",
             "quality",
         }
         assert set(g["quality"]) == {"a", "b"}
+        assert g["fingers"] == {"f1": "touch", "f2": "touch", "f3": "touch"}
 
 
 def test_grasps_csv_has_a_row_per_grasp(bulb_out: Path) -> None:

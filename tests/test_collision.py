@@ -106,6 +106,27 @@ def test_two_fingers_that_overlap_are_rejected() -> None:
     assert counts.by_body == {"left × right": 2}
 
 
+def test_an_idle_fingers_tip_link_is_checked_against_the_object() -> None:
+    """A pad that is its finger's tip sinks into the block's top face by 2 × the tolerance
+    (closed form: its half height 1 below its centre): a touching tip is its contact and is
+    not a collision, an idle one (search/touch.py) is rejected, counted under its link."""
+    pad = Polytope(vertices=BOX * [1.0, 1.0, 1.0])
+    joint = Joint("drop", "prismatic", np.zeros(3), np.eye(3), np.array([0.0, 0, 1]))
+    finger = replace(Finger("f", (joint,), pad, None, 0.0, 10.0), tip_body="f.tip")
+    body = Body("f.tip", 0, finger.joints, (pad,))
+    coupling = Coupling(np.zeros((0, 1)), np.zeros(0), 0.0)
+    hand = Hand((finger,), 0.0, False, coupling, bodies=(body,), collision_tolerance=TOL)
+    n = 2
+    rotation, position = np.tile(np.eye(3), (n, 1, 1)), np.zeros((n, 3))
+    beta = np.full((n, 1), 1.0 - 2.0 * TOL)  # the pad's lowest face 2 × TOL below z = 0
+    counts = CollisionCounts()
+    idle = np.array([[False], [True]])
+    ok = collision_free(BLOCK, hand, beta, rotation, position, counts, idle)
+    assert ok.tolist() == [True, False]
+    assert counts.by_body == {"f.tip": 1}
+    assert collision_free(BLOCK, hand, beta, rotation, position, CollisionCounts()).all()
+
+
 def _capsule_bulb(tmp_path: Path) -> Path:
     """The bulb with capsules along the fingers (from the hinge to just short of the tip ball)
     and a disc for the palm."""

@@ -82,8 +82,10 @@ def _capture_checks(monkeypatch: pytest.MonkeyPatch) -> list[tuple[np.ndarray, .
     calls: list[tuple[np.ndarray, ...]] = []
     original = feasible.collision_hits
 
-    def recording(obj: Any, hand: Any, beta: Any, rotation: Any, position: Any) -> Any:
-        hits, near = original(obj, hand, beta, rotation, position)
+    def recording(
+        obj: Any, hand: Any, beta: Any, rotation: Any, position: Any, idle: Any = None
+    ) -> Any:
+        hits, near = original(obj, hand, beta, rotation, position, idle)
         free = ~np.any(list(hits.values()), axis=0) if hits else np.ones(len(beta), bool)
         calls.append((beta[free], rotation[free], position[free]))
         return hits, near

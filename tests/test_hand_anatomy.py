@@ -174,6 +174,8 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
     np.testing.assert_allclose(rotation[:, 2], [1.0, 0.0, 0.0], atol=1e-15)  # +x, exactly
     assert "rpy: [pi, -pi/2, 0]" in text
     assert data["hand"]["palm"]["contact"] is False
+    # four fingers: the thumb and two others make a grasp, the fourth may close past the mug
+    assert data["hand"]["touch"] == {"at_least": 3, "fingers": ["link_15.0_tip"], "idle": "closed"}
     # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
     (task,) = data["tasks"]
     assert task["lower"][2] < task["upper"][2] < 0
@@ -186,6 +188,15 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
         app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG), "--force"]
     )
     assert forced.exit_code == 0 and out.read_text() == text
+
+
+def test_init_lets_a_gripper_close_every_finger_on_the_object(tmp_path: Path) -> None:
+    out = tmp_path / "gripper_mug.yaml"
+    result = CliRunner().invoke(
+        app, ["init", str(out), "--hand", str(GRIPPER), "--object", str(MUG)]
+    )
+    assert result.exit_code == 0, result.output
+    assert "touch" not in yaml.safe_load(out.read_text())["hand"]
 
 
 def test_bad_hands_and_objects_are_refused_and_nothing_is_written(tmp_path: Path) -> None:

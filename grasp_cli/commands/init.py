@@ -252,8 +252,27 @@ def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
     for finger in hand.fingers:
         lines += _finger_lines(finger, finger is thumb, written)
     lines += _coupling_lines(hand)
+    lines += _touch_lines(hand, thumb)
     lines.append("")
     return lines
+
+
+#: a hand with at least this many fingers grasps with some of them (``hand.touch``)
+SOME_FINGERS = 3
+
+
+def _touch_lines(hand: HandAnatomy, thumb: FingerAnatomy | None) -> list[str]:
+    """Which fingers a grasp needs: a hand of three fingers or more pinches with some of them
+    and lets the rest close past the object; a gripper closes every finger on it."""
+    if len(hand.fingers) < SOME_FINGERS:
+        return []
+    required = f", fingers: [{_yaml_str(thumb.name)}]" if thumb is not None else ""
+    why = "the thumb and two fingers" if thumb is not None else "three fingers"
+    return [
+        f"  # GUESS: a grasp needs {why}; a finger that touches nothing closes to its",
+        "  # bound clear of the object (idle: open holds it open instead)",
+        f"  touch: {{at_least: {SOME_FINGERS}{required}, idle: closed}}",
+    ]
 
 
 def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -> list[str]:

@@ -179,6 +179,33 @@ class Coupling:
         return Coupling(matrix=matrix, rhs=np.zeros(len(rows)), tolerance=tolerance)
 
 
+#: where a finger that touches nothing stands: at its closing bound β_hi, or its open one β_lo
+IDLE_STANDS = ("closed", "open")
+
+
+@dataclass(frozen=True)
+class TouchRule:
+    """Which fingers a grasp needs touching. The paper's rule (``at_least`` None): every
+    finger's tip touches. Otherwise a grasp has at least ``at_least`` contacts (fingers that
+    touch, and the palm), every finger in ``required`` touches, and each other finger either
+    touches or stands idle: ``closed`` (it closed to β_hi and met nothing on the way, so it
+    may stand idle only where its tip clears the object over its whole range) or ``open``
+    (held at β_lo, clear of the object there)."""
+
+    at_least: int | None = None
+    required: tuple[int, ...] = ()  # finger indices
+    idle: str = "closed"
+
+    @property
+    def every_finger(self) -> bool:
+        """Whether every finger must touch (the paper's rule)."""
+        return self.at_least is None
+
+    def idle_beta(self, finger: Finger) -> float:
+        """Where ``finger`` stands when it touches nothing."""
+        return finger.beta_hi if self.idle == "closed" else finger.beta_lo
+
+
 @dataclass(frozen=True)
 class Hand:
     """Fingers, the palm (a plane at ``palm_offset`` along H's z axis) and the coupling; the
@@ -199,6 +226,7 @@ class Hand:
     drives: tuple[JointDrive, ...] = ()
     collision_tolerance: float = 0.0  # a body may sink this deep into the object (a length)
     check_fingers: bool = True  # also reject grasps where two fingers' bodies intersect
+    touch: TouchRule = field(default_factory=TouchRule)  # which fingers a grasp needs touching
 
     @property
     def finger_names(self) -> list[str]:

@@ -100,12 +100,14 @@ def collision_free(
     rotation: FloatArray,
     position: FloatArray,
     counts: CollisionCounts,
+    idle: BoolArray | None = None,
 ) -> BoolArray:
-    """Which of n grasps no body rules out; adds the rejections to ``counts``.
+    """Which of n grasps no body rules out; adds the rejections to ``counts``; ``idle`` as
+    :func:`collision_hits`.
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> (n,) bool
     """
-    hits, _ = collision_hits(obj, hand, beta, rotation, position)
+    hits, _ = collision_hits(obj, hand, beta, rotation, position, idle)
     return counts.take(hits, len(beta))
 
 
@@ -115,10 +117,12 @@ def collision_hits(
     beta: FloatArray,
     rotation: FloatArray,
     position: FloatArray,
+    idle: BoolArray | None = None,
 ) -> tuple[dict[str, BoolArray], BoolArray]:
     """Which of n grasps each body (or pair of fingers' bodies) rules out, and which grasps
     have a depth within rounding of the tolerance (borderline, see search/borderline.py; the
-    object's diameter is the length scale).
+    object's diameter is the length scale). A finger's tip link is checked against the object
+    only where that finger touches nothing (``idle`` (n, m); default: every finger touches).
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> {name: (n,) bool}, (n,) bool
     """
@@ -130,15 +134,18 @@ def collision_hits(
     poses = [body_poses(b, beta, rotation, position) for b in hand.bodies]
     # a tip link whose geometry is the tip touches the object at its contact by construction
     # (on a mesh, the true surface, where the model's grown pieces overlap it)
-    tips = {f.tip_body for f in hand.fingers if f.tip_body is not None}
+    tips = {f.tip_body: k for k, f in enumerate(hand.fingers) if f.tip_body is not None}
     for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
+        rows = np.arange(n)
         if body.name in tips:
-            continue
+            rows = np.flatnonzero(idle[:, tips[body.name]]) if idle is not None else rows[:0]
+            if not len(rows):
+                continue
         body_hits = np.zeros(n, dtype=bool)
         for shape in body.shapes:
-            rho = object_depth(obj, shape, rot, pos)
-            body_hits |= rho < -limit
-            borderline |= within_rounding(rho, -limit, scale)
+            rho = object_depth(obj, shape, rot[rows], pos[rows])
+            body_hits[rows[rho < -limit]] = True
+            borderline[rows[within_rounding(rho, -limit, scale)]] = True
         hits[body.name] = body_hits
     if hand.check_fingers:
         for name, pair_hits, pair_near in _finger_hits(hand, poses, limit, scale):

@@ -29,6 +29,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -95,6 +96,10 @@ class GraspRecord(StrictModel):
         "re-centred the free object (search.recentre)",
     )
     joints: dict[str, float] = Field(default_factory=dict)
+    fingers: dict[str, Literal["touch", "closed", "open"]] = Field(
+        default_factory=dict,
+        description="per finger: whether it touches, or where it stands touching nothing",
+    )
     hand_pose: dict[str, list[float]] | None = Field(
         None, description="the hand's root link in the object frame (matrix, position, quaternion)"
     )

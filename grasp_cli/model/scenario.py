@@ -28,6 +28,7 @@ from pydantic import (
 
 from grasp_cli.errors import ExpressionError, ScenarioError
 from grasp_cli.model import expr
+from grasp_cli.model.touch import TouchModel
 from grasp_cli.model.validation import StrictModel, describe_errors, dotted, location
 from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 
@@ -444,6 +445,11 @@ class _HandBase(StrictModel):
     palm: PalmModel
     coupling: CouplingModel = CouplingModel()
     collision: CollisionModel = CollisionModel()
+    touch: TouchModel | None = Field(
+        None,
+        description="which fingers a grasp needs touching (default: every finger's tip, the "
+        "paper's rule)",
+    )
 
     @model_validator(mode="after")
     def _names(self) -> _HandBase:
@@ -455,7 +461,22 @@ class _HandBase(StrictModel):
         for name in used:
             if name not in names:
                 raise ValueError(f"coupling names finger {name!r}, but the fingers are {names}")
+        if self.touch is not None:
+            self._touch(self.touch, names)
         return self
+
+    def _touch(self, touch: TouchModel, names: list[str]) -> None:
+        for name in touch.fingers:
+            if name not in names:
+                raise ValueError(f"touch.fingers names {name!r}, but the fingers are {names}")
+        _require_unique(touch.fingers, "touch.fingers entry")
+        most = len(names) + int(self.palm.contact)
+        if touch.at_least > most:
+            palm = " and the palm" if self.palm.contact else " (the palm is not a contact)"
+            raise ValueError(
+                f"touch.at_least is {touch.at_least}, but a grasp has at most {most} contacts "
+                f"({len(names)} fingers{palm}): lower it"
+            )
 
 
 class ChainHandModel(_HandBase):

@@ -25,6 +25,7 @@ from grasp_cli.planning.problem import Problem
 from grasp_cli.search.feasible import Grasp, facing_mask, model_contacts
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
+from grasp_cli.search.touch import idle_clear
 
 #: a finger may travel this many times the largest distance its tip was moved before it misses
 REACH = 4.0
@@ -113,6 +114,8 @@ class Closing:
     failure: list[str | None]
     points: FloatArray = field(default_factory=lambda: np.empty((0, 0, 3)))  # (n, m, 3)
     outward: FloatArray = field(default_factory=lambda: np.empty((0, 0, 3)))  # (n, m, 3)
+    #: the fingers that touch (the others stand idle, search/touch.py): the same in every row
+    touching: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         n, m = self.beta.shape
@@ -133,10 +136,17 @@ class Closing:
         position: FloatArray,
     ) -> None:
         """Close every finger of grasps ``rows`` (still formed) from its β at the poses before,
-        ``planned``, now at (rotation, position), each (len(rows), ...)."""
-        for f, finger in enumerate(problem.hand.fingers):
+        ``planned``, now at (rotation, position), each (len(rows), ...); an idle finger keeps its
+        β and must still touch nothing."""
+        hand = problem.hand
+        for f, finger in enumerate(hand.fingers):
             keep = self.formed[rows]
             live, sub = rows[keep], np.flatnonzero(keep)
+            if self.touching is not None and f not in self.touching:
+                clear = idle_clear(problem.object, hand.touch, finger, rotation[sub],
+                                   position[sub], problem.joint_samples)  # fmt: skip
+                self.fail(live[~clear], f"finger {finger.name}, idle, meets the object")
+                continue
             ok, b, c, u, p = reclose_finger(
                 problem.object, problem.truth, finger, self.beta[live, f], self.part[live, f],
                 (planned[0][sub], planned[1][sub]), rotation[sub], position[sub],
@@ -298,6 +308,9 @@ def _reclose_moved(
     rot, pos = perturbed_poses(rot0, pos0, shift, turn)
     palm_points = np.full((g * s, 3), np.nan)
     palm = np.repeat(["palm" in q.bodies for q in grasps], s)
+    touching = _touching(grasps)
+    m = len(hand.fingers)
+    parts = [dict(zip(q.touching, q.parts, strict=False)) for q in grasps]
     for k, q in enumerate(grasps):
         if "palm" in q.bodies:
             rows = slice(k * s, (k + 1) * s)
@@ -305,10 +318,11 @@ def _reclose_moved(
             pos[rows], palm_points[rows] = _press_palm(problem, q, planned, rot[rows], pos[rows])
     state = Closing(
         beta=np.repeat(np.array([q.beta for q in grasps]).reshape(g, -1), s, axis=0),
-        part=np.repeat([[obj.part_index(n) for n in q.parts[: len(hand.fingers)]]
-                        for q in grasps], s, axis=0),
+        part=np.repeat([[obj.part_index(p[f]) if f in p else 0 for f in range(m)]
+                        for p in parts], s, axis=0),
         formed=np.ones(g * s, dtype=bool),
         failure=[None] * (g * s),
+        touching=touching,
     )  # fmt: skip
     planned = (np.repeat(rot0, s, axis=0), np.repeat(pos0, s, axis=0))
     state.close(problem, np.arange(g * s), planned, rot, pos)
@@ -325,12 +339,21 @@ def _reclose_moved(
     state.fail(live[~met], "the fingers' β do not meet the coupling")
     live = np.flatnonzero(state.formed)
     if len(live) and hand.bodies:
-        free = collision_free(obj, hand, state.beta[live], rot[live], pos[live], counts)
+        idle = np.broadcast_to([f not in touching for f in range(m)], (len(live), m))
+        free = collision_free(obj, hand, state.beta[live], rot[live], pos[live], counts, idle)
         state.fail(live[~free], "a link collides")
     palm_hints = np.stack([problem.families[q.family].o[q.index] for q in grasps])
     again = _contacts(grasps, state, rot, palm_points, palm_hints, turn)
     patches = _patches(problem, state, rot, pos, again)
-    return replace(again, patches=patches, positions=pos, parts=state.part)
+    return replace(again, patches=patches, positions=pos, parts=state.part[:, list(touching)])
+
+
+def _touching(grasps: Sequence[Grasp]) -> tuple[int, ...]:
+    """The fingers that touch in every one of ``grasps`` (re-closed together, they must agree)."""
+    found = {q.touching for q in grasps}
+    if len(found) > 1:
+        raise ValueError(f"grasps re-closed together differ in which fingers touch: {found}")
+    return found.pop() if found else ()
 
 
 def planned_poses(problem: Problem, grasps: Sequence[Grasp]) -> tuple[FloatArray, FloatArray]:
@@ -413,9 +436,12 @@ def _patches(
     rows = np.flatnonzero(state.formed)
     if not any(r is not None for r in rules) or not len(rows):
         return out
+    m = len(problem.hand.fingers)
+    on = np.broadcast_to([state.touching is None or f in state.touching for f in range(m)],
+                         (len(rows), m))  # fmt: skip
     found = grasp_patches(problem.object, problem.hand, rules, rot[rows], pos[rows],
                           state.beta[rows], state.points[rows], state.outward[rows],
-                          state.part[rows], contacts)  # fmt: skip
+                          state.part[rows], contacts, None, on)  # fmt: skip
     for r, patches in zip(rows.tolist(), found, strict=True):
         out[r] = patches
     return out
@@ -436,8 +462,10 @@ def _contacts(
     all_points = np.full((n, contacts, 3), np.nan)
     normals = np.full((n, contacts, 3), np.nan)
     hints = np.full((n, contacts, 3), np.nan)
-    fingers = state.points.shape[1]
-    all_points[:, :fingers], normals[:, :fingers] = state.points, -state.outward
+    touching = list(range(state.points.shape[1]) if state.touching is None else state.touching)
+    fingers = len(touching)
+    all_points[:, :fingers] = state.points[:, touching]
+    normals[:, :fingers] = -state.outward[:, touching]
     hints[:, :fingers] = rot[:, None, :, 2]
     if contacts > fingers:  # the palm: inward normal H's z axis, its tangent turned with H
         all_points[:, fingers] = palm_points

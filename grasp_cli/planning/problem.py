@@ -26,7 +26,7 @@ from grasp_cli.geometry.support_distance import fibonacci_directions
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive
+from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive, TouchRule
 from grasp_cli.model import expr
 from grasp_cli.model.scenario import (
     Axis,
@@ -48,6 +48,7 @@ from grasp_cli.model.scenario import (
     SphereShape,
     UrdfHandModel,
 )
+from grasp_cli.model.touch import TouchModel
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
 from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
 from grasp_cli.quality.task import TaskSamples
@@ -264,7 +265,15 @@ def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> 
         drives=tuple(drives),
         collision_tolerance=float(tolerance),
         check_fingers=model.collision.fingers,
+        touch=_touch_rule(model.touch, names),
     )
+
+
+def _touch_rule(touch: TouchModel | None, names: list[str]) -> TouchRule:
+    if touch is None:
+        return TouchRule()
+    required = tuple(names.index(n) for n in touch.fingers)
+    return TouchRule(at_least=touch.at_least, required=required, idle=touch.idle)
 
 
 #: the default collision tolerance, relative to the diameter of the object's bounding ball

@@ -9,7 +9,6 @@ one root per finger that meets the coupling is a feasible grasp.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any, NamedTuple
@@ -31,6 +30,7 @@ from grasp_cli.search.borderline import Borderline, BorderlinePlacement
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
 from grasp_cli.search.settle import TrueObject, settle_roots
+from grasp_cli.search.touch import IDLE, combinations, idle_placements, may_form, stands
 from grasp_cli.tolerances import tol, within_rounding
 
 Advance = Callable[[int], None]
@@ -69,6 +69,19 @@ class Grasp:
     #: (3,) in O: how far the hand moved from its placement when coupled fingers re-centred the
     #: free object (None: it stands at its placement)
     shift: FloatArray | None = None
+    #: per finger: "touch", or where it stands touching nothing ("closed", "open"); () where
+    #: every finger touches (search/touch.py)
+    stands: tuple[str, ...] = ()
+
+    def touches(self, finger: int) -> bool:
+        """Whether finger ``finger`` (its index in the hand) makes a contact."""
+        return not self.stands or self.stands[finger] == "touch"
+
+    @property
+    def touching(self) -> tuple[int, ...]:
+        """The indices of the fingers that make contacts, in order (they come first among the
+        contacts, the palm after them)."""
+        return tuple(k for k in range(len(self.beta)) if self.touches(k))
 
 
 @dataclass
@@ -169,7 +182,7 @@ def finger_roots(
     roots dropped by the facing test and of those whose finger, closing on past the model, met no
     true surface (``truth``: the mesh parts' own triangles, where the contacts settle).
     rotation : (P, 3, 3), position : (P, 3)"""
-    roots, rejected = model_roots(obj, finger, rotation, position, samples)
+    roots, rejected, _ = model_roots(obj, finger, rotation, position, samples)
     if truth is None or not truth.any():
         return roots, len(rejected), 0
     scale = 2.0 * obj.bounding_radius
@@ -184,11 +197,11 @@ def model_roots(
     position: FloatArray,
     samples: int,
     near: Borderline | None = None,
-) -> tuple[_Roots, IntArray]:
+) -> tuple[_Roots, IntArray, FloatArray]:
     """The facing roots of one finger on the planning model (before any settling on a mesh's
-    own triangles), and the placement of each root that does not face the object; ``near``
-    gets the placements of borderline decisions (a grid sample's sign, the part a root touches,
-    a root's facing)."""
+    own triangles), the placement of each root that does not face the object, and ρ on the
+    bracketing grid (P, samples); ``near`` gets the placements of borderline decisions (a grid
+    sample's sign, the part a root touches, a root's facing)."""
     on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
     placement, beta, grid = on_model(obj, finger, rotation, position, samples)
     found = model_contacts(obj, finger, rotation[placement], position[placement], beta)
@@ -199,7 +212,7 @@ def model_roots(
         near.add("grid_sign", np.nonzero(within_rounding(grid, 0.0, scale))[0])
         near.add("part", placement[found.borderline])
         near.add("facing", rejected.borderline)
-    return roots, rejected.placement
+    return roots, rejected.placement, grid
 
 
 def _subset(roots: _Roots, rows: BoolArray) -> _Roots:
@@ -648,38 +661,43 @@ def _search_chunk(
     near = Borderline()
     tally = _Tally(n, truth is not None and truth.any())
     part_names = [p.name for p in obj.parts]
-    per_finger = []
+    rule = hand.touch
+    per_finger, idle = [], []
     for finger in hand.fingers:
-        roots, rejected = model_roots(obj, finger, rot, pos, samples, near)
+        roots, rejected, grid = model_roots(obj, finger, rot, pos, samples, near)
         per_finger.append(roots)
+        idle.append(idle_placements(rule, grid))
         np.add.at(tally.not_facing, rejected, 1)
+    palm = hand.palm_contact & (family.distances[start:stop] == 0)
     if truth is not None and truth.any():
-        # settling on a mesh's triangles is the costly step: only where every finger still has
-        # a root (a grasp needs one of each; each root settles on its own, so the roots kept
-        # are the same)
-        alive = np.arange(n)
-        for roots in per_finger:
-            alive = np.intersect1d(alive, roots.placement)
+        # settling on a mesh's triangles is the costly step: only where the touch rule can
+        # still be met (each root settles on its own, so the roots kept are the same)
+        def alive() -> IntArray:
+            has_root = [np.isin(np.arange(n), r.placement) for r in per_finger]
+            return np.flatnonzero(may_form(rule, has_root, idle, palm))
+
         for k, finger in enumerate(hand.fingers):
-            here = _subset(per_finger[k], np.isin(per_finger[k].placement, alive))
+            here = _subset(per_finger[k], np.isin(per_finger[k].placement, alive()))
             per_finger[k], flipped, lost = _settled(
                 truth, finger, rot, pos, here, 2.0 * obj.bounding_radius, near
             )
-            alive = np.intersect1d(alive, per_finger[k].placement)
             np.add.at(tally.not_facing, flipped, 1)
             np.add.at(tally.off_mesh, lost, 1)
     coupling = hand.coupling
+    idle_beta = np.array([rule.idle_beta(f) for f in hand.fingers])
     combos: list[tuple[int, tuple[int, ...], FloatArray]] = []
     misses: list[tuple[int, tuple[int, ...], FloatArray]] = []
     for local in range(n):
         options = [np.flatnonzero(r.placement == local) for r in per_finger]
-        if any(len(o) == 0 for o in options):
-            continue
-        tally.all_touch[local] = True
+        tally.all_touch[local] = all(len(o) for o in options)
         closest: tuple[float, tuple[int, ...], FloatArray] | None = None
         met = False
-        for combo in itertools.product(*options):
-            beta = np.array([r.beta[j] for r, j in zip(per_finger, combo, strict=True)])
+        may_idle = [bool(i[local]) for i in idle]
+        for combo in combinations(rule, options, may_idle, bool(palm[local])):
+            beta = np.array(
+                [r.beta[j] if j != IDLE else b
+                 for r, j, b in zip(per_finger, combo, idle_beta, strict=True)]
+            )  # fmt: skip
             tally.combinations[local] += 1
             residual = np.abs(coupling.matrix @ beta - coupling.rhs)
             spread = float(np.max(residual)) if len(residual) else 0.0
@@ -687,17 +705,17 @@ def _search_chunk(
             if np.any(within_rounding(residual, coupling.tolerance, coupling.tolerance)):
                 near.add("coupling", [local])
             if coupling.satisfied(beta[None, :])[0]:
-                combos.append((local, tuple(int(j) for j in combo), beta))
+                combos.append((local, combo, beta))
                 met = True
-            elif closest is None or spread < closest[0]:
-                closest = (spread, tuple(int(j) for j in combo), beta)
-        palm = hand.palm_contact and family.distances[start + local] == 0
-        if recentre and not met and closest is not None and not palm:
+            elif IDLE not in combo and (closest is None or spread < closest[0]):
+                closest = (spread, combo, beta)
+        if recentre and not met and closest is not None and not palm[local]:
             misses.append((local, closest[1], closest[2]))
     if combos and hand.bodies:
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
-        hits, touching = collision_hits(obj, hand, betas, rot[rows], pos[rows])
+        stood = np.array([[j == IDLE for j in c[1]] for c in combos])
+        hits, touching = collision_hits(obj, hand, betas, rot[rows], pos[rows], stood)
         near.add("collision", rows[touching])
         tally.collisions(rows, hits)
         free = stats.collisions.take(hits, len(combos))
@@ -707,8 +725,19 @@ def _search_chunk(
         for local, combo, _ in combos
     ]
     found = [
-        _make_grasp(family_index, family, start + local, rot[local], pos[local], hand, beta, c, t)
-        for (local, _, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
+        _make_grasp(
+            family_index,
+            family,
+            start + local,
+            rot[local],
+            pos[local],
+            hand,
+            beta,
+            c,
+            t,
+            () if rule.every_finger else stands(combo, rule),
+        )  # fmt: skip
+        for (local, combo, beta), c, t in zip(combos, contacts, _tangents(contacts), strict=True)
     ]
     if any(r is not None for r in rules):
         found, seated = _with_patches(obj, hand, rules, combos, rot, pos, per_finger, found)
@@ -793,14 +822,19 @@ def _with_patches(
     if not combos:
         return found, []
     rows = np.array([c[0] for c in combos])
-    taken = [np.array([c[1][k] for c in combos]) for k in range(len(per_finger))]
-    beta, contact, normal, part = (
-        np.stack([getattr(r, name)[j] for r, j in zip(per_finger, taken, strict=True)], axis=1)
-        for name in ("beta", "contact", "normal", "part")
-    )  # (grasps, fingers, ...): the root each grasp takes of each finger
+    taken = np.array([c[1] for c in combos])  # (grasps, fingers): each finger's root, or IDLE
+    touching = taken != IDLE
+    beta = np.array([c[2] for c in combos])
+
+    def column(name: str) -> Any:  # (grasps, fingers, ...): the root taken (idle: any)
+        return np.stack([getattr(r, name)[np.where(touching[:, k], taken[:, k], 0)]
+                         if len(r.beta) else np.zeros((len(combos), *getattr(r, name).shape[1:]))
+                         for k, r in enumerate(per_finger)], axis=1)  # fmt: skip
+
     near: list[bool] = []
-    patches = grasp_patches(obj, hand, rules, rot[rows], pos[rows], beta, contact, normal, part,
-                            len(found[0].points), near)  # fmt: skip
+    counts = np.array([len(g.points) for g in found])
+    patches = grasp_patches(obj, hand, rules, rot[rows], pos[rows], beta, column("contact"),
+                            column("normal"), column("part"), counts, near, touching)  # fmt: skip
     return [replace(g, patches=p) if p else g for g, p in zip(found, patches, strict=True)], near
 
 
@@ -823,12 +857,14 @@ def _contacts(
     combo: tuple[int, ...],
     part_names: list[str],
 ) -> _Contacts:
-    """The contacts of one root per finger at placement ``index`` of a family, and the palm's."""
-    points = [r.contact[j] for r, j in zip(per_finger, combo, strict=True)]
-    normals = [-r.normal[j] for r, j in zip(per_finger, combo, strict=True)]
-    parts = [part_names[int(r.part[j])] for r, j in zip(per_finger, combo, strict=True)]
-    bodies = list(hand.finger_names)
-    hints = [rotation[:, 2]] * len(hand.fingers)  # the hand's axis, projected on each tangent plane
+    """The contacts of one root per touching finger (``combo``: its root, or IDLE) at placement
+    ``index`` of a family, and the palm's."""
+    taken = [(r, j) for r, j in zip(per_finger, combo, strict=True) if j != IDLE]
+    points = [r.contact[j] for r, j in taken]
+    normals = [-r.normal[j] for r, j in taken]
+    parts = [part_names[int(r.part[j])] for r, j in taken]
+    bodies = [name for name, j in zip(hand.finger_names, combo, strict=True) if j != IDLE]
+    hints = [rotation[:, 2]] * len(taken)  # the hand's axis, projected on each tangent plane
     if hand.palm_contact and family.distances[index] == 0:
         points.append(family.point[index])
         normals.append(family.normal[index])
@@ -860,8 +896,10 @@ def _make_grasp(
     beta: FloatArray,
     contacts: _Contacts,
     tangents: FloatArray,
+    stood: tuple[str, ...] = (),
 ) -> Grasp:
-    """A grasp (id still 0) at placement ``index`` of a family, from its contacts."""
+    """A grasp (id still 0) at placement ``index`` of a family, from its contacts; ``stood``:
+    each finger's state (:attr:`Grasp.stands`)."""
     T_O_H = np.eye(4)
     T_O_H[:3, :3], T_O_H[:3, 3] = rotation, position
     return Grasp(
@@ -877,4 +915,5 @@ def _make_grasp(
         hand_pose=hand.root_in_object(T_O_H),
         joint_positions=hand.joint_positions(beta),
         index=index,
+        stands=stood,
     )

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray, IntArray
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import Polytope
 from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch
 from grasp_cli.geometry.union import UnionObject
@@ -32,39 +32,44 @@ def grasp_patches(
     contact: FloatArray,
     outward: FloatArray,
     part: IntArray,
-    contacts: int,
+    contacts: int | IntArray,
     near: list[bool] | None = None,
+    touching: BoolArray | None = None,
 ) -> list[tuple[Patch, ...]]:
     """Each of n grasps' contact patches, as :attr:`Grasp.patches`: per contact None or its
-    vertices, the fingers' first and None for the rest (the palm), or () where none is a patch.
+    vertices, the touching fingers' first and None for the rest (the palm), or () where none
+    is a patch.
 
     rotation (n, 3, 3), position (n, 3) hand poses; beta (n, m); contact, outward (n, m, 3) the
-    object's points and outward unit normals; part (n, m) the parts touched; contacts ≥ m;
-    near: gets, per grasp, whether a decision of its patches was borderline"""
+    object's points and outward unit normals; part (n, m) the parts touched; contacts: each
+    grasp's number of contacts (n,) or one for all; near: gets, per grasp, whether a decision
+    of its patches was borderline; touching (n, m): which fingers touch (default: all; the
+    others' entries are not read)"""
+    n, m = beta.shape
+    on = np.ones((n, m), dtype=bool) if touching is None else touching
     faces: dict[int, Faces | None] = {}
-    flags: list[list[bool]] = [[] for _ in hand.fingers]
-    columns = [
-        finger_patches(
-            obj,
-            finger,
-            rules[k],
-            rotation,
-            position,
-            beta[:, k],
-            contact[:, k],
-            outward[:, k],
-            part[:, k],
-            faces,
-            flags[k],
+    flagged = np.zeros(n, dtype=bool)
+    columns: list[list[Patch]] = []
+    for k, finger in enumerate(hand.fingers):
+        rows = np.flatnonzero(on[:, k])
+        flags: list[bool] = []
+        found = finger_patches(
+            obj, finger, rules[k], rotation[rows], position[rows], beta[rows, k],
+            contact[rows, k], outward[rows, k], part[rows, k], faces, flags,
         )  # fmt: skip
-        for k, finger in enumerate(hand.fingers)
-    ]
+        column: list[Patch] = [None] * n
+        for r, patch in zip(rows, found, strict=True):
+            column[r] = patch
+        flagged[rows[np.array(flags, dtype=bool)]] = True
+        columns.append(column)
     if near is not None:
-        near += [any(row) for row in zip(*flags, strict=True)] if flags else [False] * len(beta)
+        near += flagged.tolist()
+    counts = np.broadcast_to(np.asarray(contacts), (n,))
     out: list[tuple[Patch, ...]] = []
-    for row in zip(*columns, strict=True):
-        touching = any(p is not None for p in row)
-        out.append(tuple(row) + (None,) * (contacts - len(row)) if touching else ())
+    for i in range(n):
+        row = tuple(columns[k][i] for k in range(m) if on[i, k])
+        touching_patch = any(p is not None for p in row)
+        out.append(row + (None,) * (int(counts[i]) - len(row)) if touching_patch else ())
     return out
 
 

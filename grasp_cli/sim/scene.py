@@ -110,7 +110,7 @@ def build_scene(
 
     s = settings.length_scale
     size = 2.0 * problem.object.bounding_radius * s
-    beta = touching(problem, pose, beta)
+    beta = touching(problem, pose, beta, grasp.bodies)
     spec = mujoco.MjSpec()
     spec.modelname = problem.name
     _options(spec, settings)
@@ -253,12 +253,15 @@ class _Built:
         self.joints.update(tree.values(beta))
 
 
-def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray:
+def touching(
+    problem: Problem, pose: FloatArray, beta: FloatArray, bodies: tuple[str, ...] | None = None
+) -> FloatArray:
     """Each finger's β where its tip touches the simulated object. On a mesh the planned
     contacts lie on its own triangles, up to the model's error inside the convex pieces the
     simulator collides with (which hold the triangles); started there, a tip would sink into
     them and kick the object away. So each finger opens (or closes) from its planned β until
-    it touches the pieces (:func:`grasp_cli.search.settle.march`); one that cannot keeps its β.
+    it touches the pieces (:func:`grasp_cli.search.settle.march`); one that cannot keeps its β,
+    and so does one that makes no contact (not among ``bodies``, when given).
     pose (4, 4) H in O; beta (m,) -> (m,)"""
     truth = problem.truth
     if truth is None or not truth.any():
@@ -267,6 +270,8 @@ def touching(problem: Problem, pose: FloatArray, beta: FloatArray) -> FloatArray
     out = np.array(beta, dtype=np.float64)
     reach = float(np.max(truth.reach))
     for i, finger in enumerate(problem.hand.fingers):
+        if bodies is not None and finger.name not in bodies:
+            continue
         query = ModelQuery(problem.object, finger.tip_shape)
         found, _, _, ok, _ = march(query, finger, rotation, position, out[i : i + 1], reach)
         if ok[0]:

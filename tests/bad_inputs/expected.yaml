@@ -308,3 +308,7 @@ faces_negative.yaml:
 grasps_shift_not_a_vector.yaml:
   command: score
   message: "grasps_shift_not_a_vector.yaml:4:12: grasps[0].shift[2]: required field is missing"
+touch_unknown_finger.yaml:
+  message: "touch.fingers names 'thumb', but the fingers are ['f1', 'f2', 'f3']"
+touch_too_many.yaml:
+  message: 'touch.at_least is 5, but a grasp has at most 4 contacts (3 fingers and the palm): lower it'

@@ -1,0 +1,173 @@
+"""What touches: fingers that touch nothing, checked against the closed-form fingers of the spec.
+
+The hand is the bulb's (tip centre at radius R + L sin β from the axis, L cos β along it) over a
+ball of radius 20 whose centre the hand's axis misses by up to 24 mm, so some fingers close past
+it. Every idle finger's tip must clear the ball over its whole range (sampled densely here, in
+closed form), every touching finger's tip must touch it, and every placement where the closed
+form says exactly the idle fingers are free must give its grasp.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grasp_cli.hand.chains import TouchRule
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.planner import Plan, plan
+from grasp_cli.planning.problem import Problem, build_problem
+from grasp_cli.search.touch import IDLE, combinations
+
+HERE = Path(__file__).resolve().parent
+L, R, TIP, BALL = 60.0, 10.0, 5.0, 20.0
+DENSE = np.linspace(0.0, np.pi / 2, 4001)
+
+
+def _problem(tmp_path: Path, touch: str | None) -> Problem:
+    text = (HERE / "touch_ball.yaml").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("  touch:"))
+    path = tmp_path / "ball.yaml"
+    path.write_text(text.replace(line, touch or ""))
+    return build_problem(load_scenario(path))
+
+
+@pytest.fixture(scope="module")
+def plans(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Plan]:
+    tmp = tmp_path_factory.mktemp("touch")
+    rules = {
+        "every": None,
+        "at_least_3": "  touch: {at_least: 3}",
+        "closed": "  touch: {at_least: 2}",
+        "open": "  touch: {at_least: 2, idle: open}",
+        "f1": "  touch: {at_least: 2, fingers: [f1]}",
+    }
+    out = {}
+    for name, rule in rules.items():
+        folder = tmp / name
+        folder.mkdir()
+        out[name] = plan(_problem(folder, rule))
+    return out
+
+
+def _tip_gaps(p: Plan, grasp_index: int, finger: int, beta: np.ndarray) -> np.ndarray:
+    """ρ of finger ``finger``'s tip at β (n,) for one grasp, from the spec's closed form."""
+    g = p.grasps[grasp_index]
+    kappa = 2 * np.pi * finger / 3
+    reach = L * np.sin(beta) + R
+    local = np.stack([reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(beta)], 1)
+    centre = local @ g.hand_pose[:3, :3].T + g.hand_pose[:3, 3]
+    return np.asarray(np.linalg.norm(centre, axis=1) - BALL - TIP)
+
+
+def _free(p: Plan, grasp_index: int, finger: int) -> bool:
+    return bool(np.all(_tip_gaps(p, grasp_index, finger, DENSE) > 0.0))
+
+
+def test_without_a_rule_and_with_every_finger_required_the_grasps_are_the_papers(
+    plans: dict[str, Plan],
+) -> None:
+    every, three = plans["every"], plans["at_least_3"]
+    assert len(every.grasps) == len(three.grasps) > 0
+    for a, b in zip(every.grasps, three.grasps, strict=True):
+        assert (a.family, a.index) == (b.family, b.index)
+        np.testing.assert_array_equal(a.beta, b.beta)
+        assert a.bodies == b.bodies == ("f1", "f2", "f3")
+
+
+def test_idle_fingers_clear_the_ball_over_their_range_and_touching_ones_touch_it(
+    plans: dict[str, Plan],
+) -> None:
+    p = plans["closed"]
+    idle = 0
+    for i, g in enumerate(p.grasps):
+        assert len(g.touching) >= 2
+        assert g.bodies == tuple(f"f{k + 1}" for k in g.touching)
+        for k in range(3):
+            if g.touches(k):
+                assert abs(_tip_gaps(p, i, k, g.beta[k : k + 1])[0]) < 1e-7
+            else:
+                idle += 1
+                assert g.stands[k] == "closed" and g.beta[k] == np.pi / 2
+                assert _free(p, i, k)
+    assert idle > 100
+
+
+def test_every_placement_with_free_fingers_gives_its_grasp(plans: dict[str, Plan]) -> None:
+    """The three-finger grasps are the paper's; each placement where the closed form finds one
+    finger free over its range and the other two touching gives exactly one grasp more."""
+    every, closed = plans["every"], plans["closed"]
+    full = {(g.family, g.index): g for g in every.grasps}
+    by_placement: dict[tuple[int, int], list[int]] = {}
+    for i, g in enumerate(closed.grasps):
+        by_placement.setdefault((g.family, g.index), []).append(i)
+    for key, rows in by_placement.items():
+        three = [i for i in rows if len(closed.grasps[i].touching) == 3]
+        if key in full:
+            assert len(three) == 1
+            np.testing.assert_array_equal(closed.grasps[three[0]].beta, full[key].beta)
+        for i in rows:  # the closed form agrees on which fingers are free
+            g = closed.grasps[i]
+            assert all(_free(closed, i, k) != g.touches(k) for k in range(3))
+    # at every placement the search skipped, the closed form finds no finger pair that touches
+    # with the third free (placements where two fingers are free make no grasp: at_least 2)
+    problem = closed.problem
+    rotation, position = problem.families[0].hand_poses(problem.hand.palm_offset)
+    missing = 0
+    for index in range(len(position)):
+        if (0, index) in by_placement:
+            continue
+        free = []
+        for k in range(3):
+            kappa = 2 * np.pi * k / 3
+            reach = L * np.sin(DENSE) + R
+            local = np.stack([reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(DENSE)], 1)
+            centre = local @ rotation[index].T + position[index]
+            free.append(bool(np.all(np.linalg.norm(centre, axis=1) > BALL + TIP)))
+        missing += sum(free) == 1
+    assert missing == 0
+
+
+def test_idle_open_fingers_stand_at_their_open_bound(plans: dict[str, Plan]) -> None:
+    """Held open, a finger may stand idle wherever its tip clears the ball at β_lo (on this
+    hand a tip that meets the ball as it closes starts inside it, so the grasps are those of
+    ``closed`` with the idle fingers at the other bound)."""
+    p, closed = plans["open"], plans["closed"]
+    assert len(p.grasps) == len(closed.grasps)
+    for i, (g, c) in enumerate(zip(p.grasps, closed.grasps, strict=True)):
+        assert g.touching == c.touching
+        for k in range(3):
+            if not g.touches(k):
+                assert g.stands[k] == "open" and g.beta[k] == 0.0
+                assert _tip_gaps(p, i, k, np.zeros(1))[0] > 0.0
+
+
+def test_a_required_finger_touches_in_every_grasp(plans: dict[str, Plan]) -> None:
+    p, closed = plans["f1"], plans["closed"]
+    assert all(g.touches(0) for g in p.grasps)
+    assert len(p.grasps) == sum(g.touches(0) for g in closed.grasps) < len(closed.grasps)
+
+
+def test_combinations_are_the_brute_force_product_filtered() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        m = int(rng.integers(1, 5))
+        options = [np.arange(int(rng.integers(0, 3))) for _ in range(m)]
+        idle = [bool(rng.integers(0, 2)) for _ in range(m)]
+        palm = bool(rng.integers(0, 2))
+        rule = TouchRule(
+            at_least=int(rng.integers(1, m + 2)),
+            required=tuple(k for k in range(m) if rng.random() < 0.3),
+        )
+        expected = []
+        for combo in itertools.product(*[[*o.tolist(), IDLE] for o in options]):
+            on = [c != IDLE for c in combo]
+            if any(c == IDLE and not idle[k] for k, c in enumerate(combo)):
+                continue
+            if sum(on) and sum(on) + palm >= rule.at_least and all(on[k] for k in rule.required):
+                expected.append(combo)
+        assert sorted(combinations(rule, options, idle, palm)) == sorted(expected)
+        every = list(combinations(TouchRule(), options, idle, palm))
+        assert every == list(itertools.product(*[o.tolist() for o in options]))
