@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import shutil
 import statistics
 import sys
 import tempfile
@@ -125,3 +126,53 @@ def bench_many_fingers() -> None:
         f"{t_new:.1f} s (median of 3): {t_base / t_new:.1f}x; {len(grasps)} grasps, "
         f"{'the same' if same else 'DIFFERENT'}"
     )
+
+
+def bench_touch() -> None:
+    """A five-fingered hand that may leave fingers off (``hand.touch``, as `grasp init` writes
+    it) against the paper's rule (every finger's tip touches) on the same scenario: the shipped
+    Ability hand on the shipped mug, 30 directions (720 placements), two workers; and `grasp
+    init`'s estimate of the search time (its measured cost per placement) against the search
+    measured here."""
+    import re
+
+    from grasp_cli.commands.init import init_scenario
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.budget import measured_search_time
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
+
+    folder = Path(tempfile.mkdtemp(prefix="grasp-bench-touch-"))
+    mug = folder / "mug.stl"
+    shutil.copy(ROOT / "scenarios/meshes/mug.stl", mug)
+    scenario = folder / "ability_mug.yaml"
+    init_scenario(scenario, ROOT / "scenarios/hands/ability/ability_hand_right.urdf", mug)
+    text = re.sub(
+        r"near_uniform: \{count: \d+\}", "near_uniform: {count: 30}", scenario.read_text()
+    )
+    scenario.write_text(text)
+    every = folder / "ability_mug_every.yaml"
+    every.write_text("\n".join(x for x in text.splitlines() if not x.startswith("  touch:")))
+    rows = []
+    for name, path in (("every finger's tip (paper)", every), ("hand.touch", scenario)):
+        problem = build_problem(load_scenario(path))
+        estimate = measured_search_time(problem)
+
+        def run(p: object = problem) -> None:
+            search(p.object, p.hand, p.families, p.joint_samples, workers=2, truth=p.truth)  # type: ignore[attr-defined]
+
+        seconds = median_time(run, 3)
+        result = plan(problem, workers=2)
+        hold = result.selections["hold"]
+        balanced = sum(1 for q in hold.qualities.values() if q.balanced)
+        best = "—" if hold.quality is None else f"{hold.quality:.3f}"
+        rows.append((name, seconds, len(result.grasps), balanced, best, estimate))
+    base = rows[0][1]
+    for name, seconds, grasps, balanced, best, estimate in rows:
+        print(
+            f"Ability on the mug, 720 placements, {name}: search "
+            f"{seconds:.1f} s ({seconds / base:.2f}x the paper's rule), {grasps} grasps, "
+            f"{balanced} balance the weight, best Q {best}; grasp init's estimate "
+            f"{estimate:.1f} s ({estimate / seconds:.2f}x the measured search)"
+        )

@@ -284,9 +284,8 @@ def _sigma_panel(
             label=f"peak: Q = {quality:.4f}, limited by {', '.join(peak.limiting) or '—'}",
         )
     ax.set_ylabel("σ_min (largest normal force / its limit)")
-    ax.set_ylim(
-        0, max(1.1, float(np.nanmax(shown)) * 1.1 if np.isfinite(np.nanmax(shown)) else 1.1)
-    )
+    finite = np.asarray(shown)[np.isfinite(shown)]  # none where no sample balances
+    ax.set_ylim(0, max(1.1, float(finite.max()) * 1.1 if len(finite) else 1.1))
     ax.set_title(
         f"task {task.name}: σ_min over {len(sigma)} "
         f"{'samples' if task.times is not None else 'vertices'}",

@@ -107,9 +107,11 @@ def _angle(value: float) -> str:
     return f"{value:.4g}"
 
 
-def _betas(beta: list[float], angular: list[bool]) -> str:
-    """The fingers' β: angles in units of π, lengths as numbers; once when all agree."""
+def _betas(beta: list[float], angular: list[bool], stands: tuple[str, ...] = ()) -> str:
+    """The fingers' β: angles in units of π, lengths as numbers, ``(off)`` after a finger that
+    touches nothing; once when all agree."""
     texts = [f"{b / math.pi:.4f}π" if a else f"{b:.4g}" for b, a in zip(beta, angular, strict=True)]
+    texts = [t if not stands or stands[k] == "touch" else f"{t} (off)" for k, t in enumerate(texts)]
     return texts[0] if len(set(texts)) == 1 else " ".join(texts)
 
 
@@ -174,6 +176,9 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
             + ", ".join(f"{name} {count}" for name, count in worst)
             + ")"
         )
+    off = sum(1 for g in plan.grasps if len(g.touching) < len(g.beta))
+    if off:
+        head += f"; {off} of them with a finger that touches nothing"
     if s.recentred:
         head += f"; {s.recentred} of them with the object re-centred by the coupled fingers"
     notes = _mesh_notes(plan.problem) + _patch_notes(plan)
@@ -213,7 +218,8 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         if robust is not None:
             own.append(_quality_cell(robust[name].qualities.get(index)))
         kinds = _contact_kinds(g.patches, len(g.points))
-        table.add_row(label, str(g.id), *own, place, _betas(list(g.beta), angular), kinds, *cross)
+        betas = _betas(list(g.beta), angular, g.stands)
+        table.add_row(label, str(g.id), *own, place, betas, kinds, *cross)
     timing = ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items())
     tail = (
         f"σ_min: {plan.counts.solves} HiGHS solves, {plan.counts.pivots} dual simplex pivots, "

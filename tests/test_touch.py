@@ -171,3 +171,24 @@ def test_combinations_are_the_brute_force_product_filtered() -> None:
         assert sorted(combinations(rule, options, idle, palm)) == sorted(expected)
         every = list(combinations(TouchRule(), options, idle, palm))
         assert every == list(itertools.product(*[o.tolist() for o in options]))
+
+
+def test_a_subset_of_placements_searches_as_those_placements_do(tmp_path: Path) -> None:
+    """``Placements.take`` keeps each placement whole: the grasps found on every third placement
+    are those the whole family finds there (the search's cost probe, planning/budget.py, runs on
+    such a subset)."""
+    from grasp_cli.planning.budget import measured_search_time
+    from grasp_cli.search.feasible import search
+
+    problem = _problem(tmp_path, "  touch: {at_least: 2}")
+    family = problem.families[0]
+    rows = np.arange(0, len(family), 3)
+    whole, _ = search(problem.object, problem.hand, [family], problem.joint_samples)
+    part, _ = search(problem.object, problem.hand, [family.take(rows)], problem.joint_samples)
+    expected = [g for g in whole if g.index % 3 == 0]
+    assert len(part) == len(expected) > 0
+    for a, b in zip(part, expected, strict=True):
+        assert rows[a.index] == b.index and a.stands == b.stands
+        np.testing.assert_array_equal(a.beta, b.beta)
+        np.testing.assert_array_equal(a.hand_pose, b.hand_pose)
+    assert 0.0 < measured_search_time(problem) < 60.0  # seconds

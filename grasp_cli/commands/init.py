@@ -22,6 +22,7 @@ import numpy as np
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
 from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analyse
+from grasp_cli.planning.budget import PROBE_PLACEMENTS
 
 if TYPE_CHECKING:
     from grasp_cli.planning.problem import Problem
@@ -45,9 +46,11 @@ PAD_SHARE = 0.1
 ROTATIONS, STANDOFFS = 6, 4
 #: the standoffs span this share of the fingers' reach in front of the palm
 STANDOFF_SHARE = (0.1, 0.55)
-#: the search time the placements are sized to (s, on two cores), and the cost model it uses:
-#: per placement, for each finger and each convex piece of the object, a fixed part and a part
-#: per vertex of the fingertip's hull (fitted to plans on two cores, docs/performance.md)
+#: the search time the placements are sized to (s, on two cores), and the cost model it uses
+#: (the file's bytes must not depend on the machine): per placement, for each finger and each
+#: convex piece of the object, a fixed part and a part per vertex of the fingertip's hull
+#: (fitted to plans on two cores, docs/performance.md). The time it will take here is measured
+#: and said (planning/budget.py), not written.
 BUDGET = 60.0
 COST_PER_PIECE = 2.5e-5
 COST_PER_TIP_VERTEX = 2.0e-7
@@ -85,7 +88,23 @@ def run(
     configure_logging(debug)
     with guard(debug):
         init_scenario(scenario, hand, mesh, root, force)
+        seconds, placements = search_time(scenario)
     typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")
+    typer.echo(
+        f"its search of {placements:,} placements will take about {seconds:.0f} s here (timed on "
+        f"{PROBE_PLACEMENTS} of them); near_uniform.count sets how many there are"
+    )
+
+
+def search_time(scenario: Path) -> tuple[float, int]:
+    """How long the search of a scenario takes on this machine (s), timed on a sample of its
+    placements (:func:`grasp_cli.planning.budget.measured_search_time`), and its placements."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.budget import measured_search_time
+    from grasp_cli.planning.problem import build_problem
+
+    problem = build_problem(load_scenario(scenario))
+    return measured_search_time(problem), sum(len(f) for f in problem.families)
 
 
 def init_scenario(
@@ -203,7 +222,7 @@ def scenario_text(
     lines += _object_lines(obj, here)
     lines += _hand_lines(hand, here)
     lines += _friction_lines(hand)
-    lines += _placement_lines(hand, directions, cost)
+    lines += _placement_lines(hand, directions)
     lines += ["search: {joint_samples: 64}", ""]
     lines += _task_lines(obj)
     return "\n".join(lines) + "\n"
@@ -263,15 +282,19 @@ SOME_FINGERS = 3
 
 def _touch_lines(hand: HandAnatomy, thumb: FingerAnatomy | None) -> list[str]:
     """Which fingers a grasp needs: a hand of three fingers or more pinches with some of them
-    and lets the rest close past the object; a gripper closes every finger on it."""
-    if len(hand.fingers) < SOME_FINGERS:
+    (three, or two of three) and lets the rest close past the object; a gripper closes every
+    finger on it."""
+    count = len(hand.fingers)
+    if count < SOME_FINGERS:
         return []
+    at_least = min(SOME_FINGERS, count - 1)
     required = f", fingers: [{_yaml_str(thumb.name)}]" if thumb is not None else ""
-    why = "the thumb and two fingers" if thumb is not None else "three fingers"
+    others = {2: "two fingers", 3: "three fingers"}[at_least]
+    why = f"the thumb and {at_least - 1} more" if thumb is not None else others
     return [
         f"  # GUESS: a grasp needs {why}; a finger that touches nothing closes to its",
         "  # bound clear of the object (idle: open holds it open instead)",
-        f"  touch: {{at_least: {SOME_FINGERS}{required}, idle: closed}}",
+        f"  touch: {{at_least: {at_least}{required}, idle: closed}}",
     ]
 
 
@@ -398,7 +421,7 @@ def _friction_lines(hand: HandAnatomy) -> list[str]:
     ]
 
 
-def _placement_lines(hand: HandAnatomy, directions: int, cost: float) -> list[str]:
+def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
     reach = float(np.median([f.reach for f in hand.fingers]))
     lo, hi = (_round_length(s * reach) for s in STANDOFF_SHARE)
     step = _round_length((hi - lo) / (STANDOFFS - 1)) if hi > lo else 0.0
@@ -410,9 +433,9 @@ def _placement_lines(hand: HandAnatomy, directions: int, cost: float) -> list[st
         else f"{{name: depth, from: {_g(lo)}, to: {_g(lo)}, step: 1}}"
     )
     return [
-        f"placements:   # GUESS: {placements} placements, about {placements * cost:.0f} s of "
-        "search on two cores",
-        "  # (by the cost model of docs/performance.md: fingers × the object's pieces × tip size)",
+        f"placements:   # GUESS: {placements} placements, sized by the cost model of",
+        "  # docs/performance.md to about a minute of search on two cores (grasp init times the",
+        "  # search on this machine and says how long it takes)",
         "  - kind: outward_normal",
         f"    near_uniform: {{count: {directions}}}",
         "    names: [lat, lon]",

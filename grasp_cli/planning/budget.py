@@ -3,10 +3,16 @@ starts (unless the user says to go on)."""
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
+import numpy as np
+
+from grasp_cli import sizes
 from grasp_cli.errors import InputError
+from grasp_cli.parallel import available_cores
 from grasp_cli.planning.problem import Problem
+from grasp_cli.sizes import SEARCH_CHUNK
 
 #: rough costs on a 2-core machine of 2026 (single process): one signed distance from a point to
 #: one part, in the bracketing grid (root refinement adds about a third) ...
@@ -70,3 +76,48 @@ def _duration(seconds: float) -> str:
     if seconds < 7200:
         return f"{seconds / 60:.0f} min"
     return f"{seconds / 3600:.1f} h"
+
+
+#: placements the search is timed on to measure its cost per placement (one chunk of the
+#: search, as a worker runs it: smaller batches cost more a placement), after a few untimed
+#: ones (the first calls of coal and numpy warm caches)
+PROBE_PLACEMENTS, PROBE_WARMUP = SEARCH_CHUNK, 6
+#: what starting the search's worker processes costs (s: each imports the package and unpickles
+#: the problem; measured on two cores, docs/performance.md)
+POOL_START = 1.0
+
+
+def measured_search_time(problem: Problem) -> float:
+    """How long the problem's search takes on this machine (s): the search timed in this
+    process on PROBE_PLACEMENTS placements spread evenly over the largest family, then scaled
+    as the planner runs it: chunks of SEARCH_CHUNK placements shared by as many workers as it
+    would start (rounds of chunks, plus starting them)."""
+    from grasp_cli.search.feasible import search
+
+    family = max(problem.families, key=len)
+    spread = np.linspace(0, len(family) - 1, PROBE_PLACEMENTS + PROBE_WARMUP).round()
+    rows = np.unique(spread.astype(np.intp))
+    warm, timed = rows[:PROBE_WARMUP], rows[PROBE_WARMUP:]
+
+    def run(take: np.ndarray) -> None:
+        search(problem.object, problem.hand, [family.take(take)], problem.joint_samples,
+               truth=problem.truth, patch_rules=problem.patch_rules)  # fmt: skip
+
+    run(warm)
+    start = time.perf_counter()
+    run(timed)
+    per_placement = (time.perf_counter() - start) / max(len(timed), 1)
+    chunks = [len(range(0, len(f), SEARCH_CHUNK)) for f in problem.families]
+    placements = sum(len(f) for f in problem.families)
+    workers = search_workers(problem)
+    if workers == 1:
+        return per_placement * placements
+    rounds = -(-sum(chunks) // workers)
+    return rounds * min(SEARCH_CHUNK, placements) * per_placement + POOL_START
+
+
+def search_workers(problem: Problem) -> int:
+    """The processes the planner's search runs on (one where the grid is small)."""
+    grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
+    work = grid * problem.joint_samples * len(problem.object.parts)  # a part per distance
+    return available_cores() if work >= sizes.PARALLEL_SEARCH else 1

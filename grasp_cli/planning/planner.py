@@ -12,6 +12,7 @@ import numpy as np
 
 from grasp_cli import sizes
 from grasp_cli.parallel import available_cores, ordered_map, spans
+from grasp_cli.planning import budget
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
@@ -243,13 +244,7 @@ def plan(
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     progress.start("search", sum(len(f) for f in problem.families))
-    if workers is None:
-        cores = available_cores()
-        grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
-        work = grid * problem.joint_samples * len(problem.object.parts)  # a part per distance
-        search_workers = cores if work >= sizes.PARALLEL_SEARCH else 1
-    else:
-        search_workers = workers
+    search_workers = workers if workers is not None else budget.search_workers(problem)
     grasps, stats = search(
         problem.object,
         problem.hand,

@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.geometry.hull_faces import Faces
 from grasp_cli.geometry.transforms import matrix_about_z, unit
 
@@ -44,6 +44,19 @@ class Placements:
     def distances(self) -> FloatArray:
         """The standoff of every placement. (P,)"""
         return np.zeros(len(self)) if self.standoff is None else self.standoff
+
+    def take(self, rows: IntArray) -> Placements:
+        """The placements ``rows`` (k,) of this batch, in that order."""
+        return replace(
+            self,
+            values=self.values[rows],
+            point=self.point[rows],
+            normal=self.normal[rows],
+            o=self.o[rows],
+            t=self.t[rows],
+            theta=self.theta[rows],
+            standoff=None if self.standoff is None else self.standoff[rows],
+        )
 
     def hand_poses(self, palm_offset: float) -> tuple[FloatArray, FloatArray]:
         """Hand poses in O. returns : R_OH (P, 3, 3), p_OH (P, 3)"""
