@@ -192,3 +192,55 @@ def test_a_subset_of_placements_searches_as_those_placements_do(tmp_path: Path) 
         np.testing.assert_array_equal(a.beta, b.beta)
         np.testing.assert_array_equal(a.hand_pose, b.hand_pose)
     assert 0.0 < measured_search_time(problem) < 60.0  # seconds
+
+
+def test_perturbed_grasps_keep_idle_fingers_idle_while_they_clear_the_ball(
+    plans: dict[str, Plan],
+) -> None:
+    """Robust quality's re-closing (planning/closing.py) keeps an idle finger's β and fails the
+    perturbation exactly where the closed form finds its tip meeting the ball somewhere in its
+    range at the moved pose; the touching fingers still touch (to the root tolerance)."""
+    from collections import defaultdict
+
+    from grasp_cli.hand.collision import CollisionCounts
+    from grasp_cli.planning.closing import reclose
+
+    p = plans["closed"]
+    groups: dict[tuple[str, ...], list[int]] = defaultdict(list)
+    for i, g in enumerate(p.grasps):
+        if len(g.touching) == 2:
+            groups[g.bodies].append(i)
+    rng = np.random.default_rng(5)
+    shift = rng.normal(size=(12, 3))
+    shift *= rng.uniform(0.5, 6.0, (12, 1)) / np.linalg.norm(shift, axis=1, keepdims=True)
+    turn = np.tile(np.eye(3), (12, 1, 1))
+    failed = held = 0
+    for members in groups.values():
+        chosen = [p.grasps[i] for i in members[:6]]
+        again = reclose(p.problem, chosen, shift, turn, CollisionCounts())
+        for k, g in enumerate(chosen):
+            (idle,) = [f for f in range(3) if not g.touches(f)]
+            for s in range(len(shift)):
+                row = k * len(shift) + s
+                moved = g.hand_pose.copy()
+                moved[:3, 3] += shift[s]
+                kappa = 2 * np.pi * idle / 3
+                reach = L * np.sin(DENSE) + R
+                local = np.stack(
+                    [reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(DENSE)], 1
+                )
+                centre = local @ moved[:3, :3].T + moved[:3, 3]
+                clear = bool(np.all(np.linalg.norm(centre, axis=1) > BALL + TIP))
+                why = again.failure[row] or ""
+                assert ("idle, meets the object" in why) == (not clear), (row, why)
+                assert again.beta[row, idle] == g.beta[idle]
+                failed += not clear
+                held += clear and bool(again.formed[row])
+                for f in g.touching if again.formed[row] else ():
+                    kappa = 2 * np.pi * f / 3
+                    b = again.beta[row, f]
+                    out = L * np.sin(b) + R
+                    tip = np.array([out * np.cos(kappa), out * np.sin(kappa), L * np.cos(b)])
+                    gap = np.linalg.norm(moved[:3, :3] @ tip + moved[:3, 3]) - BALL - TIP
+                    assert abs(gap) < 1e-6
+    assert failed > 0 and held > 0

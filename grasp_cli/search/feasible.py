@@ -4,7 +4,8 @@ For every palm placement and finger, all roots of ``β ↦ ρ(β) = sd(c(β), O)
 bounds are bracketed on a grid of β and refined by the Illinois method (regula falsi that halves
 a stale end's value), all brackets at once. A root counts when
 the fingertip's working side faces the object (approach · outward normal < 0). Every combination of
-one root per finger that meets the coupling is a feasible grasp.
+one root per finger that meets the coupling is a feasible grasp; under a hand's touch rule, a
+finger may also stand idle, touching nothing (:mod:`grasp_cli.search.touch`).
 """
 
 from __future__ import annotations
