@@ -334,6 +334,19 @@ def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Tabl
     return out
 
 
+def _touch_rule(problem: Problem) -> str:
+    """Which fingers a grasp needs touching, in words."""
+    rule, names = problem.hand.touch, problem.hand.finger_names
+    if rule.every_finger:
+        return "touch: every finger's tip touches in every grasp"
+    must = ", ".join(names[k] for k in rule.required)
+    idle = "closed past the object" if rule.idle == "closed" else "held open"
+    return (
+        f"touch: at least {rule.at_least} contacts{f', {must} among them' if must else ''}; a "
+        f"finger that touches nothing stands {idle}"
+    )
+
+
 def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
     """What a scenario describes, for ``grasp validate``."""
     parts = Table(title=f"{scn.name}: object parts")
@@ -390,6 +403,7 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
         f"palm offset {problem.hand.palm_offset:g}, palm contact "
         f"{'yes' if problem.hand.palm_contact else 'no'}; coupling: {len(c.rhs)} equalities within "
         f"{c.tolerance:g}; collision tolerance {problem.hand.collision_tolerance:.3g}\n"
+        f"{_touch_rule(problem)}\n"
         f"{total} placements × {len(problem.hand.fingers)} fingers × "
         f"{problem.joint_samples} joint samples = "
         f"{total * len(problem.hand.fingers) * problem.joint_samples:,} distance evaluations "

@@ -244,3 +244,47 @@ def test_perturbed_grasps_keep_idle_fingers_idle_while_they_clear_the_ball(
                     gap = np.linalg.norm(moved[:3, :3] @ tip + moved[:3, 3]) - BALL - TIP
                     assert abs(gap) < 1e-6
     assert failed > 0 and held > 0
+
+
+def test_validate_and_plan_say_what_touches(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    shown = CliRunner().invoke(app, ["validate", str(HERE / "touch_ball.yaml")])
+    assert shown.exit_code == 0, shown.output
+    assert "touch: at least 2 contacts" in " ".join(shown.output.split())
+    out = tmp_path / "out"
+    planned = CliRunner().invoke(app, ["plan", str(HERE / "touch_ball.yaml"), "-o", str(out)])
+    assert planned.exit_code == 0, planned.output
+    assert "156 of them with a finger that touches nothing" in " ".join(planned.output.split())
+    import json
+
+    doc = json.loads((out / "plan.json").read_text())
+    for g in doc["grasps"]:
+        touching = [f for f, state in g["fingers"].items() if state == "touch"]
+        assert [c["body"] for c in g["contacts"]] == touching
+        assert all(state in ("touch", "closed") for state in g["fingers"].values())
+
+
+def test_a_plan_with_fingers_off_rescores_to_its_qualities(tmp_path: Path) -> None:
+    """plan.json (with its ``fingers``) read back as a grasps file: `grasp score` gives every
+    grasp the plan's Q (the contacts are the touching fingers' alone)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    scenario = str(HERE / "touch_ball.yaml")
+    runner = CliRunner()
+    assert runner.invoke(app, ["plan", scenario, "-o", str(tmp_path / "p"), "-q"]).exit_code == 0
+    plan_json = tmp_path / "p" / "plan.json"
+    args = ["score", str(plan_json), "-s", scenario, "-o", str(tmp_path / "s")]
+    scored = runner.invoke(app, args)
+    assert scored.exit_code == 0, scored.output
+    planned = {g["id"]: g["quality"]["push"] for g in json.loads(plan_json.read_text())["grasps"]}
+    again = json.loads((tmp_path / "s" / "score.json").read_text())["grasps"]
+    assert len(again) == len(planned)
+    for g in again:
+        assert g["quality"]["push"] == pytest.approx(planned[g["id"]], rel=1e-9, abs=1e-12)
