@@ -15,7 +15,8 @@ from grasp_cli.cli import app
 from grasp_cli.geometry.transforms import matrix_from_rpy
 from grasp_cli.model import expr
 from grasp_cli.model.motion import motion_wrenches
-from grasp_cli.model.scenario import MotionTask, load_scenario
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.model.task_model import MotionTask
 from grasp_cli.planning.planner import plan
 from grasp_cli.planning.problem import build_problem, task_samples
 

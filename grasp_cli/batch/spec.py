@@ -28,14 +28,10 @@ from pydantic import Discriminator, Field, Tag
 
 from grasp_cli import __version__
 from grasp_cli.errors import BatchFileError, InputError, ScenarioError
-from grasp_cli.model.scenario import (
-    Decomposition,
-    HullVertices,
-    Positive,
-    Scenario,
-    UrdfHandModel,
-    parse_scenario,
-)
+from grasp_cli.model.fields import Positive
+from grasp_cli.model.hand_model import UrdfHandModel
+from grasp_cli.model.object_model import Decomposition, HullVertices
+from grasp_cli.model.scenario import Scenario, parse_scenario
 from grasp_cli.model.validation import StrictModel, location, validated
 from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
 

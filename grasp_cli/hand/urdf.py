@@ -27,7 +27,7 @@ from grasp_cli.errors import InputError
 from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope, Sphere
 from grasp_cli.geometry.transforms import matrix_from_rpy, unit
 from grasp_cli.hand.chains import Body, Finger, Joint, JointDrive
-from grasp_cli.model.scenario import UrdfFingerModel, UrdfHandModel
+from grasp_cli.model.hand_model import UrdfFingerModel, UrdfHandModel
 
 log = logging.getLogger(__name__)
 

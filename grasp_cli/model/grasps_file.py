@@ -34,7 +34,8 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from grasp_cli.errors import GraspsFileError, InputError
-from grasp_cli.model.scenario import Edges, Scenario
+from grasp_cli.model.friction_model import Edges
+from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.validation import StrictModel, validated
 from grasp_cli.model.yaml_source import load_yaml_with_marks
 

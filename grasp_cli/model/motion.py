@@ -23,7 +23,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.model import expr
-from grasp_cli.model.scenario import MotionTask
+from grasp_cli.model.task_model import MotionTask
 
 _X, _Y, _Z = np.eye(3)
 

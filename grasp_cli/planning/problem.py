@@ -28,26 +28,20 @@ from grasp_cli.geometry.true_surface import TrueSurface
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Coupling, Finger, Hand, Joint, JointDrive, TouchRule
 from grasp_cli.model import expr
-from grasp_cli.model.scenario import (
-    Axis,
-    BallTip,
+from grasp_cli.model.hand_model import BallTip, ChainHandModel, JointModel, UrdfHandModel
+from grasp_cli.model.object_model import (
     BoxShape,
-    BoxTask,
     CapsuleShape,
-    ChainHandModel,
     EllipsoidPatchShape,
     FrustumShape,
-    JointModel,
     MeshPart,
-    MotionTask,
-    NormalPlacement,
-    RobustnessModel,
-    Scenario,
     Shape,
-    SpherePlacement,
     SphereShape,
-    UrdfHandModel,
 )
+from grasp_cli.model.placement_model import Axis, NormalPlacement, SpherePlacement
+from grasp_cli.model.scenario import Scenario
+from grasp_cli.model.settings_model import RobustnessModel
+from grasp_cli.model.task_model import BoxTask, MotionTask
 from grasp_cli.model.touch import TouchModel
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
 from grasp_cli.quality.friction import Friction, hand_friction, patch_rules

@@ -16,7 +16,8 @@ import numpy as np
 from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.patch import PatchTolerance
-from grasp_cli.model.scenario import Scenario, contact_model_problem
+from grasp_cli.model.friction_model import contact_model_problem
+from grasp_cli.model.scenario import Scenario
 
 if TYPE_CHECKING:
     from grasp_cli.model.grasps_file import ContactRecord

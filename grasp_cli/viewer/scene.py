@@ -124,7 +124,7 @@ def hand_shapes(
 def urdf_visuals(scn: Scenario, problem: Problem) -> dict[str, tuple[FloatArray, Any]]:
     """The URDF's own link meshes of a URDF hand (none for a chain hand)."""
     from grasp_cli.hand.urdf import link_visuals
-    from grasp_cli.model.scenario import UrdfHandModel
+    from grasp_cli.model.hand_model import UrdfHandModel
 
     if not isinstance(scn.hand, UrdfHandModel):
         return {}
