@@ -138,6 +138,12 @@ def _settings(plan: Plan) -> dict[str, Any]:
     }
     if plan.torque_length is not None:
         settings["metrics"] = metrics_settings(plan.torque_length)
+    if problem.scene.table is not None:  # the plane as planned (rests: at the object's lowest)
+        table = problem.scene.table
+        settings["scene"] = {
+            "table": {"normal": _vector(table.normal), "height": number(table.height)},
+            "approach": number(problem.scene.approach),
+        }
     if problem.robustness is not None:
         settings["robustness"] = {
             k: number(v) if isinstance(v, float) else v
@@ -169,6 +175,12 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
     search |= {
         "rejected_for_collision": s.collisions.rejected,
         "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
+    }
+    if problem.scene.any():  # clear of the object, ruled out by the table (search/scene.py)
+        search["rejected_by_scene"] = {
+            check: s.scene.by_body.get(check, 0) for check in ("table", "approach")
+        }
+    search |= {
         "borderline": {  # decisions within rounding of their thresholds (search/borderline.py)
             "relative_distance": number(tol.borderline),
             "decisions": {d: s.borderline.get(d, 0) for d in DECISIONS},

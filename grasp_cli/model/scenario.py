@@ -26,6 +26,7 @@ from grasp_cli.model.friction_model import FrictionModel
 from grasp_cli.model.hand_model import HandModel, UrdfHandModel
 from grasp_cli.model.object_model import Decomposition, MeshPart, ObjectModel
 from grasp_cli.model.placement_model import Placement, SpherePlacement
+from grasp_cli.model.scene_model import SceneModel
 from grasp_cli.model.settings_model import RobustnessModel, SearchModel, SimulationModel
 from grasp_cli.model.task_model import Task
 from grasp_cli.model.validation import StrictModel, describe_errors, dotted, location
@@ -46,6 +47,9 @@ class Scenario(StrictModel):
     friction: FrictionModel
     placements: list[Placement] = Field(min_length=1)
     tasks: list[Task] = Field(min_length=1)
+    scene: SceneModel | None = Field(
+        None, description="what stands around the object (a table) and the open hand's way in"
+    )
     search: SearchModel = SearchModel()
     simulation: SimulationModel = SimulationModel()
     robustness: RobustnessModel | None = Field(

@@ -255,6 +255,7 @@ def plan(
         truth=problem.truth,
         patch_rules=problem.patch_rules,
         recentre=problem.recentre,
+        scene=problem.scene,
     )
     if stats.misses:
         grasps = _with_recentred(problem, grasps, stats, search_workers)

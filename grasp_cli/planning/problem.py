@@ -56,6 +56,7 @@ from grasp_cli.search.placement import (
     sphere_latlong,
     with_standoff,
 )
+from grasp_cli.search.scene import Scene, Table
 from grasp_cli.search.settle import TrueObject
 
 log = logging.getLogger(__name__)
@@ -82,6 +83,8 @@ class Problem:
     patch_rules: tuple[PatchTolerance | None, ...] | None = None
     #: re-centre the search's near misses of coupled fingers (search.recentre)
     recentre: bool = False
+    #: what stands around the object and the open hand's way in (scene)
+    scene: Scene = field(default_factory=Scene)
 
     @property
     def truth(self) -> TrueObject | None:
@@ -475,7 +478,32 @@ def build_problem(
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
         recentre=scn.search.recentre and len(hand.coupling.rhs) > 0,
+        scene=_scene(scn, obj),
     )
+
+
+#: the open hand's way in, when the scene names no length (m, as the peers take it)
+APPROACH_METRES = 0.1
+
+
+def _scene(scn: Scenario, obj: UnionObject) -> Scene:
+    """The scene of the scenario: its table as a plane in O (at the object's lowest point along
+    the normal for ``rests: true``, the planning model's, whose pieces hold a mesh) and the
+    approach's length in the scenario's units."""
+    model = scn.scene
+    if model is None or model.table is None:
+        return Scene()
+    normal = unit(np.array(model.table.normal))
+    if model.table.height is not None:
+        height = float(model.table.height)
+    else:
+        height = -max(float(p.support(-normal[None])[0]) for p in obj.parts)
+    approach = model.approach
+    if approach is None:
+        from grasp_cli.model.units import unit_scale
+
+        approach = APPROACH_METRES / unit_scale(scn, "length", "the approach's default length")[0]
+    return Scene(Table(normal, height), float(approach))
 
 
 def _robustness(scn: Scenario, obj: UnionObject) -> Perturbations:

@@ -30,6 +30,7 @@ from grasp_cli.roots import refine_roots
 from grasp_cli.search.borderline import Borderline, BorderlinePlacement
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
+from grasp_cli.search.scene import Scene, table_hits
 from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.search.touch import IDLE, combinations, idle_placements, may_form, stands
 from grasp_cli.tolerances import tol, within_rounding
@@ -100,6 +101,8 @@ class SearchStats:
     spreads: list[float] = field(default_factory=list)
     #: combinations that met the coupling but that a link body ruled out
     collisions: CollisionCounts = field(default_factory=CollisionCounts)
+    #: combinations clear of the object that the scene ruled out (search/scene.py), by check
+    scene: CollisionCounts = field(default_factory=CollisionCounts)
     #: with ``recentre``: each placement where every finger touched (the palm not) but no
     #: combination met the coupling, as a grasp of its closest combination (id 0), to re-centre
     misses: list[Grasp] = field(default_factory=list)
@@ -113,6 +116,7 @@ class SearchStats:
     def merge(self, other: SearchStats) -> None:
         """Add another chunk's counts (in order)."""
         self.collisions.merge(other.collisions)
+        self.scene.merge(other.scene)
         self.placements += other.placements
         self.placements_all_fingers_touch += other.placements_all_fingers_touch
         self.combinations += other.combinations
@@ -603,6 +607,7 @@ def search(
     truth: TrueObject | None = None,
     patch_rules: tuple[PatchTolerance | None, ...] | None = None,
     recentre: bool = False,
+    scene: Scene | None = None,
 ) -> tuple[list[Grasp], SearchStats]:
     """Every feasible grasp over all placement families, in placement order.
 
@@ -613,6 +618,7 @@ def search(
     patch_rules : per finger, how its tip's flat face makes a contact patch
         (:mod:`grasp_cli.search.patches`), or None where it makes none
     recentre : keep the near misses of coupled fingers in ``stats.misses``
+    scene : what else a grasp must clear (a table, on the way in too)
     """
     chunks = [
         (family_index, start, min(start + sizes.SEARCH_CHUNK, len(family)))
@@ -622,7 +628,7 @@ def search(
     grasps: list[Grasp] = []
     stats = SearchStats()
     rules = patch_rules if patch_rules is not None else (None,) * len(hand.fingers)
-    work = (obj, hand, families, samples, truth, rules, recentre)
+    work = (obj, hand, families, samples, truth, rules, recentre, scene or Scene())
     for found, chunk_stats, count in ordered_map(_search_chunk, work, chunks, workers):
         grasps += [replace(g, id=len(grasps) + k + 1) for k, g in enumerate(found)]
         stats.merge(chunk_stats)
@@ -648,11 +654,12 @@ def _search_chunk(
         TrueObject | None,
         tuple[PatchTolerance | None, ...],
         bool,
+        Scene,
     ],
     chunk: tuple[int, int, int],
 ) -> tuple[list[Grasp], SearchStats, int]:
     """The grasps (ids still 0) of placements [start, stop) of one family."""
-    obj, hand, families, samples, truth, rules, recentre = work
+    obj, hand, families, samples, truth, rules, recentre, scene = work
     family_index, start, stop = chunk
     family = families[family_index]
     rotation, position = family.hand_poses(hand.palm_offset)
@@ -660,7 +667,7 @@ def _search_chunk(
     n = stop - start
     stats = SearchStats()
     near = Borderline()
-    tally = _Tally(n, truth is not None and truth.any())
+    tally = _Tally(n, truth is not None and truth.any(), scene.any())
     part_names = [p.name for p in obj.parts]
     rule = hand.touch
     per_finger, idle = [], []
@@ -721,6 +728,13 @@ def _search_chunk(
         tally.collisions(rows, hits)
         free = stats.collisions.take(hits, len(combos))
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
+    if combos and scene.any():
+        rows = np.array([c[0] for c in combos])
+        betas = np.array([c[2] for c in combos])
+        hits = table_hits(scene, hand, betas, rot[rows], pos[rows], hand.collision_tolerance)
+        tally.scene(rows, hits)
+        free = stats.scene.take(hits, len(combos))
+        combos = [c for c, ok in zip(combos, free, strict=True) if ok]
     contacts = [
         _contacts(family, start + local, rot[local], hand, per_finger, combo, part_names)
         for local, combo, _ in combos
@@ -766,8 +780,10 @@ def _search_chunk(
 class _Tally:
     """A chunk's counts per placement (so a borderline placement's share of each is known)."""
 
-    def __init__(self, n: int, on_mesh: bool) -> None:
+    def __init__(self, n: int, on_mesh: bool, in_scene: bool = False) -> None:
         self.on_mesh = on_mesh
+        self.in_scene = in_scene
+        self.by_scene: dict[str, IntArray] = {}
         self.not_facing = np.zeros(n, dtype=np.intp)
         self.off_mesh = np.zeros(n, dtype=np.intp)
         self.all_touch = np.zeros(n, dtype=bool)
@@ -784,6 +800,12 @@ class _Tally:
             np.add.at(count, rows[body_hits], 1)
             bad |= body_hits
         np.add.at(self.rejected, rows[bad], 1)
+
+    def scene(self, rows: IntArray, hits: dict[str, BoolArray]) -> None:
+        """The scene's hits of combinations at placements ``rows`` (k,), by check."""
+        for name, check_hits in hits.items():
+            count = self.by_scene.setdefault(name, np.zeros(len(self.feasible), dtype=np.intp))
+            np.add.at(count, rows[check_hits], 1)
 
     def into(self, stats: SearchStats) -> None:
         stats.placements = len(self.feasible)
@@ -804,8 +826,11 @@ class _Tally:
         if self.on_mesh:
             out["roots_off_the_mesh"] = int(self.off_mesh[local])
         by_body = {k: int(v[local]) for k, v in sorted(self.by_body.items()) if v[local]}
-        return out | {"rejected_for_collision": int(self.rejected[local]),
-                      "collisions_by_body": by_body}  # fmt: skip
+        out |= {"rejected_for_collision": int(self.rejected[local]),
+                "collisions_by_body": by_body}  # fmt: skip
+        if self.in_scene:
+            out["rejected_by_scene"] = {k: int(v[local]) for k, v in sorted(self.by_scene.items())}
+        return out
 
 
 def _with_patches(

@@ -312,3 +312,7 @@ touch_unknown_finger.yaml:
   message: "touch.fingers names 'thumb', but the fingers are ['f1', 'f2', 'f3']"
 touch_too_many.yaml:
   message: 'touch.at_least is 5, but a grasp has at most 4 contacts (3 fingers and the palm): lower it'
+scene_table_twice.yaml:
+  message: 'give the table a height, or rests: true (not both)'
+scene_table_normal_zero.yaml:
+  message: 'scene.table: normal must not be the zero vector'

@@ -1,0 +1,132 @@
+"""The scene: a table under the object, checked from the outside.
+
+The shipped gripper on the mug (whose lowest point is z = 0), planned with and without
+``scene: {table: {normal: [0, 0, 1], rests: true}}``. Each grasp of the plan without a table is
+rebuilt by MuJoCo's own import of the URDF (tests/outside_fk.py: nothing of the planner's but
+plan.json's pose and joint values), and the lowest point of every link's collision geometry is
+taken in closed form (a box's corner, a sphere's or cylinder's rim, a mesh's hull vertices), at
+the grasp and with the jaws open at both ends of the way in. The grasps the table keeps are
+exactly those whose hand stays above it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from grasp_cli.cli import app
+
+ROOT = Path(__file__).resolve().parent.parent
+SCENARIOS = ROOT / "scenarios"
+
+
+def _lowest(geometry: object) -> float:
+    """The least z of one collision element posed in O (outside_fk.Geometry)."""
+    kind, pose, size = geometry.kind, geometry.pose, geometry.size  # type: ignore[attr-defined]
+    down = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])  # O's z in the element's frame
+    centre = pose[2, 3]
+    if kind == "sphere":
+        return float(centre - size[0])
+    if kind == "box":
+        return float(centre - np.abs(down) @ size[:3])
+    if kind == "cylinder":
+        half, radius = size
+        return float(centre - abs(down[2]) * half - radius * np.hypot(down[0], down[1]))
+    vertices = geometry.hull.points[geometry.hull.vertices]  # type: ignore[attr-defined]
+    return float(np.min(vertices @ pose[:3, :3].T[:, 2] + centre))
+
+
+@pytest.mark.slow
+def test_a_table_under_the_mug_keeps_exactly_the_grasps_above_it(tmp_path: Path) -> None:
+    from outside_fk import OutsideHand, pose_from_plan
+
+    text = (SCENARIOS / "gripper.yaml").read_text()
+    scene = "\nscene:\n  table: {normal: [0, 0, 1], rests: true}\n"
+    table = text.replace("\ntasks:", scene + "\ntasks:", 1)
+    (tmp_path / "table.yaml").write_text(table)
+    for name in ("hands", "meshes"):
+        (tmp_path / name).symlink_to(SCENARIOS / name)
+    runner = CliRunner()
+    for scenario, out in ((SCENARIOS / "gripper.yaml", "free"), (tmp_path / "table.yaml", "on")):
+        result = runner.invoke(app, ["plan", str(scenario), "-o", str(tmp_path / out), "-q"])
+        assert result.exit_code == 0, result.output
+    free = json.loads((tmp_path / "free" / "plan.json").read_text())
+    on = json.loads((tmp_path / "on" / "plan.json").read_text())
+    tolerance = free["settings"]["collision_tolerance"]
+    hand = OutsideHand(SCENARIOS / "hands" / "parallel_gripper.urdf")
+    links = [hand.model.body(i).name for i in range(1, hand.model.nbody)]
+    opened = {"finger_joint1": 0.04, "finger_joint2": 0.04}  # β = 0: the jaws open
+
+    def lowest(joints: dict[str, float], pose: np.ndarray) -> float:
+        hand.set_joints(joints)
+        return min(
+            _lowest(g) for link in links for g in hand.geometry_in_object(link, "hand_link", pose)
+        )
+
+    expected = []
+    below_at_grasp = 0
+    for g in free["grasps"]:
+        pose = pose_from_plan(g)
+        back = pose.copy()
+        back[:3, 3] -= 0.1 * pose[:3, 2]  # the open hand 0.1 m back along its z
+        at_grasp = lowest(g["joint_positions"], pose)
+        way = min(lowest(opened, pose), lowest(opened, back))
+        below_at_grasp += at_grasp < -tolerance
+        if min(at_grasp, way) >= -tolerance:
+            expected.append(g["placement"])
+    kept = [g["placement"] for g in on["grasps"]]
+    assert kept == expected
+    assert 0 < len(kept) < len(free["grasps"])
+    assert on["search"]["rejected_by_scene"]["table"] == below_at_grasp > 0
+    assert (
+        on["search"]["feasible_grasps"] + sum(on["search"]["rejected_by_scene"].values())
+        == (free["search"]["feasible_grasps"])
+    )
+
+
+def test_the_lowest_point_of_posed_shapes_is_their_closed_form() -> None:
+    """``lowest`` (support functions) against closed forms at random poses: a box's lowest
+    corner, a capsule's lowest end less its radius, a ball's centre less its radius; along a
+    tilted table normal too. And the way in: a table the open hand meets only at the start of
+    its travel is found, one it passes above is not."""
+    from grasp_cli.geometry.parts import Polytope, Segment, Sphere
+    from grasp_cli.geometry.transforms import matrix_from_rpy
+    from grasp_cli.hand.chains import Body, Coupling, Hand
+    from grasp_cli.search.scene import Scene, Table, lowest, table_hits
+
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    box = Polytope(vertices=corners * [3.0, 2.0, 1.0], position=np.array([1.0, 0, 0]))
+    capsule = Segment(ends=np.array([[-3.0, 0, 0], [3.0, 0, 0]]), extension=1.0)
+    ball = Sphere(radius=1.5, position=np.array([0.0, 4.0, 0.0]))
+    coupling = Coupling(np.zeros((0, 0)), np.zeros(0), 0.0)
+    rng = np.random.default_rng(2)
+    n = 50
+    rotation = np.stack([matrix_from_rpy(rng.uniform(-3, 3, 3)) for _ in range(n)])
+    position = rng.uniform(-10, 10, (n, 3))
+    for normal in (np.array([0.0, 0.0, 1.0]), np.array([0.6, 0.0, 0.8])):
+        for shape, points, radius in (
+            (box, corners * [3.0, 2.0, 1.0] + [1.0, 0, 0], 0.0),
+            (capsule, np.array([[-3.0, 0, 0], [3.0, 0, 0]]), 1.0),
+            (ball, np.array([[0.0, 4.0, 0.0]]), 1.5),
+        ):
+            hand = Hand((), 0.0, False, coupling, bodies=(Body("palm", None, (), (shape,)),))
+            found = lowest(hand, normal, np.zeros((n, 0)), rotation, position)
+            placed = np.einsum("nij,kj->nki", rotation, points) + position[:, None]
+            expected = np.min(placed @ normal, axis=1) - radius
+            np.testing.assert_allclose(found, expected, atol=1e-12)
+    # the way in: the hand (a ball at H's origin) comes in 10 along its z, which points down
+    hand = Hand((), 0.0, False, coupling, bodies=(Body("palm", None, (), (Sphere(radius=1.0),)),))
+    down = matrix_from_rpy(np.array([np.pi, 0.0, 0.0]))[None]
+    at = np.array([[0.0, 0.0, 5.0]])  # at the grasp 4 above the table at 0; it starts at 15
+    for height, table, way in ((0.0, False, False), (4.5, True, False), (-20.0, False, False)):
+        hits = table_hits(Scene(Table(np.array([0, 0, 1.0]), height), 10.0), hand,
+                          np.zeros((1, 0)), down, at, 0.0)  # fmt: skip
+        assert (bool(hits["table"][0]), bool(hits["approach"][0])) == (table, way)
+    up = np.eye(3)[None]  # z up: it comes in from below, 10 under the grasp
+    hits = table_hits(Scene(Table(np.array([0, 0, 1.0]), 0.0), 10.0), hand, np.zeros((1, 0)),
+                      up, at, 0.0)  # fmt: skip
+    assert (bool(hits["table"][0]), bool(hits["approach"][0])) == (False, True)
