@@ -252,9 +252,9 @@ def _grasp_entry(
         entry["shift"] = _vector(grasp.shift)
     return entry | {
         "joints": {n: number(b) for n, b in zip(finger_names, grasp.beta, strict=True)},
-        "fingers": {
-            n: "touch" if grasp.touches(k) else grasp.stands[k] for k, n in enumerate(finger_names)
-        },  # fmt: skip
+        "fingers": dict(
+            zip(finger_names, grasp.stands or ("touch",) * len(finger_names), strict=True)
+        ),  # fmt: skip
         "hand_pose": pose_entry(grasp.hand_pose),
         "joint_positions": {k: number(v) for k, v in grasp.joint_positions.items()},
         "contacts": entries,

@@ -52,14 +52,20 @@ def plans(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Plan]:
     return out
 
 
-def _tip_gaps(p: Plan, grasp_index: int, finger: int, beta: np.ndarray) -> np.ndarray:
-    """ρ of finger ``finger``'s tip at β (n,) for one grasp, from the spec's closed form."""
-    g = p.grasps[grasp_index]
+def _gaps(finger: int, beta: np.ndarray, rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """ρ of finger ``finger``'s tip at β (n,) with the hand frame at (rotation, position) in O,
+    from the spec's closed form: the centre at R + L sin β from the axis, L cos β along it."""
     kappa = 2 * np.pi * finger / 3
     reach = L * np.sin(beta) + R
     local = np.stack([reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(beta)], 1)
-    centre = local @ g.hand_pose[:3, :3].T + g.hand_pose[:3, 3]
+    centre = local @ rotation.T + position
     return np.asarray(np.linalg.norm(centre, axis=1) - BALL - TIP)
+
+
+def _tip_gaps(p: Plan, grasp_index: int, finger: int, beta: np.ndarray) -> np.ndarray:
+    """ρ of finger ``finger``'s tip at β (n,) for one grasp (a chain hand: H is its root)."""
+    pose = p.grasps[grasp_index].hand_pose
+    return _gaps(finger, beta, pose[:3, :3], pose[:3, 3])
 
 
 def _free(p: Plan, grasp_index: int, finger: int) -> bool:
@@ -119,13 +125,8 @@ def test_every_placement_with_free_fingers_gives_its_grasp(plans: dict[str, Plan
     for index in range(len(position)):
         if (0, index) in by_placement:
             continue
-        free = []
-        for k in range(3):
-            kappa = 2 * np.pi * k / 3
-            reach = L * np.sin(DENSE) + R
-            local = np.stack([reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(DENSE)], 1)
-            centre = local @ rotation[index].T + position[index]
-            free.append(bool(np.all(np.linalg.norm(centre, axis=1) > BALL + TIP)))
+        free = [bool(np.all(_gaps(k, DENSE, rotation[index], position[index]) > 0.0))
+                for k in range(3)]  # fmt: skip
         missing += sum(free) == 1
     assert missing == 0
 
@@ -224,25 +225,15 @@ def test_perturbed_grasps_keep_idle_fingers_idle_while_they_clear_the_ball(
                 row = k * len(shift) + s
                 moved = g.hand_pose.copy()
                 moved[:3, 3] += shift[s]
-                kappa = 2 * np.pi * idle / 3
-                reach = L * np.sin(DENSE) + R
-                local = np.stack(
-                    [reach * np.cos(kappa), reach * np.sin(kappa), L * np.cos(DENSE)], 1
-                )
-                centre = local @ moved[:3, :3].T + moved[:3, 3]
-                clear = bool(np.all(np.linalg.norm(centre, axis=1) > BALL + TIP))
+                clear = bool(np.all(_gaps(idle, DENSE, moved[:3, :3], moved[:3, 3]) > 0.0))
                 why = again.failure[row] or ""
                 assert ("idle, meets the object" in why) == (not clear), (row, why)
                 assert again.beta[row, idle] == g.beta[idle]
                 failed += not clear
                 held += clear and bool(again.formed[row])
                 for f in g.touching if again.formed[row] else ():
-                    kappa = 2 * np.pi * f / 3
-                    b = again.beta[row, f]
-                    out = L * np.sin(b) + R
-                    tip = np.array([out * np.cos(kappa), out * np.sin(kappa), L * np.cos(b)])
-                    gap = np.linalg.norm(moved[:3, :3] @ tip + moved[:3, 3]) - BALL - TIP
-                    assert abs(gap) < 1e-6
+                    gap = _gaps(f, again.beta[row, f : f + 1], moved[:3, :3], moved[:3, 3])
+                    assert abs(gap[0]) < 1e-6
     assert failed > 0 and held > 0
 
 

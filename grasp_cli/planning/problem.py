@@ -43,6 +43,7 @@ from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.settings_model import RobustnessModel
 from grasp_cli.model.task_model import BoxTask, MotionTask
 from grasp_cli.model.touch import TouchModel
+from grasp_cli.model.units import unit_scale
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
 from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
 from grasp_cli.quality.task import TaskSamples
@@ -409,7 +410,6 @@ def _motion_samples(scn: Scenario, task: MotionTask, obj: UnionObject | None) ->
     """A motion task's wrenches (its weight is among them, turning with the object: no separate
     gravity for the simulator)."""
     from grasp_cli.model.motion import motion_wrenches
-    from grasp_cli.model.units import unit_scale
 
     who = f"motion task {task.name!r}"
     metres = unit_scale(scn, "length", who)[0]
@@ -500,8 +500,6 @@ def _scene(scn: Scenario, obj: UnionObject) -> Scene:
         height = -max(float(p.support(-normal[None])[0]) for p in obj.parts)
     approach = model.approach
     if approach is None:
-        from grasp_cli.model.units import unit_scale
-
         approach = APPROACH_METRES / unit_scale(scn, "length", "the approach's default length")[0]
     return Scene(Table(normal, height), float(approach))
 
