@@ -64,7 +64,8 @@ def bench_many_fingers() -> None:
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.parallel import ordered_map
     from grasp_cli.planning.problem import build_problem
-    from grasp_cli.search.feasible import _Roots, finger_roots, search
+    from grasp_cli.search.feasible import search
+    from grasp_cli.search.finger_roots import _Roots, finger_roots
     from grasp_cli.sizes import SEARCH_CHUNK as CHUNK
 
     folder = Path(tempfile.mkdtemp(prefix="grasp-bench-hand-"))

@@ -409,7 +409,7 @@ def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
             continue
         g = plan.grasps[index]
         cs = ContactSet(
-            g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction.of(g.bodies),
+            g.id, g.bodies, g.points, g.normals, g.tangents, problem.friction.of(g.bodies, g.links),
             patches=g.patches,
         )  # fmt: skip
         joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))

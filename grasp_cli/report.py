@@ -183,7 +183,11 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
     search |= {
         "borderline": {  # decisions within rounding of their thresholds (search/borderline.py)
             "relative_distance": number(tol.borderline),
-            "decisions": {d: s.borderline.get(d, 0) for d in DECISIONS},
+            "decisions": {
+                d: s.borderline.get(d, 0)
+                for d in DECISIONS
+                if d != "first_link" or problem.hand.touch.links
+            },  # fmt: skip
             "placements": [b.entry() for b in s.borderline_placements],
         },
     }
@@ -241,6 +245,8 @@ def _grasp_entry(
         {"body": body, "part": part, "point": p, "normal": n, "tangent": o}
         for body, part, p, n, o in zip(grasp.bodies, grasp.parts, *contacts, strict=True)
     ]
+    for contact, link in zip(entries, grasp.links, strict=False):
+        contact["link"] = link
     for contact, patch in zip(entries, grasp.patches, strict=False):
         if patch is not None:
             contact["patch"] = (np.asarray(patch, dtype=np.float64) + 0.0).tolist()

@@ -337,13 +337,19 @@ def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Tabl
 def _touch_rule(problem: Problem) -> str:
     """Which fingers a grasp needs touching, in words."""
     rule, names = problem.hand.touch, problem.hand.finger_names
+    links = (
+        "; any link touches, stopping the joints before it while those after it close on"
+        if rule.links
+        else ""
+    )
     if rule.every_finger:
-        return "touch: every finger's tip touches in every grasp"
+        what = "some link of every finger" if rule.links else "every finger's tip"
+        return f"touch: {what} touches in every grasp{links}"
     must = ", ".join(names[k] for k in rule.required)
     idle = "closed past the object" if rule.idle == "closed" else "held open"
     return (
         f"touch: at least {rule.at_least} contacts{f', {must} among them' if must else ''}; a "
-        f"finger that touches nothing stands {idle}"
+        f"finger that touches nothing stands {idle}{links}"
     )
 
 

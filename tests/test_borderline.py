@@ -163,7 +163,7 @@ SLABS = UnionObject(
 def _touch(finger: object, x: float) -> tuple[int, bool]:
     """The part a ball tip resting on the slabs' top face at x is said to touch, and whether
     that choice is borderline."""
-    from grasp_cli.search.feasible import model_contacts
+    from grasp_cli.search.finger_roots import model_contacts
 
     beta = np.array([0.5 * (finger.beta_lo + finger.beta_hi)])  # type: ignore[attr-defined]
     centre_h, _ = finger.tip(beta)  # type: ignore[attr-defined]

@@ -62,7 +62,7 @@ def test_every_contact_is_on_the_surface_and_every_tip_touches(
 def test_roots_agree_with_a_dense_scan(bulb_problem: Problem) -> None:
     """Count sign changes of ρ(β) on a 20,000-point grid per finger and placement: the search
     (256-point bracketing, facing test disabled by comparing before it) finds the same roots."""
-    from grasp_cli.search.feasible import finger_roots
+    from grasp_cli.search.finger_roots import finger_roots
 
     (family,) = bulb_problem.families
     rotation, position = family.hand_poses(bulb_problem.hand.palm_offset)
@@ -149,7 +149,7 @@ def test_the_coarse_to_fine_grid_has_the_brackets_of_the_full_grid(seed: int) ->
     """Random tip paths (wiggly curves) past a ball: the grid evaluated only where its sign is
     unknown has the full grid's sign everywhere, its values at every bracket end, and far fewer
     evaluations."""
-    from grasp_cli.search.feasible import grid_values
+    from grasp_cli.search.finger_roots import grid_values
 
     rng = np.random.default_rng(seed)
     count, samples = 40, 301
@@ -180,7 +180,7 @@ def test_the_coarse_to_fine_grid_has_the_brackets_of_the_full_grid(seed: int) ->
 def test_an_overlap_known_by_its_sign_only_settles_nothing() -> None:
     """−inf (a deep overlap whose depth is unknown) is no certificate: its neighbours are
     evaluated, and a sign change next to it is found."""
-    from grasp_cli.search.feasible import grid_values
+    from grasp_cli.search.finger_roots import grid_values
 
     rho = np.full((1, 33), 5.0)
     rho[0, :16] = -np.inf
@@ -208,7 +208,7 @@ def test_skipping_grid_samples_finds_the_same_grasps_bit_for_bit(
     level): the same grasps, joints and contacts, to the last bit."""
     from conftest import SCENARIOS
 
-    import grasp_cli.search.feasible as feasible
+    import grasp_cli.search.finger_roots as finger_roots
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
 
@@ -219,7 +219,7 @@ def test_skipping_grid_samples_finds_the_same_grasps_bit_for_bit(
     problem = build_problem(load_scenario(tmp_path / "bulb.yaml"))
     args = (problem.object, problem.hand, problem.families, problem.joint_samples)
     fast, _ = search(*args)
-    monkeypatch.setattr(feasible, "GRID_STRIDES", (1,))
+    monkeypatch.setattr(finger_roots, "GRID_STRIDES", (1,))
     full, _ = search(*args)
     assert len(fast) == len(full) >= 16
     for a, b in zip(fast, full, strict=True):
@@ -237,7 +237,7 @@ def test_the_reach_of_a_tip_bounds_how_far_its_points_move(tmp_path: Path) -> No
     from grasp_cli.geometry.transforms import unit
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
-    from grasp_cli.search.feasible import tip_reach
+    from grasp_cli.search.finger_roots import tip_reach
 
     text = (
         (SCENARIOS / "bulb.yaml")
@@ -270,7 +270,7 @@ def test_finger_by_finger_search_finds_what_every_finger_everywhere_finds() -> N
     gripper's mug: the same grasps, bit for bit."""
     from conftest import SCENARIOS
 
-    from grasp_cli.search.feasible import finger_roots
+    from grasp_cli.search.finger_roots import finger_roots
     from grasp_cli.sizes import SEARCH_CHUNK as CHUNK
 
     problem = build_problem(load_scenario(SCENARIOS / "gripper.yaml"))

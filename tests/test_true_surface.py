@@ -229,7 +229,7 @@ def test_settled_ball_roots_are_where_the_tip_touches_the_mesh(
     duck's triangles, the ball's centre at the radius along the outward normal from it, and
     along the closing motion the tip centre's exact distance from every triangle, less the
     radius, changing sign at the reported β (a dense scan on either side)."""
-    from grasp_cli.search.feasible import finger_roots
+    from grasp_cli.search.finger_roots import finger_roots
 
     problem, _, _, _ = duck_plans["two_link"]
     mesh = trimesh.Trimesh(problem.surfaces["duck"].vertices, problem.surfaces["duck"].faces)

@@ -52,9 +52,16 @@ def run(
         if plot and protocol == "pulls":
             raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
         saved = load_saved(grasps, scenario, force)
+        problem = build_problem(saved.scenario)
+        if problem.hand.touch.links:
+            raise InputError(
+                "grasp verify drives each finger by its closing variable with the tip touching; "
+                "grasps whose links touch (hand.touch.links) hold joints the simulator does not "
+                "model yet: score them with grasp score, or plan without touch.links to verify"
+            )
         found = verify_grasps(
             saved.scenario,
-            build_problem(saved.scenario),
+            problem,
             saved.document,
             grasps,
             tasks,

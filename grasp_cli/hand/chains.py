@@ -34,22 +34,38 @@ class Joint:
 
 
 def chain_poses(joints: tuple[Joint, ...], beta: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Pose in H of the frame at the end of a chain. beta : (n,) -> rotation (n, 3, 3),
-    position (n, 3)"""
+    """Pose in H of the frame at the end of a chain. beta : (n,) every moving joint at it, or
+    (n, k) the i-th moving joint at column i (a finger's joints held where its links stopped,
+    see :func:`held_beta`) -> rotation (n, 3, 3), position (n, 3)"""
     n = len(beta)
     rot = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     pos = np.zeros((n, 3))
+    moving = 0
     for joint in joints:
         pos = pos + rot @ joint.origin_position
         rot = rot @ joint.origin_rotation
         if joint.kind == "fixed":
             continue
-        q = joint.gain * beta + joint.offset
+        b = beta[:, moving] if beta.ndim == 2 else beta
+        moving += 1
+        q = joint.gain * b + joint.offset
         if joint.kind == "revolute":
             rot = rot @ matrices_from_axis_angles(joint.axis, q)
         else:
             pos = pos + (rot @ joint.axis) * q[:, None]
     return rot, pos
+
+
+def moving_count(joints: tuple[Joint, ...]) -> int:
+    """How many of a chain's joints move."""
+    return sum(1 for j in joints if j.kind != "fixed")
+
+
+def held_beta(t: FloatArray, holds: FloatArray) -> FloatArray:
+    """A finger's joints on its closing path: each follows the closing variable ``t`` until it
+    stops where its link (or one after it) touched, ``holds``. t : (n,), holds : (n, k) ->
+    (n, k)"""
+    return np.asarray(np.minimum(t[:, None], holds))
 
 
 @dataclass(frozen=True)
@@ -61,9 +77,14 @@ class Body:
     finger: int | None
     joints: tuple[Joint, ...]
     shapes: tuple[ConvexPart, ...]  # in the link's frame
+    #: its moving joints are the first of its finger's chain to the tip (not on a side branch),
+    #: so where links hold the finger's joints, its own follow the first columns of the holds
+    tip_chain: bool = True
 
     def poses(self, beta: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Link poses in H. beta : (n,) (ignored for a palm body) -> (n, 3, 3), (n, 3)"""
+        """Link poses in H. beta : (n,) (ignored for a palm body), or (n, k) its finger's
+        moving joints in order (the body's chain is a start of its finger's) -> (n, 3, 3),
+        (n, 3)"""
         return chain_poses(self.joints, beta)
 
 
@@ -76,6 +97,7 @@ class JointDrive:
     finger: int | None
     gain: float
     offset: float
+    depth: int = -1  # which of its finger's moving joints it is (−1: not on the tip's chain)
 
 
 @dataclass(frozen=True)
@@ -89,6 +111,12 @@ class Finger:
     beta_lo: float
     beta_hi: float
     tip_body: str | None = None  # the link body whose collision geometry the tip is, if any
+    link: str = ""  # the name of the link the tip is on (the URDF link, or the chain's last)
+
+    @property
+    def moving(self) -> int:
+        """How many of the finger's joints move."""
+        return moving_count(self.joints)
 
     @property
     def ball_radius(self) -> float | None:
@@ -195,6 +223,9 @@ class TouchRule:
     at_least: int | None = None
     required: tuple[int, ...] = ()  # finger indices
     idle: str = "closed"
+    #: links touch (GraspIt!'s closing, search/staged.py): any link of a finger may touch, and
+    #: stops the joints before it while the joints after it close on
+    links: bool = False
 
     @property
     def every_finger(self) -> bool:
@@ -227,6 +258,7 @@ class Hand:
     collision_tolerance: float = 0.0  # a body may sink this deep into the object (a length)
     check_fingers: bool = True  # also reject grasps where two fingers' bodies intersect
     touch: TouchRule = field(default_factory=TouchRule)  # which fingers a grasp needs touching
+    palm_link: str = "palm"  # the link a palm contact is on (a URDF hand's root link)
 
     @property
     def finger_names(self) -> list[str]:
@@ -241,9 +273,19 @@ class Hand:
         :meth:`root_in_object`). (4, 4) -> (4, 4)"""
         return np.asarray(T_O_root @ np.linalg.inv(self.T_H_root))
 
-    def joint_positions(self, beta: FloatArray) -> dict[str, float]:
-        """The value of every named joint at the fingers' β. beta : (m,)"""
-        return {
-            d.name: float(d.offset + (0.0 if d.finger is None else d.gain * beta[d.finger]))
-            for d in self.drives
-        }
+    def joint_positions(
+        self, beta: FloatArray, holds: tuple[FloatArray, ...] = ()
+    ) -> dict[str, float]:
+        """The value of every named joint at the fingers' β. beta : (m,); holds: per finger the
+        β of each moving joint (k,), where a grasp's links stopped them (() : every joint at its
+        finger's β)"""
+        return {d.name: float(d.offset + d.gain * self._drive_beta(d, beta, holds))
+                for d in self.drives}  # fmt: skip
+
+    @staticmethod
+    def _drive_beta(d: JointDrive, beta: FloatArray, holds: tuple[FloatArray, ...]) -> float:
+        if d.finger is None:
+            return 0.0
+        if holds and d.depth >= 0:
+            return float(holds[d.finger][d.depth])
+        return float(beta[d.finger])

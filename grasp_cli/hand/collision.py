@@ -18,8 +18,11 @@ from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.geometry.pair_distance import pair_distance
 from grasp_cli.geometry.parts import ConvexPart
 from grasp_cli.geometry.union import UnionObject
-from grasp_cli.hand.chains import Body, Hand
+from grasp_cli.hand.chains import Body, Hand, moving_count
 from grasp_cli.tolerances import within_rounding
+
+#: per finger, each moving joint's β (n, k) in n grasps whose links held them
+Holds = tuple[FloatArray, ...]
 
 
 @dataclass
@@ -50,15 +53,22 @@ class CollisionCounts:
 
 
 def body_poses(
-    body: Body, beta: FloatArray, rotation: FloatArray, position: FloatArray
+    body: Body,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+    holds: Holds | None = None,
 ) -> tuple[FloatArray, FloatArray]:
     """A body's link frame in O for n grasps.
 
-    beta : (n, m) the fingers' β; rotation (n, 3, 3), position (n, 3) the hand poses (H in O)
-    -> rotation (n, 3, 3), position (n, 3)
+    beta : (n, m) the fingers' β; rotation (n, 3, 3), position (n, 3) the hand poses (H in O);
+    holds : per finger, each moving joint's β (n, k) where links stopped them (None: every
+    joint at its finger's β) -> rotation (n, 3, 3), position (n, 3)
     """
     n = len(beta)
     column = beta[:, body.finger] if body.finger is not None else np.zeros(n)
+    if holds is not None and body.finger is not None and body.tip_chain:
+        column = holds[body.finger][:, : moving_count(body.joints)]
     link_rot, link_pos = body.poses(column)
     return rotation @ link_rot, position + np.einsum("nij,nj->ni", rotation, link_pos)
 
@@ -118,11 +128,16 @@ def collision_hits(
     rotation: FloatArray,
     position: FloatArray,
     idle: BoolArray | None = None,
+    holds: Holds | None = None,
+    touched: dict[str, BoolArray] | None = None,
 ) -> tuple[dict[str, BoolArray], BoolArray]:
     """Which of n grasps each body (or pair of fingers' bodies) rules out, and which grasps
     have a depth within rounding of the tolerance (borderline, see search/borderline.py; the
     object's diameter is the length scale). A finger's tip link is checked against the object
     only where that finger touches nothing (``idle`` (n, m); default: every finger touches).
+    Where links touch (search/staged.py), ``holds`` poses the fingers and ``touched`` says
+    which grasps each link touches in (by body name): those are its contacts, not collisions
+    (every other link, the tips among them, is checked).
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> {name: (n,) bool}, (n,) bool
     """
@@ -131,13 +146,15 @@ def collision_hits(
     scale = 2.0 * obj.bounding_radius
     hits: dict[str, BoolArray] = {}
     borderline = np.zeros(n, dtype=bool)
-    poses = [body_poses(b, beta, rotation, position) for b in hand.bodies]
+    poses = [body_poses(b, beta, rotation, position, holds) for b in hand.bodies]
     # a tip link whose geometry is the tip touches the object at its contact by construction
     # (on a mesh, the true surface, where the model's grown pieces overlap it)
     tips = {f.tip_body: k for k, f in enumerate(hand.fingers) if f.tip_body is not None}
     for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
         rows = np.arange(n)
-        if body.name in tips:
+        if touched is not None:
+            rows = np.flatnonzero(~touched[body.name]) if body.name in touched else rows
+        elif body.name in tips:
             rows = np.flatnonzero(idle[:, tips[body.name]]) if idle is not None else rows[:0]
             if not len(rows):
                 continue

@@ -127,11 +127,14 @@ def urdf_hand(
         for i, f in enumerate(model.fingers)
     ]
     bodies = _bodies(src, model, drives, T_H_root)
+    depth = {j.name: (i, k) for i, f in enumerate(fingers)
+             for k, j in enumerate(j for j in f.joints if j.kind != "fixed")}  # fmt: skip
     reported = [
-        JointDrive(name, d.finger, d.gain, d.offset)
+        JointDrive(name, d.finger, d.gain, d.offset,
+                   depth[name][1] if depth.get(name, (None,))[0] == d.finger else -1)
         for name, d in drives.items()
         if _moves(src.joints[name])
-    ]
+    ]  # fmt: skip
     return UrdfHand(fingers, bodies, reported, T_H_root)
 
 
@@ -371,6 +374,7 @@ def _finger(
         beta_lo=f.beta.lo,
         beta_hi=f.beta.hi,
         tip_body=f.tip_link if tip is None else None,
+        link=f.tip_link,
     )
 
 
@@ -471,7 +475,14 @@ def _bodies(
                 "follow one finger's β",
             )
         finger = next(iter(movers)) if movers else None
-        out.append(Body(link, finger, _chain_joints(src, chain, drives, base), tuple(shapes)))
+        on_tip = True
+        if finger is not None:
+            tip_chain = [j.name for j in src.chain(model.urdf.root, model.fingers[finger].tip_link)
+                         if _moves(j)]  # fmt: skip
+            own = [j.name for j in chain if _moves(j)]
+            on_tip = own == tip_chain[: len(own)]
+        joints = _chain_joints(src, chain, drives, base)
+        out.append(Body(link, finger, joints, tuple(shapes), on_tip))
     return out
 
 

@@ -54,6 +54,9 @@ class ContactRecord(StrictModel):
     normal: Vec3 = Field(description="inward unit normal (into the object)")
     tangent: Vec3 | None = Field(None, description="first tangent of the friction pyramid")
     body: str | None = Field(None, description="finger name or 'palm' (picks the friction)")
+    link: str | None = Field(
+        None, description="the link touching (its friction entry, if any, before the body's)"
+    )
     part: str | None = None
     mu: float | None = Field(None, ge=0)
     force_limit: float | None = Field(None, gt=0)

@@ -180,7 +180,7 @@ class _HandBase(StrictModel):
                 raise ValueError(f"touch.fingers names {name!r}, but the fingers are {names}")
         require_unique(touch.fingers, "touch.fingers entry")
         most = len(names) + int(self.palm.contact)
-        if touch.at_least > most:
+        if touch.at_least is not None and touch.at_least > most and not touch.links:
             palm = " and the palm" if self.palm.contact else " (the palm is not a contact)"
             raise ValueError(
                 f"touch.at_least is {touch.at_least}, but a grasp has at most {most} contacts "

@@ -74,11 +74,12 @@ class Scenario(StrictModel):
                     f"a {parts[placement.part].kind}"
                 )
         names = {f.name for f in self.hand.fingers} | {"palm"}
+        links = self.hand.touch is not None and self.hand.touch.links
         for key in self.friction.contacts:
-            if key not in names:
+            if key not in names and not links:  # a link's name is checked with the hand
                 raise ValueError(
                     f"friction.contacts has {key!r}, which is neither a finger nor 'palm' "
-                    f"(choose from {sorted(names)})"
+                    f"(choose from {sorted(names)}; with hand.touch.links, a link's name)"
                 )
         return self
 

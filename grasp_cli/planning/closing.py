@@ -22,7 +22,8 @@ from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map, spans
 from grasp_cli.planning.problem import Problem
-from grasp_cli.search.feasible import Grasp, facing_mask, model_contacts
+from grasp_cli.search.feasible import Grasp
+from grasp_cli.search.finger_roots import facing_mask, model_contacts
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
 from grasp_cli.search.touch import idle_clear

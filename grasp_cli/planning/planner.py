@@ -92,7 +92,7 @@ def make_programs(problem: Problem, grasps: list[Grasp]) -> list[Program]:
     """One σ_min program per grasp, shared by all tasks (so their bases are shared too). Each
     grasp's values depend on that grasp alone, so re-scoring it anywhere gives the same bits."""
     return programs_for(
-        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
+        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies, g.links)) for g in grasps],
         [g.patches for g in grasps],
     )
 
@@ -215,7 +215,7 @@ def _metrics(
         torque_length = classic.torque_length(problem.object)
     progress.start("metrics", len(grasps))
     found = classic.metrics_of(
-        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies)) for g in grasps],
+        [(g.points, g.normals, g.tangents, problem.friction.of(g.bodies, g.links)) for g in grasps],
         metrics,
         torque_length,
         workers=(available_cores() if len(grasps) > 8 else 1) if asked is None else asked,

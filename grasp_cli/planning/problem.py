@@ -208,11 +208,14 @@ def _chain_hand(hand: ChainHandModel) -> tuple[list[Finger], list[Body], list[Jo
                 approach=None if f.approach is None else unit(np.array(f.approach)),
                 beta_lo=f.beta.lo,
                 beta_hi=f.beta.hi,
+                link=f"{f.name}.link{len(f.joints)}",
             )
         )
+        depth = 0
         for k, j in enumerate(f.joints):
             if j.type != "fixed":
-                drives.append(JointDrive(j.name, index, j.gain, j.offset))
+                drives.append(JointDrive(j.name, index, j.gain, j.offset, depth))
+                depth += 1
             if j.link:
                 name = f"{f.name}.link{k + 1}"
                 shapes = tuple(shape_part(m, f"{name}.{i + 1}") for i, m in enumerate(j.link))
@@ -264,14 +267,28 @@ def _hand(scn: Scenario, obj: UnionObject, coupling_tolerance: float | None) -> 
         collision_tolerance=float(tolerance),
         check_fingers=model.collision.fingers,
         touch=_touch_rule(model.touch, names),
+        palm_link=model.urdf.root if isinstance(model, UrdfHandModel) else "palm",
     )
+
+
+def _check_link_friction(scn: Scenario, hand: Hand) -> None:
+    """Each ``friction.contacts`` key that is neither a finger nor the palm names a link that
+    can touch (links touch only under ``hand.touch.links``)."""
+    links = {b.name for b in hand.bodies if b.finger is not None} | {f.link for f in hand.fingers}
+    for key in scn.friction.contacts:
+        if key not in hand.finger_names and key != "palm" and key not in links:
+            raise InputError(
+                f"{scn.where('friction', 'contacts', key)}friction.contacts has {key!r}, which "
+                f"is neither a finger, 'palm' nor a finger's link (the links: "
+                f"{', '.join(sorted(links))})"
+            )
 
 
 def _touch_rule(touch: TouchModel | None, names: list[str]) -> TouchRule:
     if touch is None:
         return TouchRule()
     required = tuple(names.index(n) for n in touch.fingers)
-    return TouchRule(at_least=touch.at_least, required=required, idle=touch.idle)
+    return TouchRule(at_least=touch.at_least, required=required, idle=touch.idle, links=touch.links)
 
 
 #: the default collision tolerance, relative to the diameter of the object's bounding ball
@@ -463,6 +480,13 @@ def build_problem(
     section's presence does."""
     obj, groups, meshes, surfaces = build_object(scn)
     hand = _hand(scn, obj, coupling_tolerance)
+    _check_link_friction(scn, hand)
+    if hand.touch.links and (robust or scn.robustness is not None or scn.search.recentre):
+        raise InputError(
+            f"{scn.where('hand', 'touch', 'links')}robust quality and search.recentre re-close "
+            "the fingers on their tips alone, not yet link by link: plan with links touching "
+            "without them, or drop touch.links"
+        )
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),

@@ -42,9 +42,14 @@ class Friction:
     def torsions(self) -> FloatArray:
         return np.zeros(len(self.mu)) if self.torsion is None else self.torsion
 
-    def of(self, bodies: tuple[str, ...]) -> Friction:
-        """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``)."""
-        return self.rows(np.array([self.bodies.index(b) for b in bodies], dtype=np.intp))
+    def of(self, bodies: tuple[str, ...], links: tuple[str, ...] = ()) -> Friction:
+        """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``): a
+        contact on one of ``links`` that has an entry of its own takes that one."""
+        keys = [
+            link if link in self.bodies else body
+            for body, link in zip(bodies, links or bodies, strict=True)
+        ]
+        return self.rows(np.array([self.bodies.index(k) for k in keys], dtype=np.intp))
 
     def rows(self, rows: IntArray) -> Friction:
         """The entries at ``rows``, in that order."""
@@ -109,8 +114,11 @@ def edge_count(edges: int | str) -> int:
 
 
 def hand_friction(scn: Scenario) -> Friction:
-    """The friction of a scenario's hand: one entry per finger in order, then the palm."""
+    """The friction of a scenario's hand: one entry per finger in order, then the palm, then
+    each link that ``friction.contacts`` names (where links touch: a contact on such a link
+    takes its entry, any other its finger's)."""
     contacts = [f.name for f in scn.hand.fingers] + ["palm"]
+    contacts += [k for k in scn.friction.contacts if k not in contacts]
     mu, limit, edges, torsion = zip(*(contact_params(scn, name) for name in contacts), strict=True)
     return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
 
@@ -122,7 +130,8 @@ def record_friction(
     in the scenario, else the default; a contact with no body is named "contact N"."""
     mu, limit, edges, torsion, bodies = [], [], [], [], []
     for k, c in enumerate(contacts):
-        base = contact_params(scn, c.body or "")
+        own = c.link is not None and c.link in scn.friction.contacts
+        base = contact_params(scn, c.link if own and c.link else c.body or "")
         mu.append(base[0] if c.mu is None else c.mu)
         limit.append(base[1] if c.force_limit is None else c.force_limit)
         edges.append(base[2] if c.edges is None else edge_count(c.edges))

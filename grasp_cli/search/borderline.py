@@ -2,7 +2,7 @@
 
 The search takes yes/no decisions at thresholds: a joint sample's ρ is negative or not (a root
 exists), a tip faces the object or not, a root touches one part or another where they share a
-face (taken with a margin: :func:`grasp_cli.search.feasible.model_contacts`), a finger closing
+face (taken with a margin: :func:`grasp_cli.search.finger_roots.model_contacts`), a finger closing
 on a mesh's triangles touches them or slides off (and which way it starts), the fingers' β meet
 the coupling or not, a link sinks deeper than the collision tolerance or not, a pad's face seats
 flat and which vertices touch.
@@ -30,7 +30,8 @@ import numpy as np
 from grasp_cli.arrays import IntArray
 
 #: the decisions that can be borderline, as plan.json names them
-DECISIONS = ("grid_sign", "facing", "part", "march", "coupling", "collision", "patch")
+DECISIONS = ("grid_sign", "facing", "part", "march", "first_link", "coupling", "collision",
+             "patch")  # fmt: skip
 
 
 @dataclass
@@ -55,6 +56,19 @@ class Borderline:
 
     def counts(self) -> dict[str, int]:
         return {d: len(rows) for d, rows in self.by_decision.items()}
+
+    def within(self, rows: IntArray) -> Borderline:
+        """The same record, for a step that sees only placements ``rows`` (its placement k is
+        this chunk's ``rows[k]``)."""
+        return _Within(self.by_decision, np.asarray(rows, dtype=np.intp))
+
+
+@dataclass
+class _Within(Borderline):
+    rows: IntArray = field(default_factory=lambda: np.empty(0, dtype=np.intp))
+
+    def add(self, decision: str, placements: IntArray | list[int]) -> None:
+        super().add(decision, self.rows[np.asarray(placements, dtype=np.intp)])
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,8 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.geometry.parts import ConvexPart
-from grasp_cli.hand.chains import Body, Hand
-from grasp_cli.hand.collision import body_poses
+from grasp_cli.hand.chains import Body, Hand, held_beta
+from grasp_cli.hand.collision import Holds, body_poses
 
 #: the closing from β_lo to the grasp's β is checked at this many values of β (both ends in)
 CLOSING_SAMPLES = 17
@@ -48,22 +48,23 @@ class Scene:
 
 
 Pose = tuple[FloatArray, FloatArray]
-Posed = Callable[[FloatArray, FloatArray, FloatArray], Pose]
+Posed = Callable[[FloatArray, FloatArray, FloatArray, Holds | None], Pose]
 
 
 def _shapes(hand: Hand) -> list[tuple[tuple[ConvexPart, ...], Posed]]:
     """Every convex shape of the hand, with how to pose its frame in O from (β (n, m), the hand
-    frames' rotation (n, 3, 3) and position (n, 3)): the link bodies, and each fingertip that
-    is not one of them."""
+    frames' rotation (n, 3, 3) and position (n, 3), the holds of links that touched): the link
+    bodies, and each fingertip that is not one of them."""
 
     def body(b: Body) -> Posed:
-        return lambda beta, rot, pos: body_poses(b, beta, rot, pos)
+        return lambda beta, rot, pos, holds: body_poses(b, beta, rot, pos, holds)
 
     def tip(k: int) -> Posed:
         def posed(
-            beta: FloatArray, rot: FloatArray, pos: FloatArray
+            beta: FloatArray, rot: FloatArray, pos: FloatArray, holds: Holds | None
         ) -> tuple[FloatArray, FloatArray]:
-            link_rot, link_pos = hand.fingers[k].link_poses(beta[:, k])
+            column = beta[:, k] if holds is None else holds[k]
+            link_rot, link_pos = hand.fingers[k].link_poses(column)
             return rot @ link_rot, pos + np.einsum("nij,nj->ni", rot, link_pos)
 
         return posed
@@ -77,14 +78,20 @@ def _shapes(hand: Hand) -> list[tuple[tuple[ConvexPart, ...], Posed]]:
 
 
 def lowest(
-    hand: Hand, normal: FloatArray, beta: FloatArray, rotation: FloatArray, position: FloatArray
+    hand: Hand,
+    normal: FloatArray,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+    holds: Holds | None = None,
 ) -> FloatArray:
     """The least ``normal · x`` over every body and fingertip of the hand at n poses.
 
-    beta (n, m), rotation (n, 3, 3), position (n, 3) hand frames in O -> (n,)"""
+    beta (n, m), rotation (n, 3, 3), position (n, 3) hand frames in O; holds as
+    :func:`grasp_cli.hand.collision.body_poses` -> (n,)"""
     out = np.full(len(beta), np.inf)
     for shapes, posed in _shapes(hand):
-        rot, pos = posed(beta, rotation, position)
+        rot, pos = posed(beta, rotation, position, holds)
         down = -np.einsum("nji,j->ni", rot, normal)  # −Rᵀ n, in the shape's frame
         for shape in shapes:
             out = np.minimum(out, pos @ normal - shape.support(down))
@@ -98,14 +105,16 @@ def table_hits(
     rotation: FloatArray,
     position: FloatArray,
     tolerance: float,
+    holds: Holds | None = None,
 ) -> dict[str, BoolArray]:
     """Which of n grasps the table rules out: at the grasp (``table``), or on the way in
-    (``approach``: the open hand's travel, then the fingers closing). -> {name: (n,)}"""
+    (``approach``: the open hand's travel, then the fingers closing; where links held joints,
+    each joint follows its finger's closing until its hold). -> {name: (n,)}"""
     n = len(beta)
     if scene.table is None or n == 0:
         return {}
     normal, floor = scene.table.normal, scene.table.height - tolerance
-    at_grasp = lowest(hand, normal, beta, rotation, position) < floor
+    at_grasp = lowest(hand, normal, beta, rotation, position, holds) < floor
     lo = np.array([f.beta_lo for f in hand.fingers])
     way = np.zeros(n, dtype=bool)
     open_beta = np.broadcast_to(lo, beta.shape)
@@ -114,5 +123,8 @@ def table_hits(
         way |= lowest(hand, normal, open_beta, rotation, where) < floor
     for t in np.linspace(0.0, 1.0, CLOSING_SAMPLES)[1:-1]:
         closing = lo + t * (beta - lo)
-        way |= lowest(hand, normal, closing, rotation, position) < floor
+        held = None if holds is None else tuple(
+            held_beta(closing[:, k], h) for k, h in enumerate(holds)
+        )  # fmt: skip
+        way |= lowest(hand, normal, closing, rotation, position, held) < floor
     return {"table": at_grasp, "approach": way & ~at_grasp}

@@ -1,0 +1,328 @@
+"""Links that touch: each finger closes the way GraspIt! closes a hand.
+
+Under ``touch.links`` a finger is not asked where its tip alone meets the object. It closes
+from β_lo, every joint following its closing variable t, until the first of its links meets
+the object. That link is a contact; it stops, and so do the joints that move it (the joints
+before it on the chain, held at the t where it touched). The joints after it close on, from
+there, until one of their links touches in turn, and so on, until the last link touches or t
+reaches β_hi. A joint's *hold* is the t at which it stopped; on the closing path every joint
+stands at ``min(t, hold)`` (:func:`grasp_cli.hand.chains.held_beta`), so one finger may make
+several contacts (a power grasp wraps its proximal and middle links around the object) and a
+finger that meets nothing closes to its bound. The finger's closing variable where it stopped
+(its *drive*, the last joints' β) is what the coupling and the report's ``joints`` see; a
+mimic joint follows its driver only until a link before it stops (the way a wrapped tendon
+lets a finger curl on, GraspIt!'s break-away). The closing is deterministic, so each placement
+gives each finger one outcome.
+
+A link touches with one of its own collision elements: every element of every link that a
+finger moves (and a fingertip the scenario gives as a shape) is a *toucher*. At each stage the
+touchers that still move are bracketed on the joint grid and refined
+(:func:`grasp_cli.search.finger_roots.model_roots`, each as a finger of its own: the chain after the
+held joints, placed at the held frame), and the first entry into the object after the stage's
+start is the event; it must face the object (the element moves into it there), else the finger
+is blocked and forms no grasp. A toucher already in the object where the finger opens blocks
+it too. On a mesh, each event settles on the true triangles before the next stage starts
+(:mod:`grasp_cli.search.settle`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.union import UnionObject
+from grasp_cli.hand.chains import Finger, Hand, Joint, chain_poses
+from grasp_cli.search.borderline import Borderline
+from grasp_cli.search.finger_roots import facing_cosines, model_contacts, model_roots
+from grasp_cli.search.settle import TrueObject, settle_roots
+from grasp_cli.tolerances import tol, within_rounding
+
+
+@dataclass(frozen=True)
+class Toucher:
+    """One convex element of a finger's link that may touch as the finger closes."""
+
+    link: str  # the link's name, as contacts report it
+    body: str | None  # the collision body it belongs to (None: a tip given as a shape)
+    joints: tuple[Joint, ...]  # its chain from H
+    moving: tuple[int, ...]  # the indices in ``joints`` of the moving ones
+    shape: ConvexPart  # in the link's frame
+    approach: FloatArray | None  # a fingertip's working side; None: the closing motion
+
+    def stage(self, finger: Finger, depth: int) -> Finger:
+        """The toucher as a finger of its own once ``depth`` joints are held: the chain after
+        them (whose frame the held joints place)."""
+        first = self.moving[depth - 1] + 1 if depth else 0
+        return Finger(
+            name=self.link,
+            joints=self.joints[first:],
+            tip_shape=self.shape,
+            approach=self.approach,
+            beta_lo=finger.beta_lo,
+            beta_hi=finger.beta_hi,
+        )
+
+    def held_frame(
+        self, depth: int, new_depth: int, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """The frame after the toucher's first ``new_depth`` moving joints, relative to the one
+        after its first ``depth``, with the joints between at ``t``.
+        t : (n,) -> (n, 3, 3), (n, 3)"""
+        first = self.moving[depth - 1] + 1 if depth else 0
+        return chain_poses(self.joints[first : self.moving[new_depth - 1] + 1], t)
+
+
+def touchers(hand: Hand, index: int) -> list[Toucher]:
+    """The touchers of finger ``index``, the nearest the palm first: every element of each link
+    it moves whose chain starts as the finger's does (a link on a side branch does not touch;
+    its body is still checked), and its tip where the scenario gives one."""
+    finger = hand.fingers[index]
+    out = []
+    for body in hand.bodies:
+        if body.finger != index or not body.tip_chain:
+            continue
+        moving = tuple(k for k, j in enumerate(body.joints) if j.kind != "fixed")
+        if not moving:
+            continue
+        out += [Toucher(body.name, body.name, body.joints, moving, shape, None)
+                for shape in body.shapes]  # fmt: skip
+    if finger.tip_body is None:
+        moving = tuple(k for k, j in enumerate(finger.joints) if j.kind != "fixed")
+        out.append(Toucher(finger.link or f"{finger.name}.tip", None, finger.joints, moving,
+                           finger.tip_shape, finger.approach))  # fmt: skip
+    return sorted(out, key=lambda t: len(t.moving))
+
+
+@dataclass(frozen=True)
+class Closed:
+    """How one finger closed at P placements: whether it could (``formed``: no link in the
+    object where it opens, each contact facing it and, on a mesh, on its triangles), each moving
+    joint's hold (P, k), the drive (P,), and its contacts in the order they were made, by
+    placement: placement (c,), toucher (c,), β (c,), point (c, 3) on the object, outward normal
+    (c, 3), part (c,)."""
+
+    formed: BoolArray
+    holds: FloatArray
+    drive: FloatArray
+    placement: IntArray
+    toucher: IntArray
+    beta: FloatArray
+    point: FloatArray
+    normal: FloatArray
+    part: IntArray
+    not_facing: IntArray  # the placements blocked by a contact that does not face the object
+    off_mesh: IntArray  # the placements whose contact met no true surface
+
+    def touches(self) -> BoolArray:
+        """Where the finger made a contact. (P,)"""
+        out = np.zeros(len(self.formed), dtype=bool)
+        out[self.placement] = True
+        return out
+
+
+def close_finger(
+    obj: UnionObject,
+    finger: Finger,
+    pieces: list[Toucher],
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+    truth: TrueObject | None = None,
+    near: Borderline | None = None,
+) -> Closed:
+    """GraspIt!'s closing of one finger at P hand poses (rotation (P, 3, 3), position (P, 3));
+    ``pieces``: its touchers (:func:`touchers`); on a mesh (``truth``) each stage's contacts
+    settle on its true triangles; ``near`` gets the placements of borderline decisions."""
+    count, k = len(position), finger.moving
+    holds = np.full((count, k), finger.beta_hi)
+    drive = np.full(count, finger.beta_hi)
+    formed = np.ones(count, dtype=bool)
+    depth = np.zeros(count, dtype=np.intp)
+    start = np.full(count, finger.beta_lo)
+    frame_rot, frame_pos = rotation.copy(), position.copy()
+    active = formed.copy()
+    found: list[tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray]] = []
+    not_facing: list[IntArray] = []
+    off_mesh: list[IntArray] = []
+    grid_beta = np.linspace(finger.beta_lo, finger.beta_hi, samples)
+    while active.any():
+        d = int(depth[active].min())
+        rows = np.flatnonzero(active & (depth == d))
+        event = _first_event(obj, finger, pieces, d, frame_rot[rows], frame_pos[rows],
+                             start[rows], grid_beta, samples,
+                             None if near is None else near.within(rows))  # fmt: skip
+        beta, which, blocked = event
+        formed[rows[blocked]] = False
+        not_facing.append(rows[blocked])
+        hit = np.flatnonzero(~blocked & (which >= 0))
+        free = np.flatnonzero(~blocked & (which < 0))
+        holds[rows[free], d:] = finger.beta_hi
+        drive[rows[free]] = finger.beta_hi
+        active[rows[blocked]] = False
+        active[rows[free]] = False
+        for t in np.unique(which[hit]):
+            at = hit[which[hit] == t]
+            piece = pieces[int(t)]
+            stage = piece.stage(finger, d)
+            r = rows[at]
+            contact = _contact(obj, stage, frame_rot[r], frame_pos[r], beta[at], truth,
+                               None if near is None else near.within(r))  # fmt: skip
+            b, point, normal, part, kept, facing = contact
+            lost, flipped = r[~kept], r[kept & ~facing]
+            for stopped in (lost, flipped):
+                formed[stopped], active[stopped] = False, False
+            off_mesh.append(lost)
+            not_facing.append(flipped)
+            ok = kept & facing
+            r, b = r[ok], np.maximum(b[ok], start[r[ok]])
+            found.append((r, np.full(len(r), t), b, point[ok], normal[ok], part[ok]))
+            new = len(piece.moving)
+            holds[r, d:new] = b[:, None]
+            done = new >= k
+            drive[r] = b
+            if done:
+                active[r] = False
+                continue
+            rel_rot, rel_pos = piece.held_frame(d, new, b)
+            frame_pos[r] = frame_pos[r] + np.einsum("nij,nj->ni", frame_rot[r], rel_pos)
+            frame_rot[r] = frame_rot[r] @ rel_rot
+            depth[r], start[r] = new, b
+    return _gathered(formed, holds, drive, found, not_facing, off_mesh)
+
+
+def _gathered(
+    formed: BoolArray,
+    holds: FloatArray,
+    drive: FloatArray,
+    found: list[tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray]],
+    not_facing: list[IntArray],
+    off_mesh: list[IntArray],
+) -> Closed:
+    """The contacts of every stage, in placement then closing order (a finger's contacts at
+    one placement come in increasing β)."""
+    if found:
+        columns = zip(*found, strict=True)
+        placement, toucher, beta, point, normal, part = (np.concatenate(c) for c in columns)
+    else:
+        placement, toucher, part = (np.empty(0, dtype=np.intp) for _ in range(3))
+        beta, point, normal = np.empty(0), np.empty((0, 3)), np.empty((0, 3))
+    keep = formed[placement]
+    order = np.lexsort((beta[keep], placement[keep]))
+    pick = np.flatnonzero(keep)[order]
+    return Closed(
+        formed, holds, drive, placement[pick].astype(np.intp), toucher[pick].astype(np.intp),
+        beta[pick], point[pick], normal[pick], part[pick].astype(np.intp),
+        np.unique(np.concatenate(not_facing)) if not_facing else np.empty(0, dtype=np.intp),
+        np.unique(np.concatenate(off_mesh)) if off_mesh else np.empty(0, dtype=np.intp),
+    )  # fmt: skip
+
+
+def _first_event(
+    obj: UnionObject,
+    finger: Finger,
+    pieces: list[Toucher],
+    depth: int,
+    rotation: FloatArray,
+    position: FloatArray,
+    start: FloatArray,
+    grid_beta: FloatArray,
+    samples: int,
+    near: Borderline | None,
+) -> tuple[FloatArray, IntArray, BoolArray]:
+    """The first toucher to meet the object at n placements that hold ``depth`` joints (their
+    held frames: rotation (n, 3, 3), position (n, 3)), closing on from ``start`` (n,): its β
+    (n,), its index (n,; −1: none meets the object before β_hi) and where the finger is blocked
+    (n,: a toucher in the object at the start, or meeting it first without facing it)."""
+    n = len(position)
+    firsts = []  # per toucher: its first facing entry after the start
+    blocked_at = np.full(n, np.inf)
+    for piece in pieces:
+        if len(piece.moving) <= depth:
+            firsts.append(np.full(n, np.inf))
+            continue
+        # a bracket that starts after an entry already found cannot hold the first one
+        soonest = np.min(np.array(firsts), axis=0) if firsts else np.full(n, np.inf)
+        select = _FirstEntry(grid_beta, start, depth == 0, soonest)
+        roots, sideways, _ = model_roots(obj, piece.stage(finger, depth), rotation, position,
+                                         samples, near, select)  # fmt: skip
+        first = np.full(n, np.inf)
+        first[roots.placement] = np.maximum(roots.beta, start[roots.placement])
+        # in the object where the stage starts, or meeting it first without facing it
+        blocked_at[select.inside] = start[select.inside]
+        blocked_at[sideways] = np.minimum(blocked_at[sideways], grid_beta[select.entry[sideways]])
+        firsts.append(first)
+    if not firsts:
+        return np.full(n, np.inf), np.full(n, -1, dtype=np.intp), np.zeros(n, dtype=bool)
+    table = np.array(firsts)
+    which = np.where(np.isfinite(table).any(axis=0), np.argmin(table, axis=0), -1)
+    best = table.min(axis=0, initial=np.inf)
+    if near is not None and len(pieces) > 1:
+        second = np.partition(table, 1, axis=0)[1]
+        both = np.flatnonzero(np.isfinite(second))
+        tie = within_rounding(second[both] - best[both], 0.0, 2.0 * obj.bounding_radius)
+        near.add("first_link", both[tie])
+    return best, which.astype(np.intp), np.isfinite(blocked_at) & (blocked_at <= best)
+
+
+class _FirstEntry:
+    """Picks, from a toucher's grid of ρ (n, G), only the bracket of its first entry into the
+    object after each stage's ``start`` (n,) (the one root the closing needs), where it starts
+    below ``before`` (n,: the soonest entry of the touchers already bracketed); records that
+    entry's lower sample (``entry``, −1 where none) and where the toucher is in the object
+    already at the start (``inside``: at the open bound, the first sample; later, the samples
+    on both sides of the start)."""
+
+    def __init__(
+        self, grid_beta: FloatArray, start: FloatArray, opening: bool, before: FloatArray
+    ) -> None:
+        self.grid_beta, self.start, self.opening = grid_beta, start, opening
+        self.before = before  # (n,) only brackets that start below it
+        self.entry = np.empty(0, dtype=np.intp)
+        self.inside = np.empty(0, dtype=bool)
+
+    def __call__(self, rho: FloatArray) -> tuple[IntArray, IntArray, IntArray, IntArray]:
+        n, g = rho.shape
+        s = np.clip(np.searchsorted(self.grid_beta, self.start, side="right") - 1, 0, g - 2)
+        rows = np.arange(n)
+        before, after = (rho[:, 0], rho[:, 0]) if self.opening else (rho[rows, s], rho[rows, s + 1])
+        self.inside = np.asarray((before <= 0.0) & (after <= 0.0))
+        enters = (rho[:, :-1] > 0.0) & (rho[:, 1:] <= 0.0)
+        enters &= np.arange(g - 1)[None, :] >= s[:, None]
+        enters &= self.grid_beta[None, :-1] < self.before[:, None]
+        entry = np.where(enters.any(axis=1) & ~self.inside, np.argmax(enters, axis=1), -1)
+        self.entry = entry.astype(np.intp)
+        p = np.flatnonzero(entry >= 0)
+        lower = self.entry[p]
+        zero = rho[p, lower + 1] == 0.0  # an exact zero on the grid is the root itself
+        return p[~zero], lower[~zero], p[zero], lower[zero] + 1
+
+
+def _contact(
+    obj: UnionObject,
+    stage: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    truth: TrueObject | None,
+    near: Borderline | None,
+) -> tuple[FloatArray, FloatArray, FloatArray, IntArray, BoolArray, BoolArray]:
+    """Where a stage's touchers meet the object at their events: β, the object's point, its
+    outward normal, the part, which are kept (on a mesh: those that meet its triangles) and
+    which still face it there."""
+    found = model_contacts(obj, stage, rotation, position, beta)
+    point, normal, part = found.contact.copy(), found.normal.copy(), found.part
+    kept = np.ones(len(beta), dtype=bool)
+    if near is not None:
+        near.add("part", np.flatnonzero(found.borderline))
+    if truth is not None and truth.any():
+        m = settle_roots(truth, stage, rotation, position, beta, part)
+        moved = np.isfinite(m.point[:, 0])
+        point[moved], normal[moved] = m.point[moved], m.normal[moved]
+        beta, kept = m.beta, m.touches
+        if near is not None:
+            near.add("march", np.flatnonzero(m.borderline))
+    cosine = facing_cosines(stage, rotation, position, beta, point, normal)
+    return beta, point, normal, part, kept, np.asarray(cosine < -tol.facing)

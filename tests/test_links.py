@@ -1,0 +1,238 @@
+"""Links that touch (search/staged.py): GraspIt!'s closing checked against a dense closing in
+closed form, the fingertip rule it reduces to, and a URDF hand rebuilt by MuJoCo."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from scipy.spatial.transform import Rotation
+
+from grasp_cli.model.scenario import load_scenario
+from grasp_cli.planning.problem import Problem, build_problem
+from grasp_cli.search.staged import close_finger, touchers
+
+HERE = Path(__file__).parent
+BALL = 20.0  # tests/links_ball.yaml's ball, at the origin
+R0, L1, L2, RC, R_TIP = 27.0, 30.0, 25.0, 4.0, 5.0
+
+
+def _segment_distance(a: np.ndarray, b: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Distance from ``point`` (3,) to the segments a–b (n, 3) each."""
+    ab = b - a
+    s = np.clip(np.einsum("ni,ni->n", point - a, ab) / np.einsum("ni,ni->n", ab, ab), 0, 1)
+    return np.asarray(np.linalg.norm(a + s[:, None] * ab - point, axis=1))
+
+
+def _dense_closing(rotation: np.ndarray, position: np.ndarray, yaw: float, step: float) -> tuple:
+    """The finger at ``yaw`` closed on the ball in closed form, every ``step`` of β: its two
+    joints' holds, and where it cannot close (a link in the ball when open). Each link's
+    distance to the ball is a segment's (the capsules) or a point's (the tip ball)."""
+    t = np.arange(0.0, 1.2 + step / 2, step)
+    frame = rotation @ Rotation.from_euler("z", yaw).as_matrix()
+    base = position + frame @ np.array([R0, 0.0, 0.0])
+    axis = frame @ np.array([0.0, -1.0, 0.0])
+    centre = np.zeros(3)
+
+    def links(t1: np.ndarray, t2: np.ndarray) -> list[np.ndarray]:
+        d1 = Rotation.from_rotvec(np.outer(t1, axis)).apply(frame[:, 2])
+        d2 = Rotation.from_rotvec(np.outer(t1 + t2, axis)).apply(frame[:, 2])
+        j2 = base + L1 * d1
+        return [
+            _segment_distance(np.broadcast_to(base, j2.shape), j2, centre) - RC - BALL,
+            _segment_distance(j2, j2 + (L2 - R_TIP - 1) * d2, centre) - RC - BALL,
+            np.linalg.norm(j2 + L2 * d2 - centre, axis=1) - R_TIP - BALL,
+        ]
+
+    def crossing(f: object, grid: np.ndarray, first: int) -> float:  # Brent's method on it
+        return float(brentq(lambda x: f(np.array([x]))[0], grid[first - 1], grid[first],
+                            xtol=1e-13))  # fmt: skip
+
+    first = [np.argmax(d <= 0) if (d <= 0).any() else len(t) for d in links(t, t)]
+    if min(first) == 0:
+        return None, True
+    k = int(np.argmin(first))
+    if first[k] == len(t):
+        return np.array([1.2, 1.2]), False
+    held = crossing(lambda x: links(x, x)[k], t, first[k])
+    if k > 0:  # the second link or the tip: both joints stop
+        return np.array([held, held]), False
+    rest = np.r_[held, t[t > held]]
+    again = links(np.full(len(rest), held), rest)[1:]
+    stop = [np.argmax(d <= 0) if (d[1:] <= 0).any() else len(rest) for d in again]
+    j = int(np.argmin(stop))
+    if stop[j] == len(rest):
+        return np.array([held, 1.2]), False
+    end = crossing(lambda x: links(np.full(len(x), held), x)[1 + j], rest, stop[j])
+    return np.array([held, end]), False
+
+
+@pytest.fixture(scope="module")
+def problem() -> Problem:
+    return build_problem(load_scenario(HERE / "links_ball.yaml"))
+
+
+def test_closing_matches_dense_closed_form(problem: Problem) -> None:
+    """Every placement: each finger's holds (where its links stopped its joints) and whether it
+    can close at all, against the same closing in closed form (found on 4,000 steps of β,
+    refined by Brent's method)."""
+    rotation, position = problem.families[0].hand_poses(problem.hand.palm_offset)
+    step = 1.2 / 4000
+    checked = links_first = 0
+    for k, yaw in enumerate((0.0, np.pi)):
+        closed = close_finger(problem.object, problem.hand.fingers[k], touchers(problem.hand, k),
+                              rotation, position, problem.joint_samples)  # fmt: skip
+        for p in range(len(position)):
+            holds, blocked = _dense_closing(rotation[p], position[p], yaw, step)
+            assert closed.formed[p] == (not blocked), p
+            if blocked:
+                continue
+            np.testing.assert_allclose(closed.holds[p], holds, atol=1e-7)
+            links_first += int(holds[0] < holds[1] - 1e-3)
+            checked += 1
+    assert checked > 1000 and links_first > 100
+
+
+def _ball_problem(tmp_path: Path, touch: str) -> Problem:
+    """tests/touch_ball.yaml (three one-joint fingers, no link bodies) under ``touch``, its
+    fingers driven the other way (β = −q from −π/2 to 0), so that they close as β grows."""
+    text = (HERE / "touch_ball.yaml").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("  touch:"))
+    text = text.replace(line, touch).replace("type: revolute, ", "type: revolute, gain: -1, ")
+    path = tmp_path / "ball.yaml"
+    path.write_text(text.replace("beta: {lo: 0, hi: pi/2}", "beta: {lo: -pi/2, hi: 0}"))
+    return build_problem(load_scenario(path))
+
+
+def test_without_link_bodies_links_are_the_fingertip_rule(tmp_path: Path) -> None:
+    """A hand whose only touchers are its tips closes each finger to its tip's first facing
+    root: on a ball (one root per finger) the grasps are those of the fingertip rule, to the
+    last bit, and every finger idle in one is idle in the other."""
+    from grasp_cli.planning.planner import plan
+
+    tips = plan(_ball_problem(tmp_path, "  touch: {at_least: 2}"))
+    links = plan(_ball_problem(tmp_path, "  touch: {at_least: 2, links: true}"))
+    assert len(tips.grasps) == len(links.grasps) > 100
+    for a, b in zip(tips.grasps, links.grasps, strict=True):
+        assert (a.family, a.index, a.stands) == (b.family, b.index, b.stands)
+        np.testing.assert_array_equal(a.beta, b.beta)
+        np.testing.assert_array_equal(a.points, b.points)
+        assert b.links == tuple(f"{n}.link1" for n in a.bodies)
+
+
+def test_contacts_lie_on_the_links_they_name(problem: Problem) -> None:
+    """Each contact of a plan lies on the ball and on the link it names, that link posed in
+    closed form from the grasp's joint positions and hand pose (not the planner's chains)."""
+    from grasp_cli.planning.planner import plan
+
+    done = plan(problem)
+    assert len(done.grasps) > 300
+    seen = set()
+    for g in done.grasps:
+        np.testing.assert_allclose(np.linalg.norm(g.points, axis=1), BALL, atol=1e-7)
+        for point, body, link in zip(g.points, g.bodies, g.links, strict=True):
+            yaw = 0.0 if body == "f1" else np.pi
+            frame = g.hand_pose[:3, :3] @ Rotation.from_euler("z", yaw).as_matrix()
+            axis = frame @ np.array([0.0, -1.0, 0.0])
+            t1, t2 = g.joint_positions[f"{body}_base"], g.joint_positions[f"{body}_end"]
+            base = g.hand_pose[:3, 3] + frame @ np.array([R0, 0.0, 0.0])
+            d1 = Rotation.from_rotvec(t1 * axis).apply(frame[:, 2])
+            d2 = Rotation.from_rotvec((t1 + t2) * axis).apply(frame[:, 2])
+            j2 = base + L1 * d1
+            if link.endswith("link1"):
+                gap = _segment_distance(base[None], j2[None], point)[0] - RC
+            else:  # the second link: its capsule or the tip ball on it
+                capsule = _segment_distance(j2[None], (j2 + (L2 - R_TIP - 1) * d2)[None], point)
+                gap = min(capsule[0] - RC, np.linalg.norm(j2 + L2 * d2 - point) - R_TIP)
+            assert abs(gap) < 1e-6, (g.id, link, gap)
+            seen.add(link[-5:])
+    assert seen == {"link1", "link2"}
+
+
+def test_link_force_limits_and_rescoring(tmp_path: Path) -> None:
+    """A link's own friction entry (here f1's proximal link, at half the force limit) is taken
+    by the contacts on that link alone; plan.json read back by `grasp score` gives each grasp
+    its planned Q again, the contacts' links picking the same entries."""
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    text = (HERE / "links_ball.yaml").read_text()
+    own = text.replace(
+        "  default: {mu: 0.5, force_limit: 10, edges: 8}",
+        "  default: {mu: 0.5, force_limit: 10, edges: 8}\n  contacts: {f1.link1: {force_limit: 5}}",
+    )
+    runner = CliRunner()
+    docs = {}
+    for name, body in (("same", text), ("own", own)):
+        scenario = tmp_path / f"{name}.yaml"
+        scenario.write_text(body)
+        out = tmp_path / name
+        done = runner.invoke(app, ["plan", str(scenario), "-o", str(out), "-q"])
+        assert done.exit_code == 0, done.output
+        docs[name] = json.loads((out / "plan.json").read_text())["grasps"]
+        args = ["score", str(out / "plan.json"), "-s", str(scenario), "-o", str(out / "s")]
+        scored = runner.invoke(app, args)
+        assert scored.exit_code == 0, scored.output
+        again = json.loads((out / "s" / "score.json").read_text())["grasps"]
+        planned = {g["id"]: g["quality"]["push"] for g in docs[name]}
+        assert len(again) == len(planned) > 300
+        for g in again:
+            assert g["quality"]["push"] == pytest.approx(planned[g["id"]], rel=1e-9, abs=1e-12)
+    moved = 0
+    for a, b in zip(docs["same"], docs["own"], strict=True):
+        on_link = any(c["link"] == "f1.link1" for c in a["contacts"])
+        qa, qb = a["quality"]["push"], b["quality"]["push"]
+        if on_link:
+            assert qb >= qa - 1e-12  # a lower limit on one contact: never a better grasp
+            moved += qb > qa * (1 + 1e-9)
+        else:
+            assert qb == qa
+    assert moved > 10
+
+
+@pytest.mark.slow
+def test_urdf_links_touch_where_mujoco_puts_them(tmp_path: Path) -> None:
+    """The shipped two-link URDF hand on the mug with links touching: MuJoCo's own import of
+    the URDF, posed from plan.json's hand_pose and joint_positions alone, puts every contact on
+    a collision element of the link it names (within 1e-9 of the mug's size), and power grasps
+    (a proximal link and the palm among the contacts) are found."""
+    import sys
+
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+
+    sys.path.insert(0, str(HERE))
+    from outside_fk import OutsideHand, pose_from_plan
+
+    shipped = HERE.parent / "scenarios"
+    text = (shipped / "mug_two_link.yaml").read_text()
+    text = text.replace(
+        "  palm: {offset: 0, contact: true}",
+        "  palm: {offset: 0, contact: true}\n  touch: {links: true}",
+    )
+    text = text.replace("file: meshes/", f"file: {shipped}/meshes/")
+    text = text.replace("file: hands/", f"file: {shipped}/hands/")
+    scenario = tmp_path / "two_link_links.yaml"
+    scenario.write_text(text)
+    done = CliRunner().invoke(app, ["plan", str(scenario), "-o", str(tmp_path / "out"), "-q"])
+    assert done.exit_code == 0, done.output
+    grasps = json.loads((tmp_path / "out" / "plan.json").read_text())["grasps"]
+    assert grasps
+    hand = OutsideHand(shipped / "hands" / "two_link_hand.urdf")
+    links = set()
+    for g in grasps:
+        hand.set_joints(g["joint_positions"])
+        pose = pose_from_plan(g)
+        for c in g["contacts"]:
+            if c["body"] == "palm":
+                continue
+            shapes = hand.geometry_in_object(c["link"], "palm", pose)
+            gap = min(abs(float(s.distance(np.array([c["point"]]))[0])) for s in shapes)
+            assert gap < 1e-9 * 36.0 * 1e3, (g["id"], c["link"], gap)
+            links.add(c["link"])
+    assert any("proximal" in name for name in links)
