@@ -236,3 +236,77 @@ def test_urdf_links_touch_where_mujoco_puts_them(tmp_path: Path) -> None:
             assert gap < 1e-9 * 36.0 * 1e3, (g["id"], c["link"], gap)
             links.add(c["link"])
     assert any("proximal" in name for name in links)
+
+
+def test_pulls_protocol_starts_from_the_held_joints(tmp_path: Path) -> None:
+    """`grasp verify --protocol pulls` on grasps whose links touch: MuJoCo's model starts every
+    joint at plan.json's joint_positions (the held ones too); at that configuration each
+    contact point lies on a geom of the link it names (MuJoCo's own distance, no contact deeper
+    than the collision tolerance); and the three best grasps hold the six pulls. The tasks
+    protocol refuses them with the way out."""
+    import mujoco
+    from typer.testing import CliRunner
+
+    from grasp_cli.cli import app
+    from grasp_cli.model.grasps_file import GraspRecord
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.sim.scene import build_scene, hand_frame
+    from grasp_cli.sim.settings import sim_settings
+
+    scenario = HERE / "links_ball.yaml"
+    runner = CliRunner()
+    done = runner.invoke(app, ["plan", str(scenario), "-o", str(tmp_path / "p"), "-q"])
+    assert done.exit_code == 0, done.output
+    plan_json = tmp_path / "p" / "plan.json"
+    args = ["verify", str(plan_json), "-s", str(scenario), "--protocol", "pulls", "--top", "3",
+            "-o", str(tmp_path / "v")]  # fmt: skip
+    verified = runner.invoke(app, args)
+    assert verified.exit_code == 0, verified.output
+    trials = json.loads((tmp_path / "v" / "verify.json").read_text())["results"]
+    assert len(trials) == 3 and all(t["held"] for t in trials)
+    refused = runner.invoke(app, args[:4] + ["-o", str(tmp_path / "t")])
+    assert refused.exit_code != 0 and "--protocol pulls" in refused.output
+
+    scn = load_scenario(scenario)
+    problem = build_problem(scn)
+    settings, _ = sim_settings(scn)
+    doc = json.loads(plan_json.read_text())
+    records = [GraspRecord.model_validate(g) for g in doc["grasps"][:40]]
+    for record, contacts in zip(records, contact_sets(records, scn), strict=True):
+        pose = hand_frame(problem.hand, np.array(record.hand_pose["matrix"]).reshape(4, 4))
+        beta = np.array([record.joints[n] for n in problem.hand.finger_names])
+        scene = build_scene(problem, contacts, pose, beta, settings, settings.pulls,
+                            record.joint_positions)  # fmt: skip
+        model = scene.model
+        for name, value in record.joint_positions.items():
+            for finger in problem.hand.finger_names:
+                if name.startswith(finger):
+                    adr = model.jnt_qposadr[model.joint(f"{finger}.{name}").id]
+                    assert scene.qpos0[adr] == pytest.approx(value, abs=1e-12)
+        data = mujoco.MjData(model)
+        data.qpos[:] = scene.qpos0
+        mujoco.mj_forward(model, data)
+        s = settings.length_scale
+        for point, link in zip(contacts.points, contacts.links, strict=True):
+            geoms = [g for g in range(model.ngeom)
+                     if model.geom(g).name == link or model.geom(g).name.startswith(link + ".")
+                     or (link.endswith("link2") and model.geom(g).name
+                         == f"{link.split('.')[0]}.tip")]  # fmt: skip
+            assert geoms, link
+            gap = min(_geom_gap(model, data, g, point * s) for g in geoms)
+            assert abs(gap) < 1e-6 * s * 40.0, (record.id, link, gap)
+
+
+def _geom_gap(model: object, data: object, geom: int, point: np.ndarray) -> float:
+    """A point's signed distance to a sphere or capsule geom where MuJoCo placed it."""
+    import mujoco
+
+    centre = data.geom_xpos[geom]  # type: ignore[attr-defined]
+    axis = data.geom_xmat[geom].reshape(3, 3)[:, 2]  # type: ignore[attr-defined]
+    radius, half = model.geom_size[geom][:2]  # type: ignore[attr-defined]
+    kind = model.geom_type[geom]  # type: ignore[attr-defined]
+    if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return float(np.linalg.norm(point - centre) - radius)
+    assert kind == mujoco.mjtGeom.mjGEOM_CAPSULE, kind
+    a, b = centre - half * axis, centre + half * axis
+    return float(_segment_distance(a[None], b[None], point)[0] - radius)

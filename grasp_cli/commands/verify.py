@@ -53,11 +53,11 @@ def run(
             raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
         saved = load_saved(grasps, scenario, force)
         problem = build_problem(saved.scenario)
-        if problem.hand.touch.links:
+        if problem.hand.touch.links and protocol != "pulls":
             raise InputError(
-                "grasp verify drives each finger by its closing variable with the tip touching; "
-                "grasps whose links touch (hand.touch.links) hold joints the simulator does not "
-                "model yet: score them with grasp score, or plan without touch.links to verify"
+                "the tasks protocol drives each finger by one capped actuator on its closing "
+                "variable, which grasps whose links touch (hand.touch.links) no longer follow: "
+                "verify them with --protocol pulls (a servo on every joint)"
             )
         found = verify_grasps(
             saved.scenario,

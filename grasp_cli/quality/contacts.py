@@ -155,6 +155,8 @@ class ContactSet:
     friction: Friction
     #: per contact, None for a point contact or its patch's vertices (k, 3); () when all are points
     patches: tuple[FloatArray | None, ...] = ()
+    #: per contact, the link it is on ("" where the file names none); () when none is named
+    links: tuple[str, ...] = ()
 
 
 def contact_sets(
@@ -191,6 +193,9 @@ def contact_sets(
                 tangents=tangents,
                 friction=friction,
                 patches=_patches(record),
+                links=tuple(c.link or "" for c in record.contacts)
+                if any(c.link for c in record.contacts)
+                else (),
             )
         )
     return out

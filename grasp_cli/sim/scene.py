@@ -100,17 +100,27 @@ def build_scene(
     beta: FloatArray,
     settings: SimSettings,
     pulls: PullSettings | None = None,
+    joint_positions: dict[str, float] | None = None,
 ) -> Scene:
     """The MuJoCo model of ``grasp`` with the hand frame at ``pose`` (H in O, (4, 4)) and the
     fingers at ``beta`` (m,). With ``pulls``, the model of the pulls protocol instead: every
     moving joint on its own position servo (stiffness ``kp_*``), its target the joint's value
     ``squeeze`` past the contact; the palm rigid with the hand; the protocol's friction, contact
-    softness, solver and object mass."""
+    softness, solver and object mass. Where links touch (``hand.touch.links``, pulls only),
+    every joint starts at the grasp's ``joint_positions`` (links held some of them) and every
+    link of a finger, its tip link's elements among them, is a body of its own."""
     import mujoco
 
     s = settings.length_scale
     size = 2.0 * problem.object.bounding_radius * s
-    beta = touching(problem, pose, beta, grasp.bodies)
+    held = problem.hand.touch.links
+    if held and (pulls is None or joint_positions is None):
+        raise InputError(
+            "grasps whose links touch are simulated under the pulls protocol only, from their "
+            "joint_positions: run grasp verify --protocol pulls"
+        )
+    if not held:
+        beta = touching(problem, pose, beta, grasp.bodies)
     spec = mujoco.MjSpec()
     spec.modelname = problem.name
     _options(spec, settings)
@@ -123,7 +133,7 @@ def build_scene(
     built = _Built(spec, problem, grasp, settings, pulls, _surfaces(problem, grasp, s, pulls), size)
     built.palm_and_links(hand_body)
     for i in range(len(problem.hand.fingers)):
-        built.finger(hand_body, i, pose, float(beta[i]))
+        built.finger(hand_body, i, pose, float(beta[i]), joint_positions if held else None)
     model = _compile(spec, problem.name)
     qpos0 = model.qpos0.copy()
     for name, value in built.joints.items():
@@ -225,21 +235,34 @@ class _Built:
                     self.size,
                 )
 
-    def finger(self, hand_body: Any, i: int, pose: FloatArray, beta: float) -> None:
-        """Finger ``i``'s links at ``beta``, with its servo: one capped drive for the tasks, a
-        position servo per moving joint for the pulls."""
+    def finger(
+        self,
+        hand_body: Any,
+        i: int,
+        pose: FloatArray,
+        beta: float,
+        joint_positions: dict[str, float] | None = None,
+    ) -> None:
+        """Finger ``i``'s links at ``beta`` (or, where links held its joints, at
+        ``joint_positions``), with its servo: one capped drive for the tasks, a position servo
+        per moving joint for the pulls."""
         finger, settings = self.problem.hand.fingers[i], self.settings
         s, surface = settings.length_scale, self.surfaces[finger.name]
         tree = _FingerTree(
             self.spec, hand_body, finger, s, self.size, every_joint=self.pulls is not None
         )
+        held = joint_positions is not None
         for b in self.problem.hand.bodies:
-            if b.finger == i and b.name != finger.tip_body:  # the tip stands for that link
+            # the tip stands for its link, except where every link touches with its own elements
+            if b.finger == i and (held or b.name != finger.tip_body):
                 tree.attach(b.joints, b.shapes, b.name, settings, surface)
-        tree.attach(finger.joints, (finger.tip_shape,), f"{finger.name}.tip", settings, surface)
+        if not held or finger.tip_body is None:
+            tree.attach(finger.joints, (finger.tip_shape,), f"{finger.name}.tip", settings,
+                        surface)  # fmt: skip
         if self.pulls is not None:
-            self.drives += tree.joint_servos(beta, self.pulls, len(self.drives))
-            self.joints.update(tree.values(beta))
+            start = tree.values(beta) if joint_positions is None else tree.at(joint_positions)
+            self.drives += tree.joint_servos(start, self.pulls, len(self.drives))
+            self.joints.update(start)
             return
         tree.couple()
         servo = _finger_servo(self.problem, self.grasp, pose, finger, beta, settings, self.size)
@@ -469,7 +492,7 @@ def _gripping(
     for k, body in enumerate(grasp.bodies):
         if body not in problem.hand.finger_names:
             continue  # the palm is rigid with the hand
-        link = model.geom_bodyid[model.geom(f"{body}.tip").id]
+        link = model.geom_bodyid[model.geom(_contact_geom(problem, grasp, k)).id]
         mujoco.mj_jac(model, data, jacp, None, grasp.points[k] * scale, link)
         torque += jacp.T @ (forces[k] * force_scale)
     out = []
@@ -480,6 +503,20 @@ def _gripping(
         target = drive.start + torque[model.jnt_dofadr[joint]] / kp
         out.append(Drive(drive.name, drive.actuator, target, drive.start))
     return out
+
+
+def _contact_geom(problem: Problem, grasp: ContactSet, k: int) -> str:
+    """The name of a geom on the body that contact ``k`` is on: its finger's tip, or where
+    links touch, the first element of the link it names (the tip shape for a tip the scenario
+    gives, which is on that finger's last link)."""
+    body = grasp.bodies[k]
+    link = grasp.links[k] if grasp.links else ""
+    if not problem.hand.touch.links or not link:
+        return f"{body}.tip"
+    for b in problem.hand.bodies:
+        if b.name == link:
+            return link if len(b.shapes) == 1 else f"{link}.1"
+    return f"{body}.tip"
 
 
 def _finger_servo(
@@ -618,14 +655,19 @@ class _FingerTree:
         """Each moving joint's value (SI) at ``beta``."""
         return {n: u * (g * beta + o) for n, (g, o, u) in self.moving.items()}
 
-    def joint_servos(self, beta: float, pulls: PullSettings, first: int) -> list[Drive]:
-        """A position servo on every moving joint, its target the joint's value at ``beta``
+    def at(self, joint_positions: dict[str, float]) -> dict[str, float]:
+        """Each moving joint's value (SI) from a grasp's joint positions (by joint name)."""
+        prefix = f"{self.finger.name}."
+        return {n: u * joint_positions[n.removeprefix(prefix)]
+                for n, (_, _, u) in self.moving.items()}  # fmt: skip
+
+    def joint_servos(self, start: dict[str, float], pulls: PullSettings, first: int) -> list[Drive]:
+        """A position servo on every moving joint, its target the joint's value ``start``
         for now (the squeeze is set once the model is built: :func:`_gripping`), stiffness by
         the joint's kind, damping by ``dampratio``, with the armature that keeps its natural
         frequency at most ``servo_frequency``."""
         import mujoco
 
-        start = self.values(beta)
         omega = 2.0 * np.pi * pulls.servo_frequency
         drives = []
         for k, name in enumerate(self.moving):

@@ -141,7 +141,8 @@ def _pull_grasp(
     problem, cases, settings = payload
     case = cases[index]
     assert settings.pulls is not None
-    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, settings.pulls)
+    scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, settings.pulls,
+                        case.record.joint_positions or None)  # fmt: skip
     return run_pulls(scene, settings.pulls), scene
 
 
