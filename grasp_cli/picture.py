@@ -43,9 +43,11 @@ def hand_pose(
     placement: dict[str, float],
     joints: dict[str, float],
     shift: FloatArray | None = None,
+    holds: tuple[FloatArray, ...] = (),
 ) -> HandPose | None:
     """Rebuild the hand pose of a planned grasp from its placement parameters and joints (and
-    its shift from the placement, where coupled fingers re-centred the object)."""
+    its shift from the placement, where coupled fingers re-centred the object; ``holds``: each
+    finger's moving joints' β where links held them)."""
     for family in problem.families:
         if set(family.names) != set(placement) or not joints:
             continue
@@ -57,35 +59,44 @@ def hand_pose(
         r, p = rotation[rows[0]], position[rows[0]]
         moved = np.zeros(3) if shift is None else np.asarray(shift, dtype=np.float64)
         p = p + moved
+        posture = [holds[k] if holds else joints.get(f.name, 0.0)
+                   for k, f in enumerate(problem.hand.fingers)]  # fmt: skip
         chains = [
-            p + f.chain_points(joints[f.name]) @ r.T
-            for f in problem.hand.fingers
+            p + f.chain_points(posture[k]) @ r.T
+            for k, f in enumerate(problem.hand.fingers)
             if f.name in joints
         ]
         tips = {}
-        for f in problem.hand.fingers:
+        for k, f in enumerate(problem.hand.fingers):
             if f.name in joints:
-                link_rot, link_pos = f.link_poses(np.array([joints[f.name]]))
+                row = np.atleast_1d(posture[k])[None] if holds else np.array([joints[f.name]])
+                link_rot, link_pos = f.link_poses(row)
                 v, t = part_mesh(f.tip_shape)
                 tips[f.name] = (p + (link_pos[0] + v @ link_rot[0].T) @ r.T, t)
         palm = family.point[rows[0]] + moved
         beta = np.array([joints.get(n, 0.0) for n in problem.hand.finger_names])
-        links = link_meshes(problem, r, p, beta)
+        links = link_meshes(problem, r, p, beta, holds)
         return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips, links)
     return None
 
 
 def link_meshes(
-    problem: Problem, rotation: FloatArray, position: FloatArray, beta: FloatArray
+    problem: Problem,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+    holds: tuple[FloatArray, ...] = (),
 ) -> dict[str, tuple[FloatArray, FloatArray]]:
-    """Every collision shape of the hand's links as a mesh in O, for a hand pose and β.
+    """Every collision shape of the hand's links as a mesh in O, for a hand pose and β (and
+    the holds of links that touched, per finger (k,)).
 
     rotation (3, 3), position (3,) the hand frame in O; beta (m,)"""
     from grasp_cli.hand.collision import body_poses
 
+    held = tuple(h[None] for h in holds) if holds else None
     out = {}
     for body in problem.hand.bodies:
-        rot, pos = body_poses(body, beta[None, :], rotation[None], position[None])
+        rot, pos = body_poses(body, beta[None, :], rotation[None], position[None], held)
         for k, shape in enumerate(body.shapes):
             v, t = part_mesh(shape, 400)
             name = body.name if len(body.shapes) == 1 else f"{body.name}.{k + 1}"
@@ -413,7 +424,7 @@ def draw_optima(plan: Plan, folder: Path) -> dict[str, Path]:
             patches=g.patches,
         )  # fmt: skip
         joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))
-        pose = hand_pose(problem, g.placement, joints, g.shift)
+        pose = hand_pose(problem, g.placement, joints, g.shift, g.holds)
         png = folder / f"optimal-{task.name}.png"
         draw_grasp(problem, cs, pose, task, png, None)
         out[task.name] = png

@@ -152,6 +152,29 @@ def test_contacts_lie_on_the_links_they_name(problem: Problem) -> None:
     assert seen == {"link1", "link2"}
 
 
+def test_pictures_draw_the_held_joints(problem: Problem) -> None:
+    """`grasp show`'s hand (and the viewer's) from a grasp whose links held joints: the holds
+    read back from plan.json's joint positions are the grasp's own, and the drawn chain's
+    second joint stands where the closed form puts it (the first joint at its hold)."""
+    from grasp_cli.picture import hand_pose
+    from grasp_cli.planning.planner import plan
+
+    held = [g for g in plan(problem).grasps if "f1.link1" in g.links]
+    assert held
+    for g in held[:20]:
+        again = problem.hand.holds_from(g.beta, g.joint_positions)
+        for a, b in zip(again, g.holds, strict=True):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+        joints = dict(zip(problem.hand.finger_names, map(float, g.beta), strict=True))
+        pose = hand_pose(problem, g.placement, joints, None, g.holds)
+        assert pose is not None
+        frame = g.hand_pose[:3, :3]
+        axis = frame @ np.array([0.0, -1.0, 0.0])
+        d1 = Rotation.from_rotvec(g.joint_positions["f1_base"] * axis).apply(frame[:, 2])
+        j2 = g.hand_pose[:3, 3] + frame @ np.array([R0, 0.0, 0.0]) + L1 * d1
+        np.testing.assert_allclose(pose.chains[0][1], j2, atol=1e-9)
+
+
 def test_link_force_limits_and_rescoring(tmp_path: Path) -> None:
     """A link's own friction entry (here f1's proximal link, at half the force limit) is taken
     by the contacts on that link alone; plan.json read back by `grasp score` gives each grasp

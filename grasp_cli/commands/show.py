@@ -60,5 +60,9 @@ def show_file(
     record = records[0]
     (cs,) = contact_sets([record], scn, grasps_path)
     shift = None if record.shift is None else np.array(record.shift)
-    pose = hand_pose(problem, record.placement, record.joints, shift)
+    holds: tuple[np.ndarray, ...] = ()
+    if problem.hand.touch.links and record.joint_positions:  # links held some joints
+        beta = np.array([record.joints.get(n, 0.0) for n in problem.hand.finger_names])
+        holds = problem.hand.holds_from(beta, record.joint_positions)
+    pose = hand_pose(problem, record.placement, record.joints, shift, holds)
     return draw_grasp(problem, cs, pose, task, png, png.with_suffix(".glb"))

@@ -139,14 +139,16 @@ class Finger:
         """Pose of the last link in H. beta : (n,) -> rotation (n, 3, 3), position (n, 3)"""
         return chain_poses(self.joints, beta)
 
-    def chain_points(self, beta: float) -> FloatArray:
-        """Joint positions and the fingertip centre in H, for drawing. returns : (joints + 1, 3)"""
+    def chain_points(self, beta: float | FloatArray) -> FloatArray:
+        """Joint positions and the fingertip centre in H, for drawing; ``beta``: the finger's
+        β, or each moving joint's (k,) where links held them. returns : (joints + 1, 3)"""
+        row = np.array([beta]) if np.ndim(beta) == 0 else np.asarray(beta, dtype=np.float64)[None]
         points = [
-            chain_poses(self.joints[:k] + (_origin_only(j),), np.array([beta]))[1][0]
+            chain_poses(self.joints[:k] + (_origin_only(j),), row)[1][0]
             for k, j in enumerate(self.joints)
             if j.kind != "fixed"
         ]
-        rot, pos = self.link_poses(np.array([beta]))
+        rot, pos = self.link_poses(row)
         points.append(pos[0] + rot[0] @ self.tip_center)
         return np.array(points)
 
@@ -281,6 +283,21 @@ class Hand:
         finger's β)"""
         return {d.name: float(d.offset + d.gain * self._drive_beta(d, beta, holds))
                 for d in self.drives}  # fmt: skip
+
+    def holds_from(
+        self, beta: FloatArray, joint_positions: dict[str, float]
+    ) -> tuple[FloatArray, ...]:
+        """Per finger, each moving joint's β (k,) from a grasp's joint positions (the inverse
+        of :meth:`joint_positions`; a joint that does not move with β, or is not named, stands
+        at its finger's β). beta : (m,)"""
+        out = []
+        for k, finger in enumerate(self.fingers):
+            row = []
+            for j in (j for j in finger.joints if j.kind != "fixed"):
+                q = joint_positions.get(j.name)
+                row.append(float(beta[k]) if q is None or j.gain == 0 else (q - j.offset) / j.gain)
+            out.append(np.array(row))
+        return tuple(out)
 
     @staticmethod
     def _drive_beta(d: JointDrive, beta: FloatArray, holds: tuple[FloatArray, ...]) -> float:

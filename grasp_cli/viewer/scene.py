@@ -148,15 +148,20 @@ def shape_poses(
     )
     rotation, position = T_O_H[:, :3, :3], T_O_H[:, :3, 3]
     beta = np.array([[r.joints.get(n, 0.0) for n in hand.finger_names] for r in records])
+    holds = None
+    if hand.touch.links:  # links held some joints: each joint where the grasp puts it
+        per = [hand.holds_from(b, r.joint_positions) for b, r in zip(beta, records, strict=True)]
+        holds = tuple(np.array([p[k] for p in per]) for k in range(len(hand.fingers)))
     found: dict[tuple[str, int], tuple[FloatArray, FloatArray]] = {}
     poses = []
     for shape in shapes:
         key = ("body", shape.body) if shape.body is not None else ("tip", shape.finger or 0)
         if key not in found:
             if key[0] == "body":
-                found[key] = body_poses(hand.bodies[key[1]], beta, rotation, position)
+                found[key] = body_poses(hand.bodies[key[1]], beta, rotation, position, holds)
             else:
-                link_rot, link_pos = hand.fingers[key[1]].link_poses(beta[:, key[1]])
+                column = beta[:, key[1]] if holds is None else holds[key[1]]
+                link_rot, link_pos = hand.fingers[key[1]].link_poses(column)
                 found[key] = (
                     rotation @ link_rot,
                     position + np.einsum("nij,nj->ni", rotation, link_pos),
