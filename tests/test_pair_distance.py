@@ -391,3 +391,48 @@ def test_a_flat_tetrahedron_with_opposite_edges_is_not_taken_as_a_volume() -> No
     tetra = np.array([[[1.0, 1, 1], [-1, -1, 1], [-1, 1, -1], [1, -1, -1]]])
     weights, regular = _affine_weights(tetra)
     assert regular[0] and np.allclose(weights, 0.25) and np.allclose(weights @ tetra[0], 0)
+
+
+def test_a_box_pressed_flat_on_a_face_is_confirmed_along_that_face(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A box set flat on a facet of a polytope, 1e−7 apart or into it (a link closing on a
+    mesh piece): EPA's normal there is loose (about 1e−5 rad), so the support functions along
+    it fall short of coal's value; the candidate optima near it (facet normals, edge cross
+    products) confirm it. The value and normal then agree with the project's own GJK/EPA, and
+    the own GJK is not needed."""
+    from grasp_cli.geometry import coal_distance
+    from grasp_cli.geometry.pair_distance import _general
+
+    rescued = []
+    candidates = coal_distance._candidate_normals
+
+    def spy(*args: object) -> tuple[np.ndarray, np.ndarray]:
+        out = candidates(*args)  # type: ignore[arg-type]
+        rescued.append(int(np.count_nonzero(out[1])))
+        return out
+
+    monkeypatch.setattr(coal_distance, "_candidate_normals", spy)
+    rng = np.random.default_rng(71)
+    box = Polytope(vertices=BOX * np.array([0.05, 0.03, 0.02]))
+    for _ in range(8):
+        part = _random_polytope(rng, 30)
+        planes = part.facet_planes
+        facet = int(rng.integers(len(planes)))
+        m = part.rotation @ planes[facet, :3]
+        centroid = part.position + part.rotation @ part.triangles[facet].mean(axis=0)
+        x = np.cross(m, [1.0, 0.0, 0.0] if abs(m[0]) < 0.9 else [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        frame = np.stack([x, np.cross(m, x), m], axis=1)  # the box's z along the face normal
+        rows = []
+        for gap in (-1e-7, -1e-8, 1e-8, 1e-7):
+            spin = matrix_from_rpy(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)]))
+            rows.append((frame @ spin, centroid + (0.02 + gap) * m))
+        rotation = np.stack([r for r, _ in rows])
+        position = np.stack([p for _, p in rows])
+        fast = pair_distance(part, box, rotation, position)
+        own = _general(part, box, rotation, position, True, np.inf, False)
+        assert fast.rho == pytest.approx(own.rho, abs=1e-12)
+        assert fast.rho == pytest.approx([-1e-7, -1e-8, 1e-8, 1e-7], abs=1e-12)
+        np.testing.assert_allclose(fast.normal, np.broadcast_to(m, (4, 3)), atol=1e-9)
+    assert sum(rescued) > 0  # the case does reach the candidates

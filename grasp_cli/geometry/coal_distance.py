@@ -5,7 +5,10 @@ pad fingertips bring, by the hundred thousand. coal answers one pair in a few mi
 the exact distance, the penetration depth and the nearest points, where the project's own
 vectorised GJK (:mod:`grasp_cli.geometry.pair_distance`, kept for the curved parts coal does not
 have: frustums and ellipsoid patches) pays numpy's overhead on every iteration and EPA row by row.
-The spherical extensions come off first, as there, so both cores are plain convex hulls.
+The spherical extensions come off first, as there, so both cores are plain convex hulls. Where
+coal's normal does not confirm its value (a face pressed flat on a face, where EPA's normal is
+loose), the directions that can be the optimum near it (facet normals and edge cross products)
+are tried before the answer is handed back.
 """
 
 from __future__ import annotations
@@ -23,6 +26,9 @@ COAL_TOLERANCE = 1e-12
 #: a pair whose distance disagrees with the support functions along its own normal by more than
 #: this (relative to the sets' size) is handed back to the project's own GJK
 CHECK = 1e-9
+
+#: how far (rad) from coal's normal the candidate optima are sought where it does not confirm
+CANDIDATE_ANGLE = 1e-2
 
 #: coal hulls of the polytopes seen so far, by id (the polytope is kept alive with its hull)
 _HULLS: dict[int, tuple[Polytope, Any]] = {}
@@ -86,7 +92,68 @@ def polytope_distance(
         normal[i] = result.normal
         a[i] = result.getNearestPoint1()
         b[i] = result.getNearestPoint2()
-    return rho, normal, a, b, _confirmed(part, tip, rotation, position, rho, normal, a, b)
+    ok = _confirmed(part, tip, rotation, position, rho, normal, a, b)
+    again = np.flatnonzero(~ok & np.isfinite(rho))
+    if len(again):  # EPA's normal is loose at a face pressed on a face: try the exact candidates
+        better, found = _candidate_normals(part, tip, rotation[again], position[again],
+                                           rho[again], normal[again])  # fmt: skip
+        normal[again[found]] = better[found]
+        ok[again] = _confirmed(part, tip, rotation[again], position[again], rho[again],
+                               normal[again], a[again], b[again])  # fmt: skip
+    return rho, normal, a, b, ok
+
+
+def _candidate_normals(
+    part: Polytope,
+    tip: Polytope,
+    rotation: FloatArray,
+    position: FloatArray,
+    rho: FloatArray,
+    normal: FloatArray,
+) -> tuple[FloatArray, BoolArray]:
+    """Where coal's normal does not confirm its value, the best of the directions that can be
+    the optimum: two polytopes' signed distance is attained along a facet normal of their
+    Minkowski difference, which is a facet normal of either or the cross product of an edge of
+    each. Those within ``CANDIDATE_ANGLE`` of coal's normal are tried (the support functions
+    give each a lower bound on ρ; the best is kept where it is better than coal's own).
+    rotation (n, 3, 3), position (n, 3), rho (n,), normal (n, 3) -> normals (n, 3), which
+    improved (n,)"""
+    cos, sin = np.cos(CANDIDATE_ANGLE), np.sin(CANDIDATE_ANGLE)
+    out, improved = normal.copy(), np.zeros(len(rho), dtype=bool)
+    part_normals = part.facet_planes[:, :3] @ part.rotation.T
+    part_edges = _edges(part.triangles) @ part.rotation.T
+    for i in range(len(rho)):
+        n = normal[i] / np.linalg.norm(normal[i])
+        turn = rotation[i] @ tip.rotation
+        tip_edges = _edges(tip.triangles) @ turn.T
+        # the tip's facets face out of it, so into the part: turned to point into the tip
+        facets = np.vstack([part_normals, -(tip.facet_planes[:, :3] @ turn.T)])
+        e_p = part_edges[np.abs(part_edges @ n) < sin]
+        e_t = tip_edges[np.abs(tip_edges @ n) < sin]
+        cross = np.cross(e_p[:, None, :], e_t[None, :, :]).reshape(-1, 3)
+        length = np.linalg.norm(cross, axis=1)
+        cross = cross[length > sin * sin] / length[length > sin * sin, None]
+        cross *= np.where(cross @ n < 0.0, -1.0, 1.0)[:, None]
+        u = np.vstack([facets, cross])
+        u = u[u @ n > cos]
+        if not len(u):
+            continue
+        count = len(u)
+        gap = support_gap(part, tip, np.repeat(rotation[i : i + 1], count, axis=0),
+                          np.repeat(position[i : i + 1], count, axis=0), u)  # fmt: skip
+        own = support_gap(part, tip, rotation[i : i + 1], position[i : i + 1], n[None])[0]
+        k = int(np.argmax(gap))
+        if gap[k] > own:
+            out[i], improved[i] = u[k], True
+    return out, improved
+
+
+def _edges(triangles: FloatArray) -> FloatArray:
+    """The unit edge directions of a hull's triangles (each edge once per triangle). (t, 3, 3)
+    -> (3t, 3)"""
+    e = np.concatenate([triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 1],
+                        triangles[:, 0] - triangles[:, 2]])  # fmt: skip
+    return np.asarray(e / np.linalg.norm(e, axis=1, keepdims=True))
 
 
 def _confirmed(

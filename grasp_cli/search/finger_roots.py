@@ -106,21 +106,26 @@ def model_roots(
     samples: int,
     near: Borderline | None = None,
     brackets: Brackets | None = None,
+    skip: BoolArray | None = None,
 ) -> tuple[_Roots, IntArray, FloatArray]:
     """The facing roots of one finger on the planning model (before any settling on a mesh's
     own triangles), the placement of each root that does not face the object, and ρ on the
     bracketing grid (P, samples); ``near`` gets the placements of borderline decisions (a grid
     sample's sign, the part a root touches, a root's facing). ``brackets`` picks the brackets
-    to refine from the grid (default: every sign change, :func:`sign_changes`)."""
+    to refine from the grid (default: every sign change, :func:`sign_changes`); ``skip`` marks
+    grid samples not wanted (:func:`grid_values`)."""
     on_model = _ball_roots if finger.ball_radius is not None else _set_tip_roots
     placement, beta, grid = on_model(obj, finger, rotation, position, samples,
-                                     brackets or sign_changes)  # fmt: skip
+                                     brackets or sign_changes, skip)  # fmt: skip
     found = model_contacts(obj, finger, rotation[placement], position[placement], beta)
     roots, rejected = _facing(finger, rotation, position, placement, beta, found.contact,
                               found.normal, found.part)  # fmt: skip
     if near is not None:
         scale = 2.0 * obj.bounding_radius
-        near.add("grid_sign", np.nonzero(within_rounding(grid, 0.0, scale))[0])
+        near_zero = within_rounding(grid, 0.0, scale)
+        if skip is not None:  # a sample not evaluated decides nothing
+            near_zero &= ~skip
+        near.add("grid_sign", np.nonzero(near_zero)[0])
         near.add("part", placement[found.borderline])
         near.add("facing", rejected.borderline)
     return roots, rejected.placement, grid
@@ -138,6 +143,7 @@ def _ball_roots(
     position: FloatArray,
     samples: int,
     brackets: Brackets,
+    skip: BoolArray | None = None,
 ) -> tuple[IntArray, FloatArray, FloatArray]:
     """The roots on the model of a ball tip: their placements (k,) and β (k,), in order, and
     the grid of ρ (P, G) they were bracketed on (the brackets that ``brackets`` picks)."""
@@ -156,7 +162,7 @@ def _ball_roots(
     def reach(g: IntArray, h: IntArray) -> FloatArray:
         return np.asarray(np.linalg.norm(centre_h[g] - centre_h[h], axis=-1))
 
-    rho = grid_values(rho_on_grid, reach, count, samples)
+    rho = grid_values(rho_on_grid, reach, count, samples, skip)
     p_idx, g_idx, z_p, z_g = brackets(rho)
     refined = refine_roots(
         lambda beta, rows: _tip_distance(
@@ -206,8 +212,11 @@ def grid_values(
     reach: Callable[[IntArray, IntArray], FloatArray],
     count: int,
     samples: int,
+    skip: BoolArray | None = None,
 ) -> FloatArray:
-    """ρ on a (placement, joint sample) grid, evaluated only where its sign is not known already.
+    """ρ on a (placement, joint sample) grid, evaluated only where its sign is not known already
+    (and not at the samples ``skip`` (count, samples) marks as not wanted: they read as a
+    positive value too small to settle any other, :data:`SKIPPED`).
 
     Between two joint samples the tip moves by at most ``reach`` (the same at every placement:
     the hand's pose is rigid), and ρ is 1-Lipschitz in the tip's pose, so a value v at one sample
@@ -223,6 +232,8 @@ def grid_values(
     """
     value = np.full((count, samples), np.nan)
     exact = np.zeros((count, samples), dtype=bool)
+    unwanted = np.zeros((count, samples), dtype=bool) if skip is None else skip
+    exact[unwanted] = True
 
     def fill(p: IntArray, g: IntArray) -> None:
         value[p, g] = evaluate(p, g)
@@ -240,8 +251,8 @@ def grid_values(
                 size = np.where(np.isfinite(v), np.abs(v) * (1.0 - GRID_RELATIVE), 0.0)
                 bound = size - reach(new, anchor)
                 best = np.where(bound > np.abs(best), np.sign(v) * bound, best)
-        settled = np.abs(best) > GRID_SETTLED
-        value[:, new] = best
+        settled = (np.abs(best) > GRID_SETTLED) | unwanted[:, new]
+        value[:, new] = np.where(unwanted[:, new], SKIPPED, best)
         p, k = np.nonzero(~settled)
         fill(p, new[k])
         done = cols
@@ -254,6 +265,10 @@ def grid_values(
         key = np.unique(p[loose] * samples + g[loose])
         fill(key // samples, key % samples)
 
+
+#: the grid's value at a sample not wanted (:func:`grid_values`' ``skip``): positive, and too
+#: small for a Lipschitz bound from it to settle any neighbour
+SKIPPED = float(np.finfo(np.float64).tiny)
 
 #: picks brackets from a grid of ρ (P, G): (placement, lower grid index) of each bracket, and
 #: (placement, grid index) of each exact zero to take as a root
@@ -466,6 +481,7 @@ def _set_tip_roots(
     position: FloatArray,
     samples: int,
     brackets: Brackets,
+    skip: BoolArray | None = None,
 ) -> tuple[IntArray, FloatArray, FloatArray]:
     """The roots on the model of a convex tip other than a ball, as :func:`_ball_roots`. The
     grid needs only the sign of ρ (GJK stops at a separating plane or an enclosing simplex); the
@@ -483,7 +499,7 @@ def _set_tip_roots(
         tip_pos = position[p] + np.einsum("nij,nj->ni", rotation[p], link_pos[g])
         return obj.tip_distance(tip, tip_rot, tip_pos, GRID_EXACT_MARGIN, sign_only=True)[0]
 
-    rho = grid_values(rho_on_grid, tip_reach(tip, link_rot, link_pos), count, samples)
+    rho = grid_values(rho_on_grid, tip_reach(tip, link_rot, link_pos), count, samples, skip)
     p_idx, g_idx, z_p, z_g = brackets(rho)
     lo, hi = grid[g_idx], grid[g_idx + 1]
     f_lo, f_hi = rho[p_idx, g_idx], rho[p_idx, g_idx + 1]

@@ -246,8 +246,11 @@ def _first_event(
         # a bracket that starts after an entry already found cannot hold the first one
         soonest = np.min(np.array(firsts), axis=0) if firsts else np.full(n, np.inf)
         select = _FirstEntry(grid_beta, start, depth == 0, soonest)
+        # nor is ρ wanted at a sample whose bracket from below starts there or later
+        late = np.zeros((n, samples), dtype=bool)
+        late[:, 1:] = grid_beta[None, :-1] >= soonest[:, None]
         roots, sideways, _ = model_roots(obj, piece.stage(finger, depth), rotation, position,
-                                         samples, near, select)  # fmt: skip
+                                         samples, near, select, late)  # fmt: skip
         first = np.full(n, np.inf)
         first[roots.placement] = np.maximum(roots.beta, start[roots.placement])
         # in the object where the stage starts, or meeting it first without facing it
