@@ -177,3 +177,58 @@ def bench_touch() -> None:
             f"{balanced} balance the weight, best Q {best}; grasp init's estimate "
             f"{estimate:.1f} s ({estimate / seconds:.2f}x the measured search)"
         )
+
+
+def bench_links() -> None:
+    """Links that touch (``touch: {links: true}``) against the fingertip rule on the same
+    scenario: the shipped two-link URDF hand on the shipped mug (960 placements), one worker;
+    and the links search with coal's answers confirmed only along its own normal (the step
+    before the candidate optima: the rest handed to the vectorised GJK), measured in the same
+    run."""
+    from grasp_cli.geometry import coal_distance
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
+
+    folder = Path(tempfile.mkdtemp(prefix="grasp-bench-links-"))
+    shipped = ROOT / "scenarios"
+    try:
+        text = (shipped / "mug_two_link.yaml").read_text()
+        tips = folder / "tips.yaml"
+        tips.write_text(text.replace("file: meshes/", f"file: {shipped}/meshes/")
+                        .replace("file: hands/", f"file: {shipped}/hands/"))  # fmt: skip
+        links = folder / "links.yaml"
+        links.write_text(tips.read_text().replace(
+            "  palm: {offset: 0, contact: true}",
+            "  palm: {offset: 0, contact: true}\n  touch: {links: true}",
+        ))  # fmt: skip
+        rows = []
+        for name, path, candidates in (("fingertip rule", tips, True),
+                                       ("links touch", links, True),
+                                       ("links, own normal only", links, False)):  # fmt: skip
+            problem = build_problem(load_scenario(path))
+            original = coal_distance._candidate_normals
+            if not candidates:
+                coal_distance._candidate_normals = (  # type: ignore[assignment]
+                    lambda part, tip, r, p, rho, normal: (normal, np.zeros(len(rho), dtype=bool))
+                )
+            found: list[int] = []
+
+            def run(p: object = problem, found: list[int] = found) -> None:
+                grasps, _ = search(p.object, p.hand, p.families, p.joint_samples, workers=1,  # type: ignore[attr-defined]
+                                   truth=p.truth)  # type: ignore[attr-defined]  # fmt: skip
+                found.append(len(grasps))
+
+            try:
+                seconds = median_time(run, 3)
+            finally:
+                coal_distance._candidate_normals = original  # type: ignore[assignment]
+            rows.append((name, seconds, found[-1]))
+        base = rows[0][1]
+        for name, seconds, grasps in rows:
+            print(
+                f"two-link hand on the mug, 960 placements, {name}: search {seconds:.1f} s "
+                f"({seconds / base:.1f}x the fingertip rule), {grasps} grasps"
+            )
+    finally:
+        shutil.rmtree(folder)

@@ -334,13 +334,24 @@ def _closing_grasps(
     stats, tally, near = record
     rule, n, m = hand.touch, len(pos), len(hand.fingers)
     pieces = [touchers(hand, k) for k in range(m)]
-    closed = []
-    for k, finger in enumerate(hand.fingers):
-        c = close_finger(obj, finger, pieces[k], rot, pos, samples, truth, near)
+    palm = hand.palm_contact & (family.distances[start : start + n] == 0)
+    # A finger that cannot close (a link in the object when open, or meeting it sideways) rules
+    # its placement out, and so does a required finger that touches nothing: the fingers that
+    # must touch close first, and each next one only where the placement is still open.
+    order = [*rule.required, *(k for k in range(m) if k not in rule.required)]
+    viable = np.ones(n, dtype=bool)
+    found: dict[int, Closed] = {}
+    for k in order:
+        live = np.flatnonzero(viable)
+        c = close_finger(obj, hand.fingers[k], pieces[k], rot[live], pos[live], samples, truth,
+                         near.within(live)).spread(live, n)  # fmt: skip
         np.add.at(tally.not_facing, c.not_facing, 1)
         np.add.at(tally.off_mesh, c.off_mesh, 1)
-        closed.append(c)
-    palm = hand.palm_contact & (family.distances[start : start + n] == 0)
+        found[k] = c
+        viable &= c.formed
+        if rule.every_finger or k in rule.required:
+            viable &= c.touches()
+    closed = [found[k] for k in range(m)]
     touches = np.array([c.touches() for c in closed]).reshape(m, n)
     contacts = np.array([np.bincount(c.placement, minlength=n) for c in closed]).reshape(m, n)
     tally.all_touch[:] = touches.all(axis=0)

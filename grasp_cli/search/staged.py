@@ -122,6 +122,19 @@ class Closed:
         out[self.placement] = True
         return out
 
+    def spread(self, rows: IntArray, count: int) -> Closed:
+        """The outcome at ``count`` placements of which these were ``rows`` (the others not
+        closed: not formed, open)."""
+        formed = np.zeros(count, dtype=bool)
+        formed[rows] = self.formed
+        holds = np.full((count, self.holds.shape[1]), np.nan)
+        holds[rows] = self.holds
+        drive = np.full(count, np.nan)
+        drive[rows] = self.drive
+        return Closed(formed, holds, drive, rows[self.placement], self.toucher, self.beta,
+                      self.point, self.normal, self.part, rows[self.not_facing],
+                      rows[self.off_mesh])  # fmt: skip
+
 
 def close_finger(
     obj: UnionObject,
