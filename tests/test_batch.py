@@ -446,3 +446,33 @@ def test_an_interrupted_batch_keeps_what_finished_and_resumes(
     assert again.returncode in (0, 1), again.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["resumed"] >= len(done) and summary["counts"]["pending"] == 0
+
+
+def test_a_local_worker_keeps_quiet_when_the_closing_cluster_drops_its_heartbeat() -> None:
+    """An interrupted batch closes the cluster under its workers; a worker whose heartbeat then
+    finds the scheduler gone would print Dask's traceback (seen on a loaded machine). The
+    worker set-up drops exactly that record, once however often it runs, and keeps the rest."""
+    import logging
+
+    from grasp_cli.batch import worker_setup
+
+    logger = logging.getLogger("distributed.worker")
+    before = list(logger.filters)
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        worker_setup.dask_setup(None)
+        worker_setup.dask_setup(None)
+        added = [f for f in logger.filters if f not in before]
+        assert len(added) == 1
+
+        def record(message: str) -> logging.LogRecord:
+            return logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1, message,
+                                     None, None)  # fmt: skip
+
+        assert not added[0].filter(record(worker_setup.HEARTBEAT_LOST + "."))
+        assert added[0].filter(record("Compute Failed"))
+    finally:
+        for f in logger.filters[:]:
+            if f not in before:
+                logger.removeFilter(f)
+        signal.signal(signal.SIGINT, previous)
