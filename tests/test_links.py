@@ -333,3 +333,24 @@ def _geom_gap(model: object, data: object, geom: int, point: np.ndarray) -> floa
     assert kind == mujoco.mjtGeom.mjGEOM_CAPSULE, kind
     a, b = centre - half * axis, centre + half * axis
     return float(_segment_distance(a[None], b[None], point)[0] - radius)
+
+
+def test_a_finger_that_opens_as_beta_grows_is_pointed_out(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    """Links touch as a finger closes from beta.lo: the bulb's fingers open as β grows (their
+    tips leave the axis), so with links each is named with the fix; the planar fingers of
+    tests/links_ball.yaml, which close, are not."""
+    import logging
+
+    text = (HERE.parent / "scenarios" / "bulb.yaml").read_text()
+    text = text.replace("\nhand:\n", "\nhand:\n  touch: {links: true}\n", 1)
+    (tmp_path / "bulb.yaml").write_text(text)
+    with caplog.at_level(logging.WARNING, logger="grasp_cli.planning.problem"):
+        build_problem(load_scenario(tmp_path / "bulb.yaml"))
+        opened = [r.getMessage() for r in caplog.records if "seems to open" in r.getMessage()]
+        caplog.clear()
+        build_problem(load_scenario(HERE / "links_ball.yaml"))
+        closed = [r.getMessage() for r in caplog.records if "seems to open" in r.getMessage()]
+    assert len(opened) == 3 and all("negate its joints' gains" in m for m in opened)
+    assert closed == []

@@ -487,6 +487,18 @@ def build_problem(
             "the fingers on their tips alone, not yet link by link: plan with links touching "
             "without them, or drop touch.links"
         )
+    if hand.touch.links:
+        from grasp_cli.search.staged import opening_fingers
+
+        for name in opening_fingers(hand):
+            log.warning(
+                "%s: finger %s seems to open as its beta grows (its tip leaves the hand's axis "
+                "without rising toward the object); links touch as a finger closes from "
+                "beta.lo, so it may meet little: if so, drive it the other way (negate its "
+                "joints' gains and its beta bounds)",
+                scn.name,
+                name,
+            )
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),

@@ -96,6 +96,26 @@ def touchers(hand: Hand, index: int) -> list[Toucher]:
     return sorted(out, key=lambda t: len(t.moving))
 
 
+#: the share of a finger's range over which its first motion is judged (:func:`opening_fingers`)
+FIRST_MOTION = 0.01
+
+
+def opening_fingers(hand: Hand) -> list[str]:
+    """The fingers whose β opens them: as β leaves β_lo the tip's centre moves away from H's z
+    axis (the hand's axis) without rising along it toward the object. Links touch as a finger
+    closes from β_lo, so such a finger meets little that way. (A thumb that sweeps across the
+    palm moves toward the axis first.)"""
+    out = []
+    for finger in hand.fingers:
+        step = FIRST_MOTION * (finger.beta_hi - finger.beta_lo)
+        centre, _ = finger.tip(np.array([finger.beta_lo, finger.beta_lo + step]))
+        radial = np.hypot(centre[:, 0], centre[:, 1])
+        scale = 1e-9 * (1.0 + float(np.max(np.abs(centre))))
+        if radial[1] > radial[0] + scale and centre[1, 2] <= centre[0, 2] + scale:
+            out.append(finger.name)
+    return out
+
+
 @dataclass(frozen=True)
 class Closed:
     """How one finger closed at P placements: whether it could (``formed``: no link in the
