@@ -316,3 +316,9 @@ scene_table_twice.yaml:
   message: 'give the table a height, or rests: true (not both)'
 scene_table_normal_zero.yaml:
   message: 'scene.table: normal must not be the zero vector'
+friction_unknown_link.yaml:
+  message: "friction_unknown_link.yaml:69:24: friction.contacts.f1.link9: friction.contacts has 'f1.link9', which is neither a finger, 'palm' nor a finger's link"
+touch_links_not_a_switch.yaml:
+  message: "touch_links_not_a_switch.yaml:62:31: hand.touch.links: Input should be a valid boolean"
+touch_links_recentre.yaml:
+  message: "hand.touch.links: robust quality and search.recentre re-close the fingers on their tips alone"
