@@ -122,10 +122,11 @@ def _candidate_normals(
     out, improved = normal.copy(), np.zeros(len(rho), dtype=bool)
     part_normals = part.facet_planes[:, :3] @ part.rotation.T
     part_edges = _edges(part.triangles) @ part.rotation.T
+    own_edges = _edges(tip.triangles)  # in the tip's frame, turned per row below
     for i in range(len(rho)):
         n = normal[i] / np.linalg.norm(normal[i])
         turn = rotation[i] @ tip.rotation
-        tip_edges = _edges(tip.triangles) @ turn.T
+        tip_edges = own_edges @ turn.T
         # the tip's facets face out of it, so into the part: turned to point into the tip
         facets = np.vstack([part_normals, -(tip.facet_planes[:, :3] @ turn.T)])
         e_p = part_edges[np.abs(part_edges @ n) < sin]
