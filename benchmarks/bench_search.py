@@ -6,6 +6,7 @@ from __future__ import annotations
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -167,4 +168,29 @@ def bench_pairs() -> None:
         f"polytope pairs ({n}, 32 vertices against a box): own GJK {own / n * 1e6:.1f} us/pair, "
         f"own GJK + EPA {own_epa / n * 1e6:.1f}, coal {fast / n * 1e6:.1f} "
         f"({own / fast:.1f}x and {own_epa / fast:.0f}x; max difference {diff:.1e})"
+    )
+    _bench_cylinders(part, rotation[:1000], position[:1000])
+
+
+def _bench_cylinders(part: Any, rotation: np.ndarray, position: np.ndarray) -> None:
+    """A URDF link's cylinder against a polytope: coal (overlaps taken again the curved sets'
+    way) against that way for every pair (surface descent, then GJK/EPA)."""
+    from grasp_cli.geometry.pair_distance import _curved, pair_distance
+    from grasp_cli.geometry.parts import Frustum
+
+    n = len(position)
+    tip = Frustum(heights=(-0.1, 0.1), radii=(0.03, 0.03))
+    exact = np.full(n, np.inf)
+    own = median_time(lambda: _curved(part, tip, rotation, position, True, exact, False, None), 3)
+    fast = median_time(lambda: pair_distance(part, tip, rotation, position), 3)
+    diff = np.max(
+        np.abs(
+            pair_distance(part, tip, rotation, position).rho
+            - _curved(part, tip, rotation, position, True, exact, False, None).rho
+        )
+    )
+    print(
+        f"cylinder pairs ({n}, a cylinder against 32 vertices): descent + own GJK/EPA "
+        f"{own / n * 1e6:.0f} us/pair, coal {fast / n * 1e6:.0f} ({own / fast:.1f}x; max "
+        f"difference {diff:.1e})"
     )

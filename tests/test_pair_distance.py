@@ -327,6 +327,53 @@ def test_coal_and_the_own_gjk_agree_on_polytope_pairs() -> None:
         assert gap == pytest.approx(fast.rho, abs=1e-9)
 
 
+def test_coal_takes_cylinders_and_agrees_with_the_curved_sets_way(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A URDF link's cylinder (a frustum of equal radii, off its frame's origin, rounded or not)
+    against a polytope, either way round, and against another cylinder: coal answers (its
+    answers are used, not only tried), and distance and normal agree with the project's own
+    route for curved sets (surface descent, then GJK/EPA) and with the generic support-function
+    solver, apart and overlapping; a cone is not handed to coal."""
+    from grasp_cli.geometry import coal_distance
+    from grasp_cli.geometry.pair_distance import _curved
+
+    used = []
+    answer = coal_distance.polytope_distance
+
+    def spy(*args: object) -> tuple[np.ndarray, ...]:
+        out = answer(*args)  # type: ignore[arg-type]
+        used.append(int(np.count_nonzero(out[4])))
+        return out
+
+    monkeypatch.setattr(coal_distance, "polytope_distance", spy)
+    rng = np.random.default_rng(5)
+    cylinder = Frustum(heights=(-0.2, 1.4), radii=(0.35, 0.35), position=np.array([0.1, 0, 0.3]),
+                       rotation=matrix_from_rpy([0.4, -0.2, 0.1]))  # fmt: skip
+    rounded = Frustum(heights=(0.0, 0.8), radii=(0.5, 0.5), extension=0.15)
+    for part, tip in [
+        (_random_polytope(rng, 20), cylinder),
+        (rounded, Polytope(vertices=BOX * [0.6, 0.4, 0.3], position=np.array([0, 0.2, 0.1]))),
+        (Frustum(heights=(-1.0, 1.0), radii=(0.7, 0.7)), rounded),
+    ]:
+        assert coal_distance.has_shape(part) and coal_distance.has_shape(tip)
+        n = 24
+        rotation = np.stack([matrix_from_rpy(rng.uniform(-np.pi, np.pi, 3)) for _ in range(n)])
+        position = part.position + rng.normal(size=(n, 3)) * 1.2
+        before = len(used)
+        fast = pair_distance(part, tip, rotation, position)
+        apart = int(np.count_nonzero(fast.rho > 0))
+        assert len(used) == before + 1 and used[-1] >= apart - 2  # the cores: at least as many
+        own = _curved(part, tip, rotation, position, True, np.full(n, np.inf), False, None)
+        assert np.any(fast.rho < 0) and np.any(fast.rho > 0)
+        assert fast.rho == pytest.approx(own.rho, abs=1e-8)
+        assert fast.normal == pytest.approx(own.normal, abs=1e-5)
+        for k in range(0, n, 6):
+            expected, _ = generic_rho(part, tip, rotation[k], position[k])
+            assert fast.rho[k] == pytest.approx(expected, abs=1e-7)
+    assert not coal_distance.has_shape(Frustum(heights=(0.0, 1.0), radii=(0.5, 0.0)))
+
+
 def test_an_unconfirmed_coal_answer_is_taken_again(monkeypatch: pytest.MonkeyPatch) -> None:
     """With its tolerance too tight coal's GJK stops early and reports 0 for a box pad 0.45 from
     a polytope (seen while choosing the tolerance); the support-function check catches it and

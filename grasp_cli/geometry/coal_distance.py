@@ -1,14 +1,16 @@
-"""Signed distance between two polytopes through coal (the C++ GJK/EPA of the coal library).
+"""Signed distance between two convex sets that coal has (polytopes and cylinders) through coal
+(the C++ GJK/EPA of the coal library).
 
 Polytope pairs (boxes, mesh pieces, hulls of vertices; rounded or not) are what link bodies and
-pad fingertips bring, by the hundred thousand. coal answers one pair in a few microseconds with
-the exact distance, the penetration depth and the nearest points, where the project's own
-vectorised GJK (:mod:`grasp_cli.geometry.pair_distance`, kept for the curved parts coal does not
-have: frustums and ellipsoid patches) pays numpy's overhead on every iteration and EPA row by row.
-The spherical extensions come off first, as there, so both cores are plain convex hulls. Where
-coal's normal does not confirm its value (a face pressed flat on a face, where EPA's normal is
-loose), the directions that can be the optimum near it (facet normals and edge cross products)
-are tried before the answer is handed back.
+pad fingertips bring, by the hundred thousand, and URDF links bring cylinders beside them. coal
+answers one pair in a few microseconds with the exact distance, the penetration depth and the
+nearest points, where the project's own vectorised GJK (:mod:`grasp_cli.geometry.pair_distance`,
+kept for the curved parts coal does not have: cones, frustums and ellipsoid patches) pays
+numpy's overhead on every iteration and EPA row by row. The spherical extensions come off first,
+as there, so both cores are plain convex sets. Every answer is checked against the project's own
+support functions; where coal's normal does not confirm its value (a face pressed flat on a face,
+where EPA's normal is loose), the directions that can be the optimum near it (facet normals and
+edge cross products, for two polytopes) are tried before the answer is handed back.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray
-from grasp_cli.geometry.parts import Polytope
+from grasp_cli.geometry.parts import ConvexPart, Frustum, Polytope
 from grasp_cli.geometry.placed_support import support_gap
 
 #: coal's GJK and EPA stop this close to the optimum (tighter, GJK may stop early and report 0)
@@ -30,23 +32,39 @@ CHECK = 1e-9
 #: how far (rad) from coal's normal the candidate optima are sought where it does not confirm
 CANDIDATE_ANGLE = 1e-2
 
-#: coal hulls of the polytopes seen so far, by id (the polytope is kept alive with its hull)
-_HULLS: dict[int, tuple[Polytope, Any]] = {}
+#: coal shapes of the parts seen so far, by id (the part is kept alive with its shape), and the
+#: point of the part's frame the shape is centred on
+_SHAPES: dict[int, tuple[ConvexPart, Any, FloatArray]] = {}
 
 
-def _hull(part: Polytope) -> Any:
-    """The coal convex hull of a polytope's core, in the polytope's own frame."""
-    known = _HULLS.get(id(part))
+def has_shape(part: ConvexPart) -> bool:
+    """Whether coal has the part's core: a polytope, or a frustum of equal radii (a cylinder)."""
+    if isinstance(part, Polytope):
+        return True
+    return isinstance(part, Frustum) and part.radii[0] == part.radii[1] > 0.0
+
+
+def _shape(part: ConvexPart) -> tuple[Any, FloatArray]:
+    """The coal shape of a part's core, and where in the part's frame it is centred (coal's
+    cylinder stands on its middle)."""
+    known = _SHAPES.get(id(part))
     if known is not None and known[0] is part:
-        return known[1]
+        return known[1], known[2]
     import coal
 
-    points = coal.StdVec_Vec3s()
-    for vertex in part.hull_vertices:
-        points.append(np.asarray(vertex, dtype=np.float64))
-    hull = coal.Convex.convexHull(points, False, "")
-    _HULLS[id(part)] = (part, hull)
-    return hull
+    if isinstance(part, Polytope):
+        points = coal.StdVec_Vec3s()
+        for vertex in part.hull_vertices:
+            points.append(np.asarray(vertex, dtype=np.float64))
+        shape: Any = coal.Convex.convexHull(points, False, "")
+        centre = np.zeros(3)
+    else:
+        assert isinstance(part, Frustum) and has_shape(part)
+        low, high = part.heights
+        shape = coal.Cylinder(float(part.radii[0]), float(abs(high - low)))
+        centre = np.array([0.0, 0.0, 0.5 * (low + high)])
+    _SHAPES[id(part)] = (part, shape, centre)
+    return shape, centre
 
 
 def _transform(rotation: FloatArray, translation: FloatArray) -> Any:
@@ -59,13 +77,15 @@ def _transform(rotation: FloatArray, translation: FloatArray) -> Any:
 
 
 def polytope_distance(
-    part: Polytope, tip: Polytope, rotation: FloatArray, position: FloatArray
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
     """Core signed distance of ``part`` (placed in O) and ``tip`` placed at n poses (its points
-    are ``position + rotation @ x``), with the normal (out of the part, into the tip) and the
-    nearest points, all in O; and whether each answer is confirmed: ρ equals the support-function
-    value ``−(h_part(n) + h_tip(−n))`` along its own normal n (a lower bound on ρ for any n,
-    attained at the optimum) and, apart, the nearest points' distance.
+    are ``position + rotation @ x``), both sets coal has (:func:`has_shape`), with the normal
+    (out of the part, into the tip) and the nearest points, all in O; and whether each answer is
+    confirmed: ρ equals the support-function value ``−(h_part(n) + h_tip(−n))`` along its own
+    normal n (a lower bound on ρ for any n, attained at the optimum) and, apart, the nearest
+    points' distance (an upper bound). An overlap is confirmed only between two polytopes, where
+    EPA is exact.
 
     rotation (n, 3, 3), position (n, 3) -> ρ (n,), normal (n, 3), part point, tip point (n, 3),
     confirmed (n,)
@@ -73,15 +93,16 @@ def polytope_distance(
     import coal
 
     n = len(position)
-    solve = coal.ComputeDistance(_hull(part), _hull(tip))
+    (part_shape, part_centre), (tip_shape, tip_centre) = _shape(part), _shape(tip)
+    solve = coal.ComputeDistance(part_shape, tip_shape)
     request = coal.DistanceRequest()
     request.gjk_tolerance = COAL_TOLERANCE
     request.epa_tolerance = COAL_TOLERANCE
     result = coal.DistanceResult()
-    fixed = _transform(part.rotation, part.position)
+    fixed = _transform(part.rotation, part.position + part.rotation @ part_centre)
     moving = coal.Transform3s()
     tip_rot = rotation @ tip.rotation
-    tip_pos = position + rotation @ tip.position
+    tip_pos = position + rotation @ (tip.position + tip.rotation @ tip_centre)
     rho = np.empty(n)
     normal, a, b = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
     for i in range(n):
@@ -92,9 +113,12 @@ def polytope_distance(
         normal[i] = result.normal
         a[i] = result.getNearestPoint1()
         b[i] = result.getNearestPoint2()
+    failed = ~(np.abs(rho) < np.finfo(np.float64).max)  # EPA gave up: −DBL_MAX, points unset
+    rho[failed], normal[failed], a[failed], b[failed] = np.nan, np.nan, np.nan, np.nan
     ok = _confirmed(part, tip, rotation, position, rho, normal, a, b)
     again = np.flatnonzero(~ok & np.isfinite(rho))
-    if len(again):  # EPA's normal is loose at a face pressed on a face: try the exact candidates
+    if len(again) and isinstance(part, Polytope) and isinstance(tip, Polytope):
+        # EPA's normal is loose at a face pressed on a face: try the exact candidates
         better, found = _candidate_normals(part, tip, rotation[again], position[again],
                                            rho[again], normal[again])  # fmt: skip
         normal[again[found]] = better[found]
@@ -157,9 +181,17 @@ def _edges(triangles: FloatArray) -> FloatArray:
     return np.asarray(e / np.linalg.norm(e, axis=1, keepdims=True))
 
 
+def _size(part: ConvexPart) -> float:
+    """The longest side of the core's bounding box in its own frame."""
+    if isinstance(part, Polytope):
+        return float(np.ptp(part.hull_vertices, axis=0).max())
+    assert isinstance(part, Frustum)
+    return float(max(2.0 * max(part.radii), abs(part.heights[1] - part.heights[0])))
+
+
 def _confirmed(
-    part: Polytope,
-    tip: Polytope,
+    part: ConvexPart,
+    tip: ConvexPart,
     rotation: FloatArray,
     position: FloatArray,
     rho: FloatArray,
@@ -168,7 +200,7 @@ def _confirmed(
     b: FloatArray,
 ) -> BoolArray:
     """Which answers agree with the support functions (see :func:`polytope_distance`)."""
-    size = float(np.ptp(part.hull_vertices, axis=0).max() + np.ptp(tip.hull_vertices, axis=0).max())
+    size = _size(part) + _size(tip)
     unit = np.linalg.norm(normal, axis=1)
     ok = np.isfinite(rho) & (np.abs(unit - 1.0) < 1e-9)
     n = normal / np.where(ok, unit, 1.0)[:, None]
@@ -177,4 +209,9 @@ def _confirmed(
     ok &= np.abs(rho - gap) <= CHECK * size
     apart = rho > CHECK * size
     ok &= ~apart | (np.abs(np.linalg.norm(b - a, axis=1) - rho) <= CHECK * size)
+    if not (isinstance(part, Polytope) and isinstance(tip, Polytope)):
+        # the support functions bound an overlap's ρ from below only; on a curved set EPA can
+        # stop at a facet that is not the nearest (a deeper answer than the true one), so a
+        # cylinder's overlaps are taken again
+        ok &= apart
     return np.asarray(ok)

@@ -9,8 +9,8 @@ iterations below work on the unrounded cores, where polytopes stay polytopes. Th
 
 - a ball on either side reduces to the closed-form distance from a point (its centre) to the
   other set;
-- two polytopes go to coal's C++ GJK/EPA (:mod:`grasp_cli.geometry.coal_distance`), exact and
-  far quicker per pair;
+- two polytopes, or a polytope or cylinder and a cylinder or polytope, go to coal's C++ GJK/EPA
+  (:mod:`grasp_cli.geometry.coal_distance`), exact and far quicker per pair;
 - otherwise first alternating nearest points with a certificate
   (:mod:`grasp_cli.geometry.surface_descent`: the tip's points against the part's closed-form
   distance, or the reverse, by Newton steps), which settles nearly every pair of a search near
@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
+from grasp_cli.geometry.coal_distance import has_shape
 from grasp_cli.geometry.parts import ConvexPart, Polytope, Sphere
 from grasp_cli.geometry.placed_support import placed_tip_support, support_gap
 from grasp_cli.geometry.support_distance import fibonacci_directions
@@ -145,11 +146,38 @@ def _exact(
     sign_only: bool,
     start: FloatArray | None,
 ) -> PairDistance:
-    """Two polytopes by coal; otherwise alternating nearest points with a certificate
-    (:mod:`surface_descent`), from the guesses in ``start`` or the part's normal at the tip's
-    centre, and GJK/EPA for the rows it leaves open."""
+    """Sets coal has (polytopes, cylinders) by coal; otherwise alternating nearest points with
+    a certificate (:mod:`surface_descent`), from the guesses in ``start`` or the part's normal at
+    the tip's centre, and GJK/EPA for the rows it leaves open. coal's answers the support
+    functions do not confirm are taken again: two polytopes' by GJK/EPA in full, a cylinder's the
+    curved sets' way."""
+    if not (has_shape(part) and has_shape(tip)):
+        return _curved(part, tip, rotation, position, depth, cutoff, sign_only, start)
+    out, confirmed = _coal(part, tip, rotation, position)
+    redo = np.flatnonzero(~confirmed)
+    if not len(redo):
+        return out
     if isinstance(part, Polytope) and isinstance(tip, Polytope):
-        return _polytopes(part, tip, rotation, position)
+        found = _general(part, tip, rotation[redo], position[redo], True, np.inf, False)
+    else:  # a cylinder: the curved sets' way, as the caller asks
+        guess = None if start is None else start[redo]
+        found = _curved(part, tip, rotation[redo], position[redo], depth, cutoff[redo],
+                        sign_only, guess)  # fmt: skip
+    out.put(redo, found)
+    return out
+
+
+def _curved(
+    part: ConvexPart,
+    tip: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    depth: bool,
+    cutoff: FloatArray,
+    sign_only: bool,
+    start: FloatArray | None,
+) -> PairDistance:
+    """Sets coal does not have: descent from the guesses, GJK/EPA for the rows it leaves open."""
     guess = np.full((len(position), 3), np.nan) if start is None else start.copy()
     fresh = np.flatnonzero(np.isnan(guess[:, 0]))
     if len(fresh):
@@ -201,19 +229,15 @@ def _bounded(part: ConvexPart, bound: FloatArray, direction: FloatArray) -> Pair
     )
 
 
-def _polytopes(
-    part: Polytope, tip: Polytope, rotation: FloatArray, position: FloatArray
-) -> PairDistance:
-    """Two polytopes: coal, with the rare answer the support functions do not confirm taken
-    again by the project's own GJK/EPA."""
+def _coal(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray
+) -> tuple[PairDistance, BoolArray]:
+    """Two sets coal has (polytopes, cylinders): coal's answers, and which of them the support
+    functions confirm (the rest are taken again by the project's own methods)."""
     from grasp_cli.geometry.coal_distance import polytope_distance
 
     rho, normal, a, b, confirmed = polytope_distance(part, tip, rotation, position)
-    out = _rounded(part, tip, rho, normal, a, b)
-    redo = np.flatnonzero(~confirmed)
-    if len(redo):
-        out.put(redo, _general(part, tip, rotation[redo], position[redo], True, np.inf, False))
-    return out
+    return _rounded(part, tip, rho, normal, a, b), confirmed
 
 
 def _ball_tip(
