@@ -152,6 +152,50 @@ def test_contacts_lie_on_the_links_they_name(problem: Problem) -> None:
     assert seen == {"link1", "link2"}
 
 
+def test_the_palm_seats_on_the_ball_in_closed_form(tmp_path: Path) -> None:
+    """A palm of its own geometry (a ball of radius 6 mm, 8 mm behind the palm face and 3 mm
+    off its centre, so it stops short of the face): at every placement that sets the face on
+    the object (standoff 0) the hand slides along its z until that ball touches the object's
+    ball, which in closed form is where the centres are 26 mm apart, the contact on the line
+    between them; every grasp there has that palm contact and records the slide as its shift
+    (its hand pose moved by it), and no grasp at a standoff has one."""
+    from grasp_cli.search.feasible import search
+
+    text = (
+        (HERE / "links_ball.yaml")
+        .read_text()
+        .replace(
+            "palm: {offset: 0, contact: false}",
+            "palm: {offset: 0, contact: true, shapes: "
+            "[{kind: sphere, pose: {position: [3, 0, -8]}, radius: 6}]}",
+        )
+    )
+    assert "shapes" in text
+    (tmp_path / "palm.yaml").write_text(text)
+    problem = build_problem(load_scenario(tmp_path / "palm.yaml"))
+    grasps = search(problem.object, problem.hand, problem.families, problem.joint_samples)[0]
+    rotation, position = problem.families[0].hand_poses(problem.hand.palm_offset)
+    seated = [g for g in grasps if g.placement["h"] == 0.0]
+    assert len(seated) >= 100 and len(grasps) > len(seated)
+    for g in grasps:
+        if g.placement["h"] != 0.0:
+            assert "palm" not in g.bodies and g.shift is None
+            continue
+        r, p = rotation[g.index], position[g.index]
+        centre = p + r @ np.array([3.0, 0.0, -8.0])
+        z = r[:, 2]  # into the ball: the centre moves by s z
+        # |centre + s z| = 26, the first touch as s grows
+        b = float(centre @ z)
+        s = -b - np.sqrt(b * b - (centre @ centre - 26.0**2))
+        moved = centre + s * z
+        (k,) = [i for i, body in enumerate(g.bodies) if body == "palm"]
+        assert g.links[k] == "palm"
+        np.testing.assert_allclose(g.shift, s * z, atol=1e-6)
+        np.testing.assert_allclose(g.points[k], BALL * moved / 26.0, atol=1e-6)
+        np.testing.assert_allclose(g.normals[k], -moved / 26.0, atol=1e-6)
+        np.testing.assert_allclose(g.hand_pose[:3, 3], p + s * z, atol=1e-6)
+
+
 def test_pictures_draw_the_held_joints(problem: Problem) -> None:
     """`grasp show`'s hand (and the viewer's) from a grasp whose links held joints: the holds
     read back from plan.json's joint positions are the grasp's own, and the drawn chain's

@@ -97,7 +97,8 @@ class GraspRecord(StrictModel):
     shift: Vec3 | None = Field(
         None,
         description="how far the hand stands from its placement (in O): coupled fingers "
-        "re-centred the free object (search.recentre)",
+        "re-centred the free object (search.recentre), or the palm slid along the hand's z "
+        "until it touched (touch.links)",
     )
     joints: dict[str, float] = Field(default_factory=dict)
     fingers: dict[str, Literal["touch", "closed", "open"]] = Field(

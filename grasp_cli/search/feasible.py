@@ -30,7 +30,14 @@ from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
 from grasp_cli.search.scene import Scene, table_hits
 from grasp_cli.search.settle import TrueObject
-from grasp_cli.search.staged import Closed, Toucher, close_finger, touchers
+from grasp_cli.search.staged import (
+    Closed,
+    Toucher,
+    close_finger,
+    palm_touchers,
+    seat_palm,
+    touchers,
+)
 from grasp_cli.search.touch import IDLE, combinations, idle_placements, may_form, stands
 from grasp_cli.tolerances import within_rounding
 
@@ -56,7 +63,8 @@ class Grasp:
     #: per contact, None (a point) or its patch's vertices (v, 3) in O; () where none is a patch
     patches: tuple[FloatArray | None, ...] = ()
     #: (3,) in O: how far the hand moved from its placement when coupled fingers re-centred the
-    #: free object (None: it stands at its placement)
+    #: free object, or the palm slid along H's z until it touched (None: it stands at its
+    #: placement)
     shift: FloatArray | None = None
     #: per finger: "touch", or where it stands touching nothing ("closed", "open"); () where
     #: every finger touches (search/touch.py)
@@ -335,11 +343,16 @@ def _closing_grasps(
     rule, n, m = hand.touch, len(pos), len(hand.fingers)
     pieces = [touchers(hand, k) for k in range(m)]
     palm = hand.palm_contact & (family.distances[start : start + n] == 0)
+    viable = np.ones(n, dtype=bool)
+    seated, shift = _seated_palm(obj, hand, palm, rot, pos, samples, truth, (tally, near))
+    if seated is not None:  # the hand slid along its z until the palm touched
+        viable &= ~palm | seated.formed
+        palm = seated.touches()
+        pos = pos + shift
     # A finger that cannot close (a link in the object when open, or meeting it sideways) rules
     # its placement out, and so does a required finger that touches nothing: the fingers that
     # must touch close first, and each next one only where the placement is still open.
     order = [*rule.required, *(k for k in range(m) if k not in rule.required)]
-    viable = np.ones(n, dtype=bool)
     found: dict[int, Closed] = {}
     for k in order:
         live = np.flatnonzero(viable)
@@ -384,6 +397,11 @@ def _closing_grasps(
                 body = pieces[k][t].body
                 if body is not None:
                     touched[body][np.searchsorted(rows, p)] = True
+        if seated is not None:
+            at = np.isin(seated.placement, rows)
+            palm_pieces = palm_touchers(hand)
+            for p, t in zip(seated.placement[at], seated.toucher[at], strict=True):
+                touched[str(palm_pieces[t].body)][np.searchsorted(rows, p)] = True
         held = tuple(h[rows] for h in holds)
         idle = ~touches[:, rows].T
         hits, grazing = collision_hits(obj, hand, drive[rows], rot[rows], pos[rows], idle, held,
@@ -398,10 +416,10 @@ def _closing_grasps(
         tally.scene(rows, hits)
         rows = rows[stats.scene.take(hits, len(rows))]
     np.add.at(tally.feasible, rows, 1)
-    made = [_closed_contacts(obj, hand, family, start + r, rot[r], closed, pieces, r)
+    made = [_closed_contacts(obj, hand, family, start + r, rot[r], closed, pieces, r, seated)
             for r in rows]  # fmt: skip
     state = ("touch", rule.idle)
-    return [
+    grasps = [
         _make_grasp(
             family_index,
             family,
@@ -417,6 +435,38 @@ def _closing_grasps(
         )  # fmt: skip
         for r, c, t in zip(rows, made, _tangents(made), strict=True)
     ]
+    return [
+        replace(g, shift=shift[r].copy()) if palm[r] and seated is not None else g
+        for g, r in zip(grasps, rows, strict=True)
+    ]
+
+
+def _seated_palm(
+    obj: UnionObject,
+    hand: Hand,
+    palm: BoolArray,
+    rot: FloatArray,
+    pos: FloatArray,
+    samples: int,
+    truth: TrueObject | None,
+    record: tuple[_Tally, Borderline],
+) -> tuple[Closed | None, FloatArray]:
+    """Where a placement sets the palm's face on the object (``palm`` (n,)) and the palm has
+    collision geometry: the palm seated (search/staged.py's :func:`seat_palm`, None where it has
+    none) and how far each hand slid along its z to get there (n, 3), in O."""
+    tally, near = record
+    shift = np.zeros((len(pos), 3))
+    pieces = palm_touchers(hand)
+    if not pieces or not palm.any():
+        return None, shift
+    rows = np.flatnonzero(palm)
+    seated = seat_palm(obj, pieces, rot[rows], pos[rows], samples, truth,
+                       near.within(rows)).spread(rows, len(pos))  # fmt: skip
+    np.add.at(tally.not_facing, seated.not_facing, 1)
+    np.add.at(tally.off_mesh, seated.off_mesh, 1)
+    on = seated.touches()
+    shift[on] = rot[on][:, :, 2] * seated.drive[on, None]
+    return seated, shift
 
 
 def _closed_contacts(
@@ -428,22 +478,28 @@ def _closed_contacts(
     closed: list[Closed],
     pieces: list[list[Toucher]],
     local: int,
+    seated: Closed | None = None,
 ) -> _Contacts:
     """The contacts the closing fingers made at chunk placement ``local`` (placement ``index``
-    of its family), finger by finger in the order made, and the palm's."""
+    of its family), finger by finger in the order made, and the palm's (where it was
+    ``seated``, its element's; otherwise the placement's point, where it sets the face there)."""
     points, normals, parts, bodies, links = [], [], [], [], []
-    for k, c in enumerate(closed):
+    made = [(c, hand.fingers[k].name, pieces[k]) for k, c in enumerate(closed)]
+    if seated is not None:
+        made.append((seated, "palm", palm_touchers(hand)))
+    for c, body, own in made:
         at = np.flatnonzero(c.placement == local)
         points += list(c.point[at])
         normals += list(-c.normal[at])
         parts += [obj.parts[int(p)].name for p in c.part[at]]
-        bodies += [hand.fingers[k].name] * len(at)
-        links += [pieces[k][int(t)].link for t in c.toucher[at]]
+        bodies += [body] * len(at)
+        links += [own[int(t)].link for t in c.toucher[at]]
     hints = [rotation[:, 2]] * len(points)
-    return _with_palm(family, index, hand, _Contacts(
+    contacts = _Contacts(
         np.array(points).reshape(-1, 3), np.array(normals).reshape(-1, 3), tuple(parts),
         tuple(bodies), np.array(hints).reshape(-1, 3), tuple(links),
-    ))  # fmt: skip
+    )  # fmt: skip
+    return contacts if seated is not None else _with_palm(family, index, hand, contacts)
 
 
 class _Tally:

@@ -23,6 +23,12 @@ start is the event; it must face the object (the element moves into it there), e
 is blocked and forms no grasp. A toucher already in the object where the finger opens blocks
 it too. On a mesh, each event settles on the true triangles before the next stage starts
 (:mod:`grasp_cli.search.settle`).
+
+The palm's own geometry touches the same way, where ``palm.contact`` allows and a placement
+sets the palm's face on the object (standoff 0): before the fingers close, the hand slides along
+its z, from the palm's thickness behind the placement to as far in front, until the first of
+the palm's elements meets the object (:func:`seat_palm`); that is the palm's contact, and the
+fingers close from there.
 """
 
 from __future__ import annotations
@@ -94,6 +100,54 @@ def touchers(hand: Hand, index: int) -> list[Toucher]:
         out.append(Toucher(finger.link or f"{finger.name}.tip", None, finger.joints, moving,
                            finger.tip_shape, finger.approach))  # fmt: skip
     return sorted(out, key=lambda t: len(t.moving))
+
+
+#: the palm's approach where a placement sets its face on the object (:func:`seat_palm`): a
+#: slide along H's z
+SLIDE = Joint("palm.seat", "prismatic", np.zeros(3), np.eye(3), np.array([0.0, 0.0, 1.0]))
+
+
+def palm_touchers(hand: Hand) -> list[Toucher]:
+    """Every element of the palm's bodies (the links rigid with the palm), each on the slide
+    along H's z (:data:`SLIDE`)."""
+    return [
+        Toucher(body.name, body.name, (SLIDE, *body.joints), (0,), shape, None)
+        for body in hand.bodies
+        if body.finger is None
+        for shape in body.shapes
+    ]
+
+
+def palm_thickness(pieces: list[Toucher]) -> float:
+    """How far the palm's elements reach along H's z, front to back (a length)."""
+    z = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
+    front, back = -np.inf, -np.inf
+    for piece in pieces:
+        rot, pos = chain_poses(piece.joints[1:], np.zeros(1))
+        h = z @ pos[0] + piece.shape.support(z @ rot[0])
+        front, back = max(front, float(h[0])), max(back, float(h[1]))
+    return front + back
+
+
+def seat_palm(
+    obj: UnionObject,
+    pieces: list[Toucher],
+    rotation: FloatArray,
+    position: FloatArray,
+    samples: int,
+    truth: TrueObject | None = None,
+    near: Borderline | None = None,
+) -> Closed:
+    """The palm seated on the object at P placements that set its face on it: the hand slides
+    along its z, from the palm's thickness behind the placement to as far in front, until one
+    of the palm's elements (``pieces``, :func:`palm_touchers`) touches, closing the way a finger
+    closes (:func:`close_finger`: blocked where the palm is in the object already at the back
+    of the slide, or meets it without facing it; on a mesh the contact settles on the true
+    triangles). The drive is the slide where it touched: the hand moves by it along its z."""
+    travel = palm_thickness(pieces)
+    slide = Finger(name="palm", joints=(SLIDE,), tip_shape=pieces[0].shape, approach=None,
+                   beta_lo=-travel, beta_hi=travel)  # fmt: skip
+    return close_finger(obj, slide, pieces, rotation, position, samples, truth, near)
 
 
 #: the share of a finger's range over which its first motion is judged (:func:`opening_fingers`)
