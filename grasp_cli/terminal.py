@@ -529,16 +529,19 @@ def hand_summary(hand: HandAnatomy) -> list[Table | str]:
     for f in hand.fingers:
         name = f.name + (" (thumb)" if f.opposes else "")
         for k, j in enumerate(f.joints):
-            does = {"closes": "closes", "held": "held", "shared": "held (shared)"}.get(
-                j.role, f"mimics {j.leader} × {j.multiplier:g}"
-            )
+            does = {
+                "closes": "closes",
+                "turns": "turns into opposition",
+                "held": "held",
+                "shared": "held (shared)",
+            }.get(j.role, f"mimics {j.leader} × {j.multiplier:g}")
             joints.add_row(
                 escape(name) if k == 0 else "",
                 escape(j.name),
                 j.kind,
                 f"[{j.lower:.4g}, {j.upper:.4g}]",
                 escape(does),
-                f"{j.gain:+.4g}" if j.role == "closes" else "",
+                f"{j.gain:+.4g}" if j.role in ("closes", "turns") else "",
                 f"{j.value:.4g}",
             )
         joints.add_row("", "β", "", f"[0, {f.beta_hi:.4g}]", f"reach {f.reach:.4g}", "", "")

@@ -65,16 +65,57 @@ def test_allegro_fingers_thumb_and_palm() -> None:
 
 def test_ability_mimic_joints_follow_their_leaders() -> None:
     """PSYONIC's Ability hand: each finger's second joint mimics its first (the URDF's linear
-    approximation of the four-bar linkage); the thumb's first joint turns it (held), its second
-    bends it."""
+    approximation of the four-bar linkage); the thumb's first joint turns it into opposition as
+    it closes (held opposed, its open tip would stand over the palm), its second bends it."""
     hand = analyse(ABILITY)
     roles = _roles(hand)
     for name in ("index", "middle", "ring", "pinky"):
         assert roles[f"{name}_L2"] == {f"{name}_q1": "closes", f"{name}_q2": "mimics"}
         (mimic,) = [j for f in hand.fingers for j in f.joints if j.name == f"{name}_q2"]
         assert mimic.leader == f"{name}_q1" and mimic.multiplier == pytest.approx(1.05851325)
-    assert roles["thumb_L2"] == {"thumb_q1": "held", "thumb_q2": "closes"}
+    assert roles["thumb_L2"] == {"thumb_q1": "turns", "thumb_q2": "closes"}
     assert [f.name for f in hand.fingers if f.opposes] == ["thumb_L2"]
+
+
+def test_a_thumb_that_would_open_over_the_palm_turns_in_from_beside_it() -> None:
+    """MuJoCo's import of the Ability hand: with the thumb's turning joint held where the
+    closing thumb ends (the plain opposition rule), the open thumb's tip stands in front of the
+    palm face inside the palm's outline seen along the normal, where an object held against the
+    palm is; turned from rest instead, the open tip is outside that outline, and at the end of
+    the stroke the joint stands at its opposing value, inside its limits. The Allegro's thumb,
+    which opens beside the palm, stays held."""
+    from scipy.spatial import Delaunay
+
+    hand = analyse(ABILITY)
+    thumb = next(f for f in hand.fingers if f.opposes)
+    (turning,) = [j for j in thumb.joints if j.role == "turns"]
+    end = turning.value + turning.gain * thumb.beta_hi
+    assert turning.value == 0.0 and turning.lower <= end <= turning.upper and end != 0.0
+    n = hand.normal
+    u, v = hand.T_root_H[:3, 0], hand.T_root_H[:3, 1]
+    outside = OutsideHand(ABILITY)
+    try:
+        rest = {j.name: j.value for f in hand.fingers for j in f.joints if j.role != "mimics"}
+        outside.set_joints(_with_mimics(hand, rest))
+        palm = np.vstack([
+            g.pose[:3, :3] @ g.hull.points[g.hull.vertices].T + g.pose[:3, 3:]
+            for link in hand.palm_links
+            for g in outside.geometry_in_object(link, hand.root, np.eye(4))
+        ]).T  # fmt: skip
+        outline = Delaunay(np.column_stack([palm @ u, palm @ v]))
+        face = float(np.max(palm @ n))
+
+        def over_palm(values: dict[str, float]) -> bool:
+            outside.set_joints(_with_mimics(hand, values))
+            tip = _tip_centre(outside, thumb.tip_link, hand.root)
+            inside = outline.find_simplex(np.array([[tip @ u, tip @ v]]))[0] >= 0
+            return bool(inside and tip @ n > face)
+
+        assert not over_palm(rest)
+        assert over_palm({**rest, turning.name: end})
+    finally:
+        outside.close()
+    assert "turns" not in {j.role for f in analyse(ALLEGRO).fingers for j in f.joints}
 
 
 def test_a_gripper_whose_jaws_mimic_each_other_becomes_a_coupling() -> None:
@@ -173,9 +214,16 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
     rotation = matrix_from_rpy(np.array(scn.hand.frame.rpy))  # type: ignore[union-attr]
     np.testing.assert_allclose(rotation[:, 2], [1.0, 0.0, 0.0], atol=1e-15)  # +x, exactly
     assert "rpy: [pi, -pi/2, 0]" in text
-    assert data["hand"]["palm"]["contact"] is False
-    # four fingers: the thumb and two others make a grasp, the fourth may close past the mug
-    assert data["hand"]["touch"] == {"at_least": 3, "fingers": ["link_15.0_tip"], "idle": "closed"}
+    # four fingers: three contacts of the thumb, any link and the palm make a grasp, a finger
+    # may close past the mug; the palm touches where a placement sets it on the mug
+    assert data["hand"]["palm"]["contact"] is True
+    assert data["hand"]["touch"] == {
+        "at_least": 3,
+        "fingers": ["link_15.0_tip"],
+        "idle": "closed",
+        "links": True,
+    }
+    assert data["placements"][0]["standoff"]["from"] == 0
     # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
     (task,) = data["tasks"]
     assert task["lower"][2] < task["upper"][2] < 0
@@ -196,7 +244,8 @@ def test_init_lets_a_gripper_close_every_finger_on_the_object(tmp_path: Path) ->
         app, ["init", str(out), "--hand", str(GRIPPER), "--object", str(MUG)]
     )
     assert result.exit_code == 0, result.output
-    assert "touch" not in yaml.safe_load(out.read_text())["hand"]
+    hand = yaml.safe_load(out.read_text())["hand"]
+    assert "touch" not in hand and hand["palm"]["contact"] is False
 
 
 def test_bad_hands_and_objects_are_refused_and_nothing_is_written(tmp_path: Path) -> None:
@@ -252,7 +301,7 @@ def test_two_hands_on_one_robot_need_a_root(tmp_path: Path) -> None:
 def test_hand_command_prints_the_fingers(tmp_path: Path) -> None:
     result = CliRunner().invoke(app, ["hand", str(ABILITY)], env={"COLUMNS": "160"})
     assert result.exit_code == 0, result.output
-    for word in ("thumb_L2 (thumb)", "mimics index_q1", "closes", "held", "hand frame"):
+    for word in ("thumb_L2 (thumb)", "mimics index_q1", "closes", "turns", "hand frame"):
         assert word in result.output
     assert math.isfinite(float(result.output.split("reach ")[1].split()[0]))
 
@@ -261,15 +310,16 @@ def test_hand_command_prints_the_fingers(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     "urdf", [ALLEGRO, ABILITY, GRIPPER], ids=lambda p: p.stem.split("_hand")[0]
 )
-def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_fingertips(
+def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_links_they_name(
     urdf: Path, tmp_path: Path
 ) -> None:
     """`grasp init` for the hand on the shipped mug, its placements cut to 40 directions (the
     comment says where): the plan has feasible grasps, and MuJoCo's own import of the URDF,
-    posed by plan.json's hand_pose and joint_positions, puts each contact on its finger's tip
-    link geometry: within 1e-6 of the hand's size (MuJoCo keeps mesh vertices in single
-    precision, and a mesh is placed by the frame it computes from them; box pads agree to
-    rounding)."""
+    posed by plan.json's hand_pose and joint_positions, puts each contact on the collision
+    geometry of the link it names (a fingertip, another link of a finger, or the palm, whose
+    slide is in the hand pose): within 1e-6 of the hand's size (MuJoCo keeps mesh vertices in
+    single precision, and a mesh is placed by the frame it computes from them; box pads agree
+    to rounding)."""
     import json
     import re
 
@@ -294,7 +344,6 @@ def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_fingertips(
     assert planned.exit_code in (0, 1), planned.output
     document = json.loads((out / "plan.json").read_text())
     assert document["search"]["feasible_grasps"] >= 1
-    tips = {f["name"]: f["tip_link"] for f in yaml.safe_load(text)["hand"]["fingers"]}
     root = yaml.safe_load(text)["hand"]["urdf"]["root"]
     hand = analyse(urdf)
     outside = OutsideHand(urdf)
@@ -303,9 +352,9 @@ def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_fingertips(
             outside.set_joints(g["joint_positions"])
             T_O_root = pose_from_plan(g)
             for contact in g["contacts"]:
-                geoms = outside.geometry_in_object(tips[contact["body"]], root, T_O_root)
+                geoms = outside.geometry_in_object(contact["link"], root, T_O_root)
                 point = np.array([contact["point"]])
                 gap = min(abs(float(geom.distance(point)[0])) for geom in geoms)
-                assert gap <= 1e-6 * hand.size, (g["id"], contact["body"], gap)
+                assert gap <= 1e-6 * hand.size, (g["id"], contact["link"], gap)
     finally:
         outside.close()

@@ -139,15 +139,21 @@ def init_scenario(
 
 
 def placement_cost(problem: Problem) -> float:
-    """The search's estimated time per placement (s, two cores): per finger and piece of the
-    object, COST_PER_PIECE plus COST_PER_TIP_VERTEX per vertex of the fingertip's hull."""
+    """The search's estimated time per placement (s, two cores): per piece of the object and
+    shape that may touch it (each fingertip; where links touch, each element of every link a
+    finger moves), COST_PER_PIECE plus COST_PER_TIP_VERTEX per vertex of the shape's hull."""
     from grasp_cli.geometry.parts import Polytope
+    from grasp_cli.search.staged import touchers
 
+    hand = problem.hand
+    if hand.touch.links:
+        shapes = [t.shape for k in range(len(hand.fingers)) for t in touchers(hand, k)]
+    else:
+        shapes = [finger.tip_shape for finger in hand.fingers]
     pieces = len(problem.object.parts)
     cost = 0.0
-    for finger in problem.hand.fingers:
-        tip = finger.tip_shape
-        vertices = len(tip.hull_vertices) if isinstance(tip, Polytope) else 1
+    for shape in shapes:
+        vertices = len(shape.hull_vertices) if isinstance(shape, Polytope) else 1
         cost += pieces * (COST_PER_PIECE + COST_PER_TIP_VERTEX * vertices)
     return cost
 
@@ -263,8 +269,7 @@ def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
         "  # the palm face that looks that way; x is the fingers' direction; the origin is the",
         "  # palm's centre.",
         f"  frame: {{position: {_vector(position)}, rpy: [{', '.join(map(_angle, rpy))}]}}",
-        f"  palm: {{offset: {_g(hand.palm_offset)}, contact: false}}   # GUESS: the palm face, "
-        f"{hand.palm_offset * 1000:.3g} mm along z; a body, never a contact",
+        *_palm_lines(hand),
         "  fingers:   # q = gain · β + offset for each joint named; the rest follow their <mimic>",
     ]
     written: dict[str, str] = {}  # a joint several fingers share is written once
@@ -276,8 +281,30 @@ def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
     return lines
 
 
-#: a hand with at least this many fingers grasps with some of them (``hand.touch``)
+#: a hand with at least this many fingers grasps with some of them and with any link
+#: (``hand.touch``), and its palm touches too
 SOME_FINGERS = 3
+
+
+def _wraps(hand: HandAnatomy) -> bool:
+    """Whether the hand grasps the way a dexterous hand does: some fingers, any of their links
+    and the palm (a gripper closes every finger's tip on the object)."""
+    return len(hand.fingers) >= SOME_FINGERS
+
+
+def _palm_lines(hand: HandAnatomy) -> list[str]:
+    face = f"{hand.palm_offset * 1000:.3g} mm along z"
+    if not _wraps(hand):
+        return [
+            f"  palm: {{offset: {_g(hand.palm_offset)}, contact: false}}   # GUESS: the palm "
+            f"face, {face}; a body, never a contact",
+        ]
+    return [
+        f"  # GUESS: the palm face, {face}. The palm touches: where a placement sets the face on",
+        "  # the object (standoff 0) the hand slides along z until the palm's own geometry",
+        "  # meets it, and that is a contact",
+        f"  palm: {{offset: {_g(hand.palm_offset)}, contact: true}}",
+    ]
 
 
 def _touch_lines(hand: HandAnatomy, thumb: FingerAnatomy | None) -> list[str]:
@@ -285,16 +312,17 @@ def _touch_lines(hand: HandAnatomy, thumb: FingerAnatomy | None) -> list[str]:
     (three, or two of three) and lets the rest close past the object; a gripper closes every
     finger on it."""
     count = len(hand.fingers)
-    if count < SOME_FINGERS:
+    if not _wraps(hand):
         return []
     at_least = min(SOME_FINGERS, count - 1)
     required = f", fingers: [{_yaml_str(thumb.name)}]" if thumb is not None else ""
-    others = {2: "two fingers", 3: "three fingers"}[at_least]
-    why = f"the thumb and {at_least - 1} more" if thumb is not None else others
+    who = "the thumb and any" if thumb is not None else "any"
     return [
-        f"  # GUESS: a grasp needs {why}; a finger that touches nothing closes to its",
-        "  # bound clear of the object (idle: open holds it open instead)",
-        f"  touch: {{at_least: {at_least}{required}, idle: closed}}",
+        f"  # GUESS: a grasp needs {at_least} contacts, {who} of the fingers' links and the palm;",
+        "  # each finger closes until its links meet the object, each link that touches stops",
+        "  # the joints before it and the rest close on (links: true); a finger that touches",
+        "  # nothing closes to its bound clear of the object (idle: open holds it open instead)",
+        f"  touch: {{at_least: {at_least}{required}, idle: closed, links: true}}",
     ]
 
 
@@ -336,7 +364,7 @@ def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -
 
 
 def _drive(joint: JointRole) -> str:
-    if joint.role == "closes":
+    if joint.role in ("closes", "turns"):
         offset = f", offset: {_exact(joint.value)}" if joint.value != 0 else ""
         return f"{{gain: {_exact(joint.gain)}{offset}}}"
     return f"{{gain: 0, offset: {_exact(joint.value)}}}"
@@ -345,6 +373,11 @@ def _drive(joint: JointRole) -> str:
 def _why(joint: JointRole, thumb: bool) -> str:
     if joint.role == "closes":
         return "GUESS: closes the finger (bends it toward the palm's normal)"
+    if joint.role == "turns":
+        return (
+            "GUESS: turns the thumb from beside the palm into opposition as it closes (held "
+            "there, its open tip would stand over the palm)"
+        )
     if thumb:
         return "GUESS: held where the thumb's tip passes nearest the other fingertips"
     if joint.role == "shared":
@@ -425,6 +458,8 @@ def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
     reach = float(np.median([f.reach for f in hand.fingers]))
     lo, hi = (_round_length(s * reach) for s in STANDOFF_SHARE)
     step = _round_length((hi - lo) / (STANDOFFS - 1)) if hi > lo else 0.0
+    if _wraps(hand):  # the nearest standoff sets the palm on the object
+        lo = 0.0
     hi = lo + step * (STANDOFFS - 1)
     placements = directions * ROTATIONS * STANDOFFS
     standoff = (
@@ -442,7 +477,7 @@ def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
         "    rotation: {name: theta, from: 0, to: 2*pi, "
         f"step: pi/{ROTATIONS // 2}, endpoint: false}}",
         f"    standoff: {standoff}   # m from the palm face: the fingertips reach "
-        f"{reach * 1000:.3g} mm past it",
+        f"{reach * 1000:.3g} mm past it{'; at 0 the palm touches' if _wraps(hand) else ''}",
         "",
     ]
 

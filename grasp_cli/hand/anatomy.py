@@ -27,7 +27,11 @@ The rules, in the order they run (lengths are the URDF's, angles in radians):
 - **Opposition.** With three or more fingers, the *thumb* is the finger whose closing axis lies
   more than 30° from the other fingers' mean axis while theirs agree within 15°. Its held joints
   are set, on a grid of five values each over their limits, where the thumb's tip passes nearest
-  to the other fingertips' mean as all fingers close together. Other held joints stay at rest.
+  to the other fingertips' mean as all fingers close together. When the open thumb's tip then
+  stands in front of the palm face, over the palm (inside its outline along the normal: where
+  the object would be), the thumb could not open around an object, so its held joints *turn*
+  instead: from rest to their grid values over the thumb's stroke (chosen the same way, on the
+  turning path), and the thumb comes in from beside the palm. Other held joints stay at rest.
 - **Palm normal.** For 200 directions, balls of three sizes are set against the palm's collision
   geometry (the links rigid with the root; without any, the fingers' first joints) at nine
   places on its face; a fingertip touches a ball when its closing path enters it from outside
@@ -94,8 +98,9 @@ SHAPE_DIRECTIONS = 48
 class JointRole:
     """One moving joint of the hand and what it does.
 
-    ``role`` is ``closes`` (``q = value + gain · β``), ``held`` (``q = value``), ``mimics``
-    (follows ``leader``, as its URDF says) or ``shared`` (on several fingers' chains; held at
+    ``role`` is ``closes`` (``q = value + gain · β``), ``turns`` (the thumb's opposition,
+    ``q = value + gain · β`` from rest), ``held`` (``q = value``), ``mimics`` (follows
+    ``leader``, as its URDF says) or ``shared`` (on several fingers' chains; held at
     ``value``)."""
 
     name: str
@@ -342,16 +347,23 @@ class _Anatomist:
         axes = [self._closing_axis(i, roles[i]) for i in range(len(self.tips))]
         thumb = self._thumb(axes)
         signs = [self._first_sign(i, roles[i]) for i in range(len(self.tips))]
-        normal = np.zeros(3)
-        for _ in range(4):
-            gains, values, his = self._synergies(roles, signs)
-            if thumb is not None:
-                values = self._oppose(thumb, roles, gains, values, his)
-            normal, centre = self._normal(gains, values, his)
-            new = [self._closing_sign(i, roles[i], normal, centre) for i in range(len(self.tips))]
-            if new == signs:
+        first = signs
+        for sweep in (False, True):
+            signs = first
+            normal = np.zeros(3)
+            for _ in range(4):
+                gains, values, his = self._synergies(roles, signs)
+                if thumb is not None:
+                    values = self._oppose(thumb, roles, gains, values, his, sweep)
+                normal, centre = self._normal(gains, values, his)
+                new = [
+                    self._closing_sign(i, roles[i], normal, centre) for i in range(len(self.tips))
+                ]
+                if new == signs:
+                    break
+                signs = new
+            if thumb is None or sweep or not self._over_palm(thumb, gains, values, normal):
                 break
-            signs = new
         return self._result(roles, gains, values, his, thumb, normal)
 
     def _roles(self, index: int) -> dict[str, str]:
@@ -606,7 +618,12 @@ class _Anatomist:
         gains: dict[str, float],
         values: dict[str, float],
         his: list[float],
+        sweep: bool = False,
     ) -> dict[str, float]:
+        """The thumb's held joints set (on a grid over their limits) where its tip passes
+        nearest the other fingertips' mean as all fingers close. With ``sweep``, each held joint
+        turns instead from rest to its grid value over the thumb's stroke: its gain is written
+        into ``gains`` and its rest into the values returned."""
         held = [name for name, role in roles[thumb].items() if role == "held"]
         if not held:
             return values
@@ -623,17 +640,43 @@ class _Anatomist:
             ],
             axis=0,
         )
-        best, distance = values, math.inf
+        hi = his[thumb]
+        best, best_gains, distance = values, dict(gains), math.inf
         for combo in np.array(np.meshgrid(*grids, indexing="ij")).reshape(len(held), -1).T:
-            trial = dict(values)
-            trial.update(zip(held, map(float, combo), strict=True))
-            hi = his[thumb]
-            gap = float(
-                np.min(np.linalg.norm(self._tip_path(thumb, gains, trial, t * hi) - others, axis=1))
-            )
+            trial, turning = dict(values), dict(gains)
+            for name, value in zip(held, map(float, combo), strict=True):
+                if sweep and hi > 0:
+                    trial[name] = self.q[name]
+                    turning[name] = (value - self.q[name]) / hi
+                else:
+                    trial[name] = value
+            path = self._tip_path(thumb, turning, trial, t * hi)
+            gap = float(np.min(np.linalg.norm(path - others, axis=1)))
             if gap < distance - 1e-12:
-                best, distance = trial, gap
+                best, best_gains, distance = trial, turning, gap
+        gains.update({name: best_gains[name] for name in held if name in best_gains})
         return best
+
+    def _over_palm(
+        self, thumb: int, gains: dict[str, float], values: dict[str, float], normal: FloatArray
+    ) -> bool:
+        """Whether the open thumb's tip stands in front of the palm face, over the palm (inside
+        the outline of its collision geometry seen along the normal): where an object held
+        against the palm would be, so the thumb could not open around one."""
+        if self.palm is None:
+            return False
+        from scipy.spatial import Delaunay, QhullError
+
+        tip = self._tip_path(thumb, gains, values, np.zeros(1))[0]
+        if float(tip @ normal) <= float(np.max(self.palm @ normal)):
+            return False
+        u, v = (e[0] for e in tangent_basis(normal[None]))
+        plane = np.column_stack([self.palm @ u, self.palm @ v])
+        try:
+            outline = Delaunay(plane)
+        except QhullError:  # a palm seen edge-on along its normal has no outline
+            return False
+        return bool(outline.find_simplex(np.array([[tip @ u, tip @ v]]))[0] >= 0)
 
     def _result(
         self,
@@ -713,9 +756,11 @@ class _Anatomist:
     ) -> JointRole:
         lower, upper = _limits(joint)
         mimic = joint.mimic if role in ("mimics", "closes") else None
+        if role == "held" and gains.get(joint.name, 0.0) != 0.0:
+            role = "turns"  # the thumb's opposition, turned over its stroke
         return JointRole(
             name=joint.name, kind=str(joint.type), lower=lower, upper=upper, role=role,
-            gain=gains.get(joint.name, 0.0) if role == "closes" else 0.0,
+            gain=gains.get(joint.name, 0.0) if role in ("closes", "turns") else 0.0,
             value=values[joint.name],
             leader=None if mimic is None else str(mimic.joint),
             multiplier=1.0 if mimic is None or mimic.multiplier is None
