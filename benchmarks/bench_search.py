@@ -173,24 +173,27 @@ def bench_pairs() -> None:
 
 
 def _bench_cylinders(part: Any, rotation: np.ndarray, position: np.ndarray) -> None:
-    """A URDF link's cylinder against a polytope: coal (overlaps taken again the curved sets'
-    way) against that way for every pair (surface descent, then GJK/EPA)."""
+    """A URDF link's cylinder against a polytope, as a search asks: the pairs apart exactly (most
+    of a root search's grid), the overlapping ones by their sign; coal (overlaps handed on to the
+    curved sets' way) against that way for every pair (surface descent, then GJK/EPA)."""
     from grasp_cli.geometry.pair_distance import _curved, pair_distance
     from grasp_cli.geometry.parts import Frustum
 
-    n = len(position)
     tip = Frustum(heights=(-0.1, 0.1), radii=(0.03, 0.03))
-    exact = np.full(n, np.inf)
-    own = median_time(lambda: _curved(part, tip, rotation, position, True, exact, False, None), 3)
-    fast = median_time(lambda: pair_distance(part, tip, rotation, position), 3)
-    diff = np.max(
-        np.abs(
-            pair_distance(part, tip, rotation, position).rho
-            - _curved(part, tip, rotation, position, True, exact, False, None).rho
-        )
-    )
-    print(
-        f"cylinder pairs ({n}, a cylinder against 32 vertices): descent + own GJK/EPA "
-        f"{own / n * 1e6:.0f} us/pair, coal {fast / n * 1e6:.0f} ({own / fast:.1f}x; max "
-        f"difference {diff:.1e})"
-    )
+    far = position * 1.5  # most of them apart, as on a search's grid
+    exact = _curved(part, tip, rotation, far, True, np.full(len(far), np.inf), False, None).rho
+    out = []
+    for name, rows, sign_only in (("apart", exact > 0, False), ("overlapping", exact < 0, True)):
+        r, p, n = rotation[rows], far[rows], int(np.count_nonzero(rows))
+        cut = np.full(n, np.inf)
+        own = median_time(lambda r=r, p=p, c=cut, s=sign_only: _curved(
+            part, tip, r, p, not s, c, s, None), 3)  # fmt: skip
+        fast = median_time(lambda r=r, p=p, s=sign_only: pair_distance(
+            part, tip, r, p, depth=not s, sign_only=s), 3)  # fmt: skip
+        got = pair_distance(part, tip, r, p, depth=not sign_only, sign_only=sign_only).rho
+        agree = np.max(np.abs(got - exact[rows])) if not sign_only else float(np.all(got < 0))
+        out.append(f"{name} {n}: {own / n * 1e6:.0f} -> {fast / n * 1e6:.0f} us/pair "
+                   f"({own / fast:.1f}x; {'max difference' if not sign_only else 'signs agree'} "
+                   f"{agree:.1e})")  # fmt: skip
+    print("cylinder pairs (a cylinder against 32 vertices), descent + own GJK -> coal: "
+          + "; ".join(out))  # fmt: skip
