@@ -18,6 +18,11 @@ from grasp_cli.search.staged import close_finger, touchers
 HERE = Path(__file__).parent
 BALL = 20.0  # tests/links_ball.yaml's ball, at the origin
 R0, L1, L2, RC, R_TIP = 27.0, 30.0, 25.0, 4.0, 5.0
+#: a palm of its own geometry for links_ball.yaml: a ball 8 mm behind the face, 3 mm off centre
+PALM_BALL = (
+    "palm: {offset: 0, contact: true, shapes: "
+    "[{kind: sphere, pose: {position: [3, 0, -8]}, radius: 6}]}"
+)
 
 
 def _segment_distance(a: np.ndarray, b: np.ndarray, point: np.ndarray) -> np.ndarray:
@@ -305,12 +310,16 @@ def test_urdf_links_touch_where_mujoco_puts_them(tmp_path: Path) -> None:
     assert any("proximal" in name for name in links)
 
 
-def test_pulls_protocol_starts_from_the_held_joints(tmp_path: Path) -> None:
+@pytest.mark.parametrize("palm", [False, True], ids=["fingers", "seated palm"])
+def test_pulls_protocol_starts_from_the_held_joints(tmp_path: Path, palm: bool) -> None:
     """`grasp verify --protocol pulls` on grasps whose links touch: MuJoCo's model starts every
     joint at plan.json's joint_positions (the held ones too); at that configuration each
     contact point lies on a geom of the link it names (MuJoCo's own distance, no contact deeper
     than the collision tolerance); and the three best grasps hold the six pulls. The tasks
-    protocol refuses them with the way out."""
+    protocol refuses them with the way out. With a palm that seats by its own geometry (the
+    ball of :func:`test_the_palm_seats_on_the_ball_in_closed_form`) the model has that ball,
+    not the pad a palm plane touches with (which would stand in the object where the palm's
+    geometry stops short of its face), and its contacts lie on it too."""
     import mujoco
     from typer.testing import CliRunner
 
@@ -321,6 +330,10 @@ def test_pulls_protocol_starts_from_the_held_joints(tmp_path: Path) -> None:
     from grasp_cli.sim.settings import sim_settings
 
     scenario = HERE / "links_ball.yaml"
+    if palm:
+        text = scenario.read_text().replace("palm: {offset: 0, contact: false}", PALM_BALL)
+        scenario = tmp_path / "palm.yaml"
+        scenario.write_text(text)
     runner = CliRunner()
     done = runner.invoke(app, ["plan", str(scenario), "-o", str(tmp_path / "p"), "-q"])
     assert done.exit_code == 0, done.output
@@ -338,13 +351,18 @@ def test_pulls_protocol_starts_from_the_held_joints(tmp_path: Path) -> None:
     problem = build_problem(scn)
     settings, _ = sim_settings(scn)
     doc = json.loads(plan_json.read_text())
-    records = [GraspRecord.model_validate(g) for g in doc["grasps"][:40]]
+    chosen = [
+        g for g in doc["grasps"] if not palm or any(c["body"] == "palm" for c in g["contacts"])
+    ]
+    assert len(chosen) >= 40
+    records = [GraspRecord.model_validate(g) for g in chosen[:40]]
     for record, contacts in zip(records, contact_sets(records, scn), strict=True):
         pose = hand_frame(problem.hand, np.array(record.hand_pose["matrix"]).reshape(4, 4))
         beta = np.array([record.joints[n] for n in problem.hand.finger_names])
         scene = build_scene(problem, contacts, pose, beta, settings, settings.pulls,
                             record.joint_positions)  # fmt: skip
         model = scene.model
+        assert "palm" not in {model.geom(g).name for g in range(model.ngeom)}  # no pad
         for name, value in record.joint_positions.items():
             for finger in problem.hand.finger_names:
                 if name.startswith(finger):

@@ -456,9 +456,9 @@ def _seated_palm(
     none) and how far each hand slid along its z to get there (n, 3), in O."""
     tally, near = record
     shift = np.zeros((len(pos), 3))
-    pieces = palm_touchers(hand)
-    if not pieces or not palm.any():
+    if not (hand.palm_seats and palm.any()):
         return None, shift
+    pieces = palm_touchers(hand)
     rows = np.flatnonzero(palm)
     seated = seat_palm(obj, pieces, rot[rows], pos[rows], samples, truth,
                        near.within(rows)).spread(rows, len(pos))  # fmt: skip

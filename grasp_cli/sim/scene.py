@@ -187,11 +187,13 @@ class _Built:
     joints: dict[str, float] = field(default_factory=dict)
 
     def palm_and_links(self, hand_body: Any) -> None:
-        """The palm (on a capped pad, as a finger, when it touches and the tasks are tried) and
-        the links rigid with it, each where its chain from H puts it."""
+        """The palm (on a capped pad, as a finger, when it touches at a placement's point and
+        the tasks are tried) and the links rigid with it, each where its chain from H puts it."""
         hand, settings, s = self.problem.hand, self.settings, self.settings.length_scale
         carrier = hand_body
-        if hand.palm_contact:
+        # a palm that touches with its own geometry has it below; the pad stands for a palm
+        # plane that touches at a placement's point
+        if hand.palm_contact and not hand.palm_seats:
             task_trial = self.pulls is None
             pad, disc = _add_palm(
                 hand_body, hand, self.problem.object.bounding_radius, s, task_trial
