@@ -333,8 +333,8 @@ def test_coal_takes_cylinders_and_agrees_with_the_curved_sets_way(
     """A URDF link's cylinder (a frustum of equal radii, off its frame's origin, rounded or not)
     against a polytope, either way round, and against another cylinder: coal answers (its
     answers are used, not only tried), and distance and normal agree with the project's own
-    route for curved sets (surface descent, then GJK/EPA) and with the generic support-function
-    solver, apart and overlapping; a cone is not handed to coal."""
+    route for curved sets (surface descent, then GJK/EPA) and, at every overlap, with the
+    generic support-function solver; a cone is not handed to coal."""
     from grasp_cli.geometry import coal_distance
     from grasp_cli.geometry.pair_distance import _curved
 
@@ -363,12 +363,16 @@ def test_coal_takes_cylinders_and_agrees_with_the_curved_sets_way(
         before = len(used)
         fast = pair_distance(part, tip, rotation, position)
         apart = int(np.count_nonzero(fast.rho > 0))
-        assert len(used) == before + 1 and used[-1] >= apart - 2  # the cores: at least as many
+        # the first call answers the pair (the cores: at least as many apart); overlaps moved
+        # apart to be taken again the curved sets' way call coal again
+        assert len(used) > before and used[before] >= apart - 2
         own = _curved(part, tip, rotation, position, True, np.full(n, np.inf), False, None)
         assert np.any(fast.rho < 0) and np.any(fast.rho > 0)
         assert fast.rho == pytest.approx(own.rho, abs=1e-8)
         assert fast.normal == pytest.approx(own.normal, abs=1e-5)
-        for k in range(0, n, 6):
+        # every overlap (where coal is not trusted, and the curved sets' way uses coal for the
+        # pairs moved apart) and some of the rest, against the generic solver
+        for k in sorted(set(np.flatnonzero(fast.rho < 0)) | set(range(0, n, 6))):
             expected, _ = generic_rho(part, tip, rotation[k], position[k])
             assert fast.rho[k] == pytest.approx(expected, abs=1e-7)
     assert not coal_distance.has_shape(Frustum(heights=(0.0, 1.0), radii=(0.5, 0.0)))

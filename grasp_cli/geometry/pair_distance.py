@@ -413,10 +413,8 @@ def _apart(
     todo = np.arange(len(move))
     for _ in range(APART_PASSES):
         u, t = normal[todo], move[todo]
-        dist, moved_normal, a[todo], b_moved, still, _, _ = gjk(
-            _pair_support(part, tip, rotation[todo], position[todo] + t[:, None] * u),
-            start[todo] - t[:, None] * u,
-            np.full(len(todo), np.inf),
+        dist, moved_normal, a[todo], b_moved, still = _moved_distance(
+            part, tip, rotation[todo], position[todo] + t[:, None] * u, start[todo] - t[:, None] * u
         )
         apart[todo[still]] = False
         moved_normal[still] = u[still]
@@ -431,6 +429,34 @@ def _apart(
     if geometry:
         a, b = _witnesses(part, tip, rotation, position, normal, rho, a, b)
     return rho, normal, a, b, apart, settled
+
+
+def _moved_distance(
+    part: ConvexPart, tip: ConvexPart, rotation: FloatArray, position: FloatArray, start: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+    """The cores' distance, normal and nearest points of pairs moved apart (:func:`_apart`), and
+    which still overlap: by coal where it has both sets and confirms its answer (apart, both
+    bounds), by the own GJK from ``start`` (the centres' offset) for the rest."""
+    n = len(position)
+    rho, normal = np.zeros(n), np.zeros((n, 3))
+    a, b = np.zeros((n, 3)), np.zeros((n, 3))
+    still = np.zeros(n, dtype=bool)
+    rest = np.arange(n)
+    if has_shape(part) and has_shape(tip):
+        from grasp_cli.geometry.coal_distance import polytope_distance
+
+        c_rho, c_normal, c_a, c_b, confirmed = polytope_distance(part, tip, rotation, position)
+        ok = confirmed & (c_rho > 0)
+        rho[ok], normal[ok], a[ok], b[ok] = c_rho[ok], c_normal[ok], c_a[ok], c_b[ok]
+        rest = np.flatnonzero(~ok)
+    if len(rest):
+        found = gjk(
+            _pair_support(part, tip, rotation[rest], position[rest]),
+            start[rest],
+            np.full(len(rest), np.inf),
+        )
+        rho[rest], normal[rest], a[rest], b[rest], still[rest] = found[:5]
+    return rho, normal, a, b, still
 
 
 def _unique_support(
