@@ -271,9 +271,7 @@ class Hand:
         """Whether the palm touches with its own collision geometry (links that touch, and a
         palm with bodies: search/staged.py's :func:`seat_palm`), not at the placement's point
         of its face plane."""
-        return (
-            self.palm_contact and self.touch.links and any(b.finger is None for b in self.bodies)
-        )
+        return self.palm_contact and self.touch.links and any(b.finger is None for b in self.bodies)
 
     def root_in_object(self, T_O_H: FloatArray) -> FloatArray:
         """The root link's pose in O from the hand frame's. (4, 4) -> (4, 4)"""
