@@ -54,6 +54,10 @@ STANDOFF_SHARE = (0.1, 0.55)
 BUDGET = 60.0
 COST_PER_PIECE = 2.5e-5
 COST_PER_TIP_VERTEX = 2.0e-7
+#: where links touch, per element that may touch (fitted to whole plans of the Shadow and
+#: Inspire hands on YCB scans of 3 to 16 pieces, two cores): a fixed part and a part per piece
+COST_PER_TOUCHER = 1.5e-3
+COST_PER_TOUCHER_PIECE = 2.5e-4
 #: at least and at most this many placement directions
 DIRECTIONS = (12, 400)
 
@@ -139,21 +143,23 @@ def init_scenario(
 
 
 def placement_cost(problem: Problem) -> float:
-    """The search's estimated time per placement (s, two cores): per piece of the object and
-    shape that may touch it (each fingertip; where links touch, each element of every link a
-    finger moves), COST_PER_PIECE plus COST_PER_TIP_VERTEX per vertex of the shape's hull."""
+    """The search's estimated time per placement (s, two cores): per finger and piece of the
+    object, COST_PER_PIECE plus COST_PER_TIP_VERTEX per vertex of the fingertip's hull; where
+    links touch, per element that may touch (each of every link a finger moves, and the
+    palm's), COST_PER_TOUCHER plus COST_PER_TOUCHER_PIECE per piece."""
     from grasp_cli.geometry.parts import Polytope
-    from grasp_cli.search.staged import touchers
+    from grasp_cli.search.staged import palm_touchers, touchers
 
     hand = problem.hand
-    if hand.touch.links:
-        shapes = [t.shape for k in range(len(hand.fingers)) for t in touchers(hand, k)]
-    else:
-        shapes = [finger.tip_shape for finger in hand.fingers]
     pieces = len(problem.object.parts)
+    if hand.touch.links:
+        count = sum(len(touchers(hand, k)) for k in range(len(hand.fingers)))
+        count += len(palm_touchers(hand)) if hand.palm_seats else 0
+        return count * (COST_PER_TOUCHER + COST_PER_TOUCHER_PIECE * pieces)
     cost = 0.0
-    for shape in shapes:
-        vertices = len(shape.hull_vertices) if isinstance(shape, Polytope) else 1
+    for finger in hand.fingers:
+        tip = finger.tip_shape
+        vertices = len(tip.hull_vertices) if isinstance(tip, Polytope) else 1
         cost += pieces * (COST_PER_PIECE + COST_PER_TIP_VERTEX * vertices)
     return cost
 
