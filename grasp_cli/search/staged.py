@@ -324,26 +324,28 @@ def _first_event(
     (n,), its index (n,; −1: none meets the object before β_hi) and where the finger is blocked
     (n,: a toucher in the object at the start, or meeting it first without facing it)."""
     n = len(position)
-    firsts = []  # per toucher: its first facing entry after the start
+    firsts = [np.full(n, np.inf) for _ in pieces]  # per toucher: its first facing entry
     blocked_at = np.full(n, np.inf)
-    for piece in pieces:
+    soonest = np.full(n, np.inf)
+    # the farthest from the palm first: they sweep the most and meet the object soonest, so
+    # the grids of the others are cut short the most
+    for index in sorted(range(len(pieces)), key=lambda i: -len(pieces[i].moving)):
+        piece = pieces[index]
         if len(piece.moving) <= depth:
-            firsts.append(np.full(n, np.inf))
             continue
         # a bracket that starts after an entry already found cannot hold the first one
-        soonest = np.min(np.array(firsts), axis=0) if firsts else np.full(n, np.inf)
         select = _FirstEntry(grid_beta, start, depth == 0, soonest)
         # nor is ρ wanted at a sample whose bracket from below starts there or later
         late = np.zeros((n, samples), dtype=bool)
         late[:, 1:] = grid_beta[None, :-1] >= soonest[:, None]
         roots, sideways, _ = model_roots(obj, piece.stage(finger, depth), rotation, position,
                                          samples, near, select, late)  # fmt: skip
-        first = np.full(n, np.inf)
+        first = firsts[index]
         first[roots.placement] = np.maximum(roots.beta, start[roots.placement])
+        soonest = np.minimum(soonest, first)
         # in the object where the stage starts, or meeting it first without facing it
         blocked_at[select.inside] = start[select.inside]
         blocked_at[sideways] = np.minimum(blocked_at[sideways], grid_beta[select.entry[sideways]])
-        firsts.append(first)
     if not firsts:
         return np.full(n, np.inf), np.full(n, -1, dtype=np.intp), np.zeros(n, dtype=bool)
     table = np.array(firsts)
