@@ -201,6 +201,84 @@ def test_the_palm_seats_on_the_ball_in_closed_form(tmp_path: Path) -> None:
         np.testing.assert_allclose(g.hand_pose[:3, 3], p + s * z, atol=1e-6)
 
 
+def _closed_form_contacts(
+    rotation: np.ndarray, position: np.ndarray, step: float
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Both fingers closed on the ball in closed form at the hand pose (rotation, position):
+    the contacts (points on the ball, inward normals), or None where a finger is blocked."""
+    points = []
+    for yaw in (0.0, np.pi):
+        holds, blocked = _dense_closing(rotation, position, yaw, step)
+        if blocked:
+            return None
+        frame = rotation @ Rotation.from_euler("z", yaw).as_matrix()
+        base = position + frame @ np.array([R0, 0.0, 0.0])
+        axis = frame @ np.array([0.0, -1.0, 0.0])
+        d1 = Rotation.from_rotvec(holds[0] * axis).apply(frame[:, 2])
+        d2 = Rotation.from_rotvec((holds[0] + holds[1]) * axis).apply(frame[:, 2])
+        j2 = base + L1 * d1
+        # each link's point nearest the ball's centre, and its distance to the ball
+        for a, b, radius in ((base, j2, RC), (j2, j2 + (L2 - R_TIP - 1) * d2, RC),
+                             (j2 + L2 * d2, j2 + L2 * d2, R_TIP)):  # fmt: skip
+            ab = b - a
+            t = np.clip(-a @ ab / max(ab @ ab, 1e-300), 0.0, 1.0)
+            nearest = a + t * ab
+            if abs(np.linalg.norm(nearest) - radius - BALL) < 1e-6:
+                points.append(BALL * nearest / np.linalg.norm(nearest))
+    if not points:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    out = np.array(points)
+    return out, -out / BALL
+
+
+def test_robust_quality_closes_the_hand_again_link_by_link(problem: Problem) -> None:
+    """Robust quality where links touch: at each perturbed pose (3 mm, 0.05 rad, six samples)
+    the hand closes again as the search closes it. Checked against the same closing in closed
+    form (holds by Brent's method, each link's contact where its capsule or ball meets the
+    ball) and σ by a fresh scipy LP per wrench: for each of ten grasps, the worst Q over
+    the samples, or −1 exactly where a finger is blocked or the push cannot be balanced at one
+    of them; with no perturbation every grasp keeps its Q bit for bit."""
+    from test_quality import fresh_sigma
+
+    from grasp_cli.planning.closing import perturbed_poses, planned_poses
+    from grasp_cli.planning.perturbations import Perturbations
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.robustness import robust_qualities
+
+    done = plan(problem, workers=1)
+    task = problem.tasks[0]
+    quality = {i: q.quality for i, q in done.selections[task.name].qualities.items()}
+    ranked = sorted((i for i in quality if quality[i] >= 0), key=lambda i: quality[i])
+    best = ranked[:4] + ranked[4 :: max(1, (len(ranked) - 4) // 6)][:6]  # the best, and others
+    grasps = [done.grasps[i] for i in best]
+    still = Perturbations(translation=0.0, rotation=0.0, samples=2, seed=0)
+    nominal = robust_qualities(problem, grasps, still)[task.name]
+    assert [r.quality for r in nominal] == [quality[i] for i in best]
+    moved = Perturbations(translation=3.0, rotation=0.05, samples=6, seed=3)
+    robust = robust_qualities(problem, grasps, moved)[task.name]
+    shift, turn = moved.draws()
+    rot, pos = perturbed_poses(*planned_poses(problem, grasps), shift, turn)
+    failed = 0
+    for k, i in enumerate(best):
+        values = [quality[i]]
+        for j in range(1, len(shift)):
+            r = k * len(shift) + j
+            found = _closed_form_contacts(rot[r], pos[r], 1.2 / 4000)
+            if found is None or not len(found[0]):
+                values.append(-1.0)
+                continue
+            points, normals = found
+            hint = rot[r][:, 2] - (normals @ rot[r][:, 2])[:, None] * normals
+            hint /= np.linalg.norm(hint, axis=1, keepdims=True)
+            friction = problem.friction.of(("f1",) * len(points))  # one entry for all
+            sigma = fresh_sigma(points, normals, hint, friction, task.wrenches)
+            values.append(-1.0 if np.any(sigma < 0) else float(np.max(sigma)))
+        expected = -1.0 if min(values) < 0 else max(values)
+        failed += expected < 0
+        assert robust[k].quality == pytest.approx(expected, abs=1e-6), (i, values)
+    assert 0 < failed < len(best)  # the samples both keep and lose grasps here
+
+
 def test_pictures_draw_the_held_joints(problem: Problem) -> None:
     """`grasp show`'s hand (and the viewer's) from a grasp whose links held joints: the holds
     read back from plan.json's joint positions are the grasp's own, and the drawn chain's

@@ -481,11 +481,19 @@ def build_problem(
     obj, groups, meshes, surfaces = build_object(scn)
     hand = _hand(scn, obj, coupling_tolerance)
     _check_link_friction(scn, hand)
-    if hand.touch.links and (robust or scn.robustness is not None or scn.search.recentre):
+    if hand.touch.links and scn.search.recentre:
         raise InputError(
-            f"{scn.where('hand', 'touch', 'links')}robust quality and search.recentre re-close "
-            "the fingers on their tips alone, not yet link by link: plan with links touching "
-            "without them, or drop touch.links"
+            f"{scn.where('hand', 'touch', 'links')}search.recentre re-closes the fingers on "
+            "their tips alone, not yet link by link: plan with links touching without it, or "
+            "drop touch.links"
+        )
+    wants_robust = robust or scn.robustness is not None
+    if wants_robust and hand.touch.links and hand.palm_contact and not hand.palm_seats:
+        raise InputError(
+            f"{scn.where('hand', 'palm', 'contact')}robust quality where links touch re-closes "
+            "the hand as the search does, and a palm without collision geometry (palm.shapes, "
+            "or the URDF palm's) touches only at a placement's own point: give the palm its "
+            "shapes, or set palm.contact: false"
         )
     if hand.touch.links:
         from grasp_cli.search.staged import opening_fingers

@@ -21,6 +21,12 @@ At a perturbed pose the grasp forms again as a robot's would
 - the contacts must face the tips, the fingers' β meet the coupling within its tolerance and no
   link collide, as in the search.
 
+Where links touch (``hand.touch.links``) the hand closes again the way the search closes it
+instead (:func:`grasp_cli.search.feasible.close_hand`): the palm seats again where it touched,
+every finger closes from its open bound and each of its links stops where it meets the object,
+so a perturbed grasp may touch with other links, or fewer, than the planned one; it must meet the
+touch rule, the coupling and clear the links and the scene as in the search.
+
 The grasp's contacts are then those new ones, scored for every task like any grasp. The robust
 quality is the largest Q over the samples, or −1 (written as a quality is: unbalanceable) when at
 some sample a finger misses, a link collides, the coupling fails or the task cannot be balanced;
@@ -38,9 +44,10 @@ from grasp_cli import sizes
 from grasp_cli.arrays import FloatArray
 from grasp_cli.hand.collision import CollisionCounts
 from grasp_cli.parallel import ordered_map, spans
-from grasp_cli.planning.closing import Reclosed, reclose
+from grasp_cli.planning.closing import Reclosed, perturbed_poses, planned_poses, reclose
 from grasp_cli.planning.perturbations import Perturbations
 from grasp_cli.planning.problem import Problem
+from grasp_cli.quality.contacts import Contacts
 from grasp_cli.quality.dual_simplex import INFEASIBLE
 from grasp_cli.quality.optimal import Selection, best_of
 from grasp_cli.quality.programs import programs_for
@@ -74,6 +81,8 @@ def robust_qualities(
     alone."""
     shift, turn = perturbations.draws()
     s = len(shift)
+    if problem.hand.touch.links:
+        return _closing_scores(problem, grasps, shift, turn)
     out: dict[str, list[RobustQuality]] = {t.name: [] for t in problem.tasks}
     counts = counts if counts is not None else CollisionCounts()
     groups: dict[tuple[str, ...], list[int]] = {}
@@ -213,6 +222,55 @@ def _scores(
             _worst(q[k * samples : (k + 1) * samples], why[k * samples : (k + 1) * samples])
             for k in range(grasps)
         ]
+    return out
+
+
+def _closing_scores(
+    problem: Problem, grasps: Sequence[Grasp], shift: FloatArray, turn: FloatArray
+) -> dict[str, list[RobustQuality]]:
+    """Robust qualities where links touch: at every perturbed pose the hand closes again as the
+    search closes it (:func:`grasp_cli.search.feasible.close_hand`: the palm seats again where
+    it touched, every finger closes from its open bound and its links stop where they touch), so
+    the contacts there may be others, on other links, or fewer; they are scored like any grasp's.
+    At the planned pose (no shift, no turn) the grasp stays as planned."""
+    from grasp_cli.search.borderline import Borderline
+    from grasp_cli.search.feasible import SearchStats, _Tally, close_hand, hand_contacts
+
+    s, g = len(shift), len(grasps)
+    rot, pos = perturbed_poses(*planned_poses(problem, grasps), shift, turn)
+    palm = np.repeat(["palm" in q.bodies for q in grasps], s)
+    truth = problem.truth
+    tally = _Tally(len(pos), truth is not None and truth.any(), problem.scene.any())
+    done = close_hand(problem.object, problem.hand, rot, pos, palm, problem.joint_samples, truth,
+                      problem.scene, (SearchStats(), tally, Borderline()))  # fmt: skip
+    still = np.all(shift == 0.0, axis=1) & np.all(turn == np.eye(3), axis=(1, 2))
+    failure = list(done.failure)
+    contacts: dict[int, Contacts] = {}
+    for k, grasp in enumerate(grasps):
+        for j in range(s):
+            r = k * s + j
+            if still[j]:
+                failure[r] = None
+                found = (grasp.points, grasp.normals, grasp.tangents, grasp.bodies, grasp.links)
+            elif failure[r] is None:
+                made, tangents = hand_contacts(problem.object, problem.hand, done, r, rot[r])
+                found = (made.points, made.normals, tangents, made.bodies, made.links)
+            else:
+                continue
+            points, normals, tangents, bodies, links = found
+            contacts[r] = (points, normals, tangents, problem.friction.of(bodies, links))
+    rows = sorted(contacts)
+    programs = programs_for([contacts[r] for r in rows])
+    out: dict[str, list[RobustQuality]] = {}
+    for task in problem.tasks:
+        q = np.full(g * s, INFEASIBLE)
+        why: list[str | None] = list(failure)
+        for r, result in zip(rows, task_qualities(programs, task.wrenches), strict=True):
+            q[r] = result.quality
+            if not result.balanced:
+                why[r] = result.reason or "the task cannot be balanced"
+        out[task.name] = [_worst(q[k * s : (k + 1) * s], why[k * s : (k + 1) * s])
+                          for k in range(g)]  # fmt: skip
     return out
 
 

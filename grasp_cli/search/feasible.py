@@ -323,30 +323,59 @@ def _finish(
     ]
 
 
-def _closing_grasps(
+@dataclass
+class HandClosed:
+    """How the whole hand closed at n poses where links touch (search/staged.py): the poses
+    that form a grasp (``rows``, in order) and, at every pose, why it does not (None where it
+    does); each finger's outcome, the palm's (None: it does not seat by its own geometry) and
+    the touchers they were closed with; the fingers' drives (n, m) and holds (per finger
+    (n, k)), which fingers touch (m, n), where the palm touches (n,), how far the palm's slide
+    moved the hand (n, 3) and the hand's positions after it (n, 3)."""
+
+    rows: IntArray
+    failure: list[str | None]
+    closed: list[Closed]
+    seated: Closed | None
+    pieces: list[list[Toucher]]
+    drive: FloatArray
+    holds: list[FloatArray]
+    touches: BoolArray
+    palm: BoolArray
+    shift: FloatArray
+    position: FloatArray
+
+
+def close_hand(
     obj: UnionObject,
     hand: Hand,
-    where: tuple[int, Placements, int],
     rot: FloatArray,
     pos: FloatArray,
+    palm: BoolArray,
     samples: int,
     truth: TrueObject | None,
     scene: Scene,
     record: tuple[SearchStats, _Tally, Borderline],
-) -> list[Grasp]:
-    """The grasps of a chunk's placements where links touch (search/staged.py): each finger
-    closes once, so a placement gives at most one grasp; it is kept where the fingers' contacts
-    meet the touch rule, their drives the coupling, and the links that did not touch are clear
-    of the object, the other fingers and the scene. where : (family index, family, start)"""
-    family_index, family, start = where
+) -> HandClosed:
+    """The hand closed at n poses (rot (n, 3, 3), pos (n, 3)) where links touch: the palm seats
+    where ``palm`` (n,) says its face is on the object, then each finger closes once, so a pose
+    gives at most one grasp; it is kept where the contacts meet the touch rule, the drives the
+    coupling, and the links that did not touch are clear of the object, the other fingers and
+    the scene. ``record`` takes the search's counts."""
     stats, tally, near = record
     rule, n, m = hand.touch, len(pos), len(hand.fingers)
+    failure: list[str | None] = [None] * n
+
+    def fail(where: IntArray | BoolArray, why: str) -> None:
+        for r in np.flatnonzero(where) if np.asarray(where).dtype == bool else where:
+            failure[int(r)] = failure[int(r)] or why
+
     pieces = [touchers(hand, k) for k in range(m)]
-    palm = hand.palm_contact & (family.distances[start : start + n] == 0)
     viable = np.ones(n, dtype=bool)
     seated, shift = _seated_palm(obj, hand, palm, rot, pos, samples, truth, (tally, near))
     if seated is not None:  # the hand slid along its z until the palm touched
-        viable &= ~palm | seated.formed
+        blocked = palm & ~seated.formed
+        fail(blocked, "the palm is in the object at the back of its slide, or meets it sideways")
+        viable &= ~blocked
         palm = seated.touches()
         pos = pos + shift
     # A finger that cannot close (a link in the object when open, or meeting it sideways) rules
@@ -361,8 +390,12 @@ def _closing_grasps(
         np.add.at(tally.not_facing, c.not_facing, 1)
         np.add.at(tally.off_mesh, c.off_mesh, 1)
         found[k] = c
+        name = hand.fingers[k].name
+        fail(viable & ~c.formed, f"finger {name} cannot close: a link is in the object where "
+             "it opens, meets it sideways or misses the mesh")  # fmt: skip
         viable &= c.formed
         if rule.every_finger or k in rule.required:
+            fail(viable & ~c.touches(), f"finger {name} touches nothing")
             viable &= c.touches()
     closed = [found[k] for k in range(m)]
     touches = np.array([c.touches() for c in closed]).reshape(m, n)
@@ -375,6 +408,7 @@ def _closing_grasps(
         ok = touches.any(axis=0) & (contacts.sum(axis=0) + palm >= (rule.at_least or 0))
         for k in rule.required:
             ok &= touches[k]
+    fail(formed & ~ok, "too few contacts for the touch rule")
     ok &= formed
     tally.combinations[formed] += 1
     drive = np.array([c.drive for c in closed]).reshape(m, n).T.copy()
@@ -388,7 +422,9 @@ def _closing_grasps(
     stats.spreads += [float(np.max(r)) if len(r) else 0.0 for r in residual[tried]]
     near.add("coupling", tried[np.any(within_rounding(residual[tried], coupling.tolerance,
                                                       coupling.tolerance), axis=1)])  # fmt: skip
-    rows = tried[coupling.satisfied(drive[tried])]
+    met = coupling.satisfied(drive[tried])
+    fail(tried[~met], "the fingers' β do not meet the coupling")
+    rows = tried[met]
     if hand.bodies and len(rows):
         touched = {b.name: np.zeros(len(rows), dtype=bool) for b in hand.bodies}
         for k, c in enumerate(closed):
@@ -408,37 +444,74 @@ def _closing_grasps(
                                        touched)  # fmt: skip
         near.add("collision", rows[grazing])
         tally.collisions(rows, hits)
-        rows = rows[stats.collisions.take(hits, len(rows))]
+        free = stats.collisions.take(hits, len(rows))
+        fail(rows[~free], "a link collides")
+        rows = rows[free]
     if len(rows) and scene.any():
         held = tuple(h[rows] for h in holds)
         hits = table_hits(scene, hand, drive[rows], rot[rows], pos[rows],
                           hand.collision_tolerance, held)  # fmt: skip
         tally.scene(rows, hits)
-        rows = rows[stats.scene.take(hits, len(rows))]
+        free = stats.scene.take(hits, len(rows))
+        fail(rows[~free], "the hand meets the scene")
+        rows = rows[free]
     np.add.at(tally.feasible, rows, 1)
-    made = [_closed_contacts(obj, hand, family, start + r, rot[r], closed, pieces, r, seated)
-            for r in rows]  # fmt: skip
-    state = ("touch", rule.idle)
-    grasps = [
-        _make_grasp(
-            family_index,
-            family,
-            start + r,
-            rot[r],
-            pos[r],
-            hand,
-            drive[r],
-            c,
-            t,
-            () if rule.every_finger else tuple(state[int(not touches[k, r])] for k in range(m)),
-            tuple(h[r].copy() for h in holds),
-        )  # fmt: skip
-        for r, c, t in zip(rows, made, _tangents(made), strict=True)
-    ]
+    return HandClosed(rows, failure, closed, seated, pieces, drive, holds, touches, palm, shift,
+                      pos)  # fmt: skip
+
+
+def _closing_grasps(
+    obj: UnionObject,
+    hand: Hand,
+    where: tuple[int, Placements, int],
+    rot: FloatArray,
+    pos: FloatArray,
+    samples: int,
+    truth: TrueObject | None,
+    scene: Scene,
+    record: tuple[SearchStats, _Tally, Borderline],
+) -> list[Grasp]:
+    """The grasps of a chunk's placements where links touch (:func:`close_hand`).
+    where : (family index, family, start)"""
+    family_index, family, start = where
+    palm = hand.palm_contact & (family.distances[start : start + len(pos)] == 0)
+    done = close_hand(obj, hand, rot, pos, palm, samples, truth, scene, record)
     return [
-        replace(g, shift=shift[r].copy()) if palm[r] and seated is not None else g
-        for g, r in zip(grasps, rows, strict=True)
+        _hand_grasp(obj, hand, done, r, family_index, family, start + r, rot[r]) for r in done.rows
     ]
+
+
+def _hand_grasp(
+    obj: UnionObject,
+    hand: Hand,
+    done: HandClosed,
+    r: int,
+    family_index: int,
+    family: Placements,
+    index: int,
+    rotation: FloatArray,
+) -> Grasp:
+    """The grasp the closed hand makes at its pose ``r`` (placement ``index`` of its family)."""
+    rule, m = hand.touch, len(hand.fingers)
+    made = _closed_contacts(obj, hand, family, index, rotation, done.closed, done.pieces, r,
+                            done.seated)  # fmt: skip
+    state = ("touch", rule.idle)
+    grasp = _make_grasp(
+        family_index,
+        family,
+        index,
+        rotation,
+        done.position[r],
+        hand,
+        done.drive[r],
+        made,
+        _tangents([made])[0],
+        () if rule.every_finger else tuple(state[int(not done.touches[k, r])] for k in range(m)),
+        tuple(h[r].copy() for h in done.holds),
+    )  # fmt: skip
+    if done.palm[r] and done.seated is not None:
+        return replace(grasp, shift=done.shift[r].copy())
+    return grasp
 
 
 def _seated_palm(
@@ -469,10 +542,19 @@ def _seated_palm(
     return seated, shift
 
 
+def hand_contacts(obj: UnionObject, hand: Hand, done: HandClosed, r: int, rotation: FloatArray
+                  ) -> tuple[_Contacts, FloatArray]:  # fmt: skip
+    """The contacts the closed hand makes at its pose ``r`` (H's rotation ``rotation``), with
+    their first tangents (c, 3), where the palm touches by its own geometry or not at all."""
+    made = _closed_contacts(obj, hand, None, r, rotation, done.closed, done.pieces, r,
+                            done.seated)  # fmt: skip
+    return made, _tangents([made])[0]
+
+
 def _closed_contacts(
     obj: UnionObject,
     hand: Hand,
-    family: Placements,
+    family: Placements | None,
     index: int,
     rotation: FloatArray,
     closed: list[Closed],
@@ -499,7 +581,9 @@ def _closed_contacts(
         np.array(points).reshape(-1, 3), np.array(normals).reshape(-1, 3), tuple(parts),
         tuple(bodies), np.array(hints).reshape(-1, 3), tuple(links),
     )  # fmt: skip
-    return contacts if seated is not None else _with_palm(family, index, hand, contacts)
+    if seated is not None or family is None:
+        return contacts
+    return _with_palm(family, index, hand, contacts)
 
 
 class _Tally:

@@ -321,4 +321,6 @@ friction_unknown_link.yaml:
 touch_links_not_a_switch.yaml:
   message: "touch_links_not_a_switch.yaml:62:31: hand.touch.links: Input should be a valid boolean"
 touch_links_recentre.yaml:
-  message: "hand.touch.links: robust quality and search.recentre re-close the fingers on their tips alone"
+  message: "hand.touch.links: search.recentre re-closes the fingers on their tips alone"
+robust_links_palm_plane.yaml:
+  message: "hand.palm.contact: robust quality where links touch re-closes the hand as the search does"
