@@ -379,13 +379,47 @@ def test_urdf_links_touch_where_mujoco_puts_them(tmp_path: Path) -> None:
         hand.set_joints(g["joint_positions"])
         pose = pose_from_plan(g)
         for c in g["contacts"]:
-            if c["body"] == "palm":
-                continue
             shapes = hand.geometry_in_object(c["link"], "palm", pose)
             gap = min(abs(float(s.distance(np.array([c["point"]]))[0])) for s in shapes)
             assert gap < 1e-9 * 36.0 * 1e3, (g["id"], c["link"], gap)
             links.add(c["link"])
-    assert any("proximal" in name for name in links)
+    # the palm's contacts are on its own cylinder, where its slide along z put it
+    assert any("proximal" in name for name in links) and "palm" in links
+
+
+def test_a_tip_of_curved_elements_loads_where_links_touch(tmp_path: Path) -> None:
+    """A URDF tip link of a ball and a box (as public hands have): under the fingertip rule
+    their hull is no convex shape the tool has, and the scenario is refused with the fix; where
+    links touch each element touches on its own, so it loads, both elements are touchers and
+    the tip stands for the hull of their support points."""
+    from grasp_cli.errors import InputError
+    from grasp_cli.search.staged import touchers
+
+    shipped = HERE.parent / "scenarios"
+    urdf = (shipped / "hands" / "two_link_hand.urdf").read_text()
+    ball = (
+        '<link name="f1_tip">\n    <collision><geometry><sphere radius="5"/></geometry></collision>'
+    )
+    assert ball in urdf
+    extra = '<collision><origin xyz="0 0 4"/><geometry><box size="3 3 3"/></geometry></collision>'
+    (tmp_path / "hand.urdf").write_text(urdf.replace(ball, ball + "\n    " + extra))
+    text = (shipped / "mug_two_link.yaml").read_text()
+    text = text.replace("file: meshes/", f"file: {shipped}/meshes/")
+    text = text.replace("file: hands/two_link_hand.urdf", f"file: {tmp_path / 'hand.urdf'}")
+    (tmp_path / "tips.yaml").write_text(text)
+    with pytest.raises(InputError, match="give the fingertip with tip:"):
+        build_problem(load_scenario(tmp_path / "tips.yaml"))
+    links = text.replace(
+        "  palm: {offset: 0, contact: true}",
+        "  palm: {offset: 0, contact: true}\n  touch: {links: true}",
+    )
+    (tmp_path / "links.yaml").write_text(links)
+    hand = build_problem(load_scenario(tmp_path / "links.yaml")).hand
+    shapes = [type(t.shape).__name__ for t in touchers(hand, 0) if t.link == "f1_tip"]
+    assert sorted(shapes) == ["Polytope", "Sphere"]
+    # the ball's samples and the box's far corners (5.9 from the link origin, past the ball)
+    far = np.linalg.norm(hand.fingers[0].tip_shape.hull_vertices, axis=1)  # type: ignore[attr-defined]
+    assert 5.8 < float(np.max(far)) < 5.95
 
 
 @pytest.mark.parametrize("palm", [False, True], ids=["fingers", "seated palm"])

@@ -280,7 +280,7 @@ def _hand_lines(hand: HandAnatomy, here: Path) -> list[str]:
     ]
     written: dict[str, str] = {}  # a joint several fingers share is written once
     for finger in hand.fingers:
-        lines += _finger_lines(finger, finger is thumb, written)
+        lines += _finger_lines(finger, finger is thumb, written, _wraps(hand))
     lines += _coupling_lines(hand)
     lines += _touch_lines(hand, thumb)
     lines.append("")
@@ -332,7 +332,9 @@ def _touch_lines(hand: HandAnatomy, thumb: FingerAnatomy | None) -> list[str]:
     ]
 
 
-def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -> list[str]:
+def _finger_lines(
+    finger: FingerAnatomy, thumb: bool, written: dict[str, str], links: bool
+) -> list[str]:
     unit = "rad" if all(j.kind != "prismatic" for j in finger.closing) else "m"
     role = " (GUESS: the thumb, it opposes the other fingers)" if thumb else ""
     lines = [
@@ -340,6 +342,11 @@ def _finger_lines(finger: FingerAnatomy, thumb: bool, written: dict[str, str]) -
         f"      tip_link: {_yaml_str(finger.tip_link)}   # the distal link with collision geometry",
         *(
             [
+                f"      # its {finger.tip_elements} collision elements touch one by one, as every "
+                "link's do (touch.links)"
+            ]
+            if finger.tip_elements > 1 and links
+            else [
                 f"      # GUESS: its {finger.tip_elements} collision elements touch as their "
                 "convex hull, which bridges the gaps",
                 "      # between them: give `tip:` (one shape in the link's frame) if the hull is "

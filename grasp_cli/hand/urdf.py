@@ -369,7 +369,9 @@ def _finger(
     return Finger(
         name=f.name,
         joints=_chain_joints(src, chain, drives, base),
-        tip_shape=_tip_shape(src, f) if tip is None else tip,
+        tip_shape=_tip_shape(src, f, model.touch is not None and model.touch.links)
+        if tip is None
+        else tip,
         approach=None if f.approach is None else unit(np.array(f.approach)),
         beta_lo=f.beta.lo,
         beta_hi=f.beta.hi,
@@ -378,8 +380,16 @@ def _finger(
     )
 
 
-def _tip_shape(src: _Source, f: UrdfFingerModel) -> ConvexPart:
-    """The tip link's collision geometry as one convex part (several: their hull)."""
+#: directions at which the curved elements of a tip link are sampled for the hull that stands
+#: for it where its elements touch one by one (links that touch)
+TIP_SAMPLES = 64
+
+
+def _tip_shape(src: _Source, f: UrdfFingerModel, links: bool = False) -> ConvexPart:
+    """The tip link's collision geometry as one convex part (several: their hull). Where links
+    touch (``links``) each element touches on its own and this part only stands for the tip
+    (its reach, pictures), so a tip with curved elements is the hull of their support points in
+    TIP_SAMPLES directions rather than an error."""
     shapes = _link_shapes(src, f.tip_link, f"{f.name} tip")
     if not shapes:
         raise src.fail(
@@ -390,6 +400,12 @@ def _tip_shape(src: _Source, f: UrdfFingerModel) -> ConvexPart:
         )
     if len(shapes) == 1:
         return shapes[0]
+    if links and not all(isinstance(s, Polytope) for s in shapes):
+        from grasp_cli.geometry.support_distance import fibonacci_directions
+
+        dirs = fibonacci_directions(TIP_SAMPLES)
+        sampled = np.vstack([s.support_point(dirs) for s in shapes])
+        return Polytope(name=f"{f.name} tip", vertices=sampled)
     if not all(isinstance(s, Polytope) for s in shapes):
         raise src.fail(
             "link",
