@@ -184,10 +184,12 @@ def bench_links() -> None:
     scenario: the shipped two-link URDF hand on the shipped mug (960 placements), one worker;
     and the links search with coal's answers confirmed only along its own normal (the step
     before the candidate optima: the rest handed to the vectorised GJK), measured in the same
-    run."""
+    run; and with the touchers bracketed nearest the palm first (the order before the farthest
+    went first)."""
     from grasp_cli.geometry import coal_distance
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search import staged
     from grasp_cli.search.feasible import search
 
     folder = Path(tempfile.mkdtemp(prefix="grasp-bench-links-"))
@@ -203,14 +205,22 @@ def bench_links() -> None:
             "  palm: {offset: 0, contact: true}\n  touch: {links: true}",
         ))  # fmt: skip
         rows = []
-        for name, path, candidates in (("fingertip rule", tips, True),
-                                       ("links touch", links, True),
-                                       ("links, own normal only", links, False)):  # fmt: skip
+        for name, path, candidates, farthest in (
+            ("fingertip rule", tips, True, True),
+            ("links touch", links, True, True),
+            ("links, own normal only", links, False, True),
+            ("links, nearest toucher first", links, True, False),
+        ):
             problem = build_problem(load_scenario(path))
             original = coal_distance._candidate_normals
+            order = staged.toucher_order
             if not candidates:
                 coal_distance._candidate_normals = (  # type: ignore[assignment]
                     lambda part, tip, r, p, rho, normal: (normal, np.zeros(len(rho), dtype=bool))
+                )
+            if not farthest:
+                staged.toucher_order = lambda pieces: sorted(  # type: ignore[assignment]
+                    range(len(pieces)), key=lambda i: len(pieces[i].moving)
                 )
             found: list[int] = []
 
@@ -223,6 +233,7 @@ def bench_links() -> None:
                 seconds = median_time(run, 3)
             finally:
                 coal_distance._candidate_normals = original  # type: ignore[assignment]
+                staged.toucher_order = order  # type: ignore[assignment]
             rows.append((name, seconds, found[-1]))
         base = rows[0][1]
         for name, seconds, grasps in rows:

@@ -327,9 +327,7 @@ def _first_event(
     firsts = [np.full(n, np.inf) for _ in pieces]  # per toucher: its first facing entry
     blocked_at = np.full(n, np.inf)
     soonest = np.full(n, np.inf)
-    # the farthest from the palm first: they sweep the most and meet the object soonest, so
-    # the grids of the others are cut short the most
-    for index in sorted(range(len(pieces)), key=lambda i: -len(pieces[i].moving)):
+    for index in toucher_order(pieces):
         piece = pieces[index]
         if len(piece.moving) <= depth:
             continue
@@ -357,6 +355,13 @@ def _first_event(
         tie = within_rounding(second[both] - best[both], 0.0, 2.0 * obj.bounding_radius)
         near.add("first_link", both[tie])
     return best, which.astype(np.intp), np.isfinite(blocked_at) & (blocked_at <= best)
+
+
+def toucher_order(pieces: list[Toucher]) -> list[int]:
+    """The order in which a stage brackets its touchers: the farthest from the palm first (the
+    most joints move them), since they sweep the most and usually meet the object soonest, so
+    the grids of the others are cut short the most (any order finds the same first entry)."""
+    return sorted(range(len(pieces)), key=lambda i: -len(pieces[i].moving))
 
 
 class _FirstEntry:
