@@ -279,6 +279,37 @@ def test_robust_quality_closes_the_hand_again_link_by_link(problem: Problem) -> 
     assert 0 < failed < len(best)  # the samples both keep and lose grasps here
 
 
+def test_a_touching_element_spares_only_itself_from_the_link_checks(problem: Problem) -> None:
+    """A link of two elements whose first touches the object (its contact) while the second is
+    sunk into it: the link check skips the touching element only and rules the grasp out by the
+    other (on a mesh the closing meets the pieces first, and an element of the same link may
+    still reach into the true surface, which the grown pieces hold: the palm of the public
+    Inspire hand sank 4 mm into the mustard bottle that way)."""
+    from dataclasses import replace
+
+    from grasp_cli.geometry.parts import Sphere
+    from grasp_cli.hand.collision import collision_hits
+
+    hand = problem.hand
+    body = hand.bodies[0]  # f1's proximal link: a capsule along its z
+    sunk = Sphere(radius=2.0, position=np.array([-14.5, 0.0, 25.0]))
+    two = replace(hand, bodies=(replace(body, shapes=(*body.shapes, sunk)), *hand.bodies[1:]))
+    # the link's frame at (24.5, 0, −25): its capsule 0.5 mm off the object's ball, the small
+    # ball's centre 10 mm inside it
+    rotation = np.eye(3)[None]
+    position = np.array([[24.5 - R0, 0.0, -25.0]])
+    beta = np.zeros((1, len(hand.fingers)))
+    holds = tuple(np.zeros((1, f.moving)) for f in hand.fingers)
+    for touched, hit in (([True, False], True), ([False, True], False), ([True, True], False)):
+        marks = {b.name: np.zeros((1, len(b.shapes)), dtype=bool) for b in two.bodies}
+        marks[body.name][0] = touched
+        marks = {**marks, **{b.name: np.ones((1, len(b.shapes)), dtype=bool)
+                             for b in two.bodies[1:]}}  # fmt: skip
+        hits, _ = collision_hits(problem.object, replace(two, check_fingers=False), beta,
+                                 rotation, position, None, holds, marks)  # fmt: skip
+        assert bool(hits[body.name][0]) == hit, touched
+
+
 def test_pictures_draw_the_held_joints(problem: Problem) -> None:
     """`grasp show`'s hand (and the viewer's) from a grasp whose links held joints: the holds
     read back from plan.json's joint positions are the grasp's own, and the drawn chain's

@@ -135,9 +135,10 @@ def collision_hits(
     have a depth within rounding of the tolerance (borderline, see search/borderline.py; the
     object's diameter is the length scale). A finger's tip link is checked against the object
     only where that finger touches nothing (``idle`` (n, m); default: every finger touches).
-    Where links touch (search/staged.py), ``holds`` poses the fingers and ``touched`` says
-    which grasps each link touches in (by body name): those are its contacts, not collisions
-    (every other link, the tips among them, is checked).
+    Where links touch (search/staged.py), ``holds`` poses the fingers and ``touched`` says,
+    by body name, which of its elements touch in which grasps ((n, elements) bool): those are
+    contacts, not collisions (every other element, of that link and the others, the tips among
+    them, is checked).
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> {name: (n,) bool}, (n,) bool
     """
@@ -152,14 +153,14 @@ def collision_hits(
     tips = {f.tip_body: k for k, f in enumerate(hand.fingers) if f.tip_body is not None}
     for body, (rot, pos) in zip(hand.bodies, poses, strict=True):
         rows = np.arange(n)
-        if touched is not None:
-            rows = np.flatnonzero(~touched[body.name]) if body.name in touched else rows
-        elif body.name in tips:
+        if touched is None and body.name in tips:
             rows = np.flatnonzero(idle[:, tips[body.name]]) if idle is not None else rows[:0]
             if not len(rows):
                 continue
         body_hits = np.zeros(n, dtype=bool)
-        for shape in body.shapes:
+        for e, shape in enumerate(body.shapes):
+            if touched is not None and body.name in touched:
+                rows = np.flatnonzero(~touched[body.name][:, e])
             rho = object_depth(obj, shape, rot[rows], pos[rows])
             body_hits[rows[rho < -limit]] = True
             borderline[rows[within_rounding(rho, -limit, scale)]] = True

@@ -426,18 +426,17 @@ def close_hand(
     fail(tried[~met], "the fingers' β do not meet the coupling")
     rows = tried[met]
     if hand.bodies and len(rows):
-        touched = {b.name: np.zeros(len(rows), dtype=bool) for b in hand.bodies}
-        for k, c in enumerate(closed):
+        # each element that touched is a contact; the other elements of its link are checked
+        touched = {b.name: np.zeros((len(rows), len(b.shapes)), dtype=bool) for b in hand.bodies}
+        made = [(c, pieces[k]) for k, c in enumerate(closed)]
+        if seated is not None:
+            made.append((seated, palm_touchers(hand)))
+        for c, own in made:
             at = np.isin(c.placement, rows)
             for p, t in zip(c.placement[at], c.toucher[at], strict=True):
-                body = pieces[k][t].body
-                if body is not None:
-                    touched[body][np.searchsorted(rows, p)] = True
-        if seated is not None:
-            at = np.isin(seated.placement, rows)
-            palm_pieces = palm_touchers(hand)
-            for p, t in zip(seated.placement[at], seated.toucher[at], strict=True):
-                touched[str(palm_pieces[t].body)][np.searchsorted(rows, p)] = True
+                piece = own[t]
+                if piece.body is not None:
+                    touched[piece.body][np.searchsorted(rows, p), piece.element] = True
         held = tuple(h[rows] for h in holds)
         idle = ~touches[:, rows].T
         hits, grazing = collision_hits(obj, hand, drive[rows], rot[rows], pos[rows], idle, held,

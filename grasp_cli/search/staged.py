@@ -57,6 +57,7 @@ class Toucher:
     moving: tuple[int, ...]  # the indices in ``joints`` of the moving ones
     shape: ConvexPart  # in the link's frame
     approach: FloatArray | None  # a fingertip's working side; None: the closing motion
+    element: int = -1  # its index among its body's shapes (−1: a tip given as a shape)
 
     def stage(self, finger: Finger, depth: int) -> Finger:
         """The toucher as a finger of its own once ``depth`` joints are held: the chain after
@@ -93,8 +94,8 @@ def touchers(hand: Hand, index: int) -> list[Toucher]:
         moving = tuple(k for k, j in enumerate(body.joints) if j.kind != "fixed")
         if not moving:
             continue
-        out += [Toucher(body.name, body.name, body.joints, moving, shape, None)
-                for shape in body.shapes]  # fmt: skip
+        out += [Toucher(body.name, body.name, body.joints, moving, shape, None, e)
+                for e, shape in enumerate(body.shapes)]  # fmt: skip
     if finger.tip_body is None:
         moving = tuple(k for k, j in enumerate(finger.joints) if j.kind != "fixed")
         out.append(Toucher(finger.link or f"{finger.name}.tip", None, finger.joints, moving,
@@ -111,10 +112,10 @@ def palm_touchers(hand: Hand) -> list[Toucher]:
     """Every element of the palm's bodies (the links rigid with the palm), each on the slide
     along H's z (:data:`SLIDE`)."""
     return [
-        Toucher(body.name, body.name, (SLIDE, *body.joints), (0,), shape, None)
+        Toucher(body.name, body.name, (SLIDE, *body.joints), (0,), shape, None, e)
         for body in hand.bodies
         if body.finger is None
-        for shape in body.shapes
+        for e, shape in enumerate(body.shapes)
     ]
 
 
