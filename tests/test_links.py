@@ -280,11 +280,12 @@ def test_robust_quality_closes_the_hand_again_link_by_link(problem: Problem) -> 
 
 
 def test_a_touching_element_spares_only_itself_from_the_link_checks(problem: Problem) -> None:
-    """A link of two elements whose first touches the object (its contact) while the second is
+    """A body of two elements whose first touches the object (its contact) while the second is
     sunk into it: the link check skips the touching element only and rules the grasp out by the
-    other (on a mesh the closing meets the pieces first, and an element of the same link may
-    still reach into the true surface, which the grown pieces hold: the palm of the public
-    Inspire hand sank 4 mm into the mustard bottle that way)."""
+    other. The palm is checked that way (it slides until one element meets the pieces, and on a
+    mesh another may still reach into the true surface, which the grown pieces hold: the palm
+    of the public Inspire hand sank 4 mm into the mustard bottle's scan), a finger's link whole
+    (it closed until its first element met the object)."""
     from dataclasses import replace
 
     from grasp_cli.geometry.parts import Sphere

@@ -130,6 +130,7 @@ def collision_hits(
     idle: BoolArray | None = None,
     holds: Holds | None = None,
     touched: dict[str, BoolArray] | None = None,
+    sibling: float = 0.0,
 ) -> tuple[dict[str, BoolArray], BoolArray]:
     """Which of n grasps each body (or pair of fingers' bodies) rules out, and which grasps
     have a depth within rounding of the tolerance (borderline, see search/borderline.py; the
@@ -138,7 +139,9 @@ def collision_hits(
     Where links touch (search/staged.py), ``holds`` poses the fingers and ``touched`` says,
     by body name, which of its elements touch in which grasps ((n, elements) bool): those are
     contacts, not collisions (every other element, of that link and the others, the tips among
-    them, is checked).
+    them, is checked; the other elements of a link that touched may sink ``sibling`` deeper:
+    on a mesh the contact settles on the true triangles inside the pieces grown to hold them,
+    and the elements beside it with it).
 
     beta : (n, m), rotation (n, 3, 3), position (n, 3) -> {name: (n,) bool}, (n,) bool
     """
@@ -158,12 +161,15 @@ def collision_hits(
             if not len(rows):
                 continue
         body_hits = np.zeros(n, dtype=bool)
+        allowed = np.full(n, limit)
+        if touched is not None and body.name in touched:
+            allowed[touched[body.name].any(axis=1)] += sibling
         for e, shape in enumerate(body.shapes):
             if touched is not None and body.name in touched:
                 rows = np.flatnonzero(~touched[body.name][:, e])
             rho = object_depth(obj, shape, rot[rows], pos[rows])
-            body_hits[rows[rho < -limit]] = True
-            borderline[rows[within_rounding(rho, -limit, scale)]] = True
+            body_hits[rows[rho < -allowed[rows]]] = True
+            borderline[rows[within_rounding(rho, -allowed[rows], scale)]] = True
         hits[body.name] = body_hits
     if hand.check_fingers:
         for name, pair_hits, pair_near in _finger_hits(hand, poses, limit, scale):

@@ -426,21 +426,27 @@ def close_hand(
     fail(tried[~met], "the fingers' β do not meet the coupling")
     rows = tried[met]
     if hand.bodies and len(rows):
-        # each element that touched is a contact; the other elements of its link are checked
+        # an element that touched is a contact. A finger's link closed until its first element
+        # met the object, so the link is its contact; the palm slid until one of its elements
+        # did, and its others (boxes a palm is built of, far from the contact) are checked
         touched = {b.name: np.zeros((len(rows), len(b.shapes)), dtype=bool) for b in hand.bodies}
-        made = [(c, pieces[k]) for k, c in enumerate(closed)]
+        made = [(c, pieces[k], True) for k, c in enumerate(closed)]
         if seated is not None:
-            made.append((seated, palm_touchers(hand)))
-        for c, own in made:
+            made.append((seated, palm_touchers(hand), False))
+        for c, own, whole in made:
             at = np.isin(c.placement, rows)
             for p, t in zip(c.placement[at], c.toucher[at], strict=True):
                 piece = own[t]
                 if piece.body is not None:
-                    touched[piece.body][np.searchsorted(rows, p), piece.element] = True
+                    row = touched[piece.body][np.searchsorted(rows, p)]
+                    row[slice(None) if whole else piece.element] = True
         held = tuple(h[rows] for h in holds)
         idle = ~touches[:, rows].T
+        # on a mesh the pieces are grown to hold its triangles, by at most their extension
+        on_mesh = truth is not None and truth.any()
+        grown = max((p.extension for p in obj.parts), default=0.0) if on_mesh else 0.0
         hits, grazing = collision_hits(obj, hand, drive[rows], rot[rows], pos[rows], idle, held,
-                                       touched)  # fmt: skip
+                                       touched, grown)  # fmt: skip
         near.add("collision", rows[grazing])
         tally.collisions(rows, hits)
         free = stats.collisions.take(hits, len(rows))
