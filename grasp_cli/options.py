@@ -36,6 +36,7 @@ class Protocol(enum.StrEnum):
 
     tasks = "tasks"
     pulls = "pulls"
+    lift = "lift"
 
 
 class Rank(enum.StrEnum):
@@ -179,7 +180,10 @@ ProtocolOption = Annotated[
         "test, to compare with a peer: no gravity, every joint on a position servo squeezing the "
         "grasp's own grip, then six pulls of 10 × the mass (0.1 kg) along ±x, ±y, ±z; held when "
         "the object moves < 5 cm and turns < 15° (the scenario's simulation.pulls sets all of "
-        "it).",
+        "it). lift: DexGraspBench's tabletop test, for a plan in a scene: the object on the "
+        "table under gravity, the hand replaying the plan's pre-grasp, grasp, squeeze and lift; "
+        "held when the object ends < 5 cm and < 15° from where the lift takes it "
+        "(simulation.lift).",
     ),
 ]
 Top = Annotated[

@@ -19,11 +19,13 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.files import json_text, number, write_files
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planning.planner import Plan
+from grasp_cli.planning.postures import Postures
 from grasp_cli.quality.optimal import best_of
 from grasp_cli.quality.scoring import PeakDetail, Scored
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.borderline import DECISIONS
 from grasp_cli.search.feasible import Grasp
+from grasp_cli.search.scene import CHECKS as SCENE_CHECKS
 from grasp_cli.tolerances import tol
 
 if TYPE_CHECKING:
@@ -64,7 +66,7 @@ def plan_document(plan: Plan) -> dict[str, Any]:
         "search": _search_entry(plan),
         "tasks": _task_entries(plan),
         "grasps": _grasp_entries(plan),
-    }
+    } | ({"warnings": plan.warnings} if plan.warnings else {})
 
 
 def _grasp_entries(plan: Plan) -> list[dict[str, Any]]:
@@ -75,6 +77,8 @@ def _grasp_entries(plan: Plan) -> list[dict[str, Any]]:
     contacts = _contact_rows(plan.grasps)
     for index, grasp in enumerate(plan.grasps):
         entry = _grasp_entry(grasp, names, next(contacts))
+        if plan.postures:
+            entry |= _posture_entry(plan.postures[index])
         quality: dict[str, float | None] = {}
         bounds: dict[str, float] = {}
         notes: dict[str, str] = {}
@@ -98,6 +102,21 @@ def _grasp_entries(plan: Plan) -> list[dict[str, Any]]:
             entry |= _robust_entry(plan.robust, index)
         grasps.append(entry)
     return grasps
+
+
+def _posture_entry(p: Postures) -> dict[str, Any]:
+    """A grasp's postures in a scene (planning/postures.py)."""
+    return {
+        "pregrasp": {
+            "hand_pose": pose_entry(p.pregrasp_pose),
+            "joint_positions": {k: number(v) for k, v in p.pregrasp_joints.items()},
+        },
+        "squeeze": {
+            "joint_positions": {k: number(v) for k, v in p.squeeze_joints.items()},
+            "grip": number(p.grip),
+        },
+        "lift": {"hand_pose": pose_entry(p.lift_pose)},
+    }
 
 
 def _task_entries(plan: Plan) -> dict[str, Any]:
@@ -138,12 +157,16 @@ def _settings(plan: Plan) -> dict[str, Any]:
     }
     if plan.torque_length is not None:
         settings["metrics"] = metrics_settings(plan.torque_length)
-    if problem.scene.table is not None:  # the plane as planned (rests: at the object's lowest)
-        table = problem.scene.table
-        settings["scene"] = {
-            "table": {"normal": _vector(table.normal), "height": number(table.height)},
-            "approach": number(problem.scene.approach),
-        }
+    if problem.scene.any():  # the plane as planned (rests: at the object's lowest)
+        scene = problem.scene
+        entry: dict[str, Any] = {}
+        if scene.table is not None:
+            entry["table"] = {"normal": _vector(scene.table.normal),
+                              "height": number(scene.table.height)}  # fmt: skip
+        if scene.bodies is not None:
+            entry["bodies"] = [p.name for p in scene.bodies.parts]
+        settings["scene"] = entry | {"approach": number(scene.approach),
+                                     "lift": number(scene.lift)}  # fmt: skip
     if problem.robustness is not None:
         settings["robustness"] = {
             k: number(v) if isinstance(v, float) else v
@@ -176,9 +199,9 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
         "rejected_for_collision": s.collisions.rejected,
         "collisions_by_body": dict(sorted(s.collisions.by_body.items())),
     }
-    if problem.scene.any():  # clear of the object, ruled out by the table (search/scene.py)
+    if problem.scene.any():  # clear of the object, ruled out by the scene (search/scene.py)
         search["rejected_by_scene"] = {
-            check: s.scene.by_body.get(check, 0) for check in ("table", "approach")
+            check: s.scene.by_body.get(check, 0) for check in SCENE_CHECKS
         }
     search |= {
         "borderline": {  # decisions within rounding of their thresholds (search/borderline.py)

@@ -43,6 +43,7 @@ _PHASES = {
     "verify": "Simulating grasps × tasks",
     "view": "Scoring for the page",
     "pulls": "Pulling grasps (6 each)",
+    "lift": "Lifting grasps off the table",
 }
 
 
@@ -291,6 +292,8 @@ def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Tabl
     """The grasp × task table of ``grasp verify`` (a grasp per row under the pulls protocol)."""
     if document.get("protocol") == "pulls":
         return _pulls_summary(document, paths)
+    if document.get("protocol") == "lift":
+        return _lift_summary(document, paths)
     results = document["results"]
     settings = document["settings"]
     limits = settings["held_if"]
@@ -596,6 +599,40 @@ def _pulls_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Tabl
             r["failed"] or "—",
             f"{moved * 1000:.3g} mm",
             f"{math.degrees(turned):.3g}°",
+        )
+    out: list[Table | str] = [table]
+    if len(results) > MAX_ROWS:
+        out.append(f"… and {len(results) - MAX_ROWS} more grasps in {paths['table']}")
+    summary = document["summary"]
+    out.append(f"held {summary['held']} of {summary['grasps']} grasps")
+    out.append("wrote " + "  ".join(paths.values()))
+    return out
+
+
+def _lift_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
+    """The table of ``grasp verify --protocol lift``: a row per grasp."""
+    results = document["results"]
+    settings = document["settings"]
+    table = Table(
+        title=f"{len(results)} grasps lifted off the table: held = ends under "
+        f"{settings['displacement'] * 100:.3g} cm and {math.degrees(settings['rotation']):.3g}° "
+        "from where the lift takes it"
+    )
+    tasks = list(results[0]["quality"]) if results else []
+    table.add_column("grasp")
+    for t in tasks:
+        table.add_column(f"Q {t}", justify="right")
+    for col in ("held", "failed", "moved before lift", "off target", "turned"):
+        table.add_column(col, justify="left" if col in ("held", "failed") else "right")
+    for r in results[:MAX_ROWS]:
+        table.add_row(
+            str(r["grasp"]),
+            *(_number(r["quality"].get(t)) for t in tasks),
+            "[green]yes[/]" if r["held"] else "[red]no[/]",
+            r["failed"] or "—",
+            f"{r['before_lift'] * 1000:.3g} mm",
+            f"{r['displacement'] * 1000:.3g} mm",
+            f"{math.degrees(r['rotation']):.3g}°",
         )
     out: list[Table | str] = [table]
     if len(results) > MAX_ROWS:

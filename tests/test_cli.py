@@ -164,3 +164,38 @@ def test_version_prints_the_version() -> None:
     result = runner.invoke(app, ["--version"])
     assert result.exit_code == 0, result.output
     assert result.output.strip() == f"grasp {__version__}"
+
+
+@pytest.mark.slow
+def test_quiet_prints_nothing_and_plan_json_keeps_the_warnings(tmp_path: Path) -> None:
+    """-q on an open mesh (a ball with a hole): nothing on stderr or stdout, and the warning
+    that its triangles do not close a solid in plan.json's ``warnings``; without -q it is
+    printed as well."""
+    import subprocess
+    import sys
+
+    import numpy as np
+    import trimesh
+
+    ball = trimesh.creation.icosphere(2, radius=0.03)
+    ball.update_faces(ball.face_normals[:, 2] < 0.95)  # a hole at the top
+    ball.remove_unreferenced_vertices()
+    ball.export(tmp_path / "shell.stl")
+    text = (SCENARIOS / "gripper.yaml").read_text()
+    start = text.index("    - name: mug")
+    end = text.index("\nhand:")
+    part = "    - {name: shell, kind: mesh, file: shell.stl, convex: hull}\n"
+    (tmp_path / "s.yaml").write_text(text[:start] + part + text[end:])
+    (tmp_path / "hands").symlink_to(SCENARIOS / "hands")
+    assert np.isfinite(ball.vertices).all()
+    for quiet, out in ((True, "q"), (False, "loud")):
+        args = [sys.executable, "-m", "grasp_cli", "plan", str(tmp_path / "s.yaml"),
+                "-o", str(tmp_path / out)] + (["-q"] if quiet else [])  # fmt: skip
+        done = subprocess.run(args, capture_output=True, text=True, timeout=600)
+        assert done.returncode in (0, 1), done.stderr
+        doc = json.loads((tmp_path / out / "plan.json").read_text())
+        assert any("do not close a solid" in w for w in doc["warnings"])
+        if quiet:
+            assert done.stdout == "" and "do not close" not in done.stderr, done.stderr
+        else:
+            assert "do not close a solid" in done.stderr + done.stdout

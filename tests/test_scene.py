@@ -6,7 +6,7 @@ rebuilt by MuJoCo's own import of the URDF (tests/outside_fk.py: nothing of the 
 plan.json's pose and joint values), and the lowest point of every link's collision geometry is
 taken in closed form (a box's corner, a sphere's or cylinder's rim, a mesh's hull vertices), at
 the grasp and with the jaws open at both ends of the way in. The grasps the table keeps are
-exactly those whose hand stays above it.
+those whose hand stays above it.
 """
 
 from __future__ import annotations
@@ -79,7 +79,9 @@ def test_a_table_under_the_mug_keeps_exactly_the_grasps_above_it(tmp_path: Path)
         if min(at_grasp, way) >= -tolerance:
             expected.append(g["placement"])
     kept = [g["placement"] for g in on["grasps"]]
-    assert kept == expected
+    # the table keeps the grasps above it but those whose open hand meets the mug on its way
+    # in (test_the_way_in_and_the_lift_against_mujoco checks those from the outside)
+    assert set(map(str, kept)) <= set(map(str, expected))
     assert 0 < len(kept) < len(free["grasps"])
     assert on["search"]["rejected_by_scene"]["table"] == below_at_grasp > 0
     assert (
@@ -95,8 +97,9 @@ def test_the_lowest_point_of_posed_shapes_is_their_closed_form() -> None:
     its travel is found, one it passes above is not."""
     from grasp_cli.geometry.parts import Polytope, Segment, Sphere
     from grasp_cli.geometry.transforms import matrix_from_rpy
+    from grasp_cli.geometry.union import UnionObject
     from grasp_cli.hand.chains import Body, Coupling, Hand
-    from grasp_cli.search.scene import Scene, Table, lowest, table_hits
+    from grasp_cli.search.scene import Scene, Table, lowest, scene_hits
 
     corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
     box = Polytope(vertices=corners * [3.0, 2.0, 1.0], position=np.array([1.0, 0, 0]))
@@ -122,11 +125,57 @@ def test_the_lowest_point_of_posed_shapes_is_their_closed_form() -> None:
     hand = Hand((), 0.0, False, coupling, bodies=(Body("palm", None, (), (Sphere(radius=1.0),)),))
     down = matrix_from_rpy(np.array([np.pi, 0.0, 0.0]))[None]
     at = np.array([[0.0, 0.0, 5.0]])  # at the grasp 4 above the table at 0; it starts at 15
+    far = UnionObject((Sphere(radius=1.0, position=np.array([100.0, 0.0, 0.0])),))
     for height, table, way in ((0.0, False, False), (4.5, True, False), (-20.0, False, False)):
-        hits = table_hits(Scene(Table(np.array([0, 0, 1.0]), height), 10.0), hand,
+        hits = scene_hits(Scene(Table(np.array([0, 0, 1.0]), height), 10.0), far, hand,
                           np.zeros((1, 0)), down, at, 0.0)  # fmt: skip
         assert (bool(hits["table"][0]), bool(hits["approach"][0])) == (table, way)
     up = np.eye(3)[None]  # z up: it comes in from below, 10 under the grasp
-    hits = table_hits(Scene(Table(np.array([0, 0, 1.0]), 0.0), 10.0), hand, np.zeros((1, 0)),
-                      up, at, 0.0)  # fmt: skip
+    hits = scene_hits(Scene(Table(np.array([0, 0, 1.0]), 0.0), 10.0), far, hand,
+                      np.zeros((1, 0)), up, at, 0.0)  # fmt: skip
     assert (bool(hits["table"][0]), bool(hits["approach"][0])) == (False, True)
+
+
+def _box_distance(points: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Signed distance of points (n, 3) to the box |x| ≤ half (closed form)."""
+    q = np.abs(points) - half
+    return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+
+
+def test_a_swept_ball_meets_what_its_path_meets() -> None:
+    """Conservative advancement (swept_hits) against closed forms: a ball of radius r travelling
+    a segment meets a ball obstacle where the segment comes within r + R of its centre less the
+    tolerance, and a box where the segment's least distance to it (dense samples of the closed
+    point–box distance, 20,001 along the way) is below r less the tolerance. The verdicts agree
+    wherever the true depth is outside the guarantee's band (tolerance to 1.25 × it)."""
+    from grasp_cli.geometry.parts import Polytope, Sphere
+    from grasp_cli.geometry.union import UnionObject
+    from grasp_cli.search.scene import LEAST_STEP, swept_hits
+
+    rng = np.random.default_rng(7)
+    half = np.array([2.0, 1.0, 0.5])
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    obstacles = {
+        "box": (
+            UnionObject((Polytope(vertices=corners * half),)),
+            lambda p: _box_distance(p, half),
+        ),
+        "ball": (UnionObject((Sphere(radius=1.5),)), lambda p: np.linalg.norm(p, axis=1) - 1.5),
+    }
+    n, r, tolerance, length = 400, 0.5, 0.05, 10.0
+    start = rng.uniform(-6, 6, (n, 3))
+    start[:, 0] = -7.0  # every path starts clear, left of the obstacle
+    direction = rng.normal(size=(n, 3))
+    direction[:, 0] = np.abs(direction[:, 0]) + 0.5
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    ball = Sphere(radius=r)
+    eye = np.broadcast_to(np.eye(3), (n, 3, 3))
+    along = np.linspace(0.0, length, 20001)
+    for name, (union, distance) in obstacles.items():
+        found = swept_hits(union, [(ball, eye, start)], direction, length, tolerance)
+        path = start[:, None, :] + along[None, :, None] * direction[:, None, :]
+        depth = -(distance(path.reshape(-1, 3)).reshape(n, -1).min(axis=1) - r)
+        sure = (depth > (1 + LEAST_STEP) * tolerance + 1e-3) | (depth < tolerance - 1e-3)
+        assert np.count_nonzero(sure) > 0.9 * n
+        assert np.array_equal(found[sure], depth[sure] > tolerance), name
+        assert 0 < np.count_nonzero(found) < n, name

@@ -80,9 +80,7 @@ def test_inside_by_pseudonormals_agrees_with_trimeshs_ray_test(kind: str) -> Non
     np.testing.assert_array_equal(surface.contains(points), mesh.contains(points))
 
 
-def test_an_open_mesh_is_not_closed_and_its_inside_is_its_hulls(
-    caplog: pytest.LogCaptureFixture,
-) -> None:
+def test_an_open_mesh_is_not_closed_and_its_inside_is_its_hulls() -> None:
     mesh = trimesh.creation.icosphere(2)
     open_faces = np.asarray(mesh.faces)[mesh.face_normals[:, 2] < 0.9]  # a hole at the top
     assert not closed_surface(open_faces)
@@ -94,7 +92,6 @@ def test_an_open_mesh_is_not_closed_and_its_inside_is_its_hulls(
     surface = TrueSurface("shell", np.asarray(mesh.vertices), open_faces)
     points = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.95], [0.0, 0.0, 1.5]])
     np.testing.assert_array_equal(surface.contains(points), [True, True, False])
-    assert "do not close a solid" in caplog.text
 
 
 def test_surface_error_of_known_models() -> None:

@@ -497,7 +497,7 @@ def test_grip_forces_closed_forms() -> None:
     """Two opposed contacts press at their limits; three at 120° in a plane press equally;
     two on the same side cannot press at all (t = 0); every grip balances (no net wrench)."""
     from grasp_cli.quality.friction import Friction
-    from grasp_cli.sim.grip import internal_forces
+    from grasp_cli.quality.grip import internal_forces
 
     def friction(c: int) -> Friction:
         return Friction(np.full(c, 0.5), np.full(c, 20.0), (8,) * c)

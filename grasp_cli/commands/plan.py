@@ -11,6 +11,7 @@ from rich.console import Console
 
 from grasp_cli.commands.session import (
     Checked,
+    caught_warnings,
     check_interrupt,
     configure_logging,
     err,
@@ -52,7 +53,7 @@ def run(
     configure_logging(debug, quiet)
     console = Console()
     started = time.perf_counter()
-    with guard(debug):
+    with guard(debug), caught_warnings(quiet) as warnings:
         scn = load_scenario(scenario)
         problem = build_problem(scn, coupling_tolerance, robust=robust)
         budget.check(problem, yes)
@@ -64,6 +65,7 @@ def run(
                 metrics=metrics,
                 torque_length=torque_length,
             )
+        result.warnings = list(warnings)
         folder = output_folder(output, scn.name)
         check_interrupt()
         paths = write_plan(result, folder)

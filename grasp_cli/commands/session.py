@@ -94,6 +94,30 @@ def configure_logging(debug: bool, quiet: bool = False) -> None:
         progress.addHandler(handler)
 
 
+@contextmanager
+def caught_warnings(quiet: bool) -> Iterator[list[str]]:
+    """Every warning the package logs while the block runs, once each and in order, for the
+    report (plan.json); ``quiet`` keeps them off stderr, where -q promises nothing."""
+    caught: list[str] = []
+
+    class _Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            message = record.getMessage()
+            if message not in caught:
+                caught.append(message)
+
+    logger = logging.getLogger("grasp_cli")
+    handler = _Keep(logging.WARNING)
+    logger.addHandler(handler)
+    propagate = logger.propagate
+    logger.propagate = not quiet
+    try:
+        yield caught
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+
+
 INTERRUPTED = "interrupted: reports already in place were left as they were"
 
 

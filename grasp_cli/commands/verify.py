@@ -49,11 +49,13 @@ def run(
     configure_logging(debug, quiet)
 
     def work(progress: Any) -> ReportRun:
-        if plot and protocol == "pulls":
-            raise InputError("--plot draws the task trials; the pulls protocol has no pictures")
+        if plot and protocol != "tasks":
+            raise InputError(
+                f"--plot draws the task trials; the {protocol} protocol has no pictures"
+            )
         saved = load_saved(grasps, scenario, force)
         problem = build_problem(saved.scenario)
-        if problem.hand.touch.links and protocol != "pulls":
+        if problem.hand.touch.links and protocol == "tasks":
             raise InputError(
                 "the tasks protocol drives each finger by one capped actuator on its closing "
                 "variable, which grasps whose links touch (hand.touch.links) no longer follow: "
@@ -164,6 +166,15 @@ def verify_grasps(
         found = sim.verify_pulls(problem, cases, settings, advance)
         document = sim.pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
         return ReportRun(document, shown(sim.write_verify(document, folder)), [])
+    if protocol == "lift":
+        from grasp_cli.sim import lift
+
+        if progress is not None:
+            progress.start("lift", len(cases))
+        lifted = lift.verify_lift(problem, cases, settings, advance)
+        document = lift.lift_document(cases, lifted, settings, stamp, Path(grasps_path).name)
+        written = sim.write_verify(document, folder, lift.lift_table(document))
+        return ReportRun(document, shown(written), [])
     optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
     pairs = [
         (i, t)

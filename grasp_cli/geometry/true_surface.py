@@ -68,7 +68,6 @@ class TrueSurface:
     rotation: FloatArray = field(default_factory=lambda: np.eye(3))
     position: FloatArray = field(default_factory=lambda: np.zeros(3))
     _shared: dict[str, Any] = field(default_factory=dict, repr=False)
-    _warned: list[bool] = field(default_factory=lambda: [False], repr=False)
 
     def __post_init__(self) -> None:
         self._shared.setdefault("local", self.vertices)  # as first given
@@ -78,7 +77,7 @@ class TrueSurface:
         local = self._shared["local"]
         R = rotation @ self.rotation
         p = rotation @ self.position + position
-        return TrueSurface(self.name, local @ R.T + p, self.faces, R, p, self._shared, self._warned)
+        return TrueSurface(self.name, local @ R.T + p, self.faces, R, p, self._shared)
 
     def placement(self) -> Any:
         """The pose of the triangles' hierarchy (:attr:`bvh`), as coal takes it."""
@@ -154,18 +153,11 @@ class TrueSurface:
         point's angle-weighted pseudonormal (the face's inside a face, the sum of the two faces'
         on an edge, the angle-weighted sum at a vertex), which is exact for a closed, consistently
         wound mesh (Bærentzen and Aanæs, 2005); of an open one, by its convex hull's planes
-        (and a warning). ``nearest``: the points' nearest surface points and triangles, when
-        known (:meth:`nearest`)."""
+        (of which the planning problem warns). ``nearest``: the points' nearest surface points
+        and triangles, when known (:meth:`nearest`)."""
         if len(points) == 0:
             return np.zeros(0, dtype=bool)
-        if not self.closed:
-            if not self._warned[0]:
-                log.warning(
-                    "%s: the mesh's triangles do not close a solid; its inside is taken as its "
-                    "convex hull's",
-                    self.name,
-                )
-                self._warned[0] = True
+        if not self.closed:  # the planning problem warns of it (planning/problem.py)
             planes = qhull(self.vertices).equations
             return np.asarray(np.all(points @ planes[:, :3].T + planes[:, 3] <= 0.0, axis=1))
         point, triangle = nearest if nearest is not None else self.nearest(points)[1:]

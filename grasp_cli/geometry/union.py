@@ -88,7 +88,7 @@ class UnionObject:
         tip: ConvexPart,
         rotation: FloatArray,
         position: FloatArray,
-        cutoff: float = np.inf,
+        cutoff: float | FloatArray = np.inf,
         depth: bool = True,
         sign_only: bool = False,
         start: tuple[FloatArray, IntArray] | None = None,
@@ -160,7 +160,7 @@ class UnionObject:
 
 def _nearest_parts(
     bounds: FloatArray,
-    cutoff: float,
+    cutoff: float | FloatArray,
     fields: list[FloatArray],
     evaluate: Callable[[int, IntArray, FloatArray], tuple[FloatArray, list[FloatArray]]],
 ) -> tuple[FloatArray, IntArray, BoolArray]:

@@ -89,14 +89,19 @@ def penetration(
 
 
 def object_depth(
-    obj: UnionObject, shape: ConvexPart, rotation: FloatArray, position: FloatArray
+    obj: UnionObject,
+    shape: ConvexPart,
+    rotation: FloatArray,
+    position: FloatArray,
+    cutoff: float | FloatArray = 0.0,
 ) -> FloatArray:
-    """The signed distance of ``shape`` (posed in O) from the object: exact near contact and in
-    overlap, a positive lower bound when apart. -> (n,)
+    """The signed distance of ``shape`` (posed in O) from the object: exact near contact, in
+    overlap and below ``cutoff`` (scalar or (n,)), a lower bound at least ``cutoff`` elsewhere.
+    -> (n,)
 
     The union's signed distance is the least over its parts (culled by bounding balls), so it
     is below −limit exactly where some part is penetrated deeper than that."""
-    rho = obj.tip_distance(shape, rotation, position, cutoff=0.0, depth=False)[0]
+    rho = obj.tip_distance(shape, rotation, position, cutoff=cutoff, depth=False)[0]
     deep = np.flatnonzero(~np.isfinite(rho))
     if len(deep):  # known by sign only: the true depth from EPA
         rho[deep] = obj.tip_distance(shape, rotation[deep], position[deep])[0]

@@ -88,6 +88,21 @@ class ContactRecord(StrictModel):
         return self
 
 
+class PoseRecord(StrictModel):
+    """A posture of a plan in a scene: the root link's pose in O, and the joints where it sets
+    them."""
+
+    hand_pose: dict[str, list[float]]
+    joint_positions: dict[str, float] = Field(default_factory=dict)
+
+
+class SqueezeRecord(StrictModel):
+    """The squeeze: every joint past the grasp, and the grip's least relative normal force."""
+
+    joint_positions: dict[str, float]
+    grip: float
+
+
 class GraspRecord(StrictModel):
     """A saved grasp: its id and contacts (a plan's placement, joints and quality come along)."""
 
@@ -111,6 +126,13 @@ class GraspRecord(StrictModel):
     joint_positions: dict[str, float] = Field(
         default_factory=dict, description="every named joint of the hand"
     )
+    pregrasp: PoseRecord | None = Field(
+        None, description="where the approach starts: the root link's pose and the open joints"
+    )
+    squeeze: SqueezeRecord | None = Field(
+        None, description="joint positions past the grasp that press the contacts (a scene's)"
+    )
+    lift: PoseRecord | None = Field(None, description="the root link's pose at the lift's end")
     quality: dict[str, float | None] = Field(default_factory=dict)
     lower_bound: dict[str, float] = Field(default_factory=dict)
     metrics: dict[str, float] = Field(

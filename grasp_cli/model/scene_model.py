@@ -5,7 +5,10 @@ Part of the scenario file's models (:mod:`grasp_cli.model.scenario`)::
 
     scene:
       table: {normal: [0, 0, 1], height: 0}   # the plane normal · x = height, in the object frame
+      bodies:                                  # what else stands there: parts like the object's
+        - {name: wall, kind: box, size: [0.01, 0.3, 0.2], pose: {position: [0.12, 0, 0.1]}}
       approach: 0.1                            # the open hand comes in this far along H's z
+      lift: 0.1                                # then the closed hand and the object rise this far
 """
 
 from __future__ import annotations
@@ -14,7 +17,8 @@ import math
 
 from pydantic import Field, model_validator
 
-from grasp_cli.model.fields import NonNegative, Number, Vec3
+from grasp_cli.model.fields import NonNegative, Number, Vec3, require_unique
+from grasp_cli.model.object_model import Part
 from grasp_cli.model.validation import StrictModel
 
 
@@ -40,9 +44,25 @@ class SceneModel(StrictModel):
     """What stands around the object, and the open hand's way in."""
 
     table: TableModel | None = None
+    bodies: list[Part] = Field(
+        default_factory=list,
+        description="what else stands around the object (bin walls, neighbours): parts as the "
+        "object's, in the object frame; the hand must clear them as it clears the table",
+    )
     approach: NonNegative | None = Field(
         None,
         description="how far the open hand (every finger at beta.lo) comes in along the hand "
         "frame's z to the grasp pose (default: 0.1 m in the scenario's length unit; 0: not "
         "checked)",
     )
+    lift: NonNegative | None = Field(
+        None,
+        description="how far the closed hand and the object then rise along the table's normal "
+        "(the object frame's z without a table), clear of the bodies (default: 0.1 m in the "
+        "scenario's length unit; 0: not checked)",
+    )
+
+    @model_validator(mode="after")
+    def _unique(self) -> SceneModel:
+        require_unique([b.name for b in self.bodies], "scene body")
+        return self

@@ -73,6 +73,24 @@ class PullsModel(StrictModel):
     )
 
 
+class LiftModel(StrictModel):
+    """``grasp verify --protocol lift``, DexGraspBench's tabletop test (SI units): the object
+    rests on the scene's table under gravity; the hand, moved as a whole (a mocap body), comes
+    in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's squeeze, and
+    rises by the scene's lift, the object with it. Held: at the end the object is less than
+    ``displacement`` from where the lift takes it and has turned less than ``rotation``. The
+    servos, friction, solver and object mass are the pulls protocol's (simulation.pulls)."""
+
+    settle_time: Positive = Field(0.2, description="s the object rests before the hand moves")
+    approach_speed: Positive = Field(0.2, description="m/s of the open hand on its way in")
+    close_time: Positive = Field(0.5, description="s from the open joints to the grasp's")
+    lift_speed: Positive = Field(0.2, description="m/s of the lift")
+    hold_time: Positive = Field(0.5, description="s the lifted object is held before it is judged")
+    gravity: Positive = Field(9.81, description="m/s², along the table's normal, down")
+    displacement: Positive = Field(0.05, description="m: held if the object ends nearer")
+    rotation: Positive = Field(math.radians(15.0), description="rad: and turned less")
+
+
 class SimulationModel(StrictModel):
     """How ``grasp verify`` tests a grasp in MuJoCo (SI units; sizes relative to the diameter of
     the object's bounding ball)."""
@@ -106,6 +124,9 @@ class SimulationModel(StrictModel):
     hand_density: Positive = Field(1000.0, description="kg/m³ of the hand's links")
     pulls: PullsModel = Field(
         default_factory=PullsModel, description="grasp verify --protocol pulls"
+    )
+    lift: LiftModel = Field(
+        default_factory=LiftModel, description="grasp verify --protocol lift (with a scene)"
     )
 
     @model_validator(mode="after")

@@ -13,6 +13,7 @@ import numpy as np
 from grasp_cli import sizes
 from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.planning import budget
+from grasp_cli.planning.postures import Postures, postures
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
@@ -56,11 +57,24 @@ class Plan:
     torque_length: float | None = None  # the metrics' torque scale
     #: per task, robust qualities and the robust optimum (when the problem asks for them)
     robust: dict[str, RobustSelection] | None = None
+    #: per grasp, the pre-grasp, squeeze and lift postures (in a scene; planning/postures.py)
+    postures: list[Postures] = field(default_factory=list)
+    #: what the planner warned of while planning (the command collects them), for plan.json
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def has_optimum(self) -> bool:
         """Some task has an optimum (a feasible grasp that balances it)."""
         return any(s.optimal is not None for s in self.selections.values())
+
+
+def _postures(problem: Problem, grasps: list[Grasp]) -> list[Postures]:
+    """Each grasp's pre-grasp, squeeze and lift, where the problem has a scene (else none)."""
+    units = problem.units
+    if units is None:
+        return []
+    of = problem.friction.of
+    return [postures(problem.hand, problem.scene, g, of(g.bodies, g.links), units) for g in grasps]
 
 
 def _with_recentred(
@@ -261,6 +275,9 @@ def plan(
         grasps = _with_recentred(problem, grasps, stats, search_workers)
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)
+    postures = _postures(problem, grasps)
+    if postures:
+        timings["postures"] = time.perf_counter() - t0 - timings["search"]
 
     t1 = time.perf_counter()
     progress.start("quality", len(grasps) * len(problem.tasks))
@@ -296,4 +313,5 @@ def plan(
         metrics=per_grasp,
         torque_length=torque_length if metrics else None,
         robust=robust,
+        postures=postures,
     )

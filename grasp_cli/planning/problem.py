@@ -45,6 +45,7 @@ from grasp_cli.model.task_model import BoxTask, MotionTask
 from grasp_cli.model.touch import TouchModel
 from grasp_cli.model.units import unit_scale
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
+from grasp_cli.planning.postures import Units
 from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.placement import (
@@ -57,7 +58,7 @@ from grasp_cli.search.placement import (
     sphere_latlong,
     with_standoff,
 )
-from grasp_cli.search.scene import Scene, Table
+from grasp_cli.search.scene import Scene, Table, overlap
 from grasp_cli.search.settle import TrueObject
 
 log = logging.getLogger(__name__)
@@ -86,6 +87,8 @@ class Problem:
     recentre: bool = False
     #: what stands around the object and the open hand's way in (scene)
     scene: Scene = field(default_factory=Scene)
+    #: what the squeeze posture needs of the scenario (with a scene; planning/postures.py)
+    units: Units | None = None
 
     @property
     def truth(self) -> TrueObject | None:
@@ -179,6 +182,12 @@ def _mesh_parts(
         for n, (v, grow, hull) in zip(names, made.pieces, strict=True)
     ]  # fmt: skip
     surface = made.surface.placed(rotation, position)
+    if not made.report.closed:
+        log.warning(
+            "%s: the mesh's triangles do not close a solid; its inside is taken as its convex "
+            "hull's",
+            model.name,
+        )
     # as the scenario names it, not where it is
     return parts, replace(made.report, file=model.file), surface
 
@@ -522,30 +531,72 @@ def build_problem(
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
         recentre=scn.search.recentre and len(hand.coupling.rhs) > 0,
-        scene=_scene(scn, obj),
+        scene=_scene(scn, obj, hand.collision_tolerance),
+        units=_units(scn) if scn.scene is not None else None,
     )
 
 
-#: the open hand's way in, when the scene names no length (m, as the peers take it)
+#: the open hand's way in and the lift, when the scene names no length (m, as the peers take it)
 APPROACH_METRES = 0.1
+LIFT_METRES = 0.1
 
 
-def _scene(scn: Scenario, obj: UnionObject) -> Scene:
+def _scene(scn: Scenario, obj: UnionObject, tolerance: float) -> Scene:
     """The scene of the scenario: its table as a plane in O (at the object's lowest point along
-    the normal for ``rests: true``, the planning model's, whose pieces hold a mesh) and the
-    approach's length in the scenario's units."""
+    the normal for ``rests: true``, the planning model's, whose pieces hold a mesh), its bodies
+    as convex parts in O, and the approach's and the lift's lengths in the scenario's units.
+    A table the object sinks into, or a body that overlaps it, is refused."""
     model = scn.scene
-    if model is None or model.table is None:
+    if model is None:
         return Scene()
-    normal = unit(np.array(model.table.normal))
-    if model.table.height is not None:
-        height = float(model.table.height)
-    else:
-        height = -max(float(p.support(-normal[None])[0]) for p in obj.parts)
-    approach = model.approach
-    if approach is None:
-        approach = APPROACH_METRES / unit_scale(scn, "length", "the approach's default length")[0]
-    return Scene(Table(normal, height), float(approach))
+
+    def length(value: float | None, default: float, what: str) -> float:
+        return float(value) if value is not None else default / unit_scale(scn, "length", what)[0]
+
+    table = None
+    if model.table is not None:
+        normal = unit(np.array(model.table.normal))
+        lowest = -max(float(p.support(-normal[None])[0]) for p in obj.parts)
+        height = lowest if model.table.height is None else float(model.table.height)
+        if lowest < height - tolerance:
+            raise InputError(
+                f"{scn.where('scene', 'table', 'height')}the object reaches {height - lowest:.6g} "
+                f"below the table (its lowest point along the normal is at {lowest:.6g}, the "
+                f"table at {height:.6g}): lower the table to {lowest:.6g}, or say rests: true"
+            )
+        table = Table(normal, height)
+    bodies = None
+    if model.bodies:
+        parts: list[ConvexPart] = []
+        for k, body in enumerate(model.bodies):
+            made = (
+                _mesh_parts(body, scn.base_dir, scn.object.fidelity)[0]
+                if isinstance(body, MeshPart)
+                else [shape_part(body, body.name)]
+            )
+            for part in made:
+                depth, into = overlap(part, obj)
+                if depth > tolerance:
+                    raise InputError(
+                        f"{scn.where('scene', 'bodies', k)}scene body {body.name!r} overlaps "
+                        f"the object's part {into!r} by {depth:.6g}: a scene body stands beside "
+                        "the object; move it clear"
+                    )
+            parts += made
+        bodies = UnionObject(tuple(parts))
+    approach = length(model.approach, APPROACH_METRES, "the approach's default length")
+    lift = length(model.lift, LIFT_METRES, "the lift's default height")
+    return Scene(table, approach, bodies, lift, given=True)
+
+
+def _units(scn: Scenario) -> Units:
+    """SI per length and force unit, and the pulls protocol's servos, for the squeeze."""
+    pulls = scn.simulation.pulls
+    return Units(
+        unit_scale(scn, "length", "the squeeze posture")[0],
+        unit_scale(scn, "force", "the squeeze posture")[0],
+        pulls.kp_revolute, pulls.kp_prismatic, pulls.mu, pulls.grip,
+    )  # fmt: skip
 
 
 def _robustness(scn: Scenario, obj: UnionObject) -> Perturbations:

@@ -28,7 +28,7 @@ from grasp_cli.search.borderline import Borderline, BorderlinePlacement
 from grasp_cli.search.finger_roots import _Roots, _settled, _subset, model_roots
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.placement import Placements
-from grasp_cli.search.scene import Scene, table_hits
+from grasp_cli.search.scene import Scene, scene_hits
 from grasp_cli.search.settle import TrueObject
 from grasp_cli.search.staged import (
     Closed,
@@ -270,7 +270,8 @@ def _search_chunk(
     if combos and scene.any():
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
-        hits = table_hits(scene, hand, betas, rot[rows], pos[rows], hand.collision_tolerance)
+        hits = scene_hits(scene, obj, hand, betas, rot[rows], pos[rows], hand.collision_tolerance,
+                          grown=_grown(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(combos))
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
@@ -442,9 +443,7 @@ def close_hand(
                     row[slice(None) if whole else piece.element] = True
         held = tuple(h[rows] for h in holds)
         idle = ~touches[:, rows].T
-        # on a mesh the pieces are grown to hold its triangles, by at most their extension
-        on_mesh = truth is not None and truth.any()
-        grown = max((p.extension for p in obj.parts), default=0.0) if on_mesh else 0.0
+        grown = _grown(obj, truth)
         hits, grazing = collision_hits(obj, hand, drive[rows], rot[rows], pos[rows], idle, held,
                                        touched, grown)  # fmt: skip
         near.add("collision", rows[grazing])
@@ -454,8 +453,8 @@ def close_hand(
         rows = rows[free]
     if len(rows) and scene.any():
         held = tuple(h[rows] for h in holds)
-        hits = table_hits(scene, hand, drive[rows], rot[rows], pos[rows],
-                          hand.collision_tolerance, held)  # fmt: skip
+        hits = scene_hits(scene, obj, hand, drive[rows], rot[rows], pos[rows],
+                          hand.collision_tolerance, held, _grown(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(rows))
         fail(rows[~free], "the hand meets the scene")
@@ -463,6 +462,14 @@ def close_hand(
     np.add.at(tally.feasible, rows, 1)
     return HandClosed(rows, failure, closed, seated, pieces, drive, holds, touches, palm, shift,
                       pos)  # fmt: skip
+
+
+def _grown(obj: UnionObject, truth: TrueObject | None) -> float:
+    """How far the object's pieces stand out of its surface: on a mesh they are grown to hold
+    its triangles, by at most their extension; 0 elsewhere."""
+    if truth is None or not truth.any():
+        return 0.0
+    return max((p.extension for p in obj.parts), default=0.0)
 
 
 def _closing_grasps(

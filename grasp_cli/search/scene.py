@@ -1,14 +1,27 @@
-"""The scene around the object: a table no part of the hand may pass below, at the grasp and on
-the open hand's way in.
+"""The scene around the object: a table and bodies (bin walls, neighbours) the hand must clear at
+the grasp, on the open hand's way in, and on the lift.
 
 A table is the half-space ``n · x ≥ h`` (object frame). A convex shape posed (R, p) reaches down
-to ``n · p − s(−Rᵀ n)`` along it (s its support function in its own frame), exactly, so a grasp
-is clear of the table when every link body and fingertip of the hand, at the grasp's β, is at
-least ``h − tolerance`` along n. The approach: the open hand (every finger at β_lo) travels along
-H's z from ``distance`` back to the grasp pose, then the fingers close. A rigid motion along a
-line moves every point's ``n · x`` linearly, so the travel is clear exactly when both its ends
-are (continuously, not only at samples); the closing at the grasp pose is checked at
-:data:`CLOSING_SAMPLES` values of each finger's β from β_lo to the grasp's.
+to ``n · p − s(−Rᵀ n)`` along it (s its support function in its own frame), exactly. Scene bodies
+are convex parts like the object's, and a hand shape is in one where their signed distance is
+below −tolerance (:func:`grasp_cli.hand.collision.object_depth`).
+
+The way in: the open hand (every finger at β_lo) travels along H's z from ``approach`` back to
+the grasp pose, then the fingers close. The lift: the closed hand and the object rise by ``lift``
+along the table's normal (O's z without a table). A straight travel is checked continuously:
+
+- against the table, exactly from its two ends, since a rigid motion along a line moves every
+  point's ``n · x`` linearly;
+- against the object and the scene bodies by conservative advancement: a shape whose signed
+  distance at some point of its travel is ρ ≥ −tolerance stays at least −tolerance from them
+  for the next ``ρ + tolerance`` of travel (a distance is 1-Lipschitz in a translation), so each
+  shape steps on by that much (at least :data:`LEAST_STEP` of the tolerance) until the travel is
+  covered. No point of the travel sinks deeper than the tolerance at the points evaluated, nor
+  deeper than ``(1 + LEAST_STEP)`` times it between them.
+
+The closing at the grasp pose is checked at :data:`CLOSING_SAMPLES` values of each finger's β from
+β_lo to the grasp's, against the table and the scene bodies (the object is what the fingers close
+onto: each link stops where it first meets it).
 """
 
 from __future__ import annotations
@@ -20,11 +33,19 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Hand, held_beta
-from grasp_cli.hand.collision import Holds, body_poses
+from grasp_cli.hand.collision import Holds, body_poses, object_depth
 
 #: the closing from β_lo to the grasp's β is checked at this many values of β (both ends in)
 CLOSING_SAMPLES = 17
+#: conservative advancement steps on by at least this share of the tolerance
+LEAST_STEP = 0.25
+#: and gives up (calling the travel blocked) after this many steps of one shape
+MAX_STEPS = 2000
+
+#: the checks of :func:`scene_hits`, in the report's order
+CHECKS = ("table", "obstacle", "approach", "lift")
 
 
 @dataclass(frozen=True)
@@ -37,14 +58,23 @@ class Table:
 
 @dataclass(frozen=True)
 class Scene:
-    """What a grasp must clear besides the object: the table (or None) and the open hand's
-    way in along H's z (``approach``: its length; 0 checks none)."""
+    """What a grasp must clear besides the object: the table (or None), the scene's bodies (or
+    None), the open hand's way in along H's z (``approach``: its length; 0 checks none) and the
+    lift along ``up`` (its height; 0 checks none). ``given``: the scenario has a scene."""
 
     table: Table | None = None
     approach: float = 0.0
+    bodies: UnionObject | None = None
+    lift: float = 0.0
+    given: bool = False
 
     def any(self) -> bool:
-        return self.table is not None
+        return self.given or self.table is not None or self.bodies is not None
+
+    @property
+    def up(self) -> FloatArray:
+        """The lift's direction: the table's normal, or O's z."""
+        return self.table.normal if self.table is not None else np.array([0.0, 0.0, 1.0])
 
 
 Pose = tuple[FloatArray, FloatArray]
@@ -77,6 +107,22 @@ def _shapes(hand: Hand) -> list[tuple[tuple[ConvexPart, ...], Posed]]:
     return out
 
 
+def posed_shapes(
+    hand: Hand,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+    holds: Holds | None = None,
+) -> list[tuple[ConvexPart, FloatArray, FloatArray]]:
+    """Every convex shape of the hand with its pose in O at n hand poses: (shape, rotation
+    (n, 3, 3), position (n, 3)). beta (n, m); holds as :func:`body_poses`"""
+    out = []
+    for shapes, posed in _shapes(hand):
+        rot, pos = posed(beta, rotation, position, holds)
+        out += [(shape, rot, pos) for shape in shapes]
+    return out
+
+
 def lowest(
     hand: Hand,
     normal: FloatArray,
@@ -89,42 +135,191 @@ def lowest(
 
     beta (n, m), rotation (n, 3, 3), position (n, 3) hand frames in O; holds as
     :func:`grasp_cli.hand.collision.body_poses` -> (n,)"""
-    out = np.full(len(beta), np.inf)
-    for shapes, posed in _shapes(hand):
-        rot, pos = posed(beta, rotation, position, holds)
+    return _lowest(posed_shapes(hand, beta, rotation, position, holds), normal)
+
+
+def _lowest(
+    shapes: list[tuple[ConvexPart, FloatArray, FloatArray]], normal: FloatArray
+) -> FloatArray:
+    """The least ``normal · x`` over posed shapes (as :func:`posed_shapes`). -> (n,)"""
+    out = np.full(len(shapes[0][2]) if shapes else 0, np.inf)
+    for shape, rot, pos in shapes:
         down = -np.einsum("nji,j->ni", rot, normal)  # −Rᵀ n, in the shape's frame
-        for shape in shapes:
-            out = np.minimum(out, pos @ normal - shape.support(down))
+        out = np.minimum(out, pos @ normal - shape.support(down))
     return out
 
 
-def table_hits(
+def _inside(
+    union: UnionObject, shapes: list[tuple[ConvexPart, FloatArray, FloatArray]], tolerance: float
+) -> BoolArray:
+    """Which of n poses has some shape deeper than ``tolerance`` in the union. -> (n,)"""
+    n = len(shapes[0][2]) if shapes else 0
+    out = np.zeros(n, dtype=bool)
+    for shape, rot, pos in shapes:
+        out |= object_depth(union, shape, rot, pos) < -tolerance
+    return out
+
+
+def overlap(part: ConvexPart, obj: UnionObject) -> tuple[float, str]:
+    """How deep a convex part (posed in O) overlaps the object (≤ 0 where apart), and the
+    object's part it overlaps most."""
+    rho, _, _, which = obj.tip_distance(part, np.eye(3)[None], np.zeros((1, 3)), cutoff=0.0)
+    return float(-rho[0]), obj.parts[int(which[0])].name
+
+
+def swept_hits(
+    union: UnionObject,
+    shapes: list[tuple[ConvexPart, FloatArray, FloatArray]],
+    direction: FloatArray,
+    length: float,
+    tolerance: float,
+) -> BoolArray:
+    """Which of n straight travels meets the union: every shape moves from its pose ``length``
+    along ``direction`` (n, 3 unit), and a travel is blocked where some shape sinks deeper than
+    ``tolerance`` into it (conservative advancement, as the module says). -> (n,)"""
+    n = len(shapes[0][2]) if shapes else 0
+    hit = np.zeros(n, dtype=bool)
+    floor = LEAST_STEP * tolerance if tolerance > 0.0 else 1e-9 * max(length, 1e-300)
+    for shape, rot, pos in shapes:
+        travelled = np.zeros(n)
+        live = np.flatnonzero(~hit)
+        for _ in range(MAX_STEPS):
+            if not len(live):
+                break
+            moved = pos[live] + travelled[live, None] * direction[live]
+            left = length - travelled[live]
+            rho = object_depth(union, shape, rot[live], moved, cutoff=left + tolerance)
+            blocked = ~(rho >= -tolerance)
+            hit[live[blocked]] = True
+            travelled[live] += np.maximum(np.where(blocked, 0.0, rho) + tolerance, floor)
+            live = live[~blocked & (travelled[live] < length)]
+        hit[live] = True  # still creeping after MAX_STEPS: along the object within the tolerance
+    return hit
+
+
+def scene_hits(
     scene: Scene,
+    obj: UnionObject,
     hand: Hand,
     beta: FloatArray,
     rotation: FloatArray,
     position: FloatArray,
     tolerance: float,
     holds: Holds | None = None,
+    grown: float = 0.0,
 ) -> dict[str, BoolArray]:
-    """Which of n grasps the table rules out: at the grasp (``table``), or on the way in
-    (``approach``: the open hand's travel, then the fingers closing; where links held joints,
-    each joint follows its finger's closing until its hold). -> {name: (n,)}"""
+    """Which of n grasps the scene rules out, by check (:data:`CHECKS`): a hand point below the
+    table or in a scene body at the grasp (``table``, ``obstacle``); the way in (``approach``:
+    the open hand's travel against the table, the bodies and the object, then the fingers
+    closing against the table and the bodies; where links held joints, each joint follows its
+    finger's closing until its hold); the lift (``lift``: the closed hand and the object rising
+    against the table and the bodies). Each grasp counts under the first check it fails.
+    ``grown``: how far the object's pieces may stand out of its mesh (allowed on the way in).
+    -> {name: (n,)}"""
     n = len(beta)
-    if scene.table is None or n == 0:
+    if not scene.any() or n == 0:
         return {}
-    normal, floor = scene.table.normal, scene.table.height - tolerance
-    at_grasp = lowest(hand, normal, beta, rotation, position, holds) < floor
-    lo = np.array([f.beta_lo for f in hand.fingers])
+    table, bodies = scene.table, scene.bodies
+    at_grasp = posed_shapes(hand, beta, rotation, position, holds)
+    out: dict[str, BoolArray] = {}
+    below = np.zeros(n, dtype=bool)
+    if table is not None:
+        below = _lowest(at_grasp, table.normal) < table.height - tolerance
+    out["table"] = below
+    inside = np.zeros(n, dtype=bool)
+    if bodies is not None:
+        inside = _inside(bodies, at_grasp, tolerance) & ~below
+    out["obstacle"] = inside
+    ruled = below | inside
+    out["approach"] = _way_in(scene, obj, hand, beta, rotation, position, tolerance, holds,
+                              grown, ruled)  # fmt: skip
+    ruled |= out["approach"]
+    out["lift"] = _lift(scene, obj, at_grasp, tolerance, ruled)
+    return out
+
+
+def _way_in(
+    scene: Scene,
+    obj: UnionObject,
+    hand: Hand,
+    beta: FloatArray,
+    rotation: FloatArray,
+    position: FloatArray,
+    tolerance: float,
+    holds: Holds | None,
+    grown: float,
+    ruled: BoolArray,
+) -> BoolArray:
+    """Which of n grasps not yet ``ruled`` out the open hand cannot reach (:func:`scene_hits`)."""
+    n = len(beta)
     way = np.zeros(n, dtype=bool)
-    open_beta = np.broadcast_to(lo, beta.shape)
-    back = position - scene.approach * rotation[:, :, 2]
-    for where in (position, back):  # the travel: linear, so its ends decide
-        way |= lowest(hand, normal, open_beta, rotation, where) < floor
-    for t in np.linspace(0.0, 1.0, CLOSING_SAMPLES)[1:-1]:
-        closing = lo + t * (beta - lo)
+    rows = np.flatnonzero(~ruled)
+    if not len(rows) or scene.approach <= 0.0 and scene.table is None and scene.bodies is None:
+        return way
+    lo = np.array([f.beta_lo for f in hand.fingers])
+    open_beta = np.broadcast_to(lo, (len(rows), len(lo)))
+    rot, pos, z = rotation[rows], position[rows], rotation[rows][:, :, 2]
+    hits = np.zeros(len(rows), dtype=bool)
+    if scene.approach > 0.0:
+        start = posed_shapes(hand, open_beta, rot, pos - scene.approach * z)
+        if scene.table is not None:  # linear along the travel: its ends decide (the end is
+            # the closing's first sample below)
+            hits |= _lowest(start, scene.table.normal) < scene.table.height - tolerance
+        for union, allowed in ((obj, tolerance + grown), (scene.bodies, tolerance)):
+            if union is not None:
+                free = np.flatnonzero(~hits)
+                hits[free] |= swept_hits(union, _rows(start, free), z[free], scene.approach,
+                                         allowed)  # fmt: skip
+    for t in np.linspace(0.0, 1.0, CLOSING_SAMPLES)[:-1]:  # the grasp itself is checked
+        free = np.flatnonzero(~hits)
+        if not len(free) or (scene.table is None and scene.bodies is None):
+            break
+        closing = lo + t * (beta[rows][free] - lo)
         held = None if holds is None else tuple(
-            held_beta(closing[:, k], h) for k, h in enumerate(holds)
+            held_beta(closing[:, k], h[rows][free]) for k, h in enumerate(holds)
         )  # fmt: skip
-        way |= lowest(hand, normal, closing, rotation, position, held) < floor
-    return {"table": at_grasp, "approach": way & ~at_grasp}
+        shapes = posed_shapes(hand, closing, rot[free], pos[free], held)
+        if scene.table is not None:
+            hits[free] |= _lowest(shapes, scene.table.normal) < scene.table.height - tolerance
+        if scene.bodies is not None:
+            hits[free] |= _inside(scene.bodies, shapes, tolerance)
+    way[rows] = hits
+    return way
+
+
+def _lift(
+    scene: Scene,
+    obj: UnionObject,
+    at_grasp: list[tuple[ConvexPart, FloatArray, FloatArray]],
+    tolerance: float,
+    ruled: BoolArray,
+) -> BoolArray:
+    """Which of n grasps not yet ``ruled`` out cannot rise by ``scene.lift`` with the object:
+    the hand's shapes at the grasp and the object's parts, against the table at the travel's two
+    ends and the scene bodies along it."""
+    n = len(ruled)
+    out = np.zeros(n, dtype=bool)
+    rows = np.flatnonzero(~ruled)
+    if scene.lift <= 0.0 or not len(rows):
+        return out
+    up = np.broadcast_to(scene.up, (len(rows), 3))
+    eye = np.broadcast_to(np.eye(3), (len(rows), 3, 3))
+    carried = _rows(at_grasp, rows) + [(p, eye, np.zeros((len(rows), 3))) for p in obj.parts]
+    hits = np.zeros(len(rows), dtype=bool)
+    if scene.table is not None:
+        for rise in (0.0, scene.lift):
+            raised = [(s, r, p + rise * up) for s, r, p in carried]
+            hits |= _lowest(raised, scene.table.normal) < scene.table.height - tolerance
+    if scene.bodies is not None:
+        free = np.flatnonzero(~hits)
+        hits[free] |= swept_hits(scene.bodies, _rows(carried, free), up[free], scene.lift,
+                                 tolerance)  # fmt: skip
+    out[rows] = hits
+    return out
+
+
+def _rows(
+    shapes: list[tuple[ConvexPart, FloatArray, FloatArray]], rows: np.ndarray
+) -> list[tuple[ConvexPart, FloatArray, FloatArray]]:
+    """The posed shapes at poses ``rows`` only."""
+    return [(s, r[rows], p[rows]) for s, r, p in shapes]

@@ -27,13 +27,13 @@ import numpy as np
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.parts import ConvexPart
-from grasp_cli.geometry.transforms import quaternion_from_matrix
+from grasp_cli.geometry.transforms import quaternion_from_matrix, tangent_basis
 from grasp_cli.hand.chains import Finger, Hand, Joint
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
+from grasp_cli.quality.grip import grip_forces
 from grasp_cli.search.settle import ModelQuery, march
 from grasp_cli.sim.geoms import GeomShape, geom_shape
-from grasp_cli.sim.grip import grip_forces
 from grasp_cli.sim.settings import PullSettings, SimSettings
 
 #: a finger whose friction could jam it (v_n ≤ μ |v_t|) still pushes with this share of f_max v_n
@@ -101,6 +101,7 @@ def build_scene(
     settings: SimSettings,
     pulls: PullSettings | None = None,
     joint_positions: dict[str, float] | None = None,
+    tabletop: bool = False,
 ) -> Scene:
     """The MuJoCo model of ``grasp`` with the hand frame at ``pose`` (H in O, (4, 4)) and the
     fingers at ``beta`` (m,). With ``pulls``, the model of the pulls protocol instead: every
@@ -108,7 +109,10 @@ def build_scene(
     ``squeeze`` past the contact; the palm rigid with the hand; the protocol's friction, contact
     softness, solver and object mass. Where links touch (``hand.touch.links``, pulls only),
     every joint starts at the grasp's ``joint_positions`` (links held some of them) and every
-    link of a finger, its tip link's elements among them, is a body of its own."""
+    link of a finger, its tip link's elements among them, is a body of its own. ``tabletop``
+    (the lift protocol, with ``pulls``): the scenario's scene stands around the object (its
+    table a plane, its bodies fixed), gravity pulls down the table's normal, and the hand moves
+    (:func:`_moved_hand`)."""
     import mujoco
 
     s = settings.length_scale
@@ -127,20 +131,27 @@ def build_scene(
     if pulls is not None:
         _pull_options(spec, pulls)
     _add_object(spec, problem, settings, pulls)
+    if tabletop:
+        _add_surroundings(spec, problem, settings)
     hand_body = spec.worldbody.add_body(
         name="hand", pos=pose[:3, 3] * s, quat=quaternion_from_matrix(pose[:3, :3])
     )
+    if tabletop:
+        _moved_hand(spec, hand_body, pose, s)
     built = _Built(spec, problem, grasp, settings, pulls, _surfaces(problem, grasp, s, pulls), size)
     built.palm_and_links(hand_body)
     for i in range(len(problem.hand.fingers)):
         built.finger(hand_body, i, pose, float(beta[i]), joint_positions if held else None)
+    if tabletop:  # the arm carries the hand's weight
+        for body in [hand_body, *hand_body.find_all(mujoco.mjtObj.mjOBJ_BODY)]:
+            body.gravcomp = 1.0
     model = _compile(spec, problem.name)
     qpos0 = model.qpos0.copy()
     for name, value in built.joints.items():
         qpos0[model.jnt_qposadr[model.joint(name).id]] = value
     drives, grip = built.drives, None
     if pulls is not None:
-        forces, grip = grip_forces(grasp, pulls)
+        forces, grip = grip_forces(grasp, pulls.mu, pulls.grip)
         drives = _gripping(model, qpos0, drives, problem, grasp, forces, s, settings.force_scale)
     obj = model.body("object").id
     return Scene(
@@ -152,6 +163,50 @@ def build_scene(
         mass=float(model.body_mass[obj]),
         grip=grip,
     )
+
+
+def _moved_hand(spec: Any, hand_body: Any, pose: FloatArray, s: float) -> None:
+    """A hand the lift protocol moves: free, welded to a mocap target (``hand.target``) that the
+    protocol sets, so its motion has a velocity that friction sees (a mocap hand itself would
+    jump from pose to pose); its bodies' weight compensated, as a robot's arm carries it."""
+    import mujoco
+
+    hand_body.add_freejoint(name="hand")
+    spec.worldbody.add_body(
+        name="hand.target", pos=pose[:3, 3] * s, quat=quaternion_from_matrix(pose[:3, :3]),
+        mocap=True,
+    )  # fmt: skip
+    weld = spec.add_equality(
+        name="hand.weld", type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+        name1="hand", name2="hand.target",
+    )  # fmt: skip
+    weld.solref = [2.0 * spec.option.timestep, 1.0]  # as stiff as the time step allows
+    weld.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
+
+
+def _add_surroundings(spec: Any, problem: Problem, settings: SimSettings) -> None:
+    """The scene's table (a plane) and bodies (fixed geoms), which both the object and the hand
+    collide with; gravity down the table's normal."""
+    import mujoco
+
+    s, scene = settings.length_scale, problem.scene
+    assert settings.lift is not None
+    spec.option.gravity = list(-settings.lift.gravity * scene.up)
+    both = OBJECT_TYPE | HAND_TYPE
+    if scene.table is not None:
+        normal = scene.table.normal
+        side, _ = tangent_basis(normal[None])
+        frame = np.column_stack([side[0], np.cross(normal, side[0]), normal])
+        plane = spec.worldbody.add_geom(
+            name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
+            pos=normal * scene.table.height * s, quat=quaternion_from_matrix(frame),
+        )  # fmt: skip
+        plane.contype, plane.conaffinity = OBJECT_TYPE, both
+    if scene.bodies is not None:
+        for k, part in enumerate(scene.bodies.parts):
+            shape = geom_shape(part, f"scene.{part.name or k + 1}", s)
+            _add_geom(spec, spec.worldbody, shape, OBJECT_TYPE, 0.0, None)
+            spec.geom(shape.name).conaffinity = both
 
 
 def _add_object(

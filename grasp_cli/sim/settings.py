@@ -32,6 +32,7 @@ class SimSettings:
     rotation: float  # ... and it turns by less than this (rad)
     finger_frequency: float  # Hz: natural frequency of a finger on its servo
     pulls: PullSettings | None = None  # the pulls protocol (grasp verify --protocol pulls)
+    lift: LiftSettings | None = None  # the lift protocol (grasp verify --protocol lift)
 
 
 @dataclass(frozen=True)
@@ -60,6 +61,21 @@ class PullSettings:
     solimp: tuple[float, float, float]
 
 
+@dataclass(frozen=True)
+class LiftSettings:
+    """``grasp verify --protocol lift`` (SI units), as the scenario's ``simulation.lift`` says
+    (its servos, friction and solver are the pulls protocol's)."""
+
+    settle_time: float
+    approach_speed: float
+    close_time: float
+    lift_speed: float
+    hold_time: float
+    gravity: float
+    displacement: float
+    rotation: float
+
+
 def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
     """The settings, and the units as the simulator read them (for the report)."""
     length, length_name = unit_scale(scn, "length", "the simulator")
@@ -72,7 +88,8 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
         force_scale=force,
         density=density,
         mass=obj.mass,
-        **scn.simulation.model_dump(exclude={"pulls"}),
+        **scn.simulation.model_dump(exclude={"pulls", "lift"}),
         pulls=PullSettings(**scn.simulation.pulls.model_dump()),
+        lift=LiftSettings(**scn.simulation.lift.model_dump()),
     )
     return settings, {"length": length_name, "force": force_name}

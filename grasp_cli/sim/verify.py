@@ -352,9 +352,14 @@ def verify_table(document: dict[str, Any]) -> str:
     return buffer.getvalue()
 
 
-def write_verify(document: dict[str, Any], directory: Path) -> dict[str, Path]:
-    """Write verify.json and verify.csv into ``directory``."""
-    table = pulls_table(document) if document.get("protocol") == "pulls" else verify_table(document)
+def write_verify(
+    document: dict[str, Any], directory: Path, table: str | None = None
+) -> dict[str, Path]:
+    """Write verify.json and verify.csv (``table``, or the tasks' or pulls' table of the
+    document) into ``directory``."""
+    if table is None:
+        pulls = document.get("protocol") == "pulls"
+        table = pulls_table(document) if pulls else verify_table(document)
     return write_files(
         directory,
         {

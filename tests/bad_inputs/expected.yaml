@@ -324,3 +324,9 @@ touch_links_recentre.yaml:
   message: "hand.touch.links: search.recentre re-closes the fingers on their tips alone"
 robust_links_palm_plane.yaml:
   message: "hand.palm.contact: robust quality where links touch re-closes the hand as the search does"
+scene_body_overlaps.yaml:
+  message: "scene.bodies[0]: scene body 'neighbour' overlaps the object's part 'head' by 5: a scene body stands beside the object; move it clear"
+scene_approach_not_a_length.yaml:
+  message: "scene.approach: unexpected 'cm' at character 4 of '10 cm'"
+scene_object_below_table.yaml:
+  message: "scene.table.height: the object reaches 8 below the table (its lowest point along the normal is at -28, the table at -20): lower the table to -28, or say rests: true"

@@ -1,7 +1,8 @@
 """A grasp's own grip: contact forces that press every contact with no load on the object.
 
-The squeeze of the pulls protocol (:mod:`grasp_cli.sim.pulls`) presses the fingers on with these
-forces. Among the forces inside each contact's friction pyramid whose wrenches sum to zero, with
+The squeeze of the pulls and lift protocols (:mod:`grasp_cli.sim.pulls`), and the squeeze posture
+of a plan in a scene (:mod:`grasp_cli.planning.postures`), press the fingers on with these forces.
+Among the forces inside each contact's friction pyramid whose wrenches sum to zero, with
 every normal force at most ``grip`` times its limit, the one whose least normal force (relative to
 its limit) is largest, and among those the one that presses hardest in all (the sum of the normal
 forces): two LPs (HiGHS through scipy) over the edge weights λ of the pyramids,
@@ -23,23 +24,21 @@ from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import SolverError
 from grasp_cli.quality.contacts import ContactSet, edge_wrenches
 from grasp_cli.quality.friction import EXACT, Friction
-from grasp_cli.sim.settings import PullSettings
 
 #: pyramid edges standing for an exact cone in the grip's LP
 CONE_EDGES = 16
 
 
-def grip_forces(grasp: ContactSet, pulls: PullSettings) -> tuple[FloatArray, float]:
+def grip_forces(grasp: ContactSet, mu: float | None, grip: float) -> tuple[FloatArray, float]:
     """The grip's contact forces on the object (c, 3), in the scenario's force unit, with the
-    simulator's friction coefficient (the protocol's, where it sets one), point contacts; and
-    the least normal force relative to its limit."""
-    friction = _friction(grasp, pulls)
-    return internal_forces(grasp.points, grasp.normals, grasp.tangents, friction, pulls.grip)
+    friction coefficient ``mu`` (None: the contacts' own), point contacts, every normal force at
+    most ``grip`` times its limit; and the least normal force relative to its limit."""
+    return internal_forces(grasp.points, grasp.normals, grasp.tangents, _friction(grasp, mu), grip)
 
 
-def _friction(grasp: ContactSet, pulls: PullSettings) -> Friction:
+def _friction(grasp: ContactSet, coefficient: float | None) -> Friction:
     f = grasp.friction
-    mu = f.mu if pulls.mu is None else np.full(len(f.mu), pulls.mu)
+    mu = f.mu if coefficient is None else np.full(len(f.mu), coefficient)
     edges = tuple(CONE_EDGES if e == EXACT else e for e in f.edges)
     return Friction(mu, f.force_limit, edges, f.bodies)
 
