@@ -75,8 +75,8 @@ class PullsModel(StrictModel):
 
 class LiftModel(StrictModel):
     """``grasp verify --protocol lift``, DexGraspBench's tabletop test (SI units): the object
-    rests on the scene's table under gravity; the hand, moved as a whole (a mocap body), comes
-    in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's squeeze, and
+    rests on the scene's table under gravity; the hand, welded to a target the protocol moves,
+    comes in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's squeeze, and
     rises by the scene's lift, the object with it. Held: at the end the object is less than
     ``displacement`` from where the lift takes it and has turned less than ``rotation``. The
     servos, friction, solver and object mass are the pulls protocol's (simulation.pulls)."""
