@@ -76,10 +76,11 @@ class PullsModel(StrictModel):
 class LiftModel(StrictModel):
     """``grasp verify --protocol lift``, DexGraspBench's tabletop test (SI units): the object
     rests on the scene's table under gravity; the hand, welded to a target the protocol moves,
-    comes in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's squeeze, and
-    rises by the scene's lift, the object with it. Held: at the end the object is less than
-    ``displacement`` from where the lift takes it and has turned less than ``rotation``. The
-    servos, friction, solver and object mass are the pulls protocol's (simulation.pulls)."""
+    comes in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's
+    squeeze, and rises by the scene's lift, the object with it. Held: at the end the object is
+    less than ``displacement`` from where the lift takes it and has turned less than
+    ``rotation``. The servos, friction, solver and object mass are the pulls protocol's
+    (simulation.pulls)."""
 
     settle_time: Positive = Field(0.2, description="s the object rests before the hand moves")
     approach_speed: Positive = Field(0.2, description="m/s of the open hand on its way in")
