@@ -179,3 +179,132 @@ def test_a_swept_ball_meets_what_its_path_meets() -> None:
         assert np.count_nonzero(sure) > 0.9 * n
         assert np.array_equal(found[sure], depth[sure] > tolerance), name
         assert 0 < np.count_nonzero(found) < n, name
+
+
+def _mujoco_hand_with(urdf: Path, box: tuple[list[float], list[float]]):  # type: ignore[no-untyped-def]
+    """MuJoCo's own import of the URDF, its root on a free joint, with a fixed box (centre,
+    half sizes) beside it: (model, data, the box's geom, the hand's geoms)."""
+    import mujoco
+
+    spec = mujoco.MjSpec.from_file(str(urdf))
+    spec.compiler.fusestatic = False
+    spec.compiler.discardvisual = True
+    spec.body("hand_link").add_freejoint(name="root")
+    spec.worldbody.add_geom(name="box", type=mujoco.mjtGeom.mjGEOM_BOX, pos=box[0], size=box[1])
+    model = spec.compile()
+    hand = [g for g in range(model.ngeom) if model.geom(g).name != "box"]
+    return model, mujoco.MjData(model), model.geom("box").id, hand
+
+
+@pytest.mark.slow
+def test_a_neighbour_rules_out_the_grasps_whose_hand_meets_it(tmp_path: Path) -> None:
+    """The gripper on the mug with a box standing 2 cm beside it, against the same plan with
+    only the way in checked: the grasps the box rules out are those whose hand MuJoCo (its own
+    URDF import and box–box distance, nothing of the planner's) finds inside the box by more
+    than the tolerance at the grasp, as the jaws close (17 values) or on the way in (0.5 mm
+    steps), and every grasp kept stays out of it by the guarantee's 1.25 × the tolerance."""
+    import mujoco
+    from outside_fk import pose_from_plan
+
+    centre, half = [-0.065, 0.0, 0.06], [0.015, 0.1, 0.06]  # x from −0.08 to −0.05: 2 cm off
+    box = (f"{{name: neighbour, kind: box, size: [{2 * half[0]}, {2 * half[1]}, {2 * half[2]}],"
+           f" pose: {{position: [{centre[0]}, {centre[1]}, {centre[2]}]}}}}")  # fmt: skip
+    text = (SCENARIOS / "gripper.yaml").read_text()
+    for name in ("hands", "meshes"):
+        (tmp_path / name).symlink_to(SCENARIOS / name)
+    plans = {}
+    for key, scene in (("way", "{approach: 0.1, lift: 0}"),
+                       ("box", f"{{bodies: [{box}], approach: 0.1, lift: 0}}")):  # fmt: skip
+        path = tmp_path / f"{key}.yaml"
+        path.write_text(text.replace("\ntasks:", f"\nscene: {scene}\n\ntasks:", 1))
+        done = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / key), "-q"])
+        assert done.exit_code == 0, done.output
+        plans[key] = json.loads((tmp_path / key / "plan.json").read_text())
+    tolerance = plans["box"]["settings"]["collision_tolerance"]
+    model, data, box_geom, hand = _mujoco_hand_with(
+        SCENARIOS / "hands" / "parallel_gripper.urdf", (centre, half)
+    )
+
+    def depth(pose: np.ndarray, joints: dict[str, float]) -> float:
+        data.qpos[:3] = pose[:3, 3]
+        mujoco.mju_mat2Quat(data.qpos[3:7], pose[:3, :3].ravel())
+        for name, value in joints.items():
+            data.qpos[model.jnt_qposadr[model.joint(name).id]] = value
+        mujoco.mj_kinematics(model, data)
+        return -min(mujoco.mj_geomDistance(model, data, g, box_geom, 0.05, None) for g in hand)
+
+    def deepest(g: dict) -> float:
+        grasp, start = pose_from_plan(g), pose_from_plan(g["pregrasp"])
+        opened, closed = g["pregrasp"]["joint_positions"], g["joint_positions"]
+        worst = depth(grasp, closed)
+        for t in np.linspace(0.0, 1.0, 201):  # the travel, 0.5 mm steps
+            pose = start.copy()
+            pose[:3, 3] += t * (grasp[:3, 3] - start[:3, 3])
+            worst = max(worst, depth(pose, opened))
+        for t in np.linspace(0.0, 1.0, 17):  # the closing
+            joints = {k: opened[k] + t * (closed[k] - opened[k]) for k in closed}
+            worst = max(worst, depth(grasp, joints))
+        return worst
+
+    kept = {json.dumps(g["placement"]) for g in plans["box"]["grasps"]}
+    ruled = 0
+    for g in plans["way"]["grasps"]:
+        d = deepest(g)
+        if json.dumps(g["placement"]) in kept:
+            assert d <= 1.25 * tolerance + 1e-9, (g["id"], d)
+        else:
+            ruled += 1
+            assert d > tolerance - 1e-9, (g["id"], d)
+    assert ruled == sum(plans["box"]["search"]["rejected_by_scene"].values()) - sum(
+        plans["way"]["search"]["rejected_by_scene"].values()
+    )
+    assert 0 < ruled < len(plans["way"]["grasps"])
+    assert plans["box"]["search"]["rejected_by_scene"]["obstacle"] > 0
+
+
+@pytest.mark.slow
+def test_a_shelf_above_rules_out_the_lifts_that_meet_it(tmp_path: Path) -> None:
+    """A shelf 6 cm above the mug (its underside at z = 0.14): a lift of 0.1 m takes the mug
+    (0.08 tall) into it, so every grasp that clears the shelf at the grasp and on the way in is
+    ruled out by the lift; a lift of 0.05 m rules out exactly the grasps whose hand MuJoCo finds
+    in the shelf at some 0.5 mm step of the rise (the mug's vertices stay below it)."""
+    import mujoco
+    from outside_fk import pose_from_plan
+
+    centre, half = [0.0, 0.0, 0.15], [0.2, 0.2, 0.01]
+    shelf = "{name: shelf, kind: box, size: [0.4, 0.4, 0.02], pose: {position: [0, 0, 0.15]}}"
+    text = (SCENARIOS / "gripper.yaml").read_text()
+    for name in ("hands", "meshes"):
+        (tmp_path / name).symlink_to(SCENARIOS / name)
+    plans = {}
+    for key, lift in (("high", 0.1), ("low", 0.05)):
+        path = tmp_path / f"{key}.yaml"
+        scene = f"{{bodies: [{shelf}], approach: 0.1, lift: {lift}}}"
+        path.write_text(text.replace("\ntasks:", f"\nscene: {scene}\n\ntasks:", 1))
+        CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / key), "-q"])
+        plans[key] = json.loads((tmp_path / key / "plan.json").read_text())
+    high = plans["high"]["search"]
+    assert high["feasible_grasps"] == 0 and high["rejected_by_scene"]["lift"] > 0
+    low = plans["low"]
+    tolerance = low["settings"]["collision_tolerance"]
+    model, data, box_geom, hand = _mujoco_hand_with(
+        SCENARIOS / "hands" / "parallel_gripper.urdf", (centre, half)
+    )
+    lifted = 0
+    for g in low["grasps"]:  # those kept: the hand clears the shelf all the way up
+        pose = pose_from_plan(g)
+        for name, value in g["joint_positions"].items():
+            data.qpos[model.jnt_qposadr[model.joint(name).id]] = value
+        for rise in np.linspace(0.0, 0.05, 101):
+            data.qpos[:3] = pose[:3, 3] + [0.0, 0.0, rise]
+            mujoco.mju_mat2Quat(data.qpos[3:7], pose[:3, :3].ravel())
+            mujoco.mj_kinematics(model, data)
+            depth = -min(mujoco.mj_geomDistance(model, data, h, box_geom, 0.05, None)
+                         for h in hand)  # fmt: skip
+            assert depth <= 1.25 * tolerance + 1e-9, (g["id"], rise, depth)
+        lifted += 1
+    ruled = low["search"]["rejected_by_scene"]
+    assert lifted > 0 and ruled["lift"] > 0
+    assert lifted + sum(ruled.values()) == high["feasible_grasps"] + sum(
+        high["rejected_by_scene"].values()
+    )
