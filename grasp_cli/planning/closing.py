@@ -22,9 +22,10 @@ from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map, spans
 from grasp_cli.planning.problem import Problem
-from grasp_cli.search.feasible import Grasp
+from grasp_cli.search.feasible import Grasp, pieces_growth
 from grasp_cli.search.finger_roots import facing_mask, model_contacts
 from grasp_cli.search.patches import grasp_patches
+from grasp_cli.search.scene import scene_hits
 from grasp_cli.search.settle import ModelQuery, TrueObject, march, settle_roots
 from grasp_cli.search.touch import idle_clear
 
@@ -343,6 +344,19 @@ def _reclose_moved(
         idle = np.broadcast_to([f not in touching for f in range(m)], (len(live), m))
         free = collision_free(obj, hand, state.beta[live], rot[live], pos[live], counts, idle)
         state.fail(live[~free], "a link collides")
+    live = np.flatnonzero(state.formed)
+    if len(live) and problem.scene.any():
+        hits = scene_hits(
+            problem.scene,
+            obj,
+            hand,
+            state.beta[live],
+            rot[live],
+            pos[live],
+            hand.collision_tolerance,
+            grown=pieces_growth(obj, problem.truth),
+        )
+        state.fail(live[np.logical_or.reduce([*hits.values()])], "the hand meets the scene")
     palm_hints = np.stack([problem.families[q.family].o[q.index] for q in grasps])
     again = _contacts(grasps, state, rot, palm_points, palm_hints, turn)
     patches = _patches(problem, state, rot, pos, again)

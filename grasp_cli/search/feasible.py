@@ -271,7 +271,7 @@ def _search_chunk(
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
         hits = scene_hits(scene, obj, hand, betas, rot[rows], pos[rows], hand.collision_tolerance,
-                          grown=_grown(obj, truth))  # fmt: skip
+                          grown=pieces_growth(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(combos))
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
@@ -443,7 +443,7 @@ def close_hand(
                     row[slice(None) if whole else piece.element] = True
         held = tuple(h[rows] for h in holds)
         idle = ~touches[:, rows].T
-        grown = _grown(obj, truth)
+        grown = pieces_growth(obj, truth)
         hits, grazing = collision_hits(obj, hand, drive[rows], rot[rows], pos[rows], idle, held,
                                        touched, grown)  # fmt: skip
         near.add("collision", rows[grazing])
@@ -454,7 +454,7 @@ def close_hand(
     if len(rows) and scene.any():
         held = tuple(h[rows] for h in holds)
         hits = scene_hits(scene, obj, hand, drive[rows], rot[rows], pos[rows],
-                          hand.collision_tolerance, held, _grown(obj, truth))  # fmt: skip
+                          hand.collision_tolerance, held, pieces_growth(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(rows))
         fail(rows[~free], "the hand meets the scene")
@@ -464,7 +464,7 @@ def close_hand(
                       pos)  # fmt: skip
 
 
-def _grown(obj: UnionObject, truth: TrueObject | None) -> float:
+def pieces_growth(obj: UnionObject, truth: TrueObject | None) -> float:
     """How far the object's pieces stand out of its surface: on a mesh they are grown to hold
     its triangles, by at most their extension; 0 elsewhere."""
     if truth is None or not truth.any():
