@@ -23,7 +23,8 @@ SCENARIOS = ROOT / "scenarios"
 
 
 def _in_scene(tmp_path: Path, name: str, scene: str) -> Path:
-    text = (SCENARIOS / f"{name}.yaml").read_text()
+    source = SCENARIOS / f"{name}.yaml"
+    text = (source if source.exists() else Path(__file__).parent / f"{name}.yaml").read_text()
     path = tmp_path / f"{name}.yaml"
     path.write_text(text.replace("\ntasks:", f"\nscene: {scene}\n\ntasks:", 1))
     for folder in ("hands", "meshes"):
@@ -35,7 +36,11 @@ def _in_scene(tmp_path: Path, name: str, scene: str) -> Path:
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "scene"),
-    [("gripper", "{table: {normal: [0, 0, 1], rests: true}}"), ("mug_two_link", "{approach: 0}")],
+    [
+        ("gripper", "{table: {normal: [0, 0, 1], rests: true}}"),
+        ("mug_two_link", "{approach: 0}"),
+        ("links_ball", "{approach: 10, lift: 10}"),  # links that touch; mm
+    ],
 )
 def test_the_squeeze_is_the_pulls_protocols(tmp_path: Path, name: str, scene: str) -> None:
     import mujoco
