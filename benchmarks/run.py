@@ -5,7 +5,7 @@
 
 Prints ratios (these machines are noisy; absolute times drift, ratios much less). Each family of
 cases has its module: bench_quality, bench_search, bench_plans, bench_hands, bench_meshes,
-bench_sim (shared helpers in common).
+bench_scene, bench_sim (shared helpers in common).
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from bench_plans import (  # noqa: E402
     bench_startup,
 )
 from bench_quality import bench_batched_quality, bench_exact, bench_quality  # noqa: E402
+from bench_scene import bench_scene  # noqa: E402
 from bench_search import bench_general, bench_grid, bench_pairs, bench_search  # noqa: E402
 from bench_sim import bench_verify  # noqa: E402
 
@@ -48,6 +49,7 @@ def main() -> None:
     bench_many_fingers()
     bench_touch()
     bench_links()
+    bench_scene()
     bench_mesh_plans()
     bench_verify()
     bench_robust()

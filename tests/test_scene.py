@@ -147,8 +147,10 @@ def test_a_swept_ball_meets_what_its_path_meets() -> None:
     a segment meets a ball obstacle where the segment comes within r + R of its centre less the
     tolerance, and a box where the segment's least distance to it (dense samples of the closed
     point–box distance, 20,001 along the way) is below r less the tolerance. The verdicts agree
-    wherever the true depth is outside the guarantee's band (tolerance to 1.25 × it)."""
+    wherever the true depth is outside the guarantee's band (tolerance to 1.25 × it), whether
+    each path has its own direction (advancement) or all share one (the swept capsule first)."""
     from grasp_cli.geometry.parts import Polytope, Sphere
+    from grasp_cli.geometry.transforms import unit
     from grasp_cli.geometry.union import UnionObject
     from grasp_cli.search.scene import LEAST_STEP, swept_hits
 
@@ -171,14 +173,17 @@ def test_a_swept_ball_meets_what_its_path_meets() -> None:
     ball = Sphere(radius=r)
     eye = np.broadcast_to(np.eye(3), (n, 3, 3))
     along = np.linspace(0.0, length, 20001)
-    for name, (union, distance) in obstacles.items():
-        found = swept_hits(union, [(ball, eye, start)], direction, length, tolerance)
-        path = start[:, None, :] + along[None, :, None] * direction[:, None, :]
-        depth = -(distance(path.reshape(-1, 3)).reshape(n, -1).min(axis=1) - r)
-        sure = (depth > (1 + LEAST_STEP) * tolerance + 1e-3) | (depth < tolerance - 1e-3)
-        assert np.count_nonzero(sure) > 0.9 * n
-        assert np.array_equal(found[sure], depth[sure] > tolerance), name
-        assert 0 < np.count_nonzero(found) < n, name
+    shared = np.broadcast_to(unit(np.array([1.0, 0.3, -0.2])), (n, 3))
+    # each its own direction: by advancement; one direction for all: the swept capsule first
+    for way in (direction, shared):
+        for name, (union, distance) in obstacles.items():
+            found = swept_hits(union, [(ball, eye, start)], way, length, tolerance)
+            path = start[:, None, :] + along[None, :, None] * way[:, None, :]
+            depth = -(distance(path.reshape(-1, 3)).reshape(n, -1).min(axis=1) - r)
+            sure = (depth > (1 + LEAST_STEP) * tolerance + 1e-3) | (depth < tolerance - 1e-3)
+            assert np.count_nonzero(sure) > 0.9 * n
+            assert np.array_equal(found[sure], depth[sure] > tolerance), name
+            assert 0 < np.count_nonzero(found) < n, name
 
 
 def _mujoco_hand_with(urdf: Path, box: tuple[list[float], list[float]]):  # type: ignore[no-untyped-def]

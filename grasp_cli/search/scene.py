@@ -12,12 +12,15 @@ along the table's normal (O's z without a table). A straight travel is checked c
 
 - against the table, exactly from its two ends, since a rigid motion along a line moves every
   point's ``n · x`` linearly;
-- against the object and the scene bodies by conservative advancement: a shape whose signed
-  distance at some point of its travel is ρ ≥ −tolerance stays at least −tolerance from them
-  for the next ``ρ + tolerance`` of travel (a distance is 1-Lipschitz in a translation), so each
-  shape steps on by that much (at least :data:`LEAST_STEP` of the tolerance) until the travel is
-  covered. No point of the travel sinks deeper than the tolerance at the points evaluated, nor
-  deeper than ``(1 + LEAST_STEP)`` times it between them.
+- against the object and the scene bodies first at once: a polytope's or a ball's travel sweeps
+  a convex set (the hull of the polytope at both ends, a capsule), and where that set stays
+  within the tolerance of them every position does; the others by conservative advancement: a
+  shape whose signed distance at some point of its travel is ρ ≥ −tolerance stays at least
+  −tolerance from them for the next ``ρ + tolerance`` of travel (a distance is 1-Lipschitz in a
+  translation), so each shape steps on by that much (at least :data:`LEAST_STEP` of the
+  tolerance) until the travel is covered. No point of the travel sinks deeper than the
+  tolerance at the points evaluated, nor deeper than ``(1 + LEAST_STEP)`` times it between
+  them.
 
 The closing at the grasp pose is checked at :data:`CLOSING_SAMPLES` values of each finger's β from
 β_lo to the grasp's, against the table and the scene bodies (the object is what the fingers close
@@ -32,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray
-from grasp_cli.geometry.parts import ConvexPart
+from grasp_cli.geometry.parts import ConvexPart, Polytope, Segment, Sphere
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Body, Hand, held_beta
 from grasp_cli.hand.collision import Holds, body_poses, object_depth
@@ -183,6 +186,9 @@ def swept_hits(
     for shape, rot, pos in shapes:
         travelled = np.zeros(n)
         live = np.flatnonzero(~hit)
+        swept = _swept(shape, rot[live], direction[live] * length) if len(live) else None
+        if swept is not None:  # the whole travel at once: a sufficient test of clearance
+            live = live[~(object_depth(union, swept, rot[live], pos[live]) >= -tolerance)]
         for _ in range(MAX_STEPS):
             if not len(live):
                 break
@@ -195,6 +201,31 @@ def swept_hits(
             live = live[~blocked & (travelled[live] < length)]
         hit[live] = True  # still creeping after MAX_STEPS: along the object within the tolerance
     return hit
+
+
+def _swept(shape: ConvexPart, rot: FloatArray, travel: FloatArray) -> ConvexPart | None:
+    """Every point a shape passes through on a straight travel (the Minkowski sum of the shape
+    and the travel's segment), where the travel is the same in the shape's frame at every pose
+    and the sum is of a kind the distances know: a polytope's is the hull of its vertices at both
+    ends, a ball's a capsule. None otherwise. rot (n, 3, 3), travel (n, 3) in O
+
+    A union of the shape's positions sinks into the object at least as deep as any one of them,
+    so where the sum stays within the tolerance of the object, so does the whole travel."""
+    local = np.einsum("nji,nj->ni", rot, travel)  # Rᵀ v, in the shape's frame of reference
+    if not len(local) or np.ptp(local, axis=0).max() > 1e-12 * max(np.abs(local).max(), 1e-300):
+        return None
+    step = shape.rotation.T @ local[0]  # in the part's own frame
+    if not np.any(step):
+        return None
+    if isinstance(shape, Polytope):
+        ends = np.vstack([shape.hull_vertices, shape.hull_vertices + step])
+        return Polytope(vertices=ends, position=shape.position, rotation=shape.rotation,
+                        extension=shape.extension)  # fmt: skip
+    if isinstance(shape, Sphere):
+        rounding = shape.radius + shape.extension
+        return Segment(ends=np.array([np.zeros(3), step]), position=shape.position,
+                       rotation=shape.rotation, extension=rounding)  # fmt: skip
+    return None
 
 
 def scene_hits(
