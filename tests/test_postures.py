@@ -33,6 +33,12 @@ def _in_scene(tmp_path: Path, name: str, scene: str) -> Path:
     return path
 
 
+def _joint(drive: str, fingers: list[str]) -> str:
+    """The joint a servo named "finger.joint" drives (finger names may hold dots)."""
+    finger = max((f for f in fingers if drive.startswith(f"{f}.")), key=len)
+    return drive.removeprefix(f"{finger}.")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("name", "scene"),
@@ -75,7 +81,7 @@ def test_the_squeeze_is_the_pulls_protocols(tmp_path: Path, name: str, scene: st
         model, data = built.model, mujoco.MjData(built.model)
         data.qpos[:] = built.qpos0
         for drive in built.drives:
-            finger, _, joint = drive.name.partition(".")
+            joint = _joint(drive.name, problem.hand.finger_names)
             address = model.jnt_qposadr[model.actuator_trnid[drive.actuator, 0]]
             prismatic = model.jnt_type[model.actuator_trnid[drive.actuator, 0]] == 2
             data.qpos[address] = record.joint_positions[joint] * (s if prismatic else 1.0)
@@ -89,7 +95,7 @@ def test_the_squeeze_is_the_pulls_protocols(tmp_path: Path, name: str, scene: st
                 mujoco.mj_jac(model, data, jacp, None, contacts.points[k] * s, link)
                 torque += jacp.T @ (forces[k] * settings.force_scale)
         for drive in built.drives:
-            finger, _, joint = drive.name.partition(".")
+            joint = _joint(drive.name, problem.hand.finger_names)
             trn = model.actuator_trnid[drive.actuator, 0]
             prismatic = model.jnt_type[trn] == 2
             push = torque[model.jnt_dofadr[trn]] / model.actuator_gainprm[drive.actuator, 0]

@@ -79,8 +79,8 @@ class LiftModel(StrictModel):
     comes in open from the plan's pre-grasp, closes to the grasp, squeezes to the plan's
     squeeze, and rises by the scene's lift, the object with it. Held: at the end the object is
     less than ``displacement`` from where the lift takes it and has turned less than
-    ``rotation``. The servos, friction, solver and object mass are the pulls protocol's
-    (simulation.pulls)."""
+    ``rotation``. The servos, friction and solver are the pulls protocol's (simulation.pulls);
+    the object weighs what the scenario says."""
 
     settle_time: Positive = Field(0.2, description="s the object rests before the hand moves")
     approach_speed: Positive = Field(0.2, description="m/s of the open hand on its way in")
@@ -90,6 +90,11 @@ class LiftModel(StrictModel):
     gravity: Positive = Field(9.81, description="m/s², along the table's normal, down")
     displacement: Positive = Field(0.05, description="m: held if the object ends nearer")
     rotation: Positive = Field(math.radians(15.0), description="rad: and turned less")
+    object_mass: Positive | None = Field(
+        None,
+        description="kg; null: the scenario's (object.mass, or its density), which gravity "
+        "pulls on",
+    )
 
 
 class SimulationModel(StrictModel):

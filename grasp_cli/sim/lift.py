@@ -68,6 +68,7 @@ class LiftTrial:
     before_lift: float  # m, its origin from where it rested, when the lift began
     raised: float  # m, how far the object rose along the table's normal
     steps: int
+    mass: float  # kg, the simulated object's
 
     @property
     def failed(self) -> str | None:
@@ -157,7 +158,7 @@ def run_lift(scene: Scene, postures: Postures, settings: SimSettings, up: FloatA
     turned = 2.0 * float(np.arccos(min(abs(float(data.xquat[body][0])), 1.0)))
     raised = float((data.xpos[body] - rest) @ up)
     held = moved < lift.displacement and turned < lift.rotation
-    return LiftTrial(held, moved, turned, before, raised, steps)
+    return LiftTrial(held, moved, turned, before, raised, steps, scene.mass)
 
 
 def replayed(problem: Problem, case: Case, scene: Scene, settings: SimSettings) -> Postures:
@@ -178,12 +179,16 @@ def replayed(problem: Problem, case: Case, scene: Scene, settings: SimSettings) 
 
     model = scene.model
 
+    def named(drive: str) -> str:  # a servo is named "finger.joint"; finger names have dots
+        finger = max((f for f in problem.hand.finger_names if drive.startswith(f"{f}.")), key=len)
+        return drive.removeprefix(f"{finger}.")
+
     def values(joints: dict[str, float]) -> FloatArray:
         out = []
         for d in scene.drives:
             joint = model.actuator_trnid[d.actuator, 0]
             unit = s if model.jnt_type[joint] == PRISMATIC else 1.0
-            out.append(joints[d.name.partition(".")[2]] * unit)
+            out.append(joints[named(d.name)] * unit)
         return np.array(out)
 
     grasp = frame(record.hand_pose or {})
@@ -252,6 +257,7 @@ def lift_document(
             "steps": trial.steps,
         })  # fmt: skip
     pulls = settings.pulls
+    mass = found[0].mass if found else None
     return {
         "format": VERIFY_FORMAT,
         "generator": f"grasp {__version__}",
@@ -259,14 +265,16 @@ def lift_document(
         "scenario": scenario,
         "grasps_file": source,
         "simulator": {"engine": "MuJoCo", "version": mujoco.__version__},
-        "settings": {k: number(v) for k, v in asdict(settings.lift).items()}
+        "settings": {
+            k: None if v is None else number(v) for k, v in asdict(settings.lift).items()
+        }  # fmt: skip
         | {
             "servos": {
                 "kp_revolute": number(pulls.kp_revolute),
                 "kp_prismatic": number(pulls.kp_prismatic),
                 "squeeze_time": number(pulls.squeeze_time),
             },  # fmt: skip
-            "object_mass": None if pulls.object_mass is None else number(pulls.object_mass),
+            "simulated_mass": number(mass) if mass is not None else None,
             "units": {"length": "m", "mass": "kg", "time": "s", "angle": "rad"},
         },
         "summary": {"grasps": len(found), "held": sum(1 for t in found if t.held)},

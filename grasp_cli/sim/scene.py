@@ -130,7 +130,7 @@ def build_scene(
     _options(spec, settings)
     if pulls is not None:
         _pull_options(spec, pulls)
-    _add_object(spec, problem, settings, pulls)
+    _add_object(spec, problem, settings, pulls, tabletop)
     if tabletop:
         _add_surroundings(spec, problem, settings)
     hand_body = spec.worldbody.add_body(
@@ -210,16 +210,25 @@ def _add_surroundings(spec: Any, problem: Problem, settings: SimSettings) -> Non
 
 
 def _add_object(
-    spec: Any, problem: Problem, settings: SimSettings, pulls: PullSettings | None
+    spec: Any,
+    problem: Problem,
+    settings: SimSettings,
+    pulls: PullSettings | None,
+    tabletop: bool = False,
 ) -> None:
-    """The free object: its convex parts, with the mass asked for (or the density)."""
+    """The free object: its convex parts, with the mass asked for (the protocol's, or the
+    scenario's mass or density)."""
     s = settings.length_scale
     shapes = [
         geom_shape(part, f"object.{part.name or k + 1}", s)
         for k, part in enumerate(problem.object.parts)
     ]
     volume = sum(g.volume for g in shapes)
-    mass = settings.mass if pulls is None or pulls.object_mass is None else pulls.object_mass
+    asked = None if pulls is None else pulls.object_mass
+    if tabletop:
+        assert settings.lift is not None
+        asked = settings.lift.object_mass
+    mass = settings.mass if asked is None else asked
     density = settings.density if mass is None else mass / volume
     body = spec.worldbody.add_body(name="object")
     body.add_freejoint(name="object")

@@ -74,6 +74,7 @@ class LiftSettings:
     gravity: float
     displacement: float
     rotation: float
+    object_mass: float | None
 
 
 def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
