@@ -128,7 +128,7 @@ def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dic
 
 def lift(folder: Path, scenario: Path, task: str, top: int) -> tuple[int, int, Counter[str]]:
     """``grasp verify --protocol lift`` on the plan's ``top`` best grasps of ``task``."""
-    out = folder.parent / f"{folder.name}-lift"
+    out = folder.parent / f"{folder.name}-lift-{scenario.stem}"
     _grasp("verify", str(folder / "plan.json"), "-s", str(scenario), "--protocol", "lift",
            "--task", task, "--top", str(top), "-o", str(out), "-q")  # fmt: skip
     results = json.loads((out / "verify.json").read_text())["results"]
@@ -164,14 +164,19 @@ def main() -> None:
         was = outside(free, scenario, height, tolerance)
         held, tried, failed = lift(on, table, args.task, args.top)
         why = ", ".join(f"{n} {k}" for k, n in failed.most_common())
+        heavy = table.with_name(f"{scenario.stem}-table-mass.yaml")  # at the object's own mass
+        heavy.write_text(table.read_text() + "\nsimulation:\n  lift: {object_mass: null}\n")
+        real, _, _ = lift(on, heavy, args.task, args.top)
+        quality = [g["quality"].get(args.task) for g in doc["grasps"]]
+        good = sum(1 for q in quality if q is not None and 0 <= q <= 1)
         print(f"| {scenario.parent.name}/{scenario.name} | {was['grasps']}, "
               f"{was['below at grasp']} / {was['below on the way']}, {was['through the scan']} | "
               f"{search['feasible_grasps']} | "
               f"{ruled['table']}, {ruled['approach']}, {ruled['lift']} | "
               f"{seen['below at grasp']} / {seen['below on the way']} (lowest "
               f"{seen['lowest'] * 1000:+.2f} mm) | {seen['through the scan']} (deepest "
-              f"{seen['deepest'] * 1000:.2f} mm) | {held}/{tried}{f' ({why})' if why else ''} |",
-              flush=True)  # fmt: skip
+              f"{seen['deepest'] * 1000:.2f} mm) | {held}/{tried}{f' ({why})' if why else ''} | "
+              f"{real}/{tried} | {good} |", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -80,7 +80,7 @@ class LiftModel(StrictModel):
     squeeze, and rises by the scene's lift, the object with it. Held: at the end the object is
     less than ``displacement`` from where the lift takes it and has turned less than
     ``rotation``. The servos, friction and solver are the pulls protocol's (simulation.pulls);
-    the object weighs what the scenario says."""
+    the object weighs ``object_mass``."""
 
     settle_time: Positive = Field(0.2, description="s the object rests before the hand moves")
     approach_speed: Positive = Field(0.2, description="m/s of the open hand on its way in")
@@ -91,9 +91,9 @@ class LiftModel(StrictModel):
     displacement: Positive = Field(0.05, description="m: held if the object ends nearer")
     rotation: Positive = Field(math.radians(15.0), description="rad: and turned less")
     object_mass: Positive | None = Field(
-        None,
-        description="kg; null: the scenario's (object.mass, or its density), which gravity "
-        "pulls on",
+        0.1,
+        description="kg (DexGraspBench's, as the pulls protocol's); null: the scenario's "
+        "(object.mass, or its density)",
     )
 
 
