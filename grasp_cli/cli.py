@@ -92,7 +92,7 @@ def score(
     )  # fmt: skip
 
 
-@app.command("verify")
+@app.command("verify", help=o.VERIFY_HELP)
 def verify(
     grasps: o.Planned,
     scenario: o.ScenarioOption,
@@ -108,29 +108,32 @@ def verify(
     quiet: o.Quiet = False,
     debug: o.Debug = False,
 ) -> None:
-    """Test planned grasps in the MuJoCo physics simulator under their tasks.
-
-    The object is free, the hand fixed at the planned pose; each finger
-    (and the palm) closes on a servo whose force is capped so that no
-    contact presses harder than its force limit. After the grip settles,
-    the task's wrenches are applied to the object one sample (or box
-    vertex) after another, slowly enough to be static. A grasp is [bold]held[/]
-    when the object moves less than [cyan]simulation.displacement[/] of its
-    size and turns less than [cyan]simulation.rotation[/] (the scenario's
-    [cyan]simulation[/] section; object.mass or object.density sets the mass).
-
-    The cross check of a plan's optima (each optimum under every task):
-    [cyan]grasp verify grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
-
-    A peer's test of the ten most robust grasps (a plan made with --robust):
-    [cyan]grasp verify plan.json -s mug.yaml --protocol pulls --top 10 --by robust[/]
-    """
     from grasp_cli.commands import verify as command
 
     command.run(
         str(grasps), str(scenario), tasks=task or [], grasp_ids=grasp or [], optimal=optimal,
         force=force, output=None if output is None else str(output), plot=plot,
         protocol=protocol.value, top=top, rank=by.value, quiet=quiet, debug=debug,
+    )  # fmt: skip
+
+
+@app.command("export", help=o.EXPORT_HELP)
+def export(
+    plan: o.Planned,
+    scenario: o.ScenarioOption,
+    fmt: o.Format,
+    task: o.ExportTask = None,
+    top: o.ExportTop = None,
+    output: o.ExportOutput = None,
+    force: o.Force = False,
+    quiet: o.Quiet = False,
+    debug: o.Debug = False,
+) -> None:
+    from grasp_cli.commands import export as command
+
+    command.run(
+        str(plan), str(scenario), fmt.value, task=task, top=top,
+        output=None if output is None else str(output), force=force, quiet=quiet, debug=debug,
     )  # fmt: skip
 
 

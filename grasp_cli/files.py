@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -69,8 +70,9 @@ def _indented(value: Any, depth: int, flat_below: int) -> str:
     return "[\n" + ",\n".join(rows) + "\n" + pad + "]"
 
 
-def write_files(directory: Path, files: dict[str, tuple[str, str]]) -> dict[str, Path]:
-    """Write already-rendered files (key -> (file name, text)) atomically; return their paths.
+def write_files(directory: Path, files: Mapping[str, tuple[str, str | bytes]]) -> dict[str, Path]:
+    """Write already-rendered files (key -> (file name, text or bytes)) atomically; return
+    their paths.
 
     Everything is rendered before the first write, so a failure leaves no file half-updated.
     """

@@ -160,6 +160,26 @@ ScoreOutput = Annotated[Path | None, _output("score.json and score.csv")]
 QuietTable = Annotated[bool, typer.Option("-q", "--quiet", help="No table.")]
 
 # grasp verify
+VERIFY_HELP = """Test planned grasps in the MuJoCo physics simulator under their tasks.
+
+The object is free, the hand fixed at the planned pose; each finger
+(and the palm) closes on a servo whose force is capped so that no
+contact presses harder than its force limit. After the grip settles,
+the task's wrenches are applied to the object one sample (or box
+vertex) after another, slowly enough to be static. A grasp is [bold]held[/]
+when the object moves less than [cyan]simulation.displacement[/] of its
+size and turns less than [cyan]simulation.rotation[/] (the scenario's
+[cyan]simulation[/] section; object.mass or object.density sets the mass).
+
+The cross check of a plan's optima (each optimum under every task):
+[cyan]grasp verify grasp-out/bulb/plan.json -s scenarios/bulb.yaml --optimal[/]
+
+A peer's test of the ten most robust grasps (a plan made with --robust):
+[cyan]grasp verify plan.json -s mug.yaml --protocol pulls --top 10 --by robust[/]
+
+Lifted off the table (a plan made in a scene with a table):
+[cyan]grasp verify plan.json -s mug.yaml --protocol lift --task lift --top 10[/]
+"""
 Planned = Annotated[
     Path, typer.Argument(help="A plan.json (grasps with their hand poses).", show_default=False)
 ]
@@ -250,6 +270,51 @@ ShowGrasp = Annotated[
 ]
 ShowTask = Annotated[str | None, typer.Option("--task", "-t", help="Task (default: the first).")]
 Tracebacks = Annotated[bool, typer.Option("--debug", help="Show tracebacks.")]
+
+
+# grasp export
+EXPORT_HELP = """Write a plan's grasps for a robot stack or a peer's benchmark.
+
+The plan must come from a scenario with a [cyan]scene[/] section, whose grasps carry the
+pre-grasp, squeeze and lift postures both formats need. Lengths in metres, angles in radians;
+the world of DexGraspBench's files puts the plan's table at z = 0.
+
+The ten best grasps for task lift, as MoveIt messages:
+[cyan]grasp export plan.json -s mug.yaml -f moveit --task lift --top 10[/]
+
+Every grasp, as DexGraspBench's files:
+[cyan]grasp export plan.json -s mug.yaml -f dexgraspbench -o out/dgb[/]
+"""
+
+
+class ExportFormat(enum.StrEnum):
+    """What grasp export writes."""
+
+    dexgraspbench = "dexgraspbench"
+    moveit = "moveit"
+
+
+Format = Annotated[
+    ExportFormat,
+    typer.Option(
+        "--format",
+        "-f",
+        help="dexgraspbench: one .npy per grasp (the dict that benchmark loads: obj_path, "
+        "obj_scale, obj_pose, pregrasp/grasp/squeeze_qpos as the wrist's 7 values and the "
+        "joints) and joints.json naming the joints. moveit: grasps.yaml, a list of "
+        "moveit_msgs/msg/Grasp (ROS 2) field by field.",
+        show_default=False,
+    ),
+]
+ExportTask = Annotated[
+    str | None,
+    typer.Option("--task", "-t", help="The task whose Q ranks (--top) and scores the grasps."),
+]
+ExportTop = Annotated[
+    int | None,
+    typer.Option("--top", min=1, help="Only the N best grasps (of --task, or of each task)."),
+]
+ExportOutput = Annotated[Path | None, _output("the exported files")]
 
 # grasp init, grasp schema
 NewScenario = Annotated[

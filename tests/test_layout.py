@@ -25,11 +25,13 @@ FLOORS: tuple[frozenset[str], ...] = tuple(
         "search",  # palm placements, contacts settled, the feasible grasps
         "quality",  # contacts, friction, the LP and cone programs, the optimum, metrics
         "planning",  # the problem from a scenario, robustness, the whole plan
-        "report comparison",  # plan.json, grasps.csv, score.json; two plans compared
+        "report comparison export",  # plan.json, grasps.csv, score.json; two plans compared;
+        # the formats peers read
         "sim picture batch viewer",  # the physics check, pictures, the page, many objects
         "terminal",  # progress bars and tables
         "commands",  # one module per command, the whole work of it
-        "options help_text",  # the command line's options and their help, the help as prose
+        "options help_text api",  # the command line's options and their help, the help as
+        # prose; the commands' work as Python functions
         "cli",  # option parsing
         "__main__",
     )

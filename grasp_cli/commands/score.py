@@ -8,6 +8,7 @@ from rich.console import Console
 
 from grasp_cli.commands.session import (
     ReportRun,
+    SavedGrasps,
     configure_logging,
     guard,
     load_saved,
@@ -38,13 +39,11 @@ def run(
     configure_logging(debug)
     with guard(debug):
         found = score_file(
-            grasps,
-            scenario,
+            load_saved(grasps, scenario, force),
             tasks,
             grasp_ids,
             optimal,
             detail,
-            force,
             output,
             metrics,
             torque_length,
@@ -56,18 +55,16 @@ def run(
 
 
 def score_file(
-    grasps_path: str,
-    scenario_path: str,
+    saved: SavedGrasps,
     tasks: list[str],
     grasp_ids: list[str],
     optimal_only: bool,
     detail: bool,
-    force: bool,
     output: str | None,
     metrics: tuple[str, ...] = (),
     torque_length: float | None = None,
 ) -> ReportRun:
-    """Load, check, score and write score.json and score.csv."""
+    """Score the saved grasps and write score.json and score.csv."""
     from grasp_cli.model.grasps_file import select_grasps
     from grasp_cli.planning.problem import (
         build_object,
@@ -79,12 +76,11 @@ def score_file(
     from grasp_cli.quality.scoring import score
     from grasp_cli.report import score_document, write_score
 
-    saved = load_saved(grasps_path, scenario_path, force)
-    scn = saved.scenario
+    scn, grasps_path = saved.scenario, saved.source
     # the object is built once, if the tasks or the metrics' torque scale need it
     needed = tasks_need_object(scn) or (bool(metrics) and torque_length is None)
     obj = build_object(scn)[0] if needed else None
-    chosen_tasks = select_tasks(task_samples(scn, obj), tasks, scenario_path)
+    chosen_tasks = select_tasks(task_samples(scn, obj), tasks, scn.source)
     records = select_grasps(saved.document, grasps_path, optimal_only, grasp_ids)
     sets = contact_sets(records, scn, grasps_path)
     scored = score(sets, chosen_tasks, detail)
