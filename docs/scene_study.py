@@ -5,9 +5,10 @@ For every scenario given (a URDF hand on a mesh): a copy with ``scene: {table: {
 1], rests: true}}`` is planned beside the scenario itself. Every grasp of the table's plan is
 rebuilt by MuJoCo's own import of the original URDF (tests/outside_fk.py: nothing of the
 planner's but plan.json's poses and joint values) and checked against the original mesh: the
-lowest point of every collision element at the grasp and all the way along the approach, from
-the plan's ``pregrasp`` to the grasp pose in 1 mm steps with the open joints (against the
-table's height), and the deepest mesh vertex inside any element on the way in (a scan vertex
+lowest point of every collision element at the grasp, all the way along the approach (from the
+plan's ``pregrasp`` to the grasp pose in 1 mm steps with the open joints) and as the fingers
+close (15 steps between, each joint linear from open to the grasp's), against the table's
+height; and the deepest mesh vertex inside any element on the way in (a scan vertex
 more than 1 mm inside the open hand: it passed through the object). Then ``grasp verify
 --protocol lift --top N`` lifts each plan's N best grasps of ``--task`` off the table.
 
@@ -24,6 +25,7 @@ import subprocess
 import sys
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -73,7 +75,7 @@ def _reach(g: object) -> tuple[np.ndarray, float]:
     return pose[:3, 3], float(radius)
 
 
-def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dict[str, float]:
+def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dict[str, Any]:
     """A plan's grasps from outside: how many put a hand point below the table (at ``table``)
     at the grasp or on the way in, how many pass the open hand through the scan, and the
     extremes. A plan without postures (no scene) comes in from 0.1 m back along H's z (the
@@ -94,8 +96,9 @@ def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dic
     hand = OutsideHand((scenario.parent / scn["hand"]["urdf"]["file"]).resolve())
     root = scn["hand"]["urdf"]["root"]
     links = [hand.model.body(i).name for i in range(1, hand.model.nbody)]
-    found = Counter(grasps=len(doc["grasps"]))
+    found: Counter[str] = Counter(grasps=len(doc["grasps"]))
     lowest, deepest = np.inf, 0.0
+    each = []
     for g in doc["grasps"]:
         grasp = pose_from_plan(g)
         if "pregrasp" in g:
@@ -118,12 +121,18 @@ def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dic
                     near = tree.query_ball_point(centre, radius)
                     if near:
                         depth = max(depth, -float(e.distance(vertices[near]).min()))
+        closed = g["joint_positions"]
+        for t in np.linspace(0.0, 1.0, 17)[1:-1]:  # the closing, linear in each joint
+            hand.set_joints({k: joints[k] + t * (closed[k] - joints[k]) for k in closed})
+            way = min(way, *(_lowest(e) for link in links
+                             for e in hand.geometry_in_object(link, root, grasp)))  # fmt: skip
         lowest = min(lowest, at, way)
         deepest = max(deepest, depth)
+        each.append((g["id"], at - table, way - table, depth))
         found["below at grasp"] += at < table - tolerance
         found["below on the way"] += way < table - tolerance
         found["through the scan"] += depth > THROUGH
-    return {**found, "lowest": lowest - table, "deepest": deepest}
+    return {**found, "lowest": lowest - table, "deepest": deepest, "each": each}
 
 
 def lift(folder: Path, scenario: Path, task: str, top: int) -> tuple[int, int, Counter[str]]:

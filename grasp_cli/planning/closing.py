@@ -22,7 +22,7 @@ from grasp_cli.hand.chains import Finger, Hand
 from grasp_cli.hand.collision import CollisionCounts, collision_free
 from grasp_cli.parallel import ordered_map, spans
 from grasp_cli.planning.problem import Problem
-from grasp_cli.search.feasible import Grasp, pieces_growth
+from grasp_cli.search.feasible import Grasp, model_allowance
 from grasp_cli.search.finger_roots import facing_mask, model_contacts
 from grasp_cli.search.patches import grasp_patches
 from grasp_cli.search.scene import scene_hits
@@ -354,7 +354,7 @@ def _reclose_moved(
             rot[live],
             pos[live],
             hand.collision_tolerance,
-            grown=pieces_growth(obj, problem.truth),
+            grown=model_allowance(obj, problem.truth),
         )
         state.fail(live[np.logical_or.reduce([*hits.values()])], "the hand meets the scene")
     palm_hints = np.stack([problem.families[q.family].o[q.index] for q in grasps])

@@ -97,12 +97,14 @@ class Problem:
             return None
         names = list(self.surfaces)
         index = np.array([names.index(o) if o in self.surfaces else -1 for o in self.owners])
-        reach = []
+        reach, out = [], []
         for name in names:  # a true contact lies within the model's error past it (sampled)
             m = self.meshes[name]
             err = m.surface_error.inside if m.surface_error is not None else 0.0
             reach.append(2.0 * err + (m.fidelity or 0.0))
-        return TrueObject(tuple(self.surfaces[n] for n in names), index, np.array(reach))
+            out.append(err)
+        surfaces = tuple(self.surfaces[n] for n in names)
+        return TrueObject(surfaces, index, np.array(reach), np.array(out))
 
 
 def axis_values(axis: Axis) -> FloatArray:

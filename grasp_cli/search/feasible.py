@@ -271,7 +271,7 @@ def _search_chunk(
         rows = np.array([c[0] for c in combos])
         betas = np.array([c[2] for c in combos])
         hits = scene_hits(scene, obj, hand, betas, rot[rows], pos[rows], hand.collision_tolerance,
-                          grown=pieces_growth(obj, truth))  # fmt: skip
+                          grown=model_allowance(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(combos))
         combos = [c for c, ok in zip(combos, free, strict=True) if ok]
@@ -454,7 +454,7 @@ def close_hand(
     if len(rows) and scene.any():
         held = tuple(h[rows] for h in holds)
         hits = scene_hits(scene, obj, hand, drive[rows], rot[rows], pos[rows],
-                          hand.collision_tolerance, held, pieces_growth(obj, truth))  # fmt: skip
+                          hand.collision_tolerance, held, model_allowance(obj, truth))  # fmt: skip
         tally.scene(rows, hits)
         free = stats.scene.take(hits, len(rows))
         fail(rows[~free], "the hand meets the scene")
@@ -470,6 +470,16 @@ def pieces_growth(obj: UnionObject, truth: TrueObject | None) -> float:
     if truth is None or not truth.any():
         return 0.0
     return max((p.extension for p in obj.parts), default=0.0)
+
+
+def model_allowance(obj: UnionObject, truth: TrueObject | None) -> float:
+    """How deep a hand may sink into a mesh's pieces without meeting the mesh itself: their
+    growth (:func:`pieces_growth`), or how far they stand out of it where it is concave (the
+    model's measured surface error), whichever is larger; 0 off meshes."""
+    grown = pieces_growth(obj, truth)
+    if truth is None or truth.stands_out is None or not len(truth.stands_out):
+        return grown
+    return max(grown, float(np.max(truth.stands_out)))
 
 
 def _closing_grasps(

@@ -49,6 +49,9 @@ class TrueObject:
     surfaces: tuple[TrueSurface, ...]
     surface: IntArray  # (parts,)
     reach: FloatArray  # (surfaces,) how far past the model a true contact may lie
+    #: (surfaces,) how far the model stands out of each surface at most (its surface_error's
+    #: inside); None: not measured
+    stands_out: FloatArray | None = None
 
     def any(self) -> bool:
         return bool(len(self.surfaces))
