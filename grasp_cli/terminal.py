@@ -288,6 +288,22 @@ def score_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
     return out
 
 
+def _scene_line(problem: Problem) -> str:
+    """What the scene asks of a grasp (with a newline), or nothing without a scene."""
+    scene = problem.scene
+    if not scene.any():
+        return ""
+    table = scene.table
+    where = "no table"
+    if table is not None:
+        normal = ", ".join(f"{v:g}" for v in table.normal)
+        where = f"a table at {table.height:.6g} along ({normal})"
+    bodies = len(scene.bodies.parts) if scene.bodies is not None else 0
+    return (f"scene: {where}, {bodies} bod{'y' if bodies == 1 else 'ies'} around the object; the "
+            f"open hand comes in {scene.approach:g} along its z, the object is lifted "
+            f"{scene.lift:g}\n")  # fmt: skip
+
+
 def verify_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
     """The grasp × task table of ``grasp verify`` (a grasp per row under the pulls protocol)."""
     if document.get("protocol") == "pulls":
@@ -412,7 +428,7 @@ def describe(scn: Scenario, problem: Problem) -> list[Table | str]:
         f"palm offset {problem.hand.palm_offset:g}, palm contact "
         f"{'yes' if problem.hand.palm_contact else 'no'}; coupling: {len(c.rhs)} equalities within "
         f"{c.tolerance:g}; collision tolerance {problem.hand.collision_tolerance:.3g}\n"
-        f"{_touch_rule(problem)}\n"
+        f"{_touch_rule(problem)}\n{_scene_line(problem)}"
         f"{total} placements × {len(problem.hand.fingers)} fingers × "
         f"{problem.joint_samples} joint samples = "
         f"{total * len(problem.hand.fingers) * problem.joint_samples:,} distance evaluations "
