@@ -334,3 +334,65 @@ def test_mesh_tips_resolve_package_paths_and_scale(tmp_path: Path) -> None:
     plain = GOOD_SCENARIO  # pads/ is beside pinch.urdf
     problem = build_problem(load_scenario(_write(tmp_path, urdf, plain)))
     assert problem.hand.fingers[0].tip_shape.support(np.eye(3)) == pytest.approx([1.0, 1.5, 6.0])
+
+
+def test_links_above_the_root_stand_where_the_urdf_puts_them(tmp_path: Path) -> None:
+    """The shipped gripper mounted under an arm link (a wrist joint turned and shifted above
+    its root, the arm with a box and a sphere of its own, a sensor hanging off the arm): with
+    the root still the gripper's, the arm and the sensor are bodies rigid with the palm, posed
+    as MuJoCo's own URDF import poses them with the wrist at 0, in the object frame of a grasp's
+    hand pose; and the gripper's own links stay where they were."""
+    from outside_fk import OutsideHand
+
+    from grasp_cli.geometry.transforms import matrix_from_rpy
+    from grasp_cli.planning.problem import build_problem
+
+    source = (SCENARIOS / "hands" / "parallel_gripper.urdf").read_text()
+    arm = """<link name="arm">
+    <collision><origin xyz="0 0 -0.1" rpy="0 0.2 0"/>
+      <geometry><box size="0.05 0.06 0.2"/></geometry></collision>
+    <collision><origin xyz="0.02 0 -0.2" rpy="0 0 0"/>
+      <geometry><sphere radius="0.03"/></geometry></collision>
+  </link>
+  <link name="sensor">
+    <collision><geometry><box size="0.01 0.01 0.01"/></geometry></collision>
+  </link>
+  <joint name="wrist" type="revolute">
+    <parent link="arm"/><child link="hand_link"/>
+    <origin xyz="0.01 -0.02 0.03" rpy="0.3 -0.1 0.5"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="sensor_mount" type="fixed">
+    <parent link="arm"/><child link="sensor"/><origin xyz="0 0.05 -0.15" rpy="0 0 1"/>
+  </joint>
+  <link name="hand_link">"""
+    (tmp_path / "mounted.urdf").write_text(source.replace('<link name="hand_link">', arm, 1))
+    text = (SCENARIOS / "gripper.yaml").read_text()
+    text = text.replace("hands/parallel_gripper.urdf", str(tmp_path / "mounted.urdf"))
+    (tmp_path / "meshes").symlink_to(SCENARIOS / "meshes")
+    (tmp_path / "s.yaml").write_text(text)
+    hand = build_problem(load_scenario(tmp_path / "s.yaml")).hand
+    shipped = build_problem(load_scenario(SCENARIOS / "gripper.yaml")).hand
+    bodies = {b.name: b for b in hand.bodies}
+    assert set(bodies) == {b.name for b in shipped.bodies} | {"arm", "sensor"}
+    assert bodies["arm"].finger is None and len(bodies["arm"].shapes) == 2
+    outside = OutsideHand(tmp_path / "mounted.urdf")
+    outside.set_joints({"wrist": 0.0})
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        T_O_root = np.eye(4)
+        T_O_root[:3, :3] = matrix_from_rpy(rng.uniform(-3, 3, 3))
+        T_O_root[:3, 3] = rng.uniform(-0.2, 0.2, 3)
+        T_O_H = hand.hand_in_object(T_O_root)
+        for name in ("arm", "sensor"):
+            rot, pos = bodies[name].poses(np.zeros(1))
+            planner = np.eye(4)
+            planner[:3, :3], planner[:3, 3] = (
+                T_O_H[:3, :3] @ rot[0],
+                T_O_H[:3, :3] @ pos[0] + T_O_H[:3, 3],
+            )
+            np.testing.assert_allclose(planner, outside.link_in_object(name, "hand_link", T_O_root),
+                                       atol=1e-12)  # fmt: skip
+    for b in shipped.bodies:  # the gripper's own links are where they were
+        np.testing.assert_allclose(bodies[b.name].poses(np.full(1, 0.02))[1],
+                                   b.poses(np.full(1, 0.02))[1], atol=1e-15)  # fmt: skip

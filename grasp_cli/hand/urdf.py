@@ -474,7 +474,7 @@ def _bodies(
     base: FloatArray,
 ) -> list[Body]:
     """Every link below the root with collision geometry, moving with the one finger that moves
-    it (or rigid with the palm)."""
+    it (or rigid with the palm); then the links above the root (:func:`_above_root`)."""
     out = []
     for link in src.below(model.urdf.root):
         shapes = _link_shapes(src, link, link)
@@ -499,7 +499,49 @@ def _bodies(
             on_tip = own == tip_chain[: len(own)]
         joints = _chain_joints(src, chain, drives, base)
         out.append(Body(link, finger, joints, tuple(shapes), on_tip))
+    return out + _above_root(src, model, base)
+
+
+def _above_root(src: _Source, model: UrdfHandModel, base: FloatArray) -> list[Body]:
+    """Every link of the URDF's tree that is not below the root, with collision geometry
+    (a wrist, a forearm, a palm above a finger's base), rigid with the palm where the URDF puts
+    it with every joint not below the root at 0 (the hand is driven from its root: plan.json
+    gives no value to those joints, so a robot holds them at 0 too)."""
+    root = model.urdf.root
+    below = set(src.below(root))
+
+    def from_top(link: str) -> FloatArray:
+        """The link's frame in the frame of its tree's top link, every joint at 0."""
+        T = np.eye(4)
+        while link in src.parent_joint:
+            joint = src.parent_joint[link]
+            T = _origin(src, "joint", joint.name, joint.origin) @ T
+            link = joint.parent
+        return T
+
+    T_top_root = from_top(root)
+    out = []
+    for link in src.links:
+        if link in below or not (shapes := _link_shapes(src, link, link)):
+            continue
+        if not _same_tree(src, link, root):
+            continue
+        T_H_link = base @ np.linalg.solve(T_top_root, from_top(link))
+        frame = Joint("", "fixed", T_H_link[:3, 3].copy(), T_H_link[:3, :3].copy(),
+                      np.array([1.0, 0.0, 0.0]), 0.0, 0.0)  # fmt: skip
+        out.append(Body(link, None, (frame,), tuple(shapes)))
     return out
+
+
+def _same_tree(src: _Source, a: str, b: str) -> bool:
+    """Whether two links hang from the same top link."""
+
+    def top(link: str) -> str:
+        while link in src.parent_joint:
+            link = src.parent_joint[link].parent
+        return link
+
+    return top(a) == top(b)
 
 
 def link_visuals(
