@@ -154,9 +154,10 @@ def main() -> None:
     print(
         "| scenario | floating: grasps, below the table (grasp / way in), through the scan | "
         "on the table: grasps | ruled out: table, approach, lift | below the table (grasp / "
-        "way in) | open hand through the scan | lift held |"
+        "way in) | open hand through the scan | lift held (0.1 kg) | at its own mass | "
+        "Q ≤ 1 on the table |"
     )
-    print("|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for scenario in args.scenarios:
         scenario = scenario.resolve()
         table = scenario.with_name(f"{scenario.stem}-table.yaml")
