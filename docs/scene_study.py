@@ -47,22 +47,6 @@ def _grasp(*args: str) -> None:
         raise SystemExit(f"grasp {' '.join(args)} failed:\n{done.stdout}{done.stderr}")
 
 
-def _lowest(g: object) -> float:
-    """The least z of one collision element posed in O (outside_fk.Geometry)."""
-    kind, pose, size = g.kind, g.pose, g.size  # type: ignore[attr-defined]
-    down = pose[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-    centre = pose[2, 3]
-    if kind == "sphere":
-        return float(centre - size[0])
-    if kind == "box":
-        return float(centre - np.abs(down) @ size[:3])
-    if kind == "cylinder":
-        half, radius = size
-        return float(centre - abs(down[2]) * half - radius * np.hypot(down[0], down[1]))
-    vertices = g.hull.points[g.hull.vertices]  # type: ignore[attr-defined]
-    return float(np.min(vertices @ pose[:3, :3].T[:, 2] + centre))
-
-
 def _reach(g: object) -> tuple[np.ndarray, float]:
     """A ball around one collision element: its centre in O and radius."""
     kind, pose, size = g.kind, g.pose, g.size  # type: ignore[attr-defined]
@@ -73,6 +57,13 @@ def _reach(g: object) -> tuple[np.ndarray, float]:
     radius = {"sphere": lambda: size[0], "box": lambda: np.linalg.norm(size[:3]),
               "cylinder": lambda: np.hypot(*size)}[kind]()  # fmt: skip
     return pose[:3, 3], float(radius)
+
+
+def _lowest(g: object) -> float:
+    """The least z of one collision element posed in O (tests/test_scene.py's closed forms)."""
+    from test_scene import _lowest as lowest
+
+    return float(lowest(g))
 
 
 def outside(folder: Path, scenario: Path, table: float, tolerance: float) -> dict[str, Any]:

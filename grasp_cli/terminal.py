@@ -616,13 +616,7 @@ def _pulls_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Tabl
             f"{moved * 1000:.3g} mm",
             f"{math.degrees(turned):.3g}°",
         )
-    out: list[Table | str] = [table]
-    if len(results) > MAX_ROWS:
-        out.append(f"… and {len(results) - MAX_ROWS} more grasps in {paths['table']}")
-    summary = document["summary"]
-    out.append(f"held {summary['held']} of {summary['grasps']} grasps")
-    out.append("wrote " + "  ".join(paths.values()))
-    return out
+    return _per_grasp_tail(table, document, paths)
 
 
 def _lift_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table | str]:
@@ -650,6 +644,14 @@ def _lift_summary(document: dict[str, Any], paths: dict[str, str]) -> list[Table
             f"{r['displacement'] * 1000:.3g} mm",
             f"{math.degrees(r['rotation']):.3g}°",
         )
+    return _per_grasp_tail(table, document, paths)
+
+
+def _per_grasp_tail(
+    table: Table, document: dict[str, Any], paths: dict[str, str]
+) -> list[Table | str]:
+    """A protocol's table of grasps, then how many more there are, how many held, the files."""
+    results = document["results"]
     out: list[Table | str] = [table]
     if len(results) > MAX_ROWS:
         out.append(f"… and {len(results) - MAX_ROWS} more grasps in {paths['table']}")
