@@ -82,16 +82,9 @@ class PlanResult:
 
     def write(self, folder: str | Path) -> dict[str, Path]:
         """plan.json and grasps.csv into ``folder``, as ``grasp plan`` writes them."""
-        from grasp_cli.files import json_text, write_files
-        from grasp_cli.report import grasps_table
+        from grasp_cli.report import write_plan_document
 
-        return write_files(
-            Path(folder),
-            {
-                "plan": ("plan.json", json_text(self.document, flat_below=2)),
-                "grasps": ("grasps.csv", grasps_table(self.document)),
-            },
-        )
+        return write_plan_document(self.document, Path(folder))
 
 
 def load_scenario(

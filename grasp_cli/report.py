@@ -362,7 +362,12 @@ def _cell(value: float | None) -> str:
 
 def write_plan(plan: Plan, directory: Path) -> dict[str, Path]:
     """Write ``plan.json`` and ``grasps.csv`` into ``directory``; return their paths."""
-    document = plan_document(plan)
+    return write_plan_document(plan_document(plan), directory)
+
+
+def write_plan_document(document: dict[str, Any], directory: Path) -> dict[str, Path]:
+    """plan.json and grasps.csv of a plan's document (:func:`plan_document`) into
+    ``directory``."""
     return write_files(
         directory,
         {

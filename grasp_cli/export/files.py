@@ -24,11 +24,7 @@ def export_files(
         raise InputError(f"no export format {fmt!r}: choose dexgraspbench or moveit")
     grasps, named = chosen_grasps(doc, source, fmt, task, top)
     problem = build_problem(scn)
-    hand = problem.hand
-    joints = [j for f in hand.fingers for j in f.joints] + [
-        j for b in hand.bodies for j in b.joints
-    ]
-    prismatic = {j.name for j in joints if j.kind == "prismatic"}
+    prismatic = set(problem.hand.prismatic_joints)
     metres = unit_scale(scn, "length", f"the {fmt} export")[0]
     if fmt == "dexgraspbench":
         from grasp_cli.export.dexgraspbench import grasp_files

@@ -282,6 +282,12 @@ class Hand:
         :meth:`root_in_object`). (4, 4) -> (4, 4)"""
         return np.asarray(T_O_root @ np.linalg.inv(self.T_H_root))
 
+    @property
+    def prismatic_joints(self) -> frozenset[str]:
+        """The named joints whose values are lengths (the rest are angles)."""
+        chains = [f.joints for f in self.fingers] + [b.joints for b in self.bodies]
+        return frozenset(j.name for c in chains for j in c if j.kind == "prismatic")
+
     def joint_positions(
         self, beta: FloatArray, holds: tuple[FloatArray, ...] = ()
     ) -> dict[str, float]:

@@ -95,10 +95,9 @@ def squeeze_joints(
         for j, v in zip(moving, velocity, strict=True):
             if j.name in out:
                 torque[j.name] = torque.get(j.name, 0.0) + float(v @ push)
-    kinds = {j.name: j.kind for f in hand.fingers for j in f.joints}
-    kinds |= {j.name: j.kind for b in hand.bodies for j in b.joints}
+    prismatic = hand.prismatic_joints
     for name, tau in torque.items():
-        if kinds[name] == "revolute":  # τ in force × length units per radian
+        if name not in prismatic:  # τ in force × length units per radian
             out[name] += tau * units.newtons * units.metres / units.kp_revolute
         else:  # a force; the servo's travel back in length units
             out[name] += tau * units.newtons / units.kp_prismatic / units.metres
