@@ -20,7 +20,14 @@ the object's outward normal ``u``, in the contact plane P (through ``c``, normal
 
 The patch is the overlap of the two features projected on P (their convex hulls intersected, by
 shapely), lifted onto P: a polygon, a segment, or nothing more than a point (then the contact
-is a point). A polygon of more than :data:`MAX_VERTICES` vertices keeps that many, dropping the
+is a point).
+
+A **compliant** pad (``compliance`` δ > 0: the depth it gives under its force limit) touches
+wherever it would overlap the part once pressed in by δ: the tip is moved by δ along its face
+turned toward the object, the two polytopes are intersected (their half-spaces, by Qhull) and
+the overlap's projection on P is the patch (:func:`pressed_patch`). A flat pad pressed into a
+cylinder of radius R touches along a strip of half-width √(2Rδ − δ²), into a ball on a disc of
+that radius. A polygon of more than :data:`MAX_VERTICES` vertices keeps that many, dropping the
 ones whose removal loses least area (Visvalingam): the patch shrinks, never grows, so the
 forces found on it are ones the true patch can carry.
 """
@@ -51,11 +58,13 @@ class Faces(NamedTuple):
 
 
 class PatchTolerance(NamedTuple):
-    """How a finger's flat tip face makes a patch: the depth a pad may be pressed in (a length)
-    and the tilt at which a face still seats flat (rad; None: :func:`seating_angle`)."""
+    """How a finger's flat tip face makes a patch: the depth a pad may be pressed in (a length),
+    the tilt at which a face still seats flat (rad; None: :func:`seating_angle`) and how far
+    the pad gives under its force limit (a length; 0: a rigid pad)."""
 
     gap: float
     angle: float | None = None
+    compliance: float = 0.0
 
 
 def seating_angle(gap: float, size: float) -> float:
@@ -82,6 +91,12 @@ def contact_patch(
     """
     u = np.asarray(outward, dtype=np.float64)
     size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
+    if rule.compliance > 0.0:
+        flags = _Flags(size)
+        patch = pressed_patch(tip, part, point, u, rule.compliance, flags)
+        if near is not None:
+            near.append(flags.any)
+        return patch
     if rule.angle is None:  # the tilt at which the tip's far side stays within the gap
         rule = rule._replace(angle=seating_angle(rule.gap, size))
     flags = _Flags(size)
@@ -96,6 +111,60 @@ def contact_patch(
         near.append(flags.any)
     if overlap is None:
         return None
+    return np.asarray(point + overlap @ frame, dtype=np.float64)
+
+
+def pressed_patch(
+    tip: Faces,
+    part: Faces,
+    point: FloatArray,
+    outward: FloatArray,
+    depth: float,
+    flags: _Flags | None = None,
+) -> FloatArray | None:
+    """A compliant pad's patch: where the tip, its facet turned most toward the object brought
+    to the contact point and then ``depth`` further (a rounded pad's face is its core's face
+    moved out by the rounding), overlaps the part, projected on the contact plane P (through
+    ``point``, normal ``outward``); None where the overlap is empty or smaller than a point.
+
+    tip, part: vertices (k, 3) and facet outward unit normals (t, 3) in O -> (v, 3) in P"""
+    from scipy.optimize import linprog
+    from scipy.spatial import HalfspaceIntersection
+
+    u = np.asarray(outward, dtype=np.float64)
+    size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
+    flags = flags or _Flags(size)
+    press = tip.normals[int(np.argmax(tip.normals @ -u))]  # the pad's face's outward normal
+    reach = float(point @ press - np.max(tip.vertices @ press)) + depth
+    moved = tip.vertices + reach * press
+    normals = np.vstack([part.normals, tip.normals])
+    offsets = np.concatenate(
+        [np.max(part.vertices @ part.normals.T, axis=0), np.max(moved @ tip.normals.T, axis=0)]
+    )
+    # the overlap's deepest point (its Chebyshev centre): max r with n·x + r ≤ b for every plane
+    centre = linprog(
+        np.r_[0.0, 0.0, 0.0, -1.0],
+        A_ub=np.hstack([normals, np.ones((len(normals), 1))]),
+        b_ub=offsets,
+        bounds=[(None, None)] * 3 + [(0.0, size)],
+        method="highs",
+    )
+    smallest = SMALLEST * size
+    if centre.status != 0:
+        return None
+    flags.length(float(centre.x[3]), 0.5 * smallest)
+    if centre.x[3] <= 0.5 * smallest:
+        return None
+    corners = HalfspaceIntersection(
+        np.hstack([normals, -offsets[:, None]]), centre.x[:3]
+    ).intersections
+    frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
+    flat = (corners - point) @ frame.T
+    overlap = _overlap(flat, flat, smallest, flags)
+    if overlap is None:
+        return None
+    if len(overlap) > 2:  # Qhull's corners along one edge of the overlap: keep its ends
+        overlap = _fewest(overlap, smallest**2)
     return np.asarray(point + overlap @ frame, dtype=np.float64)
 
 
@@ -211,12 +280,15 @@ def _overlap(a: FloatArray, b: FloatArray, smallest: float, flags: _Flags) -> Fl
     return ends
 
 
-def _fewest(ring: FloatArray) -> FloatArray:
+def _fewest(ring: FloatArray, slack: float | None = None) -> FloatArray:
     """A convex polygon (v, 2) cut to at most MAX_VERTICES vertices, dropping each time the
-    vertex whose triangle with its neighbours is smallest."""
-    while len(ring) > MAX_VERTICES:
+    vertex whose triangle with its neighbours is smallest, and any whose (doubled) triangle is
+    at most ``slack`` (an area: a vertex on the line of its neighbours)."""
+    while len(ring) > 3:
         before, after = np.roll(ring, 1, axis=0), np.roll(ring, -1, axis=0)
         e, f = ring - before, after - before
         area = np.abs(e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0])
+        if len(ring) <= MAX_VERTICES and (slack is None or area.min() > slack):
+            break
         ring = np.delete(ring, int(np.argmin(area)), axis=0)
     return ring

@@ -77,6 +77,13 @@ class FrictionParams(StrictModel):
         "touches it flat (default: the tilt at which its far side, the tip's size away, stays "
         "within patch_gap)",
     )
+    compliance: NonNegative = Field(
+        0.0,
+        description="a length: how far the pad gives under its force limit (0: rigid). A "
+        "compliant pad touches wherever it would overlap the object once pressed in by this "
+        "much (its patch, replacing patch_gap and patch_angle), and grasp verify simulates the "
+        "pad as a spring that sinks this far under the force limit",
+    )
 
     @model_validator(mode="after")
     def _torsion(self) -> FrictionParams:
@@ -95,6 +102,7 @@ class FrictionOverride(StrictModel):
     patch: bool | None = None
     patch_gap: NonNegative | None = None
     patch_angle: NonNegative | None = None
+    compliance: NonNegative | None = None
 
 
 class FrictionModel(StrictModel):

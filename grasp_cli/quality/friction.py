@@ -103,6 +103,7 @@ def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchToleran
             PatchTolerance(
                 float(collision_tolerance if gap is None else gap),
                 None if angle is None else float(angle),
+                float(_merged(scn, finger.name, "compliance")),
             )
         )
     return tuple(out)
