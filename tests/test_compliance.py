@@ -9,7 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+from typer.testing import CliRunner
 
+from grasp_cli.cli import app
 from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -183,3 +185,145 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
         assert q == pytest.approx(worst, rel=1e-7)
         before = rigid.selections["twist"].qualities[index].quality
         assert 0 < q < before
+
+
+def _pressed_pad(mass: float, depth: float, limit: float, press: float, timestep: float,
+                 mesh: bool, radius: float | None = None) -> float:  # fmt: skip
+    """How far (m) a compliant 20 × 20 × 4 mm box pad of ``mass`` on a slide joint sinks into a
+    fixed face (a box, or the same box as a convex mesh; with ``radius``, a cylinder's side)
+    when pressed by ``press`` N (raised over 0.2 s, then held 0.4 s): MuJoCo's own answer."""
+    import itertools
+
+    import mujoco
+
+    from grasp_cli.sim.compliance import Pad, soften, tiles
+    from grasp_cli.sim.geoms import GeomShape
+
+    spec = mujoco.MjSpec()
+    spec.option.timestep = timestep
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    spec.option.tolerance = 1e-10
+    floor = spec.worldbody.add_body(name="object", pos=[0.0, 0.0, -0.01])
+    if radius is not None:
+        side = trimesh.creation.cylinder(radius=radius, height=0.1, sections=512)
+        side.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
+        side.apply_translation([0.0, 0.0, 0.01 - float(side.vertices[:, 2].max())])
+        spec.add_mesh(name="face", uservert=np.asarray(side.vertices).ravel().tolist())
+        floor.add_geom(name="face", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="face")
+    elif mesh:
+        corners = np.array(list(itertools.product([-0.1, 0.1], [-0.1, 0.1], [-0.01, 0.01])))
+        spec.add_mesh(name="face", uservert=corners.ravel().tolist())
+        floor.add_geom(name="face", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="face")
+    else:
+        floor.add_geom(name="face", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, 0.01])
+    body = spec.worldbody.add_body(name="pad", pos=[0.0, 0.0, 0.002])
+    body.add_joint(name="press", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0.0, 0.0, 1.0])
+    pad = GeomShape("pad", "box", np.zeros(3), np.array([1.0, 0, 0, 0]),
+                    np.array([0.01, 0.01, 0.002]), None, 1.6e-6, 0.004)  # fmt: skip
+    pieces = tiles(pad)
+    for piece in pieces:
+        body.add_geom(name=piece.name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=piece.position,
+                      size=piece.size, mass=mass / len(pieces), priority=1)  # fmt: skip
+    model = spec.compile()
+    soften(model, [Pad(tuple(p.name for p in pieces), depth, limit)], model.body("object").id)
+    data = mujoco.MjData(model)
+    ramp = round(0.2 / timestep)
+    for k in range(3 * ramp):
+        data.qfrc_applied[0] = -press * min(1.0, (k + 1) / ramp)
+        mujoco.mj_step(model, data)
+    return -float(data.qpos[0])
+
+
+@pytest.mark.parametrize("timestep", [0.001, 0.004])
+@pytest.mark.parametrize("mass", [0.02, 0.2, 2.0])
+@pytest.mark.parametrize("mesh", [False, True])
+def test_a_simulated_pad_pressed_with_its_limit_sinks_by_its_compliance(
+    timestep: float, mass: float, mesh: bool
+) -> None:
+    """The calibration: a pad that gives 0.5 mm under 40 N, pressed flat on a face (a box, or a
+    convex mesh: both touch each tile at its four corners) by 40 N sinks 0.5 mm, by 10 N a
+    quarter of that (a spring), whatever its mass and the time step (MuJoCo's default contact
+    sinks by 0.09 mm on a 0.2 kg pad and 0.009 mm on a 2 kg one: its softness is relative to
+    the mass)."""
+    full = _pressed_pad(mass, 5e-4, 40.0, 40.0, timestep, mesh)
+    quarter = _pressed_pad(mass, 5e-4, 40.0, 10.0, timestep, mesh)
+    assert full == pytest.approx(5e-4, rel=1e-3)
+    assert quarter == pytest.approx(1.25e-4, rel=1e-3)
+
+
+def test_a_simulated_pad_sinks_deeper_into_a_curved_face() -> None:
+    """On a cylinder's side (radius 40 mm) fewer tiles touch, and the pad sinks deeper than on a
+    face (a bed of springs): between 0.5 mm and the depth at which its whole face would touch."""
+    curved = _pressed_pad(0.2, 5e-4, 40.0, 40.0, 0.002, True, radius=0.04)
+    assert 5e-4 < curved < 0.04 - np.sqrt(0.04**2 - 0.01**2)
+
+
+def _gripper_on_a_box(tmp_path: Path, compliance: float) -> Path:
+    """The shipped gripper (URDF box pads) on a 40 × 60 × 80 mm box, faces placements only, its
+    pads giving by ``compliance`` (m)."""
+    import yaml
+
+    scenario = yaml.safe_load((ROOT / "scenarios" / "gripper.yaml").read_text())
+    scenario["object"] = {"parts": [{"name": "box", "kind": "box", "size": [0.04, 0.06, 0.08]}]}
+    scenario["hand"]["urdf"]["file"] = str(ROOT / "scenarios" / "hands" / "parallel_gripper.urdf")
+    scenario["friction"]["default"]["compliance"] = compliance
+    scenario["placements"][0]["near_uniform"] = {"count": 2}
+    scenario["placements"][0]["standoff"] = {
+        "name": "depth",
+        "from": 0.02,
+        "to": 0.02,
+        "step": 0.01,
+    }
+    path = tmp_path / "gripper_box.yaml"
+    path.write_text(yaml.safe_dump(scenario, sort_keys=False))
+    return path
+
+
+@pytest.mark.slow
+def test_the_verify_model_presses_a_compliant_pad_as_calibrated(tmp_path: Path) -> None:
+    """In grasp verify's own model of a gripper grasp on a box, each pad is 5 × 5 tiles, and
+    after the pulls protocol's squeeze each pad sinks into the box's face by its compliance
+    times its normal force over its limit (a spring: 1 % here), and the grasp holds."""
+    import mujoco
+
+    from grasp_cli.model.grasps_file import load_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.sim.pulls import run_pulls, squeeze
+    from grasp_cli.sim.scene import build_scene
+    from grasp_cli.sim.settings import sim_settings
+    from grasp_cli.sim.verify import grasp_cases
+
+    path = _gripper_on_a_box(tmp_path, 0.001)
+    out = tmp_path / "out"
+    assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    scn = load_scenario(path)
+    problem = build_problem(scn)
+    records = load_grasps(out / "plan.json").grasps[:3]
+    settings, _ = sim_settings(scn)
+    assert settings.pulls is not None and settings.pads == {"left": 0.001, "right": 0.001}
+    for case in grasp_cases(problem, records, contact_sets(records, scn), "plan.json"):
+        scene = build_scene(problem, case.contacts, case.pose, case.beta, settings, settings.pulls)
+        model = scene.model
+        tiles = [g for g in range(model.ngeom) if model.geom(g).name.startswith("left.tip.")]
+        assert len(tiles) == 25 and all(model.geom_solref[g][0] < 0 for g in tiles)
+        data = squeeze(scene, settings.pulls)
+        for side in ("left", "right"):
+            force, depths = 0.0, []
+            wrench = np.zeros(6)
+            for i in range(data.ncon):
+                names = {
+                    model.geom(data.contact[i].geom1).name,
+                    model.geom(data.contact[i].geom2).name,
+                }
+                if any(n.startswith(f"{side}.tip.") for n in names):
+                    mujoco.mj_contactForce(model, data, i, wrench)
+                    force += wrench[0]
+                    depths.append(-data.contact[i].dist)
+            assert force > 1.0
+            assert np.mean(depths) == pytest.approx(0.001 * force / 40.0, rel=0.1)
+        assert run_pulls(scene, settings.pulls).held

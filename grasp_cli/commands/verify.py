@@ -77,7 +77,7 @@ def run(
             top,
             rank,
         )
-        return ReportRun(found.document, found.paths, saved.warnings + rigid_pads(problem))
+        return ReportRun(found.document, found.paths, saved.warnings)
 
     _show(work, quiet, debug)
 
@@ -99,28 +99,11 @@ def run_plan(
 
     def work(progress: Any) -> ReportRun:
         doc = GraspsDocument.model_validate(plan_document(plan))
-        found = verify_grasps(
+        return verify_grasps(
             scn, plan.problem, doc, str(plan_path), [], [], True, str(folder), True, progress, plot
         )
-        return ReportRun(found.document, found.paths, found.warnings + rigid_pads(plan.problem))
 
     _show(work, quiet, debug)
-
-
-def rigid_pads(problem: Problem) -> list[str]:
-    """The warning that compliant pads are simulated rigid, where a finger's pad gives."""
-    soft = [
-        f.name
-        for f, rule in zip(problem.hand.fingers, problem.patch_rules or (), strict=False)
-        if rule is not None and rule.compliance > 0.0
-    ]
-    if not soft:
-        return []
-    return [
-        f"the pads of {', '.join(soft)} give (friction compliance) in the plan, but the simulator "
-        "presses them as rigid pads (MuJoCo's contacts as the protocol sets them): a grasp "
-        "that relies on a compliant pad's patch may slip here and still hold on the real pad"
-    ]
 
 
 def _show(work: Any, quiet: bool, debug: bool) -> None:

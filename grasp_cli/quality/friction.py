@@ -87,6 +87,11 @@ def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
     return float(mu), float(_merged(scn, body, "force_limit")), edge_count(edges), float(torsion)
 
 
+def pad_compliance(scn: Scenario) -> dict[str, float]:
+    """Per finger name, how far its pad gives under its force limit (a length; 0: rigid)."""
+    return {f.name: float(_merged(scn, f.name, "compliance")) for f in scn.hand.fingers}
+
+
 def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchTolerance | None, ...]:
     """Per finger, how its tip's flat face makes a contact patch, or None where it makes none:
     ``patch: false``, or the exact cone (a patch takes a pyramid)."""
@@ -103,7 +108,7 @@ def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchToleran
             PatchTolerance(
                 float(collision_tolerance if gap is None else gap),
                 None if angle is None else float(angle),
-                float(_merged(scn, finger.name, "compliance")),
+                pad_compliance(scn)[finger.name],
             )
         )
     return tuple(out)

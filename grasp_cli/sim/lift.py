@@ -36,6 +36,7 @@ from grasp_cli.errors import InputError
 from grasp_cli.files import number
 from grasp_cli.geometry.transforms import quaternion_from_matrix
 from grasp_cli.planning.problem import Problem
+from grasp_cli.sim.compliance import pads_setting
 from grasp_cli.sim.scene import Scene, build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
 from grasp_cli.sim.verify import VERIFY_FORMAT, Case
@@ -276,7 +277,8 @@ def lift_document(
             },  # fmt: skip
             "simulated_mass": number(mass) if mass is not None else None,
             "units": {"length": "m", "mass": "kg", "time": "s", "angle": "rad"},
-        },
+        }
+        | pads_setting(settings.pads),
         "summary": {"grasps": len(found), "held": sum(1 for t in found if t.held)},
         "results": entries,
     }

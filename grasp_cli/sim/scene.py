@@ -19,7 +19,7 @@ towards it. The palm is a pad on a servo of its own along its normal, capped the
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,7 @@ from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.grip import grip_forces
 from grasp_cli.search.settle import ModelQuery, march
+from grasp_cli.sim.compliance import Pad, soften, tiles
 from grasp_cli.sim.geoms import GeomShape, geom_shape
 from grasp_cli.sim.settings import PullSettings, SimSettings
 
@@ -81,10 +82,13 @@ def hand_frame(hand: Hand, hand_pose: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True)
 class _Surface:
-    """Friction of one body's geoms: μ, torsion (a length, 0 for none), and MuJoCo's condim."""
+    """Friction of one body's geoms: μ, torsion (a length, 0 for none), and MuJoCo's condim;
+    for a finger's pad that gives, how far (m) under which force (N)."""
 
     mu: float
     torsion: float
+    compliance: float = 0.0
+    limit: float = 0.0
 
     @property
     def condim(self) -> int:
@@ -138,7 +142,8 @@ def build_scene(
     )
     if tabletop:
         _moved_hand(spec, hand_body, pose, s)
-    built = _Built(spec, problem, grasp, settings, pulls, _surfaces(problem, grasp, s, pulls), size)
+    surfaces = _surfaces(problem, grasp, settings, pulls)
+    built = _Built(spec, problem, grasp, settings, pulls, surfaces, size)
     built.palm_and_links(hand_body)
     for i in range(len(problem.hand.fingers)):
         built.finger(hand_body, i, pose, float(beta[i]), joint_positions if held else None)
@@ -146,6 +151,8 @@ def build_scene(
         for body in [hand_body, *hand_body.find_all(mujoco.mjtObj.mjOBJ_BODY)]:
             body.gravcomp = 1.0
     model = _compile(spec, problem.name)
+    obj = model.body("object").id
+    soften(model, built.pads, obj)  # compliant pads: their springs
     qpos0 = model.qpos0.copy()
     for name, value in built.joints.items():
         qpos0[model.jnt_qposadr[model.joint(name).id]] = value
@@ -153,7 +160,6 @@ def build_scene(
     if pulls is not None:
         forces, grip = grip_forces(grasp, pulls.mu, pulls.grip)
         drives = _gripping(model, qpos0, drives, problem, grasp, forces, s, settings.force_scale)
-    obj = model.body("object").id
     return Scene(
         model=model,
         object_body=obj,
@@ -249,6 +255,7 @@ class _Built:
     size: float
     drives: list[Drive] = field(default_factory=list)
     joints: dict[str, float] = field(default_factory=dict)
+    pads: list[Pad] = field(default_factory=list)  # compliant pads, to be calibrated
 
     def palm_and_links(self, hand_body: Any) -> None:
         """The palm (on a capped pad, as a finger, when it touches at a placement's point and
@@ -321,10 +328,12 @@ class _Built:
         for b in self.problem.hand.bodies:
             # the tip stands for its link, except where every link touches with its own elements
             if b.finger == i and (held or b.name != finger.tip_body):
-                tree.attach(b.joints, b.shapes, b.name, settings, surface)
+                pad = b.name == finger.tip_body
+                tree.attach(b.joints, b.shapes, b.name, settings, surface, pad)
         if not held or finger.tip_body is None:
             tree.attach(finger.joints, (finger.tip_shape,), f"{finger.name}.tip", settings,
-                        surface)  # fmt: skip
+                        surface, True)  # fmt: skip
+        self.pads += tree.pads
         if self.pulls is not None:
             start = tree.values(beta) if joint_positions is None else tree.at(joint_positions)
             self.drives += tree.joint_servos(start, self.pulls, len(self.drives))
@@ -407,11 +416,13 @@ def _pull_options(spec: Any, pulls: PullSettings) -> None:
 
 
 def _surfaces(
-    problem: Problem, grasp: ContactSet, scale: float, pulls: PullSettings | None = None
+    problem: Problem, grasp: ContactSet, settings: SimSettings, pulls: PullSettings | None = None
 ) -> dict[str, _Surface]:
     """Friction per finger and for the palm (torsion in metres): the grasp's contact entry when
     it has one (a grasps file may override the scenario's), else the scenario's; the pulls
-    protocol's, where it sets them."""
+    protocol's, where it sets them; where a finger's pad gives, how far (m) under its force
+    limit (N)."""
+    scale, force, pads = settings.length_scale, settings.force_scale, settings.pads
     f = problem.friction
     out = {
         b: _Surface(float(m), float(t) * scale)
@@ -428,6 +439,10 @@ def _surfaces(
             )
             for b, v in out.items()
         }
+    for k, finger in enumerate(problem.hand.fingers):
+        if finger.name in pads:
+            limit = float(f.force_limit[k]) * force
+            out[finger.name] = replace(out[finger.name], compliance=pads[finger.name], limit=limit)
     return out
 
 
@@ -558,7 +573,7 @@ def _gripping(
     for k, body in enumerate(grasp.bodies):
         if body not in problem.hand.finger_names:
             continue  # the palm is rigid with the hand
-        link = model.geom_bodyid[model.geom(_contact_geom(problem, grasp, k)).id]
+        link = _geom_body(model, _contact_geom(problem, grasp, k))
         mujoco.mj_jac(model, data, jacp, None, grasp.points[k] * scale, link)
         torque += jacp.T @ (forces[k] * force_scale)
     out = []
@@ -569,6 +584,15 @@ def _gripping(
         target = drive.start + torque[model.jnt_dofadr[joint]] / kp
         out.append(Drive(drive.name, drive.actuator, target, drive.start))
     return out
+
+
+def _geom_body(model: Any, name: str) -> int:
+    """The body of the geom ``name``, or of its first tile where a compliant pad was cut into
+    tiles (:func:`grasp_cli.sim.compliance.tiles`)."""
+    try:
+        return int(model.geom_bodyid[model.geom(name).id])
+    except KeyError:
+        return int(model.geom_bodyid[model.geom(f"{name}.1").id])
 
 
 def _contact_geom(problem: Problem, grasp: ContactSet, k: int) -> str:
@@ -635,6 +659,7 @@ class _FingerTree:
         self.spec, self.finger, self.scale, self.size = spec, finger, scale, size
         self.every_joint = every_joint
         self.nodes: dict[tuple[str, ...], Any] = {(): root}
+        self.pads: list[Pad] = []  # the tip's geoms, where its pad gives
         self.moving: dict[str, tuple[float, float, float]] = {}  # name -> gain, offset, unit
         self.revolute: dict[str, bool] = {}  # moving joint -> whether it turns (else slides)
         driving = [j for j in finger.joints if j.kind != "fixed" and j.gain != 0.0]
@@ -655,9 +680,11 @@ class _FingerTree:
         name: str,
         settings: SimSettings,
         surface: _Surface,
+        pad: bool = False,
     ) -> None:
         """Add the chain ``joints`` (sharing bodies with chains already added) and put ``parts``
-        (in the chain's last frame) on its last body."""
+        (in the chain's last frame) on its last body; a ``pad`` (the tip's) that gives is cut
+        into tiles, each a spring (:mod:`grasp_cli.sim.compliance`)."""
         import mujoco
 
         path: tuple[str, ...] = ()
@@ -685,11 +712,19 @@ class _FingerTree:
                 self.moving[self._name(joint)] = (joint.gain, joint.offset, unit)
                 self.revolute[self._name(joint)] = revolute
             self.nodes[path] = body
+        soft = pad and surface.compliance > 0.0
         for k, part in enumerate(parts):
             label = name if len(parts) == 1 else f"{name}.{k + 1}"
             geom = geom_shape(part, label, self.scale)
             density = settings.hand_density
-            _add_geom(self.spec, self.nodes[path], geom, HAND_TYPE, density, surface, self.size)
+            pieces = tiles(geom) if soft else [geom]
+            for piece in pieces:
+                _add_geom(
+                    self.spec, self.nodes[path], piece, HAND_TYPE, density, surface, self.size
+                )
+            if soft:
+                names = tuple(p.name for p in pieces)
+                self.pads.append(Pad(names, surface.compliance, surface.limit))
 
     def gear(self) -> float:
         """d q_driving / d β (SI)."""

@@ -3,10 +3,11 @@ the scenario's units (the simulator works in SI, so it must know what a length a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.units import unit_scale
+from grasp_cli.quality.friction import pad_compliance
 
 #: kg/m³ of an object whose scenario gives neither mass nor density (water)
 DEFAULT_DENSITY = 1000.0
@@ -33,6 +34,9 @@ class SimSettings:
     finger_frequency: float  # Hz: natural frequency of a finger on its servo
     pulls: PullSettings | None = None  # the pulls protocol (grasp verify --protocol pulls)
     lift: LiftSettings | None = None  # the lift protocol (grasp verify --protocol lift)
+    #: m: how far each finger's pad gives under its force limit (friction compliance), where
+    #: it gives
+    pads: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -92,5 +96,6 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
         **scn.simulation.model_dump(exclude={"pulls", "lift"}),
         pulls=PullSettings(**scn.simulation.pulls.model_dump()),
         lift=LiftSettings(**scn.simulation.lift.model_dump()),
+        pads={name: give * length for name, give in pad_compliance(scn).items() if give > 0.0},
     )
     return settings, {"length": length_name, "force": force_name}

@@ -21,6 +21,7 @@ from grasp_cli.model.grasps_file import GraspRecord
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.task import TaskSamples
+from grasp_cli.sim.compliance import pads_setting
 from grasp_cli.sim.pulls import NAMES, PullTrial, run_pulls
 from grasp_cli.sim.scene import Scene, build_scene, hand_frame
 from grasp_cli.sim.settings import SimSettings
@@ -223,7 +224,8 @@ def pulls_document(
             "pull_force": None if mass is None else number(pulls.acceleration * mass),
             "directions": list(NAMES),
             "gravity": False,
-        },
+        }
+        | pads_setting(settings.pads),
         "summary": {"grasps": len(found), "held": held},
         "results": entries,
     }
