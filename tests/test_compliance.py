@@ -46,38 +46,71 @@ def _cylinder(radius: float, length: float, sections: int) -> Faces:
     return _faces(mesh)
 
 
-@pytest.mark.parametrize("depth", [0.2, 0.5, 1.0])
-def test_a_flat_pad_pressed_into_a_cylinder_touches_along_a_strip(depth: float) -> None:
-    """A 20 × 20 pad on a cylinder of radius 40 along y, pressed in by δ: a strip of half-width
-    √(2Rδ − δ²) across the pad's whole length (a 1,024-sided prism: its width within 0.5 %)."""
+def _sink_on_a_cylinder(radius: float, length: float, area: float, compliance: float) -> float:
+    """A bed of springs on a cylinder's side: (4/3) L √(2R) s^(3/2) = δ A (the strip within
+    the face, its gap the parabola x² / 2R)."""
+    return float((compliance * area / (4.0 / 3.0 * length * np.sqrt(2 * radius))) ** (2 / 3))
+
+
+def _sink_on_a_ball(radius: float, area: float, compliance: float) -> float:
+    """A bed of springs on a ball: π R s² = δ A (the disc within the face)."""
+    return float(np.sqrt(compliance * area / (np.pi * radius)))
+
+
+@pytest.mark.parametrize("compliance", [0.1, 0.3, 0.5])
+def test_a_flat_pad_pressed_into_a_cylinder_touches_along_a_strip(compliance: float) -> None:
+    """A 20 × 20 pad that gives by δ on a face, pressed by its limit on a cylinder of radius 40
+    along y: it sinks by s, (4/3) L √(2R) s^(3/2) = δ A, and touches along a strip of half-width
+    √(2Rs − s²) across its whole length (a 1,024-sided prism; within 1 %)."""
+    from grasp_cli.geometry.patch import pad_sink
+
     radius = 40.0
     cylinder = _cylinder(radius, 60.0, 1024)
     pad = _pad(np.array([0.0, 0.0, 2.0]), (10.0, 10.0, 2.0))
-    patch = contact_patch(pad, cylinder, np.zeros(3), UP, PatchTolerance(0.01, None, depth))
+    sink = _sink_on_a_cylinder(radius, 20.0, 400.0, compliance)
+    assert pad_sink(pad, cylinder, -UP, compliance) == pytest.approx(sink, rel=1e-2)
+    patch = contact_patch(pad, cylinder, np.zeros(3), UP, PatchTolerance(0.01, None, compliance))
     assert patch is not None
-    half = np.sqrt(2 * radius * depth - depth**2)
-    assert np.max(np.abs(patch[:, 0])) == pytest.approx(half, rel=5e-3)
+    half = np.sqrt(2 * radius * sink - sink**2)
+    assert np.max(np.abs(patch[:, 0])) == pytest.approx(half, rel=1e-2)
     assert np.max(np.abs(patch[:, 1])) == pytest.approx(10.0, rel=1e-9)
-    assert _area(patch[:, :2]) == pytest.approx(2 * half * 20.0, rel=1e-2)
+    assert _area(patch[:, :2]) == pytest.approx(2 * half * 20.0, rel=2e-2)
     assert np.allclose(patch[:, 2], 0.0, atol=1e-12)  # on the contact plane
 
 
-@pytest.mark.parametrize("depth", [0.3, 1.0])
-def test_a_flat_pad_pressed_into_a_ball_touches_on_a_disc(depth: float) -> None:
-    """A pad on a ball of radius 30, pressed in by δ: a disc of radius √(2Rδ − δ²), kept as an
-    octagon inside it (its vertices on the circle within 2 %, its area at least the inscribed
-    regular octagon's less 5 %: the cut keeps 8 of its many vertices greedily)."""
+@pytest.mark.parametrize("compliance", [0.1, 0.3])
+def test_a_flat_pad_pressed_into_a_ball_touches_on_a_disc(compliance: float) -> None:
+    """The pad on a ball of radius 30: it sinks by s, π R s² = δ A, and touches on a disc of
+    radius √(2Rs − s²), kept as an octagon inside it (its vertices on the circle within 2 %,
+    its area at least the inscribed regular octagon's less 5 %: the cut keeps 8 of its many
+    vertices greedily)."""
+    from grasp_cli.geometry.patch import pad_sink
+
     radius = 30.0
-    ball = trimesh.creation.icosphere(subdivisions=5, radius=radius)
-    ball.apply_translation([0.0, 0.0, -radius])
+    mesh = trimesh.creation.icosphere(subdivisions=5, radius=radius)
+    mesh.apply_translation([0.0, 0.0, -radius])
+    ball = _faces(mesh)
     pad = _pad(np.array([0.0, 0.0, 2.0]), (10.0, 10.0, 2.0))
-    patch = contact_patch(pad, _faces(ball), np.zeros(3), UP, PatchTolerance(0.01, None, depth))
+    sink = _sink_on_a_ball(radius, 400.0, compliance)
+    assert pad_sink(pad, ball, -UP, compliance) == pytest.approx(sink, rel=2e-2)
+    patch = contact_patch(pad, ball, np.zeros(3), UP, PatchTolerance(0.01, None, compliance))
     assert patch is not None and len(patch) == 8
-    disc = np.sqrt(2 * radius * depth - depth**2)
+    disc = np.sqrt(2 * radius * sink - sink**2)
     reach = np.linalg.norm(patch[:, :2], axis=1)
-    assert np.all(reach <= disc * 1.001) and np.all(reach >= disc * 0.98)
+    assert np.all(reach <= disc * 1.02) and np.all(reach >= disc * 0.97)
     octagon = 2 * np.sqrt(2) * disc**2
-    assert octagon * 0.95 <= _area(patch[:, :2]) <= np.pi * disc**2
+    assert octagon * 0.95 <= _area(patch[:, :2]) <= np.pi * disc**2 * 1.02
+
+
+def test_a_pad_sinks_by_its_compliance_on_a_face_from_wherever_it_stands() -> None:
+    """On a flat face the springs all press alike: the pad sinks by δ past where its face
+    meets the part, from touching, 1 short of it (a rounding) or 0.2 into it."""
+    from grasp_cli.geometry.patch import pad_sink
+
+    block = _pad(np.array([0.0, 0.0, -10.0]), (50.0, 50.0, 10.0))
+    for gap in (0.0, 1.0, -0.2):
+        pad = _pad(np.array([0.0, 0.0, 2.0 + gap]), (10.0, 10.0, 2.0))
+        assert pad_sink(pad, block, -UP, 0.4) == pytest.approx(gap + 0.4, abs=1e-12)
 
 
 def test_a_compliant_pad_on_a_flat_face_touches_as_a_rigid_one() -> None:
@@ -140,9 +173,9 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
     tmp_path: Path,
 ) -> None:
     """Rigid pads on a 256-sided prism of radius 15 touch by its vertices within the gap (a
-    strip under 2 mm wide); pads that give by 0.5 mm touch by a strip of half-width
-    √(2Rδ − δ²) = 3.84 mm over their 8 mm (where the palm is off the middle, the pad
-    covers less of it); σ under a twist about the jaws' axis (y: θ = 0
+    strip under 2 mm wide); pads that give by 0.2 mm touch by a strip of half-width
+    √(2Rs − s²) over their 8 mm (s their sink: (4/3) L √(2R) s^(3/2) = δ A; where the palm
+    is off the middle, the pad covers less of it); σ under a twist about the jaws' axis (y: θ = 0
     only) is the one scipy's HiGHS finds for those vertices, and below the rigid pads'."""
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.planner import plan
@@ -154,10 +187,11 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
         for patch, normal in zip(g.patches, g.normals, strict=True):
             across = np.cross(normal, [0.0, 0.0, 1.0])
             assert patch is None or np.ptp(patch @ across) < 2.0
-    path = _cylinder_pads(tmp_path, 0.5)
+    path = _cylinder_pads(tmp_path, 0.2)
     soft = plan(build_problem(load_scenario(path)), workers=1)
     assert len(soft.grasps) == len(rigid.grasps)
-    half = np.sqrt(2 * 15 * 0.5 - 0.25)
+    sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2)  # past the pad core's rounding
+    half = np.sqrt(2 * 15 * sink - sink**2)
     friction = soft.problem.friction
     for index, g in enumerate(soft.grasps):
         assert len(g.patches) == 2
@@ -165,9 +199,9 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
             assert patch is not None and len(patch) == 4
             across = np.cross(normal, [0.0, 0.0, 1.0])
             width = np.ptp(patch @ across)  # the pad over the strip's side off the middle
-            assert width == pytest.approx(2 * half, rel=5e-3) or width < 2 * half
+            assert width == pytest.approx(2 * half, rel=1e-2) or width < 2 * half
             if g.placement["rho"] == 0:
-                assert width == pytest.approx(2 * half, rel=5e-3)
+                assert width == pytest.approx(2 * half, rel=1e-2)
             assert np.ptp(patch[:, 2]) == pytest.approx(8.0, rel=1e-6)  # the pad's height
         q = soft.selections["twist"].qualities[index].quality
         worst = max(

@@ -20,16 +20,19 @@ the object's outward normal ``u``, in the contact plane P (through ``c``, normal
 
 The patch is the overlap of the two features projected on P (their convex hulls intersected, by
 shapely), lifted onto P: a polygon, a segment, or nothing more than a point (then the contact
-is a point).
-
-A **compliant** pad (``compliance`` δ > 0: the depth it gives under its force limit) touches
-wherever it would overlap the part once pressed in by δ: the tip is moved by δ along its face
-turned toward the object, the two polytopes are intersected (their half-spaces, by Qhull) and
-the overlap's projection on P is the patch (:func:`pressed_patch`). A flat pad pressed into a
-cylinder of radius R touches along a strip of half-width √(2Rδ − δ²), into a ball on a disc of
-that radius. A polygon of more than :data:`MAX_VERTICES` vertices keeps that many, dropping the
+is a point). A polygon of more than :data:`MAX_VERTICES` vertices keeps that many, dropping the
 ones whose removal loses least area (Visvalingam): the patch shrinks, never grows, so the
 forces found on it are ones the true patch can carry.
+
+A **compliant** pad (``compliance`` δ > 0: how far it gives pressed flat on a face by its force
+limit) is a bed of springs under its face: pressed by its force limit it moves on until the
+volume it sweeps into the part is δ times its face's area (:func:`pad_sink`: on a face it sinks
+by δ; on a cylinder of radius R, its face of length L and area A, by s with
+(4/3) L √(2R) s^(3/2) = δ A; on a ball by s with π R s² = δ A), and it touches wherever it then
+overlaps the part: the tip moved by s along its face's normal and the part intersected (their
+half-spaces, by Qhull), projected on P (:func:`pressed_patch`). On a cylinder that is a strip of
+half-width √(2Rs − s²), on a ball a disc of that radius. Its vertices share the pad's force
+limit as a rigid pad's do; their friction cones stand on the contact's normal.
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ FLAT = 0.1
 SMALLEST = 1e-3
 #: the most vertices a patch keeps
 MAX_VERTICES = 8
+#: a compliant pad's face is sampled on this many cells a side to find its sink
+SINK_CELLS = 48
 
 
 class Faces(NamedTuple):
@@ -119,15 +124,16 @@ def pressed_patch(
     part: Faces,
     point: FloatArray,
     outward: FloatArray,
-    depth: float,
+    compliance: float,
     flags: _Flags | None = None,
 ) -> FloatArray | None:
-    """A compliant pad's patch: where the tip, its facet turned most toward the object brought
-    to the contact point and then ``depth`` further (a rounded pad's face is its core's face
-    moved out by the rounding), overlaps the part, projected on the contact plane P (through
-    ``point``, normal ``outward``); None where the overlap is empty or smaller than a point.
+    """A compliant pad's patch at its force limit: where the tip, moved on along its face's
+    normal by the pad's sink (:func:`pad_sink`), overlaps the part, projected on the contact
+    plane P (through ``point``, normal ``outward``); None where the overlap is empty or smaller
+    than a point.
 
-    tip, part: vertices (k, 3) and facet outward unit normals (t, 3) in O -> (v, 3) in P"""
+    tip, part: vertices (k, 3) and facet outward unit normals (t, 3) in O; compliance: how far
+    the pad gives pressed flat on a face by its force limit -> (v, 3) in P"""
     from scipy.optimize import linprog
     from scipy.spatial import HalfspaceIntersection
 
@@ -135,12 +141,12 @@ def pressed_patch(
     size = float(np.linalg.norm(np.ptp(tip.vertices, axis=0)))
     flags = flags or _Flags(size)
     press = tip.normals[int(np.argmax(tip.normals @ -u))]  # the pad's face's outward normal
-    reach = float(point @ press - np.max(tip.vertices @ press)) + depth
-    moved = tip.vertices + reach * press
+    sink = pad_sink(tip, part, press, compliance)
+    if sink is None:
+        return None
+    moved = tip.vertices + sink * press
     normals = np.vstack([part.normals, tip.normals])
-    offsets = np.concatenate(
-        [np.max(part.vertices @ part.normals.T, axis=0), np.max(moved @ tip.normals.T, axis=0)]
-    )
+    offsets = np.concatenate([_offsets(part), np.max(moved @ tip.normals.T, axis=0)])
     # the overlap's deepest point (its Chebyshev centre): max r with n·x + r ≤ b for every plane
     centre = linprog(
         np.r_[0.0, 0.0, 0.0, -1.0],
@@ -166,6 +172,64 @@ def pressed_patch(
     if len(overlap) > 2:  # Qhull's corners along one edge of the overlap: keep its ends
         overlap = _fewest(overlap, smallest**2)
     return np.asarray(point + overlap @ frame, dtype=np.float64)
+
+
+def pad_sink(
+    tip: Faces, part: Faces, press: FloatArray, compliance: float, cells: int = SINK_CELLS
+) -> float | None:
+    """How far a compliant pad moves along ``press`` (its face's outward unit normal) from where
+    it stands until its springs carry its force limit: a bed of springs under the face, each
+    pressing with the depth it is pushed in, as stiff as makes the pad sink by ``compliance``
+    pressed flat on a face. So the volume the face sweeps into the part, ∑ a · max(0, s − g)
+    over the face's ``cells`` × ``cells`` grid (g each cell's gap to the part along ``press``),
+    equals compliance × the face's area; on a face g is one value and s = g + compliance. None
+    where no part of the face would meet the part."""
+    import shapely
+
+    top = tip.vertices @ press
+    face = tip.vertices[top >= top.max() - 1e-9 * max(1.0, float(np.ptp(top)))]
+    e1, e2 = tangent_frames(press[None, :], _hint(press)[None, :])
+    plane = np.stack([e1[0], e2[0]])  # (2, 3)
+    flat = face @ plane.T
+    outline = shapely.MultiPoint(flat).convex_hull
+    low, high = flat.min(axis=0), flat.max(axis=0)
+    step = (high - low) / cells
+    if outline.geom_type != "Polygon":
+        return None
+    grid = np.stack(
+        np.meshgrid(*(low[k] + (np.arange(cells) + 0.5) * step[k] for k in range(2))), axis=-1
+    ).reshape(-1, 2)
+    grid = grid[shapely.contains_xy(outline, grid[:, 0], grid[:, 1])]
+    starts = grid @ plane + top.max() * press  # (g, 3) on the face
+    gaps = _entry(part, starts, press)
+    gaps = np.sort(gaps[np.isfinite(gaps)])
+    if not len(gaps):
+        return None
+    # the least s with ∑ max(0, s − g) = compliance × cells on the face (a cell's area cancels)
+    target = compliance * len(grid)
+    counts = np.arange(1, len(gaps) + 1)
+    reach = (target + np.cumsum(gaps)) / counts  # s if exactly the first k cells are pressed
+    k = int(np.argmax(reach <= np.r_[gaps[1:], np.inf]))  # the first that leaves the rest off
+    return float(reach[k])
+
+
+def _entry(part: Faces, starts: FloatArray, direction: FloatArray) -> FloatArray:
+    """How far each ray ``starts`` + t ``direction`` travels before it enters the part (inf
+    where it misses it). starts (g, 3) -> (g,)"""
+    along = part.normals @ direction  # (t,)
+    room = _offsets(part)[None, :] - starts @ part.normals.T  # (g, t): b − n·x
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = room / along[None, :]
+    entering, leaving = along < -1e-12, along > 1e-12
+    first = np.max(np.where(entering[None, :], bound, -np.inf), axis=1)
+    last = np.min(np.where(leaving[None, :], bound, np.inf), axis=1)
+    beside = np.any((~entering & ~leaving)[None, :] & (room < 0.0), axis=1)
+    return np.where((first <= last) & ~beside, first, np.inf)
+
+
+def _offsets(faces: Faces) -> FloatArray:
+    """Each facet's plane offset: n · x ≤ b over the polytope. (t,)"""
+    return np.asarray(np.max(faces.vertices @ faces.normals.T, axis=0), dtype=np.float64)
 
 
 class _Flags:

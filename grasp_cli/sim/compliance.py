@@ -19,9 +19,11 @@ the reference acceleration ``a_ref = −b v − k d r`` and regularised by ``R =
 a spring of stiffness K / ((1 − d) Â), whatever d. Each geom's contacts, the pad pressed flat on
 a face by its force limit f_U, each carry their share f_U / contacts at r = δ (the pad's
 stiffness f_U / δ). The pad then sinks by δ under f_U on a face, and by more on a curved face
-that fewer of its tiles touch (a bed of springs); tests/test_compliance.py measures it in
-MuJoCo. The impedance is the one free choice: with it the contact follows ``a_ref``, a
-critically damped spring of time constant ``TIME_CONSTANT`` (MuJoCo's default), so
+that fewer of its tiles touch: the bed of springs the planner's patch assumes
+(:func:`grasp_cli.geometry.patch.pad_sink`). tests/test_compliance.py measures it in MuJoCo.
+
+The impedance is the one free choice: with it the contact follows ``a_ref``, a critically
+damped spring of time constant ``TIME_CONSTANT`` (MuJoCo's default), so
 ``d / (1 − d) = k_c Â τ²`` for a contact's stiffness k_c: stiff pads on light objects get an
 impedance near 1 (a contact close to MuJoCo's rigid one, whose friction is as firm), soft pads
 on heavy ones a lower one.
