@@ -361,3 +361,32 @@ def test_the_verify_model_presses_a_compliant_pad_as_calibrated(tmp_path: Path) 
             assert force > 1.0
             assert np.mean(depths) == pytest.approx(0.001 * force / 40.0, rel=0.1)
         assert run_pulls(scene, settings.pulls).held
+
+
+def test_the_squeeze_posture_sinks_a_compliant_pad_by_its_share_of_the_limit(
+    tmp_path: Path,
+) -> None:
+    """plan.json's squeeze (on a table) drives each jaw of a pad that gives by 1 mm further in
+    than a rigid pad's by 1 mm times its normal force over its limit (the grip's share of it:
+    the two jaws press alike), and nothing else moves."""
+    import json
+
+    import yaml
+
+    plans = {}
+    for give in (0.0, 0.001):
+        path = _gripper_on_a_box(tmp_path, give)
+        scenario = yaml.safe_load(path.read_text())
+        scenario["scene"] = {"table": {"rests": True}}
+        path.write_text(yaml.safe_dump(scenario, sort_keys=False))
+        out = tmp_path / f"out{give}"
+        assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+        plans[give] = {g["id"]: g for g in json.loads((out / "plan.json").read_text())["grasps"]}
+    common = set(plans[0.0]) & set(plans[0.001])
+    assert len(common) >= 3
+    for gid in common:
+        rigid, soft = plans[0.0][gid]["squeeze"], plans[0.001][gid]["squeeze"]
+        assert soft["grip"] == pytest.approx(rigid["grip"], rel=1e-12)
+        for joint in ("finger_joint1", "finger_joint2"):
+            moved = abs(soft["joint_positions"][joint] - rigid["joint_positions"][joint])
+            assert moved == pytest.approx(0.001 * soft["grip"], rel=1e-6)

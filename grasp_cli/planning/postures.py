@@ -17,7 +17,7 @@ Joint values are in the scenario's units (radians, and lengths for prismatic joi
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -54,6 +54,9 @@ class Units:
     kp_prismatic: float
     mu: float | None
     grip: float
+    #: per finger that gives, how far its pad sinks under its force limit (friction compliance,
+    #: scenario lengths)
+    pads: dict[str, float] = field(default_factory=dict)
 
 
 def postures(hand: Hand, scene: Scene, grasp: Grasp, friction: Friction, units: Units) -> Postures:
@@ -95,6 +98,13 @@ def squeeze_joints(
         for j, v in zip(moving, velocity, strict=True):
             if j.name in out:
                 torque[j.name] = torque.get(j.name, 0.0) + float(v @ push)
+        if body in units.pads:  # the pad sinks in by its share of its limit: the joints follow
+            inward = -(T_O_H[:3, :3].T @ grasp.normals[k])
+            sink = units.pads[body] * float(push @ inward) / float(friction.force_limit[k])
+            along = np.array([float(v @ inward) for v in velocity])
+            for j, a in zip(moving, along, strict=True):
+                if j.name in out and float(along @ along) > 0.0:
+                    out[j.name] += a * sink / float(along @ along)
     prismatic = hand.prismatic_joints
     for name, tau in torque.items():
         if name not in prismatic:  # τ in force × length units per radian

@@ -46,7 +46,7 @@ from grasp_cli.model.touch import TouchModel
 from grasp_cli.model.units import unit_scale
 from grasp_cli.planning.perturbations import DEFAULT_TRANSLATION, Perturbations
 from grasp_cli.planning.postures import Units
-from grasp_cli.quality.friction import Friction, hand_friction, patch_rules
+from grasp_cli.quality.friction import Friction, hand_friction, pad_compliance, patch_rules
 from grasp_cli.quality.task import TaskSamples
 from grasp_cli.search.placement import (
     Placements,
@@ -598,6 +598,7 @@ def _units(scn: Scenario) -> Units:
         unit_scale(scn, "length", "the squeeze posture")[0],
         unit_scale(scn, "force", "the squeeze posture")[0],
         pulls.kp_revolute, pulls.kp_prismatic, pulls.mu, pulls.grip,
+        {name: give for name, give in pad_compliance(scn).items() if give > 0.0},
     )  # fmt: skip
 
 

@@ -159,7 +159,7 @@ def build_scene(
     drives, grip = built.drives, None
     if pulls is not None:
         forces, grip = grip_forces(grasp, pulls.mu, pulls.grip)
-        drives = _gripping(model, qpos0, drives, problem, grasp, forces, s, settings.force_scale)
+        drives = _gripping(model, qpos0, drives, problem, grasp, forces, settings)
     return Scene(
         model=model,
         object_body=obj,
@@ -556,32 +556,42 @@ def _gripping(
     problem: Problem,
     grasp: ContactSet,
     forces: FloatArray,
-    scale: float,
-    force_scale: float,
+    settings: SimSettings,
 ) -> list[Drive]:
     """The joint servos' squeeze targets: the grasp's grip ``forces`` (c, 3) on the object
     (:func:`grip_forces`) as joint torques τ = Jᵀ f at the plan (J the Jacobian of each
     finger's contact point on its tip's body, by MuJoCo), each servo's target past its planned
-    value by τ / kp."""
+    value by τ / kp, and, where a pad gives, by the travel that sinks it by its compliance times
+    its normal force over its limit."""
     import mujoco
+
+    scale, force_scale, pads = settings.length_scale, settings.force_scale, settings.pads
+    limits = grasp.friction.force_limit
 
     data = mujoco.MjData(model)
     data.qpos[:] = qpos0
     mujoco.mj_forward(model, data)
     torque = np.zeros(model.nv)
     jacp = np.zeros((3, model.nv))
+    sink = np.zeros(model.nv)  # the joints' travel as compliant pads sink in
     for k, body in enumerate(grasp.bodies):
         if body not in problem.hand.finger_names:
             continue  # the palm is rigid with the hand
         link = _geom_body(model, _contact_geom(problem, grasp, k))
         mujoco.mj_jac(model, data, jacp, None, grasp.points[k] * scale, link)
         torque += jacp.T @ (forces[k] * force_scale)
+        if body in pads:  # its share of the force limit, sunk in along the inward normal
+            inward = jacp.T @ -grasp.normals[k]
+            depth = pads[body] * float(forces[k] @ -grasp.normals[k]) / float(limits[k])
+            if float(inward @ inward) > 0.0:
+                sink += inward * depth / float(inward @ inward)
     out = []
     for drive in drives:
         joint = model.actuator_trnid[drive.actuator, 0]
         kp = float(model.actuator_gainprm[drive.actuator, 0])
         assert drive.start is not None
-        target = drive.start + torque[model.jnt_dofadr[joint]] / kp
+        dof = model.jnt_dofadr[joint]
+        target = drive.start + torque[dof] / kp + sink[dof]
         out.append(Drive(drive.name, drive.actuator, target, drive.start))
     return out
 
@@ -638,7 +648,9 @@ def _finger_servo(
     lever = max(reach - mu * slide, MIN_LEVER * reach)
     delta = settings.closing * size / reach
     sign = 1.0 if along >= 0.0 else -1.0
-    target = beta + sign * delta * settings.preload
+    # a pad that gives sinks by its compliance under the force limit: the target goes as far on
+    give = settings.pads.get(finger.name, 0.0) / reach
+    target = beta + sign * (delta + give) * settings.preload
     return _Servo(target, delta, limit * settings.force_scale * lever)
 
 
