@@ -390,3 +390,39 @@ def test_the_squeeze_posture_sinks_a_compliant_pad_by_its_share_of_the_limit(
         for joint in ("finger_joint1", "finger_joint2"):
             moved = abs(soft["joint_positions"][joint] - rigid["joint_positions"][joint])
             assert moved == pytest.approx(0.001 * soft["grip"], rel=1e-6)
+
+
+def test_a_rubber_pads_compliance_from_its_hardness() -> None:
+    """Gent's relation at 30 Shore A (1.14 MPa) and the bonded block: the shipped gripper's
+    20 × 4 × 20 mm pad (shape factor 400 / (2 · 4 · 40) = 1.25) gives 40 N · 4 mm /
+    (E (1 + 2 · 0.9 · 1.25²) · 400 mm²) = 0.092 mm; a harder rubber gives less, a thicker pad
+    more."""
+    from grasp_cli.hand.pad import pad_compliance, young_modulus
+
+    modulus = 0.0981e6 * (56 + 7.62336 * 30) / (0.137505 * (254 - 2.54 * 30))
+    assert young_modulus(30.0) == pytest.approx(modulus, rel=1e-12)
+    assert modulus == pytest.approx(1.1424e6, rel=1e-4)
+    expected = 40.0 * 0.004 / (modulus * (1 + 2 * 0.9 * 1.25**2) * 0.02 * 0.02)
+    assert pad_compliance(np.array([0.02, 0.004, 0.02]), 40.0) == pytest.approx(expected)
+    assert expected == pytest.approx(9.18e-5, rel=1e-3)
+    assert pad_compliance(np.array([0.02, 0.004, 0.02]), 40.0, 60.0) < expected
+    assert pad_compliance(np.array([0.02, 0.008, 0.02]), 40.0) > expected
+
+
+def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
+    """The shipped gripper's URDF (box pads): grasp init writes the pads' compliance at its own
+    force limit, marked GUESS, and the scenario's fingers make compliant patches."""
+    from grasp_cli.commands.init import FORCE_LIMIT
+    from grasp_cli.hand.pad import pad_compliance
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.quality.friction import patch_rules
+
+    path = tmp_path / "g.yaml"
+    args = ["init", str(path), "--hand", str(ROOT / "scenarios/hands/parallel_gripper.urdf"),
+            "--object", str(ROOT / "scenarios/meshes/mug.stl")]  # fmt: skip
+    assert CliRunner().invoke(app, args).exit_code == 0
+    text = path.read_text()
+    assert "GUESS: flat pads of 30 Shore A silicone" in text
+    rules = patch_rules(load_scenario(path), 1e-4)
+    give = pad_compliance(np.array([0.02, 0.004, 0.02]), FORCE_LIMIT)
+    assert all(r is not None and r.compliance == pytest.approx(give, rel=1e-2) for r in rules)

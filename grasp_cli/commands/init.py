@@ -457,12 +457,23 @@ def _friction_lines(hand: HandAnatomy) -> list[str]:
             "",
         ]
     torsion = 2.0 / 3.0 * MU * PAD_SHARE * min(f.tip_size for f in hand.fingers)
+    boxes = [f.tip_box for f in hand.fingers]
+    give = ""
+    if all(box is not None for box in boxes):  # flat pads: rubber that gives
+        from grasp_cli.hand.pad import SHORE_A, pad_compliance
+
+        depth = min(pad_compliance(np.array(box), FORCE_LIMIT) for box in boxes if box)
+        lines.append(
+            f"  # GUESS: flat pads of {SHORE_A:g} Shore A silicone rubber, bonded: pressed flat "
+            f"by {FORCE_LIMIT:g} N they give {depth * 1e3:.2g} mm (compliance)"
+        )
+        give = f", compliance: {depth:.2g}"
     return [
         *lines,
         f"  # two fingers: soft pads, resisting a twist up to torsion · f_n (2/3 μ × a patch "
         f"radius of {PAD_SHARE:.0%} of the tip's size)",
         f"  default: {{mu: {MU:g}, force_limit: {FORCE_LIMIT:g}, edges: {EDGES}, model: soft, "
-        f"torsion: {_g(torsion)}}}",
+        f"torsion: {_g(torsion)}{give}}}",
         "",
     ]
 

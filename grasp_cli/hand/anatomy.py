@@ -127,6 +127,8 @@ class FingerAnatomy:
     reach: float  # how far in front of the palm face the tip gets while closing
     tip_size: float  # the diagonal of the tip's collision geometry's bounding box
     tip_elements: int = 1  # collision elements of the tip link (several: the tip is their hull)
+    #: the edge lengths of the tip link's collision box, where that is all it is (a flat pad)
+    tip_box: tuple[float, float, float] | None = None
 
     @property
     def closing(self) -> tuple[JointRole, ...]:
@@ -708,6 +710,7 @@ class _Anatomist:
                 name=tip, tip_link=tip, joints=joints, beta_hi=his[i], opposes=i == thumb,
                 tip_size=float(np.linalg.norm(np.ptp(points, axis=0))),
                 tip_elements=len(self.src.links[tip].collisions),
+                tip_box=_box(self.src.links[tip].collisions),
                 reach=float(np.max((path - origin) @ normal) - offset),
             ))  # fmt: skip
         shared = tuple(
@@ -846,3 +849,11 @@ def _off_axis(point: FloatArray, centre: FloatArray, normal: FloatArray) -> floa
     """Distance of ``point`` from the line through ``centre`` along ``normal``."""
     gap = point - centre
     return float(np.linalg.norm(gap - (gap @ normal) * normal))
+
+
+def _box(collisions: list[Any]) -> tuple[float, float, float] | None:
+    """The edge lengths of a link's one collision element where it is a box, else None."""
+    if len(collisions) != 1 or collisions[0].geometry.box is None:
+        return None
+    a, b, c = (float(v) for v in collisions[0].geometry.box.size)
+    return a, b, c

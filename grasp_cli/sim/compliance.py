@@ -5,8 +5,9 @@ A pad that gives (``friction.compliance`` δ > 0) is simulated as its box cut in
 ``TILES`` × ``TILES`` boxes across its face (its two longest sides), each colliding on its own,
 so the object's surface meets the pad wherever it comes within reach, as the planner's overlap
 does. MuJoCo's box and convex-mesh colliders touch a geom lying flat on a face at four points
-(``CORNERS``: a tile's corners); each contact is one spring. A pad that is not a box keeps its
-one geom, its four springs.
+(``CORNERS``: a tile's corners); each contact is one spring, without torsional friction (the pad
+twists through its tiles' lever arms, as a planned patch does). A pad that is not a box keeps
+its one geom, its four springs.
 
 MuJoCo's contacts are soft constraints. A contact of violation r and speed v is driven toward
 the reference acceleration ``a_ref = −b v − k d r`` and regularised by ``R = (1 − d)/d · Â``

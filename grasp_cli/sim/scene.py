@@ -730,10 +730,11 @@ class _FingerTree:
             geom = geom_shape(part, label, self.scale)
             density = settings.hand_density
             pieces = tiles(geom) if soft else [geom]
+            # a tiled pad twists through its tiles' lever arms, as a planned patch does: no
+            # torsional friction of their own
+            own = replace(surface, torsion=0.0) if len(pieces) > 1 else surface
             for piece in pieces:
-                _add_geom(
-                    self.spec, self.nodes[path], piece, HAND_TYPE, density, surface, self.size
-                )
+                _add_geom(self.spec, self.nodes[path], piece, HAND_TYPE, density, own, self.size)
             if soft:
                 names = tuple(p.name for p in pieces)
                 self.pads.append(Pad(names, surface.compliance, surface.limit))
