@@ -136,3 +136,14 @@ def test_fingerprint_ignores_tasks_but_not_the_hand(tmp_path: Path) -> None:
     assert other_task.fingerprint() == base
     other_hand = load_scenario(write(tmp_path, BULB.replace("offset: 30 ", "offset: 31 ")))
     assert other_hand.fingerprint() != base
+
+
+def test_fields_added_later_keep_older_plans_stamp(tmp_path: Path) -> None:
+    """A field added to the fingerprinted sections enters only when set: the shipped bulb's
+    stamp is the one its plans carried before pads could give (friction.compliance), and
+    setting a compliance changes it."""
+    base = load_scenario(SCENARIOS / "bulb.yaml").fingerprint()
+    assert base == "6cf1863829da57e5" + base[16:]
+    soft = BULB.replace("force_limit: ", "compliance: 0.1, force_limit: ", 1)
+    assert soft != BULB
+    assert load_scenario(write(tmp_path, soft)).fingerprint() != base

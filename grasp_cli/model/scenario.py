@@ -111,6 +111,10 @@ class Scenario(StrictModel):
         )
         if core["object"].get("fidelity") is None:  # added later: enters only when set
             core["object"].pop("fidelity", None)
+        friction = core["friction"]
+        for entry in [friction["default"], *friction["contacts"].values()]:
+            if not entry.get("compliance"):  # added later: a rigid pad enters as before
+                entry.pop("compliance", None)
         for part, dumped in zip(self.object.parts, core["object"]["parts"], strict=True):
             if isinstance(part, MeshPart):
                 # bounds added later enter only when set, so older plans keep their stamp

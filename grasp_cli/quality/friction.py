@@ -88,7 +88,16 @@ def contact_params(scn: Scenario, body: str) -> tuple[float, float, int, float]:
 
 
 def pad_compliance(scn: Scenario) -> dict[str, float]:
-    """Per finger name, how far its pad gives under its force limit (a length; 0: rigid)."""
+    """Per finger name, how far its pad gives under its force limit (a length; 0: rigid). A
+    compliance set for the palm or a link is refused: only a finger's pad gives."""
+    fingers = {f.name for f in scn.hand.fingers}
+    for key, entry in scn.friction.contacts.items():
+        if entry.compliance and key not in fingers:
+            raise InputError(
+                f"{scn.where('friction', 'contacts', key, 'compliance')}only a finger's pad "
+                "gives (the palm and the links touch as rigid bodies): set the compliance on "
+                "the fingers, or in friction.default"
+            )
     return {f.name: float(_merged(scn, f.name, "compliance")) for f in scn.hand.fingers}
 
 

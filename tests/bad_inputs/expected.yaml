@@ -330,3 +330,5 @@ scene_approach_not_a_length.yaml:
   message: "scene.approach: unexpected 'cm' at character 4 of '10 cm'"
 scene_object_below_table.yaml:
   message: "scene.table.height: the object reaches 8 below the table (its lowest point along the normal is at -28, the table at -20): lower the table to -28, or say rests: true"
+compliance_palm.yaml:
+  message: "compliance_palm.yaml:69:24: friction.contacts.palm.compliance: only a finger's pad gives"
