@@ -426,3 +426,46 @@ def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
     rules = patch_rules(load_scenario(path), 1e-4)
     give = pad_compliance(np.array([0.02, 0.004, 0.02]), FORCE_LIMIT)
     assert all(r is not None and r.compliance == pytest.approx(give, rel=1e-2) for r in rules)
+
+
+def test_the_pressed_overlap_against_trimesh_booleans() -> None:
+    """The overlap of a pad moved on by its sink and the part, by the half-spaces (Qhull),
+    against the same two solids intersected by trimesh's boolean (manifold3d) and projected on
+    the contact plane: random convex parts and tilted pads, the patch's area at most the
+    boolean's and at least 90 % of it (the 8-vertex cut only shrinks it)."""
+    import shapely
+
+    from grasp_cli.geometry.patch import pad_sink
+    from grasp_cli.geometry.transforms import tangent_frames
+
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(12):
+        cloud = rng.normal(size=(60, 3)) * [30.0, 30.0, 12.0]
+        part_mesh = trimesh.convex.convex_hull(cloud)
+        part_mesh.apply_translation([0.0, 0.0, -float(part_mesh.vertices[:, 2].max())])
+        part = _faces(part_mesh)
+        tilt = trimesh.transformations.rotation_matrix(rng.uniform(0, 0.08), [1, 0, 0])[:3, :3]
+        box = trimesh.creation.box(extents=[20.0, 20.0, 4.0])
+        box.apply_transform(np.block([[tilt, np.zeros((3, 1))], [np.zeros((1, 3)), 1.0]]))
+        box.apply_translation([rng.uniform(-5, 5), rng.uniform(-5, 5), 3.0])
+        pad = _faces(box)
+        compliance = float(rng.uniform(0.1, 0.6))
+        up = UP
+        press = pad.normals[int(np.argmax(pad.normals @ -up))]
+        sink = pad_sink(pad, part, press, compliance)
+        if sink is None:
+            continue
+        patch = contact_patch(pad, part, np.zeros(3), up, PatchTolerance(0.01, None, compliance))
+        pressed = box.copy()
+        pressed.apply_translation(sink * press)
+        common = trimesh.boolean.intersection([pressed, part_mesh], engine="manifold")
+        if patch is None:
+            assert common.is_empty or common.volume < 1e-6
+            continue
+        frame = np.stack(tangent_frames(up[None, :], np.array([[1.0, 0.0, 0.0]])), axis=1)[0]
+        full = shapely.MultiPoint(np.asarray(common.vertices) @ frame.T).convex_hull.area
+        planned = shapely.Polygon(patch @ frame.T).area
+        assert 0.9 * full <= planned <= full * (1 + 1e-6)
+        checked += 1
+    assert checked >= 8
