@@ -14,7 +14,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.files import write_atomic
-from grasp_cli.geometry.tessellation import ball_mesh, part_mesh
+from grasp_cli.geometry.tessellation import ball_mesh, part_mesh, scene_meshes
 from grasp_cli.planning.planner import Plan
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
@@ -155,9 +155,14 @@ def render_png(
     object_points = np.vstack([v for v, _ in meshes] + [grasp.points])
     size = float(np.max(np.ptp(object_points, axis=0)))
     links = list(pose.links.values()) if pose else []
+    around = scene_meshes(problem.scene, problem.object)
     everything = np.vstack(
-        [object_points] + (pose.chains + [pose.axle] if pose else []) + [v for v, _ in links]
+        [object_points]
+        + (pose.chains + [pose.axle] if pose else [])
+        + [v for v, _ in links]
+        + [v for v, _ in around.values()]
     )
+    _draw_scene(ax, around)
     _draw_bodies(ax, meshes, list(tips.values()), links)
     if pose is not None:
         _draw_palm(ax, pose, size)
@@ -202,6 +207,17 @@ def _draw_bodies(
             Poly3DCollection(
                 v[t.astype(np.intp)], facecolor="#8a8a8a", edgecolor="none", alpha=0.35
             )
+        )
+
+
+def _draw_scene(ax: Any, around: dict[str, Triangles]) -> None:
+    """The table (sand) and the scene's bodies (grey), faint behind the grasp."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    for name, (v, t) in around.items():
+        colour, alpha = ("#d8c8a8", 0.3) if name == "table" else ("#9a9a9a", 0.2)
+        ax.add_collection3d(
+            Poly3DCollection(v[t.astype(np.intp)], facecolor=colour, edgecolor="none", alpha=alpha)
         )
 
 
@@ -319,18 +335,18 @@ def render_glb(
 
     trimesh: Any = _trimesh  # trimesh's own annotations are partial
     scene = trimesh.Scene()
+    meshes = []
     for part in problem.object.parts:
         v, t = part_mesh(part)
+        meshes.append((v, t))
         mesh = trimesh.Trimesh(v, t, process=False)
         mesh.visual.face_colors = [160, 180, 200, 140]
         scene.add_geometry(mesh, geom_name=f"part {part.name}")
-    size = float(
-        np.max(
-            np.ptp(
-                np.vstack([grasp.points] + [part_mesh(p)[0] for p in problem.object.parts]), axis=0
-            )
-        )
-    )
+    for name, (v, t) in scene_meshes(problem.scene, problem.object).items():
+        mesh = trimesh.Trimesh(v, t, process=False)
+        mesh.visual.face_colors = [216, 200, 168, 90] if name == "table" else [154, 154, 154, 80]
+        scene.add_geometry(mesh, geom_name=name)
+    size = float(np.max(np.ptp(np.vstack([grasp.points] + [v for v, _ in meshes]), axis=0)))
     for k, (body, point, normal) in enumerate(
         zip(grasp.bodies, grasp.points, grasp.normals, strict=True)
     ):

@@ -265,3 +265,47 @@ def test_a_grasps_file_of_contacts_and_hostile_ids(tmp_path: Path) -> None:
         assert seen.page.locator("#grasps tbody tr td").nth(1).inner_text() == hostile
         assert "no hand poses" in seen.page.locator("#notes").inner_text()
         assert _drawn_share(seen.canvas()) > 0.02
+
+
+def test_the_scene_is_drawn_in_show_and_view(tmp_path: Path) -> None:
+    """A table and a neighbour box around the object: grasp show's 3D scene names them, the
+    table a square of its plane under the object, and the page carries them and draws more of
+    the canvas than the same plan without its scene does."""
+    import trimesh
+    import yaml
+
+    scenario = yaml.safe_load((ROOT / "scenarios" / "gripper.yaml").read_text())
+    scenario["object"] = {"parts": [{"name": "box", "kind": "box", "size": [0.04, 0.06, 0.08],
+                                     "pose": {"position": [0, 0, 0.04]}}]}  # fmt: skip
+    scenario["hand"]["urdf"]["file"] = str(ROOT / "scenarios/hands/parallel_gripper.urdf")
+    scenario["placements"][0]["near_uniform"] = {"count": 6}
+    neighbour = {"name": "neighbour", "kind": "box", "size": [0.04, 0.04, 0.1],
+                 "pose": {"position": [0.12, 0.0, 0.05]}}  # fmt: skip
+    scenario["scene"] = {"table": {"rests": True}, "bodies": [neighbour]}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(scenario, sort_keys=False))
+    out = tmp_path / "out"
+    assert runner.invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    png = tmp_path / "g.png"
+    args = ["show", str(out / "plan.json"), "-s", str(path), "-t", "lift", "-o", str(png)]
+    assert runner.invoke(app, args).exit_code == 0
+    glb = trimesh.load(tmp_path / "g.glb")
+    table = glb.geometry["table"]
+    assert np.allclose(table.vertices[:, 2], 0.0, atol=1e-7)  # the plane the box rests on
+    assert np.ptp(table.vertices[:, 0]) == pytest.approx(2 * 0.8 * 0.08, rel=1e-6)  # float32
+    assert "body neighbour" in glb.geometry
+    page = tmp_path / "view.html"
+    args = ["view", str(out / "plan.json"), "-s", str(path), "-o", str(page), "-q"]
+    assert runner.invoke(app, args).exit_code == 0
+    text = page.read_text()
+    assert '"name": "table"' in text or '"name":"table"' in text
+    with visit(page) as seen:
+        assert seen.errors == []
+        drawn = _drawn_share(seen.canvas())
+    bare = yaml.safe_load(path.read_text())
+    del bare["scene"]
+    path.write_text(yaml.safe_dump(bare, sort_keys=False))
+    args = ["view", str(out / "plan.json"), "-s", str(path), "-o", str(page), "-q", "--force"]
+    assert runner.invoke(app, args).exit_code == 0
+    with visit(page) as seen:
+        assert _drawn_share(seen.canvas()) < drawn

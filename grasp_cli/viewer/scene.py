@@ -17,7 +17,7 @@ import numpy as np
 
 from grasp_cli import __version__, sizes
 from grasp_cli.arrays import FloatArray
-from grasp_cli.geometry.tessellation import part_mesh
+from grasp_cli.geometry.tessellation import part_mesh, scene_meshes
 from grasp_cli.hand.collision import body_poses
 from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.quality.contacts import ContactSet, contact_sets
@@ -243,6 +243,7 @@ def view_document(
     sets = contact_sets(records, scn, source)
     scored = scored_in_parallel(sets, tasks, advance)
     true, pieces, notes = object_meshes(problem)
+    around = scene_meshes(problem.scene, problem.object)  # the table and the scene's bodies
     shapes = hand_shapes(problem, urdf_visuals(scn, problem))
     poses = shape_poses(problem, shapes, records)
     if poses is None:
@@ -257,6 +258,7 @@ def view_document(
         "size": float(2.0 * problem.object.bounding_radius),
         "centre": _centre(problem),
         "object": {"true": true, "pieces": pieces},
+        "scene": [_mesh(n, v, t) for n, (v, t) in around.items()],
         "shapes": [_mesh(s.name, s.vertices, s.faces, kind=s.kind) for s in shapes],
         "tasks": [_task_entry(doc, t, records) for t in tasks],
         "grasps": _grasp_entries(records, sets, scored, tasks, poses),

@@ -84,6 +84,11 @@
   });
   pieceGroup.visible = false;
   scene.add(pieceGroup);
+  // what stands around the object: the table (sand) and the scene's bodies (grey), faint
+  for (const m of data.scene || []) {
+    const table = m.name === "table";
+    scene.add(new THREE.Mesh(geometry(m), material(table ? 0xd8c8a8 : 0x9a9a9a, table ? 0.35 : 0.25)));
+  }
 
   // the hand: a URDF's own link meshes where it has them (collision shapes on a toggle), else
   // the links' collision shapes; the fingertips as the planner sees them
