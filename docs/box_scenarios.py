@@ -2,11 +2,15 @@
 changed (``convex: hull``), for ``docs/verify_study.py`` and the patch rows of docs/method.md.
 
     python docs/box_scenarios.py YCB_OBJECTS PYBULLET_DATA -o OUT
+        [--compliance M] [--mesh NAME=PATH[:SCALE] ...] [--only NAME ...]
 
 YCB_OBJECTS is pybullet-object-models' ``pybullet_object_models/ycb_objects`` folder (the YCB
 scans, in m), PYBULLET_DATA pybullet's data folder (``python -c "import pybullet_data;
-print(pybullet_data.getDataPath())"``: its wooden block, domino and toy brick). Prints the
-written paths.
+print(pybullet_data.getDataPath())"``: its wooden block, domino and toy brick). ``--compliance``
+sets the pads' ``friction.default.compliance`` (m; docs/method.md, "Pads that give": 9.2e-5 for
+30 Shore A silicone); ``--mesh`` adds another mesh (the YCB sugar box of Drake's
+RobotLocomotion/models: ``sugar=ycb/meshes/004_sugar_box_textured.obj``), ``--only`` keeps the
+named ones. Prints the written paths.
 """
 
 from __future__ import annotations
@@ -27,8 +31,9 @@ DATA = {
 }
 
 
-def write(name: str, mesh: Path, scale: float, out: Path) -> Path:
-    """gripper.yaml with the object replaced by one mesh part (its convex hull)."""
+def write(name: str, mesh: Path, scale: float, out: Path, compliance: float = 0.0) -> Path:
+    """gripper.yaml with the object replaced by one mesh part (its convex hull), its pads giving
+    by ``compliance`` (m) where that is set."""
     scenario = yaml.safe_load((ROOT / "scenarios" / "gripper.yaml").read_text())
     scenario["name"] = f"gripper_{name}"
     scenario["description"] = f"The shipped gripper on {mesh.name} ({name})"
@@ -38,6 +43,8 @@ def write(name: str, mesh: Path, scale: float, out: Path) -> Path:
              "convex": "hull"}
         ]
     }  # fmt: skip
+    if compliance:
+        scenario["friction"]["default"]["compliance"] = compliance
     hand = scenario["hand"]
     hand["urdf"]["file"] = str((ROOT / "scenarios" / hand["urdf"]["file"]).resolve())
     path = out / f"gripper_{name}.yaml"
@@ -50,12 +57,20 @@ def main() -> None:
     parser.add_argument("ycb", type=Path)
     parser.add_argument("data", type=Path)
     parser.add_argument("-o", "--output", type=Path, default=Path("grasp-out/boxes"))
+    parser.add_argument("--compliance", type=float, default=0.0)
+    parser.add_argument("--mesh", action="append", default=[], metavar="NAME=PATH[:SCALE]")
+    parser.add_argument("--only", action="append", default=[], metavar="NAME")
     args = parser.parse_args()
     args.output.mkdir(parents=True, exist_ok=True)
-    for name in YCB:
-        print(write(name, args.ycb / name / "textured_simple_reoriented.obj", 1.0, args.output))
-    for name, (file, scale) in DATA.items():
-        print(write(name, args.data / file, scale, args.output))
+    meshes = {name: (args.ycb / name / "textured_simple_reoriented.obj", 1.0) for name in YCB}
+    meshes |= {name: (args.data / file, scale) for name, (file, scale) in DATA.items()}
+    for extra in args.mesh:
+        name, _, rest = extra.partition("=")
+        path, _, scale = rest.partition(":")
+        meshes[name] = (Path(path), float(scale or 1.0))
+    for name, (mesh, scale) in meshes.items():
+        if not args.only or name in args.only:
+            print(write(name, mesh, scale, args.output, args.compliance))
 
 
 if __name__ == "__main__":
