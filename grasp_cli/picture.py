@@ -14,7 +14,7 @@ import numpy as np
 
 from grasp_cli.arrays import FloatArray
 from grasp_cli.files import write_atomic
-from grasp_cli.geometry.tessellation import ball_mesh, part_mesh, scene_meshes
+from grasp_cli.geometry.tessellation import ball_mesh, part_mesh
 from grasp_cli.planning.planner import Plan
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
@@ -155,7 +155,7 @@ def render_png(
     object_points = np.vstack([v for v, _ in meshes] + [grasp.points])
     size = float(np.max(np.ptp(object_points, axis=0)))
     links = list(pose.links.values()) if pose else []
-    around = scene_meshes(problem.scene, problem.object)
+    around = problem.scene.meshes(problem.object)
     everything = np.vstack(
         [object_points]
         + (pose.chains + [pose.axle] if pose else [])
@@ -342,7 +342,7 @@ def render_glb(
         mesh = trimesh.Trimesh(v, t, process=False)
         mesh.visual.face_colors = [160, 180, 200, 140]
         scene.add_geometry(mesh, geom_name=f"part {part.name}")
-    for name, (v, t) in scene_meshes(problem.scene, problem.object).items():
+    for name, (v, t) in problem.scene.meshes(problem.object).items():
         mesh = trimesh.Trimesh(v, t, process=False)
         mesh.visual.face_colors = [216, 200, 168, 90] if name == "table" else [154, 154, 154, 80]
         scene.add_geometry(mesh, geom_name=name)

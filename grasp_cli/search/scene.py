@@ -59,6 +59,10 @@ class Table:
     height: float
 
 
+#: a drawn table reaches this many of the object's sizes from under its middle
+TABLE_REACH = 0.8
+
+
 @dataclass(frozen=True)
 class Scene:
     """What a grasp must clear besides the object: the table (or None), the scene's bodies (or
@@ -78,6 +82,29 @@ class Scene:
     def up(self) -> FloatArray:
         """The lift's direction: the table's normal, or O's z."""
         return self.table.normal if self.table is not None else np.array([0.0, 0.0, 1.0])
+
+    def meshes(self, obj: UnionObject) -> dict[str, tuple[FloatArray, FloatArray]]:
+        """What stands around ``obj``, as meshes to draw (vertices (v, 3), triangles (t, 3)), by
+        name: the table as a square of its plane under the object (reaching ``TABLE_REACH``
+        of the object's size from under its middle), each body as its own mesh."""
+        from grasp_cli.geometry.tessellation import part_mesh
+        from grasp_cli.geometry.transforms import tangent_basis
+
+        out = {}
+        points = np.array([c for p in obj.parts for c in p.bounding_box()])
+        if self.table is not None and len(points):
+            n = np.asarray(self.table.normal, dtype=np.float64)
+            middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
+            middle = middle - (middle @ n - self.table.height) * n  # onto the plane
+            reach = TABLE_REACH * float(np.max(np.ptp(points, axis=0)))
+            e1, e2 = (e[0] for e in tangent_basis(n[None, :]))
+            square = ((-1, -1), (1, -1), (1, 1), (-1, 1))
+            corners = np.array([middle + reach * (a * e1 + b * e2) for a, b in square])
+            out["table"] = (corners, np.array([[0, 1, 2], [0, 2, 3]]))
+        if self.bodies is not None:
+            for part in self.bodies.parts:
+                out[f"body {part.name}"] = part_mesh(part)
+        return out
 
 
 Pose = tuple[FloatArray, FloatArray]

@@ -17,7 +17,7 @@ import numpy as np
 
 from grasp_cli import __version__, sizes
 from grasp_cli.arrays import FloatArray
-from grasp_cli.geometry.tessellation import part_mesh, scene_meshes
+from grasp_cli.geometry.tessellation import part_mesh
 from grasp_cli.hand.collision import body_poses
 from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.quality.contacts import ContactSet, contact_sets
@@ -243,7 +243,7 @@ def view_document(
     sets = contact_sets(records, scn, source)
     scored = scored_in_parallel(sets, tasks, advance)
     true, pieces, notes = object_meshes(problem)
-    around = scene_meshes(problem.scene, problem.object)  # the table and the scene's bodies
+    around = problem.scene.meshes(problem.object)  # the table and the scene's bodies
     shapes = hand_shapes(problem, urdf_visuals(scn, problem))
     poses = shape_poses(problem, shapes, records)
     if poses is None:
