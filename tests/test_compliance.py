@@ -144,7 +144,7 @@ def test_a_pad_that_does_not_reach_the_part_makes_no_patch() -> None:
 def _cylinder_pads(tmp_path: Path, compliance: float | None) -> Path:
     """tests/gripper_pads.yaml on a 256-sided prism of radius 15 standing on z (its top at
     z = 0, 20 tall), with the pads' compliance set in the default friction entry."""
-    from tests.test_patches import _pads_scenario
+    from test_patches import _pads_scenario
 
     angles = 2 * np.pi * (np.arange(256) + 0.5) / 256
     ring = np.c_[15 * np.cos(angles), 15 * np.sin(angles)]
@@ -177,10 +177,11 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
     √(2Rs − s²) over their 8 mm (s their sink: (4/3) L √(2R) s^(3/2) = δ A; where the palm
     is off the middle, the pad covers less of it); σ under a twist about the jaws' axis (y: θ = 0
     only) is the one scipy's HiGHS finds for those vertices, and below the rigid pads'."""
+    from test_patches import _independent_sigma
+
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.planner import plan
     from grasp_cli.planning.problem import build_problem
-    from tests.test_patches import _independent_sigma
 
     rigid = plan(build_problem(load_scenario(_cylinder_pads(tmp_path, None))), workers=1)
     for g in rigid.grasps:
