@@ -177,7 +177,7 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
     √(2Rs − s²) over their 8 mm (s their sink: (4/3) L √(2R) s^(3/2) = δ A; where the palm
     is off the middle, the pad covers less of it); σ under a twist about the jaws' axis (y: θ = 0
     only) is the one scipy's HiGHS finds for those vertices, and below the rigid pads'."""
-    from test_patches import _independent_sigma
+    from test_patches import worst_sigma
 
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.planner import plan
@@ -205,18 +205,7 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
                 assert width == pytest.approx(2 * half, rel=1e-2)
             assert np.ptp(patch[:, 2]) == pytest.approx(8.0, rel=1e-6)  # the pad's height
         q = soft.selections["twist"].qualities[index].quality
-        worst = max(
-            _independent_sigma(
-                [np.asarray(p) for p in g.patches if p is not None],
-                g.normals,
-                g.tangents,
-                float(friction.mu[0]),
-                float(friction.force_limit[0]),
-                8,
-                np.array(w),
-            )  # fmt: skip
-            for w in soft.problem.tasks[-1].wrenches
-        )
+        worst = worst_sigma(g, friction, soft.problem.tasks[-1].wrenches)
         assert q == pytest.approx(worst, rel=1e-7)
         before = rigid.selections["twist"].qualities[index].quality
         assert 0 < q < before

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -99,6 +100,17 @@ def _independent_sigma(
     cost = np.r_[np.zeros(n), 1.0]
     found = linprog(cost, A_ub=a_ub, b_ub=np.zeros(c), A_eq=a_eq, b_eq=-wrench, method="highs")
     return float(found.fun) if found.status == 0 else -1.0
+
+
+def worst_sigma(grasp: Any, friction: Friction, wrenches: np.ndarray) -> float:
+    """A planned grasp's σ over ``wrenches`` written out from scratch (an 8-edge pyramid at
+    each patch vertex, the first contact's μ and limit): :func:`_independent_sigma`'s worst."""
+    patches = [np.asarray(p) for p in grasp.patches if p is not None]
+    mu, limit = float(friction.mu[0]), float(friction.force_limit[0])
+    return max(
+        _independent_sigma(patches, grasp.normals, grasp.tangents, mu, limit, 8, np.array(w))
+        for w in wrenches
+    )
 
 
 def test_patch_lp_against_the_lp_written_out() -> None:
@@ -331,18 +343,7 @@ def test_planned_pads_on_a_block_are_patches_scored_as_the_lp_written_out(tmp_pa
             assert _area(patch[:, 1:]) == pytest.approx(64.0, rel=1e-9)
         index = result.grasps.index(g)
         q = result.selections["twist"].qualities[index].quality
-        worst = max(
-            _independent_sigma(
-                [np.asarray(p) for p in g.patches if p is not None],
-                g.normals,
-                g.tangents,
-                float(friction.mu[0]),
-                float(friction.force_limit[0]),
-                8,
-                np.array(w),
-            )  # fmt: skip
-            for w in result.problem.tasks[-1].wrenches
-        )
+        worst = worst_sigma(g, friction, result.problem.tasks[-1].wrenches)
         assert q == pytest.approx(worst, rel=1e-7)
     out = tmp_path / "out"
     assert runner.invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0

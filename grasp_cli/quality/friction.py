@@ -105,6 +105,7 @@ def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchToleran
     """Per finger, how its tip's flat face makes a contact patch, or None where it makes none:
     ``patch: false``, or the exact cone (a patch takes a pyramid)."""
     out: list[PatchTolerance | None] = []
+    gives = pad_compliance(scn)
     for finger in scn.hand.fingers:
         if not _merged(scn, finger.name, "patch") or _merged(scn, finger.name, "edges") == "exact":
             out.append(None)
@@ -117,7 +118,7 @@ def patch_rules(scn: Scenario, collision_tolerance: float) -> tuple[PatchToleran
             PatchTolerance(
                 float(collision_tolerance if gap is None else gap),
                 None if angle is None else float(angle),
-                pad_compliance(scn)[finger.name],
+                gives[finger.name],
             )
         )
     return tuple(out)
