@@ -35,6 +35,11 @@ def _area(vertices: np.ndarray) -> float:
     return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
 
 
+def _plane_area(vertices: np.ndarray) -> float:
+    """The area of a flat polygon in space (its vertices in order). (k, 3)"""
+    return 0.5 * float(np.linalg.norm(np.cross(vertices, np.roll(vertices, -1, axis=0)).sum(0)))
+
+
 def _cylinder(radius: float, length: float, sections: int) -> Faces:
     """A cylinder along y whose top line is z = 0 (a flat-sided prism of ``sections`` sides,
     one of them facing up)."""
@@ -211,6 +216,95 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
         assert 0 < q < before
 
 
+def test_a_planned_pad_sinks_into_a_cylinder_as_the_bed_of_springs_says(tmp_path: Path) -> None:
+    """pressed_sink places each planned pad by the finger's own kinematics at its grasp: on the
+    256-sided prism of radius 15, a pad centred on it (ρ = 0) sinks by the closed form
+    (4/3) L √(2R) s^(3/2) = δ A, at every share of its limit (δ × the share), from where its
+    rounded face first touches; and on the box's flat face by the compliance's share exactly."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.patches import pressed_sink
+
+    result = plan(build_problem(load_scenario(_cylinder_pads(tmp_path, 0.2))), workers=1)
+    hand, obj = result.problem.hand, result.problem.object
+    centred = [g for g in result.grasps if g.placement["rho"] == 0]
+    assert centred
+    for g in centred:
+        pose = hand.hand_in_object(g.hand_pose)
+        for k, finger in enumerate(hand.fingers):
+            for share in (1.0, 0.3):
+                sink = pressed_sink(obj, finger, pose[:3, :3], pose[:3, 3], float(g.beta[k]),
+                                    g.points[k], -g.normals[k], 0.2 * share)  # fmt: skip
+                closed = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2 * share)
+                assert sink == pytest.approx(closed, rel=1e-2)
+                assert sink > 0.2 * share
+    path = tmp_path / "box_pads.yaml"  # the hand's own scenario: pads on a box's sides
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text()
+    path.write_text(text.replace("edges: 8}", "edges: 8, compliance: 0.2}"))
+    box = plan(build_problem(load_scenario(path)), workers=1)
+    assert box.grasps
+    for g in box.grasps:
+        pose = box.problem.hand.hand_in_object(g.hand_pose)
+        for k, finger in enumerate(box.problem.hand.fingers):
+            sink = pressed_sink(box.problem.object, finger, pose[:3, :3], pose[:3, 3],
+                                float(g.beta[k]), g.points[k], -g.normals[k], 0.07)  # fmt: skip
+            assert sink == pytest.approx(0.07, rel=1e-9)
+
+
+def test_the_simulated_servos_press_pads_on_a_bulge_by_the_planned_sink(tmp_path: Path) -> None:
+    """A pad on the prism's side (radius 15) sinks 0.36 mm, not its 0.2 mm compliance, before it
+    carries its limit: the tasks protocol's servo aims that far past the contact (plus its own
+    travel to the cap)."""
+    from grasp_cli.model.grasps_file import load_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.sim.scene import _finger_servo
+    from grasp_cli.sim.settings import sim_settings
+    from grasp_cli.sim.verify import grasp_cases
+
+    path = _cylinder_pads(tmp_path, 0.2)
+    out = tmp_path / "out"
+    assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    scn = load_scenario(path)
+    problem = build_problem(scn)
+    settings, _ = sim_settings(scn)
+    records = [g for g in load_grasps(out / "plan.json").grasps if g.placement["rho"] == 0]
+    size = 2.0 * problem.object.bounding_radius * settings.length_scale
+    sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2)
+    assert records
+    for case in grasp_cases(problem, records, contact_sets(records, scn), "plan.json"):
+        for k, finger in enumerate(problem.hand.fingers):
+            servo = _finger_servo(problem, case.contacts, case.pose, finger, float(case.beta[k]),
+                                  settings, size)  # fmt: skip
+            # β is the jaw's travel in mm, the contact moves 1 mm along its normal per mm of it
+            assert servo.target - case.beta[k] == pytest.approx(servo.delta + sink, rel=1e-2)
+
+
+def test_the_squeeze_posture_sinks_a_pad_on_a_bulge_by_the_bed_of_springs(tmp_path: Path) -> None:
+    """plan.json's squeeze on the prism's side (on a table) drives each jaw further in than a
+    rigid pad's by the sink at its grip force's share of the limit: the closed form of the
+    strip, (4/3) L √(2R) s^(3/2) = δ × share × A."""
+    import json
+
+    plans = {}
+    for give in (None, 0.2):
+        path = _cylinder_pads(tmp_path, give)
+        path.write_text(path.read_text() + "scene: {table: {rests: true}}\n")
+        out = tmp_path / f"out{give}"
+        assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+        grasps = json.loads((out / "plan.json").read_text())["grasps"]
+        plans[give] = {g["id"]: g for g in grasps if g["placement"]["rho"] == 0}
+    assert plans[0.2] and set(plans[0.2]) == set(plans[None])
+    for gid, soft in plans[0.2].items():
+        rigid, grip = plans[None][gid]["squeeze"], soft["squeeze"]["grip"]
+        sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2 * grip)
+        for joint in ("left_slide", "right_slide"):
+            moved = soft["squeeze"]["joint_positions"][joint] - rigid["joint_positions"][joint]
+            assert moved == pytest.approx(sink, rel=1e-2)
+
+
 def _pressed_pad(mass: float, depth: float, limit: float, press: float, timestep: float,
                  mesh: bool, radius: float | None = None) -> float:  # fmt: skip
     """How far (m) a compliant 20 × 20 × 4 mm box pad of ``mass`` on a slide joint sinks into a
@@ -358,7 +452,9 @@ def test_the_squeeze_posture_sinks_a_compliant_pad_by_its_share_of_the_limit(
 ) -> None:
     """plan.json's squeeze (on a table) drives each jaw of a pad that gives by 1 mm further in
     than a rigid pad's by 1 mm times its normal force over its limit (the grip's share of it:
-    the two jaws press alike), and nothing else moves."""
+    the two jaws press alike) over the share of the 20 × 20 mm pad on the box's face (a bed of
+    springs: those on the face carry it all), and deeper where it meets the face along its edge
+    only; nothing else moves."""
     import json
 
     import yaml
@@ -374,12 +470,23 @@ def test_the_squeeze_posture_sinks_a_compliant_pad_by_its_share_of_the_limit(
         plans[give] = {g["id"]: g for g in json.loads((out / "plan.json").read_text())["grasps"]}
     common = set(plans[0.0]) & set(plans[0.001])
     assert len(common) >= 3
+    kinds = set()
     for gid in common:
         rigid, soft = plans[0.0][gid]["squeeze"], plans[0.001][gid]["squeeze"]
         assert soft["grip"] == pytest.approx(rigid["grip"], rel=1e-12)
-        for joint in ("finger_joint1", "finger_joint2"):
+        patches = [np.array(c["patch"]) for c in plans[0.0][gid]["contacts"]]
+        for joint, patch in zip(("finger_joint1", "finger_joint2"), patches, strict=True):
             moved = abs(soft["joint_positions"][joint] - rigid["joint_positions"][joint])
-            assert moved == pytest.approx(0.001 * soft["grip"], rel=1e-6)
+            if soft["grip"] == 0:
+                assert moved == 0.0
+            elif len(patch) > 2:  # the springs on the face carry it: its share of the pad's
+                kinds.add("face")
+                share = _plane_area(patch) / 0.02**2
+                assert moved == pytest.approx(0.001 * soft["grip"] / share, rel=1e-2)
+            else:  # the pad meets the face along its edge only: it sinks deeper
+                kinds.add("edge")
+                assert moved > 1.5 * 0.001 * soft["grip"]
+    assert kinds == {"face", "edge"}
 
 
 def test_a_rubber_pads_compliance_from_its_hardness() -> None:

@@ -175,7 +175,12 @@ def pressed_patch(
 
 
 def pad_sink(
-    tip: Faces, part: Faces, press: FloatArray, compliance: float, cells: int = SINK_CELLS
+    tip: Faces,
+    part: Faces,
+    press: FloatArray,
+    compliance: float,
+    cells: int = SINK_CELLS,
+    from_touch: bool = False,
 ) -> float | None:
     """How far a compliant pad moves along ``press`` (its face's outward unit normal) from where
     it stands until its springs carry its force limit: a bed of springs under the face, each
@@ -183,7 +188,8 @@ def pad_sink(
     pressed flat on a face. So the volume the face sweeps into the part, ∑ a · max(0, s − g)
     over the face's ``cells`` × ``cells`` grid (g each cell's gap to the part along ``press``),
     equals compliance × the face's area; on a face g is one value and s = g + compliance. None
-    where no part of the face would meet the part."""
+    where no part of the face would meet the part. ``from_touch``: s less the least gap (how
+    far on from where the face first meets the part, past a rounded pad's rounding)."""
     import shapely
 
     top = tip.vertices @ press
@@ -210,7 +216,7 @@ def pad_sink(
     counts = np.arange(1, len(gaps) + 1)
     reach = (target + np.cumsum(gaps)) / counts  # s if exactly the first k cells are pressed
     k = int(np.argmax(reach <= np.r_[gaps[1:], np.inf]))  # the first that leaves the rest off
-    return float(reach[k])
+    return float(reach[k] - (gaps[0] if from_touch else 0.0))
 
 
 def _entry(part: Faces, starts: FloatArray, direction: FloatArray) -> FloatArray:

@@ -74,7 +74,8 @@ def _postures(problem: Problem, grasps: list[Grasp]) -> list[Postures]:
     if units is None:
         return []
     of = problem.friction.of
-    return [postures(problem.hand, problem.scene, g, of(g.bodies, g.links), units) for g in grasps]
+    return [postures(problem.hand, problem.scene, g, of(g.bodies, g.links), units, problem.object)
+            for g in grasps]  # fmt: skip
 
 
 def _with_recentred(

@@ -22,10 +22,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from grasp_cli.arrays import FloatArray
+from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Hand, Joint, chain_poses
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.friction import Friction
 from grasp_cli.search.feasible import Grasp
+from grasp_cli.search.patches import pressed_sink
 from grasp_cli.search.scene import Scene
 
 #: the step of the central differences, in a joint's own value
@@ -59,24 +61,35 @@ class Units:
     pads: dict[str, float] = field(default_factory=dict)
 
 
-def postures(hand: Hand, scene: Scene, grasp: Grasp, friction: Friction, units: Units) -> Postures:
-    """The postures of ``grasp`` (its contacts' ``friction``) in ``scene``."""
+def postures(
+    hand: Hand,
+    scene: Scene,
+    grasp: Grasp,
+    friction: Friction,
+    units: Units,
+    obj: UnionObject | None = None,
+) -> Postures:
+    """The postures of ``grasp`` (its contacts' ``friction``) in ``scene``, on ``obj`` (where
+    a pad that gives sinks into it: see :func:`squeeze_joints`)."""
     T_O_H = hand.hand_in_object(grasp.hand_pose)
     back = np.eye(4)
     back[:3, 3] = -scene.approach * T_O_H[:3, 2]
     up = np.eye(4)
     up[:3, 3] = scene.lift * scene.up
     lo = np.array([f.beta_lo for f in hand.fingers])
-    squeeze, grip = squeeze_joints(hand, grasp, friction, units)
+    squeeze, grip = squeeze_joints(hand, grasp, friction, units, obj)
     return Postures(back @ grasp.hand_pose, hand.joint_positions(lo), squeeze,
                     up @ grasp.hand_pose, grip)  # fmt: skip
 
 
 def squeeze_joints(
-    hand: Hand, grasp: Grasp, friction: Friction, units: Units
+    hand: Hand, grasp: Grasp, friction: Friction, units: Units, obj: UnionObject | None = None
 ) -> tuple[dict[str, float], float]:
     """The squeeze's joint positions (every named joint) and the grip's least relative normal
-    force (:func:`grasp_cli.quality.grip.grip_forces`)."""
+    force (:func:`grasp_cli.quality.grip.grip_forces`). A pad that gives goes on in by its
+    sink under its normal force: on ``obj``'s part it touches by the bed of springs
+    (:func:`grasp_cli.search.patches.pressed_sink`), else (no object, or links held the finger)
+    its compliance times the force over its limit, as on a flat face."""
     from grasp_cli.quality.grip import grip_forces
 
     contacts = ContactSet(grasp.id, grasp.bodies, grasp.points, grasp.normals, grasp.tangents,
@@ -101,6 +114,11 @@ def squeeze_joints(
         if body in units.pads:  # the pad sinks in by its share of its limit: the joints follow
             inward = -(T_O_H[:3, :3].T @ grasp.normals[k])
             sink = units.pads[body] * float(push @ inward) / float(friction.force_limit[k])
+            if obj is not None and not grasp.holds:  # (the sink's sign is the push's)
+                sink = np.copysign(pressed_sink(
+                    obj, hand.fingers[finger], T_O_H[:3, :3], T_O_H[:3, 3],
+                    float(grasp.beta[finger]), grasp.points[k], -grasp.normals[k], abs(sink),
+                    _part(obj, grasp.parts[k])), sink)  # fmt: skip
             along = np.array([float(v @ inward) for v in velocity])
             for j, a in zip(moving, along, strict=True):
                 if j.name in out and float(along @ along) > 0.0:
@@ -148,3 +166,9 @@ def _point_velocity(joints: tuple[Joint, ...], column: FloatArray, point: FloatA
             ends.append(p[0] + r[0] @ local)
         out.append((ends[0] - ends[1]) / (2.0 * STEP))
     return np.array(out).reshape(len(moving), 3)
+
+
+def _part(obj: UnionObject, name: str) -> int | None:
+    """The index of the part called ``name`` (None where there is none: then the nearest)."""
+    names = [p.name for p in obj.parts]
+    return names.index(name) if name in names else None

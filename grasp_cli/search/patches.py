@@ -14,7 +14,7 @@ import numpy as np
 
 from grasp_cli.arrays import BoolArray, FloatArray, IntArray
 from grasp_cli.geometry.parts import Polytope
-from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch
+from grasp_cli.geometry.patch import Faces, PatchTolerance, contact_patch, pad_sink
 from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Finger, Hand
 
@@ -99,12 +99,7 @@ def finger_patches(
         flags += [False] * n
         return [None] * n
     known = {} if faces is None else faces
-    link_rot, link_pos = finger.link_poses(beta)
-    tip_rot = rotation @ link_rot
-    tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
-    local = tip.position + tip.hull_vertices @ tip.rotation.T  # (k, 3) in the tip link's frame
-    placed = tip_pos[:, None, :] + np.einsum("nij,kj->nki", tip_rot, local)  # (n, k, 3)
-    normals = np.einsum("nij,tj->nti", tip_rot, _facet_normals(tip))  # (n, t, 3)
+    placed, normals = _placed_tip(finger, tip, rotation, position, beta)
     out: list[Patch] = []
     for i in range(n):
         k = int(part[i])
@@ -118,6 +113,58 @@ def finger_patches(
         tip_faces = Faces(placed[i], normals[i])
         out.append(contact_patch(tip_faces, surface, contact[i], outward[i], rule, flags))
     return out
+
+
+def pressed_sink(
+    obj: UnionObject,
+    finger: Finger,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: float,
+    point: FloatArray,
+    outward: FloatArray,
+    depth: float,
+    part: int | None = None,
+) -> float:
+    """How far a compliant pad goes on into the object from its planned contact until its
+    springs carry ``depth`` over its compliance of its force limit: the bed of springs of
+    :func:`grasp_cli.geometry.patch.pad_sink` on the part it touches, from where its face first
+    meets it; ``depth`` itself where that is a pressed flat face, more where the face bulges or
+    tilts. Where the pad or the part
+    is not a polytope, the flat face's answer (``depth``).
+
+    rotation (3, 3), position (3,): the hand frame H in O; beta: the finger's β; point,
+    outward (3,): the contact and the object's outward unit normal there; part: the part it
+    touches (None: the one nearest the point)"""
+    tip = finger.tip_shape
+    if depth <= 0.0 or not isinstance(tip, Polytope):
+        return depth
+    if part is None:
+        part = int(obj.signed_distance(np.asarray(point, dtype=np.float64)[None, :])[2][0])
+    surface = _part_faces(obj, part)
+    if surface is None:
+        return depth
+    placed, normals = _placed_tip(finger, tip, rotation[None], position[None], np.array([beta]))
+    press = normals[0][int(np.argmax(normals[0] @ -np.asarray(outward)))]
+    sink = pad_sink(Faces(placed[0], normals[0]), surface, press, depth, from_touch=True)
+    return depth if sink is None else sink
+
+
+def _placed_tip(
+    finger: Finger,
+    tip: Polytope,
+    rotation: FloatArray,
+    position: FloatArray,
+    beta: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """A polytope tip's hull vertices (n, k, 3) and facet normals (n, t, 3) in O, at n hand
+    poses (rotation (n, 3, 3), position (n, 3)) and the finger's β (n,)."""
+    link_rot, link_pos = finger.link_poses(beta)
+    tip_rot = rotation @ link_rot
+    tip_pos = position + np.einsum("nij,nj->ni", rotation, link_pos)
+    local = tip.position + tip.hull_vertices @ tip.rotation.T  # (k, 3) in the tip link's frame
+    placed = tip_pos[:, None, :] + np.einsum("nij,kj->nki", tip_rot, local)
+    return placed, np.einsum("nij,tj->nti", tip_rot, _facet_normals(tip))
 
 
 def _part_faces(obj: UnionObject, k: int) -> Faces | None:

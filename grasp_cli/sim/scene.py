@@ -32,6 +32,7 @@ from grasp_cli.hand.chains import Finger, Hand, Joint
 from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.grip import grip_forces
+from grasp_cli.search.patches import pressed_sink
 from grasp_cli.search.settle import ModelQuery, march
 from grasp_cli.sim.compliance import Pad, soften, tiles
 from grasp_cli.sim.geoms import GeomShape, geom_shape
@@ -159,7 +160,8 @@ def build_scene(
     drives, grip = built.drives, None
     if pulls is not None:
         forces, grip = grip_forces(grasp, pulls.mu, pulls.grip)
-        drives = _gripping(model, qpos0, drives, problem, grasp, forces, settings)
+        drives = _gripping(model, qpos0, drives, problem, grasp, forces, settings,
+                           None if held else (pose, beta))  # fmt: skip
     return Scene(
         model=model,
         object_body=obj,
@@ -557,12 +559,14 @@ def _gripping(
     grasp: ContactSet,
     forces: FloatArray,
     settings: SimSettings,
+    at: tuple[FloatArray, FloatArray] | None = None,
 ) -> list[Drive]:
     """The joint servos' squeeze targets: the grasp's grip ``forces`` (c, 3) on the object
     (:func:`grip_forces`) as joint torques τ = Jᵀ f at the plan (J the Jacobian of each
     finger's contact point on its tip's body, by MuJoCo), each servo's target past its planned
-    value by τ / kp, and, where a pad gives, by the travel that sinks it by its compliance times
-    its normal force over its limit."""
+    value by τ / kp, and, where a pad gives, by the travel that sinks it until it carries its
+    normal force (:func:`pressed_sink` at the grasp, H in O and the fingers' β ``at``; without
+    them, its compliance times the normal force over its limit, as on a flat face)."""
     import mujoco
 
     scale, force_scale, pads = settings.length_scale, settings.force_scale, settings.pads
@@ -583,6 +587,10 @@ def _gripping(
         if body in pads:  # its share of the force limit, sunk in along the inward normal
             inward = jacp.T @ -grasp.normals[k]
             depth = pads[body] * float(forces[k] @ -grasp.normals[k]) / float(limits[k])
+            if at is not None:
+                f = problem.hand.finger_names.index(body)
+                depth = _pad_sink(problem, problem.hand.fingers[f], at[0], float(at[1][f]),
+                                  grasp.points[k], grasp.normals[k], depth, scale)  # fmt: skip
             if float(inward @ inward) > 0.0:
                 sink += inward * depth / float(inward @ inward)
     out = []
@@ -648,10 +656,35 @@ def _finger_servo(
     lever = max(reach - mu * slide, MIN_LEVER * reach)
     delta = settings.closing * size / reach
     sign = 1.0 if along >= 0.0 else -1.0
-    # a pad that gives sinks by its compliance under the force limit: the target goes as far on
-    give = settings.pads.get(finger.name, 0.0) / reach
+    # a pad that gives sinks under the force limit, by its compliance on a flat face and more
+    # where the face bulges (the planner's bed of springs): the target goes as far on
+    give = settings.pads.get(finger.name, 0.0)
+    if normal is not None:
+        give = _pad_sink(problem, finger, pose, beta, point, normal, give, s)
+    give /= reach
     target = beta + sign * (delta + give) * settings.preload
     return _Servo(target, delta, limit * settings.force_scale * lever)
+
+
+def _pad_sink(
+    problem: Problem,
+    finger: Finger,
+    pose: FloatArray,
+    beta: float,
+    point: FloatArray,
+    normal: FloatArray,
+    depth: float,
+    scale: float,
+) -> float:
+    """How far (m) ``finger``'s pad at the grasp (H in O ``pose``, its β) sinks past the contact
+    ``point`` (inward ``normal``) to carry what sinks it ``depth`` (m) on a flat face: the
+    planner's bed of springs on the part it touches (:func:`pressed_sink`), with ``depth``'s
+    sign."""
+    if depth == 0.0:
+        return 0.0
+    sink = pressed_sink(problem.object, finger, pose[:3, :3], pose[:3, 3], beta, point, -normal,
+                        abs(depth) / scale)  # fmt: skip
+    return float(np.copysign(sink * scale, depth))
 
 
 class _FingerTree:
