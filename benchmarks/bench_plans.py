@@ -18,6 +18,7 @@ from common import (  # noqa: E402
     BULB,
     ROOT,
     _scaled_bulb,
+    linprog_sigma,
     median_time,
     run_plan,
 )
@@ -35,9 +36,11 @@ def bench_plans() -> None:
         )
 
 
-def bench_startup() -> None:
+def bench_startup(quick: bool = False) -> None:
     """What a command costs before it works: `grasp --help` and the bulb's whole `grasp plan`
-    against a bare `import numpy, yaml` in a fresh interpreter (medians of 7, interleaved)."""
+    against a bare `import numpy, yaml` in a fresh interpreter (medians of 7, interleaved); and
+    the whole plan against scoring its grasps by per-sample linprog."""
+    stride = 36 if quick else 6
 
     def wall(*command: str) -> float:
         t0 = time.perf_counter()
@@ -56,6 +59,31 @@ def bench_startup() -> None:
         f"start-up: bare `import numpy, yaml` {bare:.3f} s; `grasp --help` {help_:.3f} s "
         f"({help_ / bare:.2f}x the bare import); `grasp plan scenarios/bulb.yaml -q` {bulb:.2f} s"
     )
+    scoring = _linprog_scoring(stride)
+    print(
+        f"  the bulb's plan scored by per-sample linprog (every grasp, both tasks, "
+        f"{scoring[1]:,} LPs; timed on every {stride}th grasp): {scoring[0]:.0f} s, "
+        f"{scoring[0] / bulb:.0f}x the whole `grasp plan`"
+    )
+
+
+def _linprog_scoring(stride: int) -> tuple[float, int]:
+    """Seconds the bulb's plan would take to score by one fresh linprog per grasp, task and
+    sample (:func:`common.linprog_sigma`), timed on every ``stride``-th grasp and scaled to all;
+    and how many LPs that is."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.planner import plan
+    from grasp_cli.planning.problem import build_problem
+
+    problem = build_problem(load_scenario(BULB))
+    grasps = plan(problem, workers=1).grasps
+    timed = grasps[::stride]
+    t0 = time.perf_counter()
+    for g in timed:
+        for task in problem.tasks:
+            linprog_sigma(g, problem.friction, task.wrenches)
+    seconds = (time.perf_counter() - t0) * len(grasps) / len(timed)
+    return seconds, len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
 
 
 def bench_mesh_plans() -> None:

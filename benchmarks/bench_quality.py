@@ -14,17 +14,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import (  # noqa: E402
     BULB,
     _scaled_bulb,
+    linprog_sigma,
     median_time,
 )
 
 
 def bench_quality() -> None:
-    from scipy.optimize import linprog
-
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.planner import plan
     from grasp_cli.planning.problem import build_problem
-    from grasp_cli.quality import INFEASIBLE, SigmaProgram, constraint_matrix, task_quality
+    from grasp_cli.quality import SigmaProgram, task_quality
     from grasp_cli.quality.contacts import edge_wrenches
 
     problem = build_problem(load_scenario(BULB))
@@ -32,23 +31,9 @@ def bench_quality() -> None:
     g = result.grasps[result.selections["a"].optimal]
     w = problem.tasks[0].wrenches
     edges = edge_wrenches(g.points, g.normals, g.tangents, problem.friction)
-    a = constraint_matrix(edges)
-    cost = np.r_[np.zeros(a.shape[1] - 1), 1.0]
 
     def baseline() -> np.ndarray:
-        out = []
-        for wk in w:
-            r = linprog(
-                cost,
-                A_ub=a[6:],
-                b_ub=np.zeros(a.shape[0] - 6),
-                A_eq=a[:6],
-                b_eq=-wk,
-                bounds=(0, None),
-                method="highs",
-            )
-            out.append(r.fun if r.status == 0 else INFEASIBLE)
-        return np.array(out)
+        return linprog_sigma(g, problem.friction, w)
 
     def reuse() -> np.ndarray:
         return task_quality(SigmaProgram(edges), w).sigma

@@ -17,6 +17,26 @@ BULB = ROOT / "scenarios" / "bulb.yaml"
 _PATCH = "tip: {kind: ellipsoid_patch, a: 1.5*r, b: r, pose: {position: [0, 0, L]}}"
 
 
+def linprog_sigma(grasp: object, friction: object, wrenches: np.ndarray) -> np.ndarray:
+    """σ of one grasp at every wrench, one fresh ``scipy.optimize.linprog`` (HiGHS) per wrench:
+    the plain baseline of the scoring. wrenches (K, 6) -> (K,)"""
+    from scipy.optimize import linprog
+
+    from grasp_cli.quality import INFEASIBLE, constraint_matrix
+    from grasp_cli.quality.contacts import edge_wrenches
+
+    g = grasp
+    edges = edge_wrenches(g.points, g.normals, g.tangents, friction)  # type: ignore[attr-defined]
+    a = constraint_matrix(edges)
+    cost = np.r_[np.zeros(a.shape[1] - 1), 1.0]
+    out = []
+    for wk in wrenches:
+        r = linprog(cost, A_ub=a[6:], b_ub=np.zeros(a.shape[0] - 6), A_eq=a[:6], b_eq=-wk,
+                    bounds=(0, None), method="highs")  # fmt: skip
+        out.append(r.fun if r.status == 0 else INFEASIBLE)
+    return np.array(out)
+
+
 def median_time(fn: Callable[[], object], repeat: int) -> float:
     times = []
     for _ in range(repeat):

@@ -36,7 +36,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
-    bench_startup()
+    bench_startup(args.quick)
     bench_quality()
     bench_batched_quality()
     bench_exact()
