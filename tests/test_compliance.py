@@ -252,15 +252,21 @@ def test_a_planned_pad_sinks_into_a_cylinder_as_the_bed_of_springs_says(tmp_path
             assert sink == pytest.approx(0.07, rel=1e-9)
 
 
-def test_the_simulated_servos_press_pads_on_a_bulge_by_the_planned_sink(tmp_path: Path) -> None:
-    """A pad on the prism's side (radius 15) sinks 0.36 mm, not its 0.2 mm compliance, before it
-    carries its limit: the tasks protocol's servo aims that far past the contact (plus its own
-    travel to the cap)."""
+@pytest.mark.slow
+def test_the_tasks_protocol_presses_a_pad_that_gives_with_its_cap(tmp_path: Path) -> None:
+    """Under the tasks protocol a pad that gives is pressed by force: after the settle each jaw
+    on the prism's side (radius 15, where the pad sinks 0.36 mm rather than its 0.2 mm
+    compliance) presses with its servo's cap times ``preload``, to 0.1 % (a servo aimed a
+    position past the contact stalls wherever the simulated pad carries what it aims for)."""
+    from dataclasses import replace
+
+    import mujoco
+
     from grasp_cli.model.grasps_file import load_grasps
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
     from grasp_cli.quality.contacts import contact_sets
-    from grasp_cli.sim.scene import _finger_servo
+    from grasp_cli.sim.scene import build_scene
     from grasp_cli.sim.settings import sim_settings
     from grasp_cli.sim.verify import grasp_cases
 
@@ -269,17 +275,27 @@ def test_the_simulated_servos_press_pads_on_a_bulge_by_the_planned_sink(tmp_path
     assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
     scn = load_scenario(path)
     problem = build_problem(scn)
-    settings, _ = sim_settings(scn)
+    full, _ = sim_settings(scn)
     records = [g for g in load_grasps(out / "plan.json").grasps if g.placement["rho"] == 0]
-    size = 2.0 * problem.object.bounding_radius * settings.length_scale
-    sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2)
     assert records
-    for case in grasp_cases(problem, records, contact_sets(records, scn), "plan.json"):
-        for k, finger in enumerate(problem.hand.fingers):
-            servo = _finger_servo(problem, case.contacts, case.pose, finger, float(case.beta[k]),
-                                  settings, size)  # fmt: skip
-            # β is the jaw's travel in mm, the contact moves 1 mm along its normal per mm of it
-            assert servo.target - case.beta[k] == pytest.approx(servo.delta + sink, rel=1e-2)
+    caps: dict[float, list[float]] = {}
+    for preload in (1.0, 0.5):
+        settings = replace(full, preload=preload)
+        for case in grasp_cases(problem, records, contact_sets(records, scn), "plan.json"):
+            scene = build_scene(problem, case.contacts, case.pose, case.beta, settings)
+            model, data = scene.model, mujoco.MjData(scene.model)
+            data.qpos[:] = scene.qpos0
+            for drive in scene.drives:
+                data.ctrl[drive.actuator] = drive.target
+            for _ in range(round(settings.settle / settings.timestep)):
+                mujoco.mj_step(model, data)
+            for drive in scene.drives:
+                cap = float(model.actuator_forcerange[drive.actuator][1])
+                caps.setdefault(preload, []).append(cap)
+                assert abs(float(data.actuator_force[drive.actuator])) == pytest.approx(
+                    cap, rel=1e-3
+                )
+    assert np.allclose(np.array(caps[0.5]), 0.5 * np.array(caps[1.0]), rtol=1e-12)
 
 
 def test_the_squeeze_posture_sinks_a_pad_on_a_bulge_by_the_bed_of_springs(tmp_path: Path) -> None:

@@ -14,7 +14,9 @@ finger satisfies ``F = f · ∂p/∂β`` (p the contact point on the tip), so th
 friction acts. The servo's stiffness makes the force reach the cap ``closing`` × the object's size
 past the contact; its target lies ``preload`` of that distance past the contact, so at
 ``preload: 1`` a stalled finger presses with its limit, and less only when the object gives way
-towards it. The palm is a pad on a servo of its own along its normal, capped the same way.
+towards it. A finger whose pad gives is pressed by force instead: its target is its bound, its
+cap ``preload`` × the limit's, so it presses with that wherever its pad stalls. The palm is a pad
+on a servo of its own along its normal, capped the same way.
 """
 
 from __future__ import annotations
@@ -658,12 +660,15 @@ def _finger_servo(
     sign = 1.0 if along >= 0.0 else -1.0
     # a pad that gives sinks under the force limit, by its compliance on a flat face and more
     # where the face bulges (the planner's bed of springs): the target goes as far on
-    give = settings.pads.get(finger.name, 0.0)
-    if normal is not None:
-        give = _pad_sink(problem, finger, pose, beta, point, normal, give, s)
-    give /= reach
-    target = beta + sign * (delta + give) * settings.preload
-    return _Servo(target, delta, limit * settings.force_scale * lever)
+    cap = limit * settings.force_scale * lever
+    if settings.pads.get(finger.name, 0.0) > 0.0:
+        # a pad that gives is pressed by force: its servo aims at the finger's bound and presses
+        # with its share of the cap wherever the pad stalls (on a scan's bulged face the tiles
+        # sink further than the planner's springs before they carry it)
+        span = finger.beta_hi - beta if sign > 0 else beta - finger.beta_lo
+        return _Servo(beta + sign * (delta + max(span, 0.0)), delta, cap * settings.preload)
+    target = beta + sign * delta * settings.preload
+    return _Servo(target, delta, cap)
 
 
 def _pad_sink(
