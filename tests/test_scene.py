@@ -313,3 +313,51 @@ def test_a_shelf_above_rules_out_the_lifts_that_meet_it(tmp_path: Path) -> None:
     assert lifted + sum(ruled.values()) == high["feasible_grasps"] + sum(
         high["rejected_by_scene"].values()
     )
+
+
+def _face_share(a: float, b: float, c: float) -> float:
+    """The share of all directions from a box's centre through its face of half-sides a, b at
+    distance c: the rectangle's solid angle 4 asin(ab / √((a² + c²)(b² + c²))) over 4π."""
+    return float(4 * np.arcsin(a * b / np.sqrt((a * a + c * c) * (b * b + c * c))) / (4 * np.pi))
+
+
+def test_a_boxs_stable_poses_are_its_faces_by_their_solid_angles() -> None:
+    """A 40 × 30 × 20 box rests on each of its six faces, as likely as the face's solid angle
+    from its centre (a drop ends on the face it falls toward); ties are ordered by the normal,
+    so the ranks are the same on every machine."""
+    from grasp_cli.geometry.parts import Polytope
+    from grasp_cli.geometry.stable_poses import stable_poses
+    from grasp_cli.geometry.union import UnionObject
+
+    corners = np.array([[x, y, z] for x in (-20, 20) for y in (-15, 15) for z in (-10, 10)])
+    normals, shares = stable_poses(UnionObject((Polytope(name="box", vertices=corners + 5.0),)))
+    assert np.allclose(normals, [[0, 0, -1], [0, 0, 1], [0, -1, 0], [0, 1, 0], [-1, 0, 0],
+                                 [1, 0, 0]], atol=1e-9)  # fmt: skip
+    expected = [_face_share(20, 15, 10)] * 2 + [_face_share(20, 10, 15)] * 2
+    expected += [_face_share(15, 10, 20)] * 2
+    assert shares == pytest.approx(expected, rel=1e-6)
+
+
+def test_a_table_under_a_stable_pose_rests_the_object_on_that_face(tmp_path: Path) -> None:
+    """``table: {stable_pose: 2}`` under the pads' 40 × 30 × 20 block (its top face at z = 0) is
+    the plane of its side y = 15 (normal −y, height −15), as plan.json says; a rank past the
+    last pose, or one given with a normal, is refused with the file, line and field."""
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text()
+    path = tmp_path / "posed.yaml"
+    path.write_text(text + "scene:\n  table: {stable_pose: 2}\n")
+    out = tmp_path / "out"
+    assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+    table = json.loads((out / "plan.json").read_text())["settings"]["scene"]["table"]
+    assert table["normal"] == pytest.approx([0.0, -1.0, 0.0], abs=1e-9)
+    assert table["height"] == pytest.approx(-15.0, abs=1e-9)
+    lines = len(text.splitlines())
+    for table_text, message in (
+        ("{stable_pose: 6}", f"posed.yaml:{lines + 2}:24: scene.table.stable_pose: the object "
+                             "has 6 stable poses"),
+        ("{stable_pose: 0, normal: [0, 0, 1]}", "stable_pose sets the table's normal and "
+                                                "height: drop normal"),
+    ):  # fmt: skip
+        path.write_text(text + f"scene:\n  table: {table_text}\n")
+        done = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / "bad"), "-q"])
+        assert done.exit_code == 2 and message in done.output, done.output
+        assert not (tmp_path / "bad").exists()

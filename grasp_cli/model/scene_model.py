@@ -5,6 +5,7 @@ Part of the scenario file's models (:mod:`grasp_cli.model.scenario`)::
 
     scene:
       table: {normal: [0, 0, 1], height: 0}   # the plane normal · x = height, in the object frame
+                                               # (or {rests: true}, or {stable_pose: 0})
       bodies:                                  # what else stands there: parts like the object's
         - {name: wall, kind: box, size: [0.01, 0.3, 0.2], pose: {position: [0.12, 0, 0.1]}}
       approach: 0.1                            # the open hand comes in this far along H's z
@@ -25,18 +26,31 @@ from grasp_cli.model.validation import StrictModel
 class TableModel(StrictModel):
     """A support plane: every point x of the hand keeps ``normal · x ≥ height`` (object frame,
     scenario units); ``rests: true`` puts it under the object's lowest point along ``normal``
-    instead of at a height."""
+    instead of at a height; ``stable_pose: k`` puts the object on it in its k-th most probable
+    stable pose (the normal is the pose's, and the object rests)."""
 
     normal: Vec3 = Field((0.0, 0.0, 1.0), description="out of the table, toward the object")
     height: Number | None = Field(None, description="the plane's offset along the normal")
     rests: bool = Field(False, description="the object rests on it: the height is its lowest point")
+    stable_pose: int | None = Field(
+        None,
+        ge=0,
+        description="the object rests on it in this stable pose (0: the most probable), "
+        "trimesh's quasi-static poses of the object's hull about its centre of mass",
+    )
 
     @model_validator(mode="after")
     def _placed(self) -> TableModel:
         if math.hypot(*self.normal) == 0.0:
             raise ValueError("normal must not be the zero vector")
-        if (self.height is None) == (not self.rests):
-            raise ValueError("give the table a height, or rests: true (not both)")
+        if self.stable_pose is not None:
+            given = sorted({"normal", "height", "rests"} & self.model_fields_set)
+            if given:
+                raise ValueError(
+                    f"stable_pose sets the table's normal and height: drop {', '.join(given)}"
+                )
+        elif (self.height is None) == (not self.rests):
+            raise ValueError("give the table a height, rests: true or a stable_pose (one of them)")
         return self
 
 

@@ -558,6 +558,8 @@ def _scene(scn: Scenario, obj: UnionObject, tolerance: float) -> Scene:
     table = None
     if model.table is not None:
         normal = unit(np.array(model.table.normal))
+        if model.table.stable_pose is not None:
+            normal = _stable_normal(scn, obj, model.table.stable_pose)
         lowest = -max(float(p.support(-normal[None])[0]) for p in obj.parts)
         height = lowest if model.table.height is None else float(model.table.height)
         if lowest < height - tolerance:
@@ -589,6 +591,24 @@ def _scene(scn: Scenario, obj: UnionObject, tolerance: float) -> Scene:
     approach = length(model.approach, APPROACH_METRES, "the approach's default length")
     lift = length(model.lift, LIFT_METRES, "the lift's default height")
     return Scene(table, approach, bodies, lift, given=True)
+
+
+def _stable_normal(scn: Scenario, obj: UnionObject, rank: int) -> FloatArray:
+    """The table's normal (in O) under the object in its stable pose of ``rank``."""
+    from grasp_cli.geometry.stable_poses import stable_poses
+
+    normals, shares = stable_poses(obj)
+    if rank >= len(normals):
+        raise InputError(
+            f"{scn.where('scene', 'table', 'stable_pose')}the object has {len(normals)} stable "
+            f"poses (0 the most probable, {len(normals) - 1} the least): give stable_pose "
+            f"0-{len(normals) - 1}"
+        )
+    log.info(
+        "the table under the object's stable pose %d (of %d, probability %.3g): normal %s",
+        rank, len(normals), shares[rank], np.round(normals[rank], 6).tolist(),
+    )  # fmt: skip
+    return np.asarray(normals[rank], dtype=np.float64)
 
 
 def _units(scn: Scenario) -> Units:
