@@ -165,6 +165,11 @@ def _settings(plan: Plan) -> dict[str, Any]:
                               "height": number(scene.table.height)}  # fmt: skip
         if scene.bodies is not None:
             entry["bodies"] = [p.name for p in scene.bodies.parts]
+        if scene.pregrasp is not None:
+            fingers = problem.hand.fingers
+            entry["pregrasp"] = {
+                f.name: number(b) for f, b in zip(fingers, scene.pregrasp, strict=True)
+            }
         settings["scene"] = entry | {"approach": number(scene.approach),
                                      "lift": number(scene.lift)}  # fmt: skip
     if problem.robustness is not None:

@@ -361,3 +361,37 @@ def test_a_table_under_a_stable_pose_rests_the_object_on_that_face(tmp_path: Pat
         done = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / "bad"), "-q"])
         assert done.exit_code == 2 and message in done.output, done.output
         assert not (tmp_path / "bad").exists()
+
+
+def test_a_pre_shape_comes_in_as_the_scene_says(tmp_path: Path) -> None:
+    """The pads' jaws (35 mm from the axis open, the block's sides at ±20 along x for θ = 0)
+    brought in 30 mm from above: open, or at β 5 (30 mm out), they clear the block and every
+    grasp is kept; at β 15 (20 mm out: the pads over the block's top where the jaws close
+    along its 40 mm) some are ruled out on the way in. plan.json's pregrasp posture carries
+    the pre-shape, and its scene settings name it; a finger the hand has not, or a β past its
+    bounds, is refused with file, line and field."""
+    text = (ROOT / "tests" / "gripper_pads.yaml").read_text() + "scene:\n  approach: 30\n"
+    found = {}
+    for shape in ("", "  pregrasp: {left: 5, right: 5}\n", "  pregrasp: {left: 15, right: 15}\n"):
+        path = tmp_path / "pre.yaml"
+        path.write_text(text + shape)
+        out = tmp_path / f"out{len(found)}"
+        assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+        found[shape] = json.loads((out / "plan.json").read_text())
+    open_, five = (found[k] for k in list(found)[:2])
+    ids = [{tuple(sorted(g["placement"].items())) for g in d["grasps"]} for d in found.values()]
+    assert ids[1] == ids[0] and ids[2] < ids[0] and ids[2]  # the jaws along x are ruled out
+    for g in five["grasps"]:
+        assert g["pregrasp"]["joint_positions"] == {"left_slide": 5.0, "right_slide": 5.0}
+    for g in open_["grasps"]:
+        assert g["pregrasp"]["joint_positions"] == {"left_slide": 0.0, "right_slide": 0.0}
+    assert five["settings"]["scene"]["pregrasp"] == {"left": 5.0, "right": 5.0}
+    lines = len(text.splitlines())
+    for shape, message in (
+        ("{thumb: 5}", f"pre.yaml:{lines + 1}:21: scene.pregrasp.thumb: the hand has no finger"),
+        ("{left: 50}", "finger 'left' comes in at β 50, outside its bounds [0, 30]"),
+    ):
+        path.write_text(text + f"  pregrasp: {shape}\n")
+        done = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / "bad"), "-q"])
+        assert done.exit_code == 2 and message in done.output, done.output
+        assert not (tmp_path / "bad").exists()

@@ -9,6 +9,7 @@ Part of the scenario file's models (:mod:`grasp_cli.model.scenario`)::
       bodies:                                  # what else stands there: parts like the object's
         - {name: wall, kind: box, size: [0.01, 0.3, 0.2], pose: {position: [0.12, 0, 0.1]}}
       approach: 0.1                            # the open hand comes in this far along H's z
+      pregrasp: {thumb: 0.4}                   # with these fingers' β (the others at beta.lo)
       lift: 0.1                                # then the closed hand and the object rise this far
 """
 
@@ -65,9 +66,15 @@ class SceneModel(StrictModel):
     )
     approach: NonNegative | None = Field(
         None,
-        description="how far the open hand (every finger at beta.lo) comes in along the hand "
-        "frame's z to the grasp pose (default: 0.1 m in the scenario's length unit; 0: not "
-        "checked)",
+        description="how far the open hand (every finger at beta.lo, or its pregrasp) comes in "
+        "along the hand frame's z to the grasp pose (default: 0.1 m in the scenario's length "
+        "unit; 0: not checked)",
+    )
+    pregrasp: dict[str, Number] = Field(
+        default_factory=dict,
+        description="per finger, its beta as the open hand comes in (a pre-shape: the fingers "
+        "not named stand at beta.lo); the approach is checked with it and plan.json's pregrasp "
+        "posture carries it",
     )
     lift: NonNegative | None = Field(
         None,

@@ -1,7 +1,7 @@
 """The postures a robot replays for a grasp in a scene: pre-grasp, grasp, squeeze, lift.
 
 - **pregrasp**: the hand's root link where the approach starts (``T_O_root`` moved back
-  ``approach`` along H's z), every finger at its open bound β_lo;
+  ``approach`` along H's z), every finger at its open bound β_lo or the scene's pre-shape;
 - **grasp**: the grasp's own ``hand_pose`` and ``joint_positions``;
 - **squeeze**: joint positions past the grasp at which each moving joint's position servo, of
   stiffness ``simulation.pulls.kp_revolute`` or ``kp_prismatic`` by its kind, presses the
@@ -76,7 +76,7 @@ def postures(
     back[:3, 3] = -scene.approach * T_O_H[:3, 2]
     up = np.eye(4)
     up[:3, 3] = scene.lift * scene.up
-    lo = np.array([f.beta_lo for f in hand.fingers])
+    lo = scene.open_beta(hand)
     squeeze, grip = squeeze_joints(hand, grasp, friction, units, obj)
     return Postures(back @ grasp.hand_pose, hand.joint_positions(lo), squeeze,
                     up @ grasp.hand_pose, grip)  # fmt: skip

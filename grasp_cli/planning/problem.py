@@ -533,7 +533,7 @@ def build_problem(
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
         recentre=scn.search.recentre and len(hand.coupling.rhs) > 0,
-        scene=_scene(scn, obj, hand.collision_tolerance),
+        scene=_scene(scn, obj, hand),
         units=_units(scn) if scn.scene is not None else None,
     )
 
@@ -543,14 +543,16 @@ APPROACH_METRES = 0.1
 LIFT_METRES = 0.1
 
 
-def _scene(scn: Scenario, obj: UnionObject, tolerance: float) -> Scene:
+def _scene(scn: Scenario, obj: UnionObject, hand: Hand) -> Scene:
     """The scene of the scenario: its table as a plane in O (at the object's lowest point along
     the normal for ``rests: true``, the planning model's, whose pieces hold a mesh), its bodies
-    as convex parts in O, and the approach's and the lift's lengths in the scenario's units.
-    A table the object sinks into, or a body that overlaps it, is refused."""
+    as convex parts in O, the approach's and the lift's lengths in the scenario's units, and the
+    fingers' pre-shape on the way in. A table the object sinks into, a body that overlaps it,
+    or a pre-shape of a finger the hand has not or outside its β bounds, is refused."""
     model = scn.scene
     if model is None:
         return Scene()
+    tolerance = hand.collision_tolerance
 
     def length(value: float | None, default: float, what: str) -> float:
         return float(value) if value is not None else default / unit_scale(scn, "length", what)[0]
@@ -590,7 +592,30 @@ def _scene(scn: Scenario, obj: UnionObject, tolerance: float) -> Scene:
         bodies = UnionObject(tuple(parts))
     approach = length(model.approach, APPROACH_METRES, "the approach's default length")
     lift = length(model.lift, LIFT_METRES, "the lift's default height")
-    return Scene(table, approach, bodies, lift, given=True)
+    return Scene(table, approach, bodies, lift, given=True, pregrasp=_pregrasp(scn, hand))
+
+
+def _pregrasp(scn: Scenario, hand: Hand) -> FloatArray | None:
+    """The fingers' β as the open hand comes in (m,), from ``scene.pregrasp`` (None: none)."""
+    assert scn.scene is not None
+    given = scn.scene.pregrasp
+    if not given:
+        return None
+    names = hand.finger_names
+    out = np.array([f.beta_lo for f in hand.fingers])
+    for name, value in given.items():
+        where = scn.where("scene", "pregrasp", name)
+        if name not in names:
+            raise InputError(f"{where}the hand has no finger {name!r}: its fingers are "
+                             f"{', '.join(names)}")  # fmt: skip
+        finger = hand.fingers[names.index(name)]
+        if not finger.beta_lo <= float(value) <= finger.beta_hi:
+            raise InputError(
+                f"{where}finger {name!r} comes in at β {float(value):.6g}, outside its bounds "
+                f"[{finger.beta_lo:.6g}, {finger.beta_hi:.6g}]: give a β within them"
+            )
+        out[names.index(name)] = float(value)
+    return out
 
 
 def _stable_normal(scn: Scenario, obj: UnionObject, rank: int) -> FloatArray:

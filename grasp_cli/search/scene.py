@@ -67,13 +67,22 @@ TABLE_REACH = 0.8
 class Scene:
     """What a grasp must clear besides the object: the table (or None), the scene's bodies (or
     None), the open hand's way in along H's z (``approach``: its length; 0 checks none) and the
-    lift along ``up`` (its height; 0 checks none). ``given``: the scenario has a scene."""
+    lift along ``up`` (its height; 0 checks none), with the fingers at ``pregrasp`` on the way
+    in. ``given``: the scenario has a scene."""
 
     table: Table | None = None
     approach: float = 0.0
     bodies: UnionObject | None = None
     lift: float = 0.0
     given: bool = False
+    #: (m,) each finger's β as the open hand comes in (None: every finger at its beta_lo)
+    pregrasp: FloatArray | None = None
+
+    def open_beta(self, hand: Hand) -> FloatArray:
+        """The fingers' β on the way in (m,): the scene's pre-shape, else each one's beta_lo."""
+        if self.pregrasp is not None:
+            return np.asarray(self.pregrasp, dtype=np.float64)
+        return np.array([f.beta_lo for f in hand.fingers])
 
     def any(self) -> bool:
         return self.given or self.table is not None or self.bodies is not None
@@ -314,7 +323,7 @@ def _way_in(
     rows = np.flatnonzero(~ruled)
     if not len(rows) or scene.approach <= 0.0 and scene.table is None and scene.bodies is None:
         return way
-    lo = np.array([f.beta_lo for f in hand.fingers])
+    lo = scene.open_beta(hand)
     open_beta = np.broadcast_to(lo, (len(rows), len(lo)))
     rot, pos, z = rotation[rows], position[rows], rotation[rows][:, :, 2]
     hits = np.zeros(len(rows), dtype=bool)
