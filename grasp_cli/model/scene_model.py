@@ -50,8 +50,10 @@ class TableModel(StrictModel):
                 raise ValueError(
                     f"stable_pose sets the table's normal and height: drop {', '.join(given)}"
                 )
-        elif (self.height is None) == (not self.rests):
-            raise ValueError("give the table a height, rests: true or a stable_pose (one of them)")
+        elif self.height is not None and self.rests:
+            raise ValueError("give the table a height, or rests: true (not both)")
+        elif self.height is None and not self.rests:
+            raise ValueError("give the table a height, rests: true or a stable_pose")
         return self
 
 

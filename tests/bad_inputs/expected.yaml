@@ -314,6 +314,10 @@ touch_too_many.yaml:
   message: 'touch.at_least is 5, but a grasp has at most 4 contacts (3 fingers and the palm): lower it'
 scene_table_twice.yaml:
   message: 'give the table a height, or rests: true (not both)'
+scene_stable_pose_past_last.yaml:
+  message: 'scene_stable_pose_past_last.yaml:77:24: scene.table.stable_pose: the object has'
+scene_pregrasp_unknown_finger.yaml:
+  message: "scene.pregrasp.little_finger: the hand has no finger 'little_finger': its fingers are f1, f2, f3"
 scene_table_normal_zero.yaml:
   message: 'scene.table: normal must not be the zero vector'
 friction_unknown_link.yaml:
