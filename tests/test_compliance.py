@@ -298,6 +298,47 @@ def test_the_tasks_protocol_presses_a_pad_that_gives_with_its_cap(tmp_path: Path
     assert np.allclose(np.array(caps[0.5]), 0.5 * np.array(caps[1.0]), rtol=1e-12)
 
 
+def test_the_pulls_squeeze_sinks_a_pad_on_a_bulge_by_the_bed_of_springs(tmp_path: Path) -> None:
+    """The pulls protocol's squeeze targets of a pad that gives by 0.2 mm on the prism's side
+    (radius 15) go further in than a rigid pad's by the cylinder's closed-form sink at the grip
+    force's share of the limit (in metres: MuJoCo's slide joints), not by 0.2 mm × the share."""
+    from grasp_cli.model.grasps_file import load_grasps
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.quality.contacts import contact_sets
+    from grasp_cli.quality.grip import grip_forces
+    from grasp_cli.sim.scene import build_scene
+    from grasp_cli.sim.settings import sim_settings
+    from grasp_cli.sim.verify import grasp_cases
+
+    targets = {}
+    for give in (None, 0.2):
+        path = _cylinder_pads(tmp_path, give)
+        path.write_text(path.read_text().replace("object:\n", "object:\n  density: 500\n", 1))
+        out = tmp_path / f"out{give}"
+        assert CliRunner().invoke(app, ["plan", str(path), "-o", str(out), "-q"]).exit_code == 0
+        scn = load_scenario(path)
+        problem = build_problem(scn)
+        settings, _ = sim_settings(scn)
+        assert settings.pulls is not None
+        records = [g for g in load_grasps(out / "plan.json").grasps if g.placement["rho"] == 0]
+        cases = grasp_cases(problem, records, contact_sets(records, scn), "plan.json")
+        for case in cases:
+            scene = build_scene(problem, case.contacts, case.pose, case.beta, settings,
+                                settings.pulls)  # fmt: skip
+            forces, _ = grip_forces(case.contacts, settings.pulls.mu, settings.pulls.grip)
+            shares = np.einsum("ij,ij->i", forces, case.contacts.normals) / 20.0  # the limit
+            targets.setdefault(case.record.id, []).append(
+                ([d.target for d in scene.drives], shares)
+            )
+    assert targets
+    for (rigid, _), (soft, shares) in targets.values():
+        for r, s, share in zip(rigid, soft, shares, strict=True):
+            sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2 * share) * 1e-3
+            assert abs(s - r) == pytest.approx(sink, rel=2e-2)
+            assert abs(s - r) > 1.5 * 0.2e-3 * share
+
+
 def test_the_squeeze_posture_sinks_a_pad_on_a_bulge_by_the_bed_of_springs(tmp_path: Path) -> None:
     """plan.json's squeeze on the prism's side (on a table) drives each jaw further in than a
     rigid pad's by the sink at its grip force's share of the limit: the closed form of the
