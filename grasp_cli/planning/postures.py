@@ -114,11 +114,10 @@ def squeeze_joints(
         if body in units.pads:  # the pad sinks in by its share of its limit: the joints follow
             inward = -(T_O_H[:3, :3].T @ grasp.normals[k])
             sink = units.pads[body] * float(push @ inward) / float(friction.force_limit[k])
-            if obj is not None and not grasp.holds:  # (the sink's sign is the push's)
-                sink = np.copysign(pressed_sink(
-                    obj, hand.fingers[finger], T_O_H[:3, :3], T_O_H[:3, 3],
-                    float(grasp.beta[finger]), grasp.points[k], -grasp.normals[k], abs(sink),
-                    _part(obj, grasp.parts[k])), sink)  # fmt: skip
+            if obj is not None and not grasp.holds:
+                sink = pressed_sink(obj, hand.fingers[finger], T_O_H[:3, :3], T_O_H[:3, 3],
+                                    float(grasp.beta[finger]), grasp.points[k], -grasp.normals[k],
+                                    sink, obj.part_index(grasp.parts[k]))  # fmt: skip
             along = np.array([float(v @ inward) for v in velocity])
             for j, a in zip(moving, along, strict=True):
                 if j.name in out and float(along @ along) > 0.0:
@@ -166,9 +165,3 @@ def _point_velocity(joints: tuple[Joint, ...], column: FloatArray, point: FloatA
             ends.append(p[0] + r[0] @ local)
         out.append((ends[0] - ends[1]) / (2.0 * STEP))
     return np.array(out).reshape(len(moving), 3)
-
-
-def _part(obj: UnionObject, name: str) -> int | None:
-    """The index of the part called ``name`` (None where there is none: then the nearest)."""
-    names = [p.name for p in obj.parts]
-    return names.index(name) if name in names else None

@@ -130,14 +130,14 @@ def pressed_sink(
     springs carry ``depth`` over its compliance of its force limit: the bed of springs of
     :func:`grasp_cli.geometry.patch.pad_sink` on the part it touches, from where its face first
     meets it; ``depth`` itself where that is a pressed flat face, more where the face bulges or
-    tilts. Where the pad or the part
-    is not a polytope, the flat face's answer (``depth``).
+    tilts. Where the pad or the part is not a polytope, the flat face's answer (``depth``). The
+    sink has ``depth``'s sign (a caller's convention for the push).
 
     rotation (3, 3), position (3,): the hand frame H in O; beta: the finger's β; point,
     outward (3,): the contact and the object's outward unit normal there; part: the part it
     touches (None: the one nearest the point)"""
     tip = finger.tip_shape
-    if depth <= 0.0 or not isinstance(tip, Polytope):
+    if depth == 0.0 or not isinstance(tip, Polytope):
         return depth
     if part is None:
         part = int(obj.signed_distance(np.asarray(point, dtype=np.float64)[None, :])[2][0])
@@ -146,8 +146,8 @@ def pressed_sink(
         return depth
     placed, normals = _placed_tip(finger, tip, rotation[None], position[None], np.array([beta]))
     press = normals[0][int(np.argmax(normals[0] @ -np.asarray(outward)))]
-    sink = pad_sink(Faces(placed[0], normals[0]), surface, press, depth, from_touch=True)
-    return depth if sink is None else sink
+    sink = pad_sink(Faces(placed[0], normals[0]), surface, press, abs(depth), from_touch=True)
+    return depth if sink is None else float(np.copysign(sink, depth))
 
 
 def _placed_tip(

@@ -589,10 +589,13 @@ def _gripping(
         if body in pads:  # its share of the force limit, sunk in along the inward normal
             inward = jacp.T @ -grasp.normals[k]
             depth = pads[body] * float(forces[k] @ -grasp.normals[k]) / float(limits[k])
-            if at is not None:
+            if at is not None:  # on the face it touches (scenario lengths there)
                 f = problem.hand.finger_names.index(body)
-                depth = _pad_sink(problem, problem.hand.fingers[f], at[0], float(at[1][f]),
-                                  grasp.points[k], grasp.normals[k], depth, scale)  # fmt: skip
+                pose, beta = at[0], float(at[1][f])
+                depth = scale * pressed_sink(
+                    problem.object, problem.hand.fingers[f], pose[:3, :3], pose[:3, 3], beta,
+                    grasp.points[k], -grasp.normals[k], depth / scale,
+                )  # fmt: skip
             if float(inward @ inward) > 0.0:
                 sink += inward * depth / float(inward @ inward)
     out = []
@@ -658,8 +661,6 @@ def _finger_servo(
     lever = max(reach - mu * slide, MIN_LEVER * reach)
     delta = settings.closing * size / reach
     sign = 1.0 if along >= 0.0 else -1.0
-    # a pad that gives sinks under the force limit, by its compliance on a flat face and more
-    # where the face bulges (the planner's bed of springs): the target goes as far on
     cap = limit * settings.force_scale * lever
     if settings.pads.get(finger.name, 0.0) > 0.0:
         # a pad that gives is pressed by force: its servo aims at the finger's bound and presses
@@ -669,27 +670,6 @@ def _finger_servo(
         return _Servo(beta + sign * (delta + max(span, 0.0)), delta, cap * settings.preload)
     target = beta + sign * delta * settings.preload
     return _Servo(target, delta, cap)
-
-
-def _pad_sink(
-    problem: Problem,
-    finger: Finger,
-    pose: FloatArray,
-    beta: float,
-    point: FloatArray,
-    normal: FloatArray,
-    depth: float,
-    scale: float,
-) -> float:
-    """How far (m) ``finger``'s pad at the grasp (H in O ``pose``, its β) sinks past the contact
-    ``point`` (inward ``normal``) to carry what sinks it ``depth`` (m) on a flat face: the
-    planner's bed of springs on the part it touches (:func:`pressed_sink`), with ``depth``'s
-    sign."""
-    if depth == 0.0:
-        return 0.0
-    sink = pressed_sink(problem.object, finger, pose[:3, :3], pose[:3, 3], beta, point, -normal,
-                        abs(depth) / scale)  # fmt: skip
-    return float(np.copysign(sink * scale, depth))
 
 
 class _FingerTree:
