@@ -174,6 +174,59 @@ def _cylinder_pads(tmp_path: Path, compliance: float | None) -> Path:
     return path
 
 
+def _pressed_sigma(grasp: object, friction: object, wrench: np.ndarray) -> float:
+    """σ_min of a grasp whose two pads give, written out from scratch: each pad a normal force
+    at each patch vertex and its shear the hull of an even pressure's friction against its
+    pyramid's 8 directions at twist elevations 0 and ±45° and the two turns, integrated on a
+    300 × 300 grid over the patch (shapely); the shear within the normal force; scipy's linprog."""
+    import shapely
+    from scipy.optimize import linprog
+
+    from grasp_cli.geometry.transforms import tangent_frames
+
+    mu, limit = float(friction.mu[0]), float(friction.force_limit[0])  # type: ignore[attr-defined]
+    columns, rows = [], []
+    for i, patch in enumerate(grasp.patches):  # type: ignore[attr-defined]
+        n = grasp.normals[i]  # type: ignore[attr-defined]
+        o, t = (v[0] for v in tangent_frames(n[None], grasp.tangents[i][None]))  # type: ignore[attr-defined]
+        flat = np.c_[patch @ o, patch @ t]
+        low, high = flat.min(axis=0), flat.max(axis=0)
+        axes = [low[k] + (np.arange(300) + 0.5) * (high[k] - low[k]) / 300 for k in range(2)]
+        grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 2)
+        grid = grid[shapely.contains_xy(shapely.MultiPoint(flat).convex_hull, *grid.T)]
+        x = grid - grid.mean(axis=0)
+        centre = patch.mean(axis=0) + (grid.mean(axis=0) - flat.mean(axis=0)) @ np.stack([o, t])
+        arm = np.linalg.norm(x, axis=1).mean()
+        turn = np.c_[-x[:, 1], x[:, 0]]
+        motions = [
+            (np.cos(lv) * np.cos(2 * np.pi * h / 8), np.cos(lv) * np.sin(2 * np.pi * h / 8),
+             np.sin(lv) / arm)
+            for lv in (0.0, np.pi / 4, -np.pi / 4) for h in range(1, 9)
+        ] + [(0.0, 0.0, 1 / arm), (0.0, 0.0, -1 / arm)]  # fmt: skip
+        for v in patch:
+            f = limit * n
+            columns.append(np.r_[f, np.cross(v, f)])
+            rows.append((i, 1.0, -1.0))
+        for m in motions:
+            velocity = np.asarray(m[:2]) + m[2] * turn
+            unit = velocity / np.maximum(np.linalg.norm(velocity, axis=1), 1e-300)[:, None]
+            shear = limit * mu * unit.mean(axis=0)
+            twist = limit * mu * (x[:, 0] * unit[:, 1] - x[:, 1] * unit[:, 0]).mean()
+            f = shear[0] * o + shear[1] * t
+            columns.append(np.r_[f, np.cross(centre, f) + twist * n])
+            rows.append((i, 0.0, 1.0))
+    count, pads = len(columns), len(grasp.patches)  # type: ignore[attr-defined]
+    a_ub = np.zeros((2 * pads, count + 1))
+    for j, (i, load, shear) in enumerate(rows):
+        a_ub[i, j], a_ub[pads + i, j] = load, shear
+    a_ub[:pads, count] = -1.0
+    a_eq = np.c_[np.array(columns).T, np.zeros(6)]
+    cost = np.r_[np.zeros(count), 1.0]
+    found = linprog(cost, A_ub=a_ub, b_ub=np.zeros(2 * pads), A_eq=a_eq, b_eq=-np.asarray(wrench),
+                    method="highs")  # fmt: skip
+    return float(found.fun) if found.status == 0 else -1.0
+
+
 def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_written_out(
     tmp_path: Path,
 ) -> None:
@@ -181,7 +234,11 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
     strip under 2 mm wide); pads that give by 0.2 mm touch by a strip of half-width
     √(2Rs − s²) over their 8 mm (s their sink: (4/3) L √(2R) s^(3/2) = δ A; where the palm
     is off the middle, the pad covers less of it); σ under a twist about the jaws' axis (y: θ = 0
-    only) is the one scipy's HiGHS finds for those vertices, and below the rigid pads'."""
+    only) is the one scipy's HiGHS finds for the same pads written out from scratch (an even
+    pressure's shear integrated on a dense grid), at most 0.5 % above it (the planner's rule
+    never gives more than the patch), above the vertex model's on the same patches (which
+    twists by the corners), and above the rigid pads' (whose vertex model twists by its
+    narrower strip's ends)."""
     from test_patches import worst_sigma
 
     from grasp_cli.model.scenario import load_scenario
@@ -199,6 +256,7 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
     sink = _sink_on_a_cylinder(15.0, 8.0, 64.0, 0.2)  # past the pad core's rounding
     half = np.sqrt(2 * 15 * sink - sink**2)
     friction = soft.problem.friction
+    qualities = []
     for index, g in enumerate(soft.grasps):
         assert len(g.patches) == 2
         for patch, normal in zip(g.patches, g.normals, strict=True):
@@ -210,10 +268,13 @@ def test_planned_compliant_pads_on_a_cylinder_touch_by_strips_scored_as_the_lp_w
                 assert width == pytest.approx(2 * half, rel=1e-2)
             assert np.ptp(patch[:, 2]) == pytest.approx(8.0, rel=1e-6)  # the pad's height
         q = soft.selections["twist"].qualities[index].quality
-        worst = worst_sigma(g, friction, soft.problem.tasks[-1].wrenches)
-        assert q == pytest.approx(worst, rel=1e-7)
-        before = rigid.selections["twist"].qualities[index].quality
-        assert 0 < q < before
+        worst = max(_pressed_sigma(g, friction, w) for w in soft.problem.tasks[-1].wrenches)
+        assert worst <= q <= worst * 1.005
+        assert q > worst_sigma(g, friction, soft.problem.tasks[-1].wrenches)  # r_max's twist
+        qualities.append(q)
+    # the rigid pads' vertex model twists by its strip's ends, 4 mm out; an even pressure over
+    # the wider strip by its mean distance, under 2 mm: the pads that give need more σ
+    assert min(qualities) > max(q.quality for q in rigid.selections["twist"].qualities.values())
 
 
 def test_a_planned_pad_sinks_into_a_cylinder_as_the_bed_of_springs_says(tmp_path: Path) -> None:
@@ -623,3 +684,134 @@ def test_the_pressed_overlap_against_trimesh_booleans() -> None:
         assert 0.9 * full <= planned <= full * (1 + 1e-6)
         checked += 1
     assert checked >= 8
+
+
+def _mean_distance(polygon: np.ndarray) -> float:
+    """A convex polygon's mean distance from its centroid, in closed form: fanned from the
+    centroid, a triangle with its far side at distance h gives ∫|x| dA = [h s ρ + h³ asinh(s/h)]
+    / 6 between the side's ends (s along it from the foot of h, ρ = √(h² + s²)). (k, 3)"""
+    nxt = np.roll(polygon, -1, axis=0)
+    twice = np.linalg.norm(np.cross(polygon - polygon[0], nxt - polygon[0]), axis=1)
+    centroid = (twice[:, None] * (polygon[0] + polygon + nxt)).sum(axis=0) / (3 * twice.sum())
+    a, b = polygon - centroid, nxt - centroid
+    along = (b - a) / np.linalg.norm(b - a, axis=1)[:, None]
+    sa = np.einsum("ij,ij->i", a, along)
+    sb = sa + np.linalg.norm(b - a, axis=1)
+    h = np.linalg.norm(a - sa[:, None] * along, axis=1)
+
+    def primitive(s: np.ndarray) -> np.ndarray:
+        return (h * s * np.hypot(h, s) + h**3 * np.arcsinh(s / h)) / 6.0
+
+    area = 0.5 * float(np.linalg.norm(np.cross(a, b), axis=1).sum())
+    return float(np.abs(primitive(sb) - primitive(sa)).sum()) / area
+
+
+def _even_support(
+    polygon: np.ndarray, o: np.ndarray, t: np.ndarray, motions: np.ndarray
+) -> np.ndarray:
+    """The limit surface of an even pressure (μ f = 1) over a polygon, by its support function:
+    h(v, ω) = mean over the polygon of |v + ω n × x| (x from the centroid), on a dense grid
+    (400 × 400 cells of its bounding box, shapely's point-in-polygon). motions (s, 3) -> (s,)"""
+    import shapely
+
+    flat = np.c_[polygon @ o, polygon @ t]
+    outline = shapely.Polygon(flat)
+    low, high = flat.min(axis=0), flat.max(axis=0)
+    axes = [low[k] + (np.arange(400) + 0.5) * (high[k] - low[k]) / 400 for k in range(2)]
+    grid = np.stack(np.meshgrid(*axes), axis=-1).reshape(-1, 2)
+    grid = grid[shapely.contains_xy(outline, grid[:, 0], grid[:, 1])]
+    x = grid - grid.mean(axis=0)
+    turn = np.c_[-x[:, 1], x[:, 0]]
+    return np.array(
+        [np.linalg.norm(m[:2] + m[2] * turn, axis=1).mean() for m in motions], dtype=np.float64
+    )
+
+
+def _square_pads(compliance: float, half: float = 10.0) -> tuple:
+    """Two square pads (half side ``half``) pressing a box from ±x, 40 N, μ 0.8, 8 edges."""
+    from grasp_cli.quality.friction import Friction
+
+    square = np.array([[0, -1, -1], [0, 1, -1], [0, 1, 1], [0, -1, 1]], dtype=float) * half
+    points = np.array([[20.0, 0, 0], [-20.0, 0, 0]])
+    normals = np.array([[-1.0, 0, 0], [1.0, 0, 0]])
+    hints = np.array([[0.0, 1, 0], [0.0, 1, 0]])
+    patches = [square + points[0], (square + points[1])[::-1]]
+    friction = Friction(
+        np.full(2, 0.8), np.full(2, 40.0), (8, 8), ("left", "right"), np.zeros(2),
+        np.full(2, compliance),
+    )  # fmt: skip
+    return points, normals, hints, friction, patches
+
+
+def test_a_pad_that_gives_twists_as_an_even_pressure_does() -> None:
+    """Two square pads (20 mm) on a box: rigid, a twist about the jaws' axis needs the σ of
+    vertex forces at r_max; a pad that gives needs τ / (2 μ f_U r̄) (r̄ the square's mean
+    distance from its centre in closed form, a/3 (√2 + asinh 1)) to 0.5 %, never less; a pull
+    along the faces needs the same σ either way; a rigid pad's LP is unchanged bit for bit."""
+    from test_patches import _independent_sigma
+
+    from grasp_cli.quality.patches import patch_edge_wrenches
+    from grasp_cli.quality.sigma import SigmaProgram
+
+    twist = np.array([0, 0, 0, 100.0, 0, 0])  # N·mm about x
+    pull = np.array([0, 0, -5.0, 0, 0, 0])
+    r_bar = 10.0 * (np.sqrt(2) + np.arcsinh(1.0)) / 3
+    assert _mean_distance(_square_pads(0.1)[4][0]) == pytest.approx(r_bar, rel=1e-12)
+    sigmas = {}
+    for give in (0.0, 0.1):
+        points, normals, hints, friction, patches = _square_pads(give)
+        program = SigmaProgram(patch_edge_wrenches(points, normals, hints, friction, patches))
+        sigmas[give] = program.sigmas(np.stack([twist, pull]), stop_at_infeasible=False)
+        if give == 0.0:
+            for w, sigma in zip((twist, pull), sigmas[give], strict=True):
+                assert sigma == pytest.approx(
+                    _independent_sigma(patches, normals, hints, 0.8, 40.0, 8, w), rel=1e-9
+                )
+    closed = 100.0 / (2 * 0.8 * 40.0 * r_bar)
+    assert closed <= sigmas[0.1][0] <= closed * 1.005
+    assert sigmas[0.0][0] < 0.6 * closed  # the vertex model twists by its corners
+    assert sigmas[0.1][1] == pytest.approx(sigmas[0.0][1], rel=1e-9)
+
+
+def test_a_pads_shear_lies_within_the_limit_surface_of_an_even_pressure() -> None:
+    """Every shear column of a pad that gives (on a square, a thin triangle and a random
+    hexagon) is inside the limit surface of an even pressure over its patch: against that
+    surface's support function on a dense grid, along 400 random sliding motions, no column
+    reaches past it by more than the grid's error (0.3 %); and each column is on it to 1 %
+    along its own motion (the columns are the surface's points, not an inner guess)."""
+    from grasp_cli.geometry.transforms import tangent_frames
+    from grasp_cli.quality.patches import SHEAR_LEVELS, _pressed_columns, _shear_count
+
+    rng = np.random.default_rng(3)
+    normal = np.array([0.0, 0.0, -1.0])
+    o, t = (v[0] for v in tangent_frames(normal[None], np.array([[1.0, 0.2, 0.0]])))
+    angles = np.sort(rng.uniform(0, 2 * np.pi, 6))
+    shapes = [
+        np.array([[-5, -5, 0], [5, -5, 0], [5, 5, 0], [-5, 5, 0]], dtype=float),
+        np.array([[0, 0, 0], [12, 1, 0], [1, 2, 0]], dtype=float),
+        np.c_[4 * np.cos(angles), 3 * np.sin(angles), np.zeros(6)],
+    ]
+    edges = 8
+    for shape in shapes:
+        patch = shape + [3.0, -2.0, 7.0]
+        columns = _pressed_columns(patch, normal, o, 1.0, 1.0, edges)[:, len(patch) :]
+        assert columns.shape[1] == _shear_count(edges) == edges * len(SHEAR_LEVELS) + 2
+        nxt = np.roll(patch, -1, axis=0)
+        twice = np.linalg.norm(np.cross(patch - patch[0], nxt - patch[0]), axis=1)
+        centre = (twice[:, None] * (patch[0] + patch + nxt)).sum(axis=0) / (3 * twice.sum())
+        force = columns[:3].T
+        twist = (columns[3:].T - np.cross(centre, force)) @ normal  # about the centroid
+        points = np.c_[force @ o, force @ t, twist]  # (s, 3): shear and twist
+        assert np.allclose(force @ normal, 0.0, atol=1e-12)
+        motions = rng.normal(size=(400, 3)) * [1.0, 1.0, 0.3]
+        support = _even_support(patch, o, t, motions)
+        assert np.max(points @ motions.T / support[None, :]) <= 1.003
+        arm = _mean_distance(patch)
+        own = np.vstack(
+            [np.c_[np.cos(lv) * np.cos(a), np.cos(lv) * np.sin(a), np.full(edges, np.sin(lv) / arm)]
+             for lv in SHEAR_LEVELS
+             for a in [2 * np.pi * np.arange(1, edges + 1) / edges]]
+            + [np.array([[0, 0, 1 / arm], [0, 0, -1 / arm]])]
+        )  # fmt: skip
+        along = np.einsum("ij,ij->i", points, own) / _even_support(patch, o, t, own)
+        assert np.all(along >= 0.99) and np.all(along <= 1.003)

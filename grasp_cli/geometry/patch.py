@@ -31,8 +31,9 @@ by δ; on a cylinder of radius R, its face of length L and area A, by s with
 (4/3) L √(2R) s^(3/2) = δ A; on a ball by s with π R s² = δ A), and it touches wherever it then
 overlaps the part: the tip moved by s along its face's normal and the part intersected (their
 half-spaces, by Qhull), projected on P (:func:`pressed_patch`). On a cylinder that is a strip of
-half-width √(2Rs − s²), on a ball a disc of that radius. Its vertices share the pad's force
-limit as a rigid pad's do; their friction cones stand on the contact's normal.
+half-width √(2Rs − s²), on a ball a disc of that radius. Its normal force goes to its vertices
+as a rigid pad's does; its friction is an even pressure's over it, not the vertices' own
+(:mod:`grasp_cli.quality.patches`).
 """
 
 from __future__ import annotations

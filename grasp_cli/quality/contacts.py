@@ -39,8 +39,12 @@ class EdgeWrenches:
     contacts: int
     diagnosis: str | None = None  # why these contacts cannot balance every wrench, if known
     #: with patch contacts (quality/patches.py): the patch vertex of each column, counted over
-    #: all the grasp's vertices in contact order
+    #: all the grasp's vertices in contact order (−1: a pad's shear, at no one vertex)
     vertex: IntArray | None = None
+    #: (n,) each column's weight in its contact's load row (None: 1 for every column)
+    load: FloatArray | None = None
+    #: (p, n) further rows ``coupling @ λ ≤ 0`` (a pad's shear bounded by its normal force)
+    coupling: FloatArray | None = None
 
 
 def edge_wrenches(

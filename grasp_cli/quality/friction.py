@@ -8,7 +8,7 @@ checked here again on each body's merged values (its override over the default).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -37,19 +37,28 @@ class Friction:
     edges: tuple[int, ...]  # (c,) pyramid edges, or EXACT
     bodies: tuple[str, ...] = ()  # (c,) the finger or "palm" of each entry, when known
     torsion: FloatArray | None = None  # (c,) soft contacts' torsion lengths (0: a point contact)
+    #: (c,) how far each contact's pad gives under its limit (a length; 0: rigid)
+    compliance: FloatArray | None = None
 
     @property
     def torsions(self) -> FloatArray:
         return np.zeros(len(self.mu)) if self.torsion is None else self.torsion
 
+    @property
+    def compliances(self) -> FloatArray:
+        return np.zeros(len(self.mu)) if self.compliance is None else self.compliance
+
     def of(self, bodies: tuple[str, ...], links: tuple[str, ...] = ()) -> Friction:
         """The entries of the contacts made by ``bodies`` (each named in ``self.bodies``): a
-        contact on one of ``links`` that has an entry of its own takes that one."""
+        contact on one of ``links`` that has an entry of its own takes that one, but for the
+        compliance, which is its finger's pad's."""
         keys = [
             link if link in self.bodies else body
             for body, link in zip(bodies, links or bodies, strict=True)
         ]
-        return self.rows(np.array([self.bodies.index(k) for k in keys], dtype=np.intp))
+        out = self.rows(np.array([self.bodies.index(k) for k in keys], dtype=np.intp))
+        pads = self.compliances[[self.bodies.index(b) for b in bodies]]
+        return replace(out, compliance=pads)
 
     def rows(self, rows: IntArray) -> Friction:
         """The entries at ``rows``, in that order."""
@@ -59,6 +68,7 @@ class Friction:
             tuple(self.edges[i] for i in rows),
             tuple(self.bodies[i] for i in rows) if self.bodies else (),
             self.torsions[rows],
+            self.compliances[rows],
         )
 
     @property
@@ -136,15 +146,25 @@ def hand_friction(scn: Scenario) -> Friction:
     contacts = [f.name for f in scn.hand.fingers] + ["palm"]
     contacts += [k for k in scn.friction.contacts if k not in contacts]
     mu, limit, edges, torsion = zip(*(contact_params(scn, name) for name in contacts), strict=True)
-    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(contacts), np.array(torsion))
+    gives = pad_compliance(scn)
+    return Friction(
+        np.array(mu),
+        np.array(limit),
+        tuple(edges),
+        tuple(contacts),
+        np.array(torsion),
+        np.array([gives.get(name, 0.0) for name in contacts]),
+    )
 
 
 def record_friction(
     contacts: tuple[ContactRecord, ...] | list[ContactRecord], scn: Scenario
 ) -> Friction:
     """The friction of a saved grasp's contacts: each record's own values, else its body's entry
-    in the scenario, else the default; a contact with no body is named "contact N"."""
-    mu, limit, edges, torsion, bodies = [], [], [], [], []
+    in the scenario, else the default; a contact with no body is named "contact N". A finger's
+    contact takes its pad's compliance (the palm's is rigid)."""
+    mu, limit, edges, torsion, bodies, give = [], [], [], [], [], []
+    gives = pad_compliance(scn)
     for k, c in enumerate(contacts):
         own = c.link is not None and c.link in scn.friction.contacts
         base = contact_params(scn, c.link if own and c.link else c.body or "")
@@ -153,4 +173,12 @@ def record_friction(
         edges.append(base[2] if c.edges is None else edge_count(c.edges))
         torsion.append(base[3])
         bodies.append(c.body or f"contact {k + 1}")
-    return Friction(np.array(mu), np.array(limit), tuple(edges), tuple(bodies), np.array(torsion))
+        give.append(gives.get(c.body or "", 0.0))
+    return Friction(
+        np.array(mu),
+        np.array(limit),
+        tuple(edges),
+        tuple(bodies),
+        np.array(torsion),
+        np.array(give),
+    )

@@ -37,12 +37,15 @@ INFEASIBLE = dual_simplex.INFEASIBLE
 
 
 def constraint_matrix(edges: EdgeWrenches) -> FloatArray:
-    """The LP's rows: 6 balance rows, then one load row per contact. returns : (6 + c, n + 1)"""
+    """The LP's rows: 6 balance rows, one load row per contact, then the coupling rows (a pad's
+    shear within its normal force: ``coupling @ λ ≤ 0``, no σ). returns : (6 + c + p, n + 1)"""
     n, c = edges.matrix.shape[1], edges.contacts
-    a = np.zeros((6 + c, n + 1))
+    coupling = np.zeros((0, n)) if edges.coupling is None else edges.coupling
+    a = np.zeros((6 + c + len(coupling), n + 1))
     a[:6, :n] = edges.matrix
-    a[6 + edges.owner, np.arange(n)] = 1.0
-    a[6:, n] = -1.0
+    a[6 + edges.owner, np.arange(n)] = 1.0 if edges.load is None else edges.load
+    a[6 : 6 + c, n] = -1.0
+    a[6 + c :, :n] = coupling
     return a
 
 
