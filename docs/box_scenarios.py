@@ -7,10 +7,11 @@ changed (``convex: hull``), for ``docs/verify_study.py`` and the patch rows of d
 YCB_OBJECTS is pybullet-object-models' ``pybullet_object_models/ycb_objects`` folder (the YCB
 scans, in m), PYBULLET_DATA pybullet's data folder (``python -c "import pybullet_data;
 print(pybullet_data.getDataPath())"``: its wooden block, domino and toy brick). ``--compliance``
-sets the pads' ``friction.default.compliance`` (m; docs/method.md, "Pads that give": 9.2e-5 for
-30 Shore A silicone); ``--mesh`` adds another mesh (the YCB sugar box of Drake's
-RobotLocomotion/models: ``sugar=ycb/meshes/004_sugar_box_textured.obj``), ``--only`` keeps the
-named ones. Prints the written paths.
+sets the pads' ``friction.default.compliance`` (m; default gripper.yaml's own, 9.2e-5 for its
+30 Shore A silicone: docs/method.md, "Pads that give"; 0 for rigid pads); ``--mesh`` adds
+another mesh (the YCB sugar box of Drake's RobotLocomotion/models:
+``sugar=ycb/meshes/004_sugar_box_textured.obj``), ``--only`` keeps the named ones. Prints the
+written paths.
 """
 
 from __future__ import annotations
@@ -31,9 +32,9 @@ DATA = {
 }
 
 
-def write(name: str, mesh: Path, scale: float, out: Path, compliance: float = 0.0) -> Path:
+def write(name: str, mesh: Path, scale: float, out: Path, compliance: float | None = None) -> Path:
     """gripper.yaml with the object replaced by one mesh part (its convex hull), its pads giving
-    by ``compliance`` (m) where that is set."""
+    by ``compliance`` (m; None: gripper.yaml's own, 0: rigid)."""
     scenario = yaml.safe_load((ROOT / "scenarios" / "gripper.yaml").read_text())
     scenario["name"] = f"gripper_{name}"
     scenario["description"] = f"The shipped gripper on {mesh.name} ({name})"
@@ -43,7 +44,7 @@ def write(name: str, mesh: Path, scale: float, out: Path, compliance: float = 0.
              "convex": "hull"}
         ]
     }  # fmt: skip
-    if compliance:
+    if compliance is not None:
         scenario["friction"]["default"]["compliance"] = compliance
     hand = scenario["hand"]
     hand["urdf"]["file"] = str((ROOT / "scenarios" / hand["urdf"]["file"]).resolve())
@@ -57,7 +58,7 @@ def main() -> None:
     parser.add_argument("ycb", type=Path)
     parser.add_argument("data", type=Path)
     parser.add_argument("-o", "--output", type=Path, default=Path("grasp-out/boxes"))
-    parser.add_argument("--compliance", type=float, default=0.0)
+    parser.add_argument("--compliance", type=float, default=None)
     parser.add_argument("--mesh", action="append", default=[], metavar="NAME=PATH[:SCALE]")
     parser.add_argument("--only", action="append", default=[], metavar="NAME")
     args = parser.parse_args()

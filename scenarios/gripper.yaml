@@ -40,7 +40,10 @@ hand:
 
 friction:   # rubber pads, 40 N grip per finger; a pad also resists a twist about its normal,
             # up to torsion · f_n (about 2/3 μ times the contact patch's radius, here ~5 mm)
-  default: {mu: 0.8, force_limit: 40, edges: 8, model: soft, torsion: 0.003}
+            # where it touches at a point. The pads (20 x 4 x 20 mm, 30 Shore A silicone) give
+            # 0.092 mm under 40 N: Young's modulus 1.14 MPa from the hardness by Gent's relation,
+            # the bonded block's compression modulus (grasp_cli/hand/pad.py)
+  default: {mu: 0.8, force_limit: 40, edges: 8, model: soft, torsion: 0.003, compliance: 9.2e-5}
 
 placements:
   - kind: outward_normal

@@ -645,8 +645,8 @@ def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
 
 def test_the_pressed_overlap_against_trimesh_booleans() -> None:
     """The overlap of a pad moved on by its sink and the part, by the half-spaces (Qhull),
-    against the same two solids intersected by trimesh's boolean (manifold3d) and projected on
-    the contact plane: random convex parts and tilted pads, the patch's area at most the
+    against the same two solids intersected by trimesh's boolean (manifold3d) and moved onto
+    the contact plane along the pad's normal: random convex parts and tilted pads, the patch's area at most the
     boolean's and at least 90 % of it (the 8-vertex cut only shrinks it)."""
     import shapely
 
@@ -679,7 +679,9 @@ def test_the_pressed_overlap_against_trimesh_booleans() -> None:
             assert common.is_empty or common.volume < 1e-6
             continue
         frame = np.stack(tangent_frames(up[None, :], np.array([[1.0, 0.0, 0.0]])), axis=1)[0]
-        full = shapely.MultiPoint(np.asarray(common.vertices) @ frame.T).convex_hull.area
+        along = np.asarray(common.vertices)  # onto the contact plane along the pad's normal
+        along = along - ((along @ up) / float(press @ up))[:, None] * press
+        full = shapely.MultiPoint(along @ frame.T).convex_hull.area
         planned = shapely.Polygon(patch @ frame.T).area
         assert 0.9 * full <= planned <= full * (1 + 1e-6)
         checked += 1

@@ -409,10 +409,12 @@ def test_patches_lie_on_the_pads_a_robot_puts_there(recentre: bool, tmp_path: Pa
     """The shipped gripper on a 60 × 50 × 40 mm box mesh (``faces: 6``; with and without
     re-centring): at plan.json's hand pose and joints, posed by the outside kinematics, every
     patch vertex lies on its pad's box (within 1e−6 m) and on the box's surface (trimesh, within
-    the 0.2 mm the pad may be pressed in); re-centred grasps carry their shift and still do."""
+    the 0.2 mm the pad may be pressed in); re-centred grasps carry their shift and still do.
+    The pads are rigid here: a pad that gives lies where it is pressed in, past the surface."""
     import trimesh
 
     data, folder = _copy_scenario("gripper.yaml", tmp_path)
+    data["friction"]["default"].pop("compliance")
     box = trimesh.creation.box(extents=[0.06, 0.05, 0.04])
     box.export(folder / "box.stl")
     data["object"] = {"parts": [{"name": "box", "kind": "mesh", "file": "box.stl",

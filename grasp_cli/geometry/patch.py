@@ -30,7 +30,8 @@ volume it sweeps into the part is δ times its face's area (:func:`pad_sink`: on
 by δ; on a cylinder of radius R, its face of length L and area A, by s with
 (4/3) L √(2R) s^(3/2) = δ A; on a ball by s with π R s² = δ A), and it touches wherever it then
 overlaps the part: the tip moved by s along its face's normal and the part intersected (their
-half-spaces, by Qhull), projected on P (:func:`pressed_patch`). On a cylinder that is a strip of
+half-spaces, by Qhull), moved along that normal onto P (:func:`pressed_patch`), so the patch
+stays over the pad however it tilts on the part. On a cylinder that is a strip of
 half-width √(2Rs − s²), on a ball a disc of that radius. Its normal force goes to its vertices
 as a rigid pad's does; its friction is an even pressure's over it, not the vertices' own
 (:mod:`grasp_cli.quality.patches`).
@@ -129,9 +130,9 @@ def pressed_patch(
     flags: _Flags | None = None,
 ) -> FloatArray | None:
     """A compliant pad's patch at its force limit: where the tip, moved on along its face's
-    normal by the pad's sink (:func:`pad_sink`), overlaps the part, projected on the contact
-    plane P (through ``point``, normal ``outward``); None where the overlap is empty or smaller
-    than a point.
+    normal by the pad's sink (:func:`pad_sink`), overlaps the part, moved along that normal
+    onto the contact plane P (through ``point``, normal ``outward``; where the pad lies flat on
+    a face, the projection on P); None where the overlap is empty or smaller than a point.
 
     tip, part: vertices (k, 3) and facet outward unit normals (t, 3) in O; compliance: how far
     the pad gives pressed flat on a face by its force limit -> (v, 3) in P"""
@@ -165,6 +166,9 @@ def pressed_patch(
     corners = HalfspaceIntersection(
         np.hstack([normals, -offsets[:, None]]), centre.x[:3]
     ).intersections
+    # onto P along the pad's normal (the way its springs press), not along P's: the patch
+    # stays over the pad however the pad tilts on the part
+    corners = corners - (((corners - point) @ u) / float(press @ u))[:, None] * press
     frame = np.stack(tangent_frames(u[None, :], _hint(u)[None, :]), axis=1)[0]  # (2, 3)
     flat = (corners - point) @ frame.T
     overlap = _overlap(flat, flat, smallest, flags)
