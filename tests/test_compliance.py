@@ -646,8 +646,8 @@ def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
 def test_the_pressed_overlap_against_trimesh_booleans() -> None:
     """The overlap of a pad moved on by its sink and the part, by the half-spaces (Qhull),
     against the same two solids intersected by trimesh's boolean (manifold3d) and moved onto
-    the contact plane along the pad's normal: random convex parts and tilted pads, the patch's area at most the
-    boolean's and at least 90 % of it (the 8-vertex cut only shrinks it)."""
+    the contact plane along the pad's normal: random convex parts and tilted pads, the patch's
+    area at most the boolean's and at least 90 % of it (the 8-vertex cut only shrinks it)."""
     import shapely
 
     from grasp_cli.geometry.patch import pad_sink

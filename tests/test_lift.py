@@ -22,7 +22,9 @@ runner = CliRunner()
 
 
 def _table_scenario(tmp_path: Path) -> Path:
-    text = (SCENARIOS / "gripper.yaml").read_text()
+    """gripper.yaml on a table, its pads rigid (the protocol's steps, not the pads, are tested
+    here; with its pads that give, 9 of the ten best hold: docs/method.md)."""
+    text = (SCENARIOS / "gripper.yaml").read_text().replace(", compliance: 9.2e-5}", "}")
     scene = "\nscene:\n  table: {normal: [0, 0, 1], rests: true}\n"
     path = tmp_path / "table.yaml"
     path.write_text(text.replace("\ntasks:", scene + "\ntasks:", 1))

@@ -60,10 +60,13 @@ def test_the_squeeze_is_the_pulls_protocols(tmp_path: Path, name: str, scene: st
     from grasp_cli.sim.settings import sim_settings
 
     scenario = _in_scene(tmp_path, name, scene)
+    # rigid pads: the squeeze of a pad that gives goes on by its sink (tests/test_compliance.py)
+    scenario.write_text(scenario.read_text().replace(", compliance: 9.2e-5}", "}"))
     done = CliRunner().invoke(app, ["plan", str(scenario), "-o", str(tmp_path / "p"), "-q"])
     assert done.exit_code in (0, 1), done.output
     doc = json.loads((tmp_path / "p" / "plan.json").read_text())
     scn = load_scenario(scenario)
+    assert not scn.friction.default.compliance
     problem = build_problem(scn)
     settings, _ = sim_settings(scn)
     gripping = [g for g in doc["grasps"] if g["squeeze"]["grip"] > 0.0][:12]
