@@ -13,13 +13,13 @@ A pad that **gives** (its contact's compliance > 0) presses with its springs, no
 would like: its pressure is even over the patch, so it cannot put its whole normal force on the
 vertices farthest from the centre to twist by μ f r_max. Its normal force still goes to the
 vertices (the springs of a tilted pad press harder on one side: the tipping moments stay), one
-column each; its shear is the limit surface of an even pressure, the ellipsoid
-(|F| / μf)² + (τ / μ f r̄)² ≤ 1 of tangential force F and twist τ about the patch's normal at
-its centroid (r̄ the patch's mean distance from it, :func:`grasp_cli.geometry.patch.twist_arm`),
-inscribed by its pyramid's directions at the twist elevations :data:`SHEAR_LEVELS` and the two
-pure twists: columns outside the load row, bounded by one coupling row each pad,
-``Σ shear λ − Σ normal λ ≤ 0`` (the shear takes no more than its normal force allows). A pure
-twist then needs σ = τ / (μ f_U r̄); the rigid patch's vertices allowed τ / (μ f_U r_max).
+column each; its shear comes from the limit surface of an even pressure over the patch: the
+friction force and twist about the patch's centroid that the pressure opposes a sliding motion
+with, for its pyramid's directions at the twist elevations :data:`SHEAR_LEVELS` and the two pure
+turns (:func:`_pressed_columns`, integrated by :func:`pressure_points`): columns outside the load
+row, bounded by one coupling row each pad, ``Σ shear λ − Σ normal λ ≤ 0`` (the shear takes no
+more than its normal force allows). A pure twist then needs σ = τ / (μ f_U r̄), r̄ the patch's
+mean distance from its centroid; the rigid patch's vertices allowed τ / (μ f_U r_max).
 """
 
 from __future__ import annotations
