@@ -170,6 +170,13 @@ def _settings(plan: Plan) -> dict[str, Any]:
             entry["pregrasp"] = {
                 f.name: number(b) for f, b in zip(fingers, scene.pregrasp, strict=True)
             }
+        thinned = [
+            {"family": i, "directions": f.thinned[0], "of": f.thinned[1]}
+            for i, f in enumerate(problem.families)
+            if f.thinned is not None
+        ]
+        if thinned:  # near-uniform directions spread over those the table leaves a way in
+            entry["reachable_directions"] = thinned
         settings["scene"] = entry | {"approach": number(scene.approach),
                                      "lift": number(scene.lift)}  # fmt: skip
     if problem.robustness is not None:

@@ -32,10 +32,14 @@ def _segment_distance(a: np.ndarray, b: np.ndarray, point: np.ndarray) -> np.nda
     return np.asarray(np.linalg.norm(a + s[:, None] * ab - point, axis=1))
 
 
-def _dense_closing(rotation: np.ndarray, position: np.ndarray, yaw: float, step: float) -> tuple:
+def _dense_closing(
+    rotation: np.ndarray, position: np.ndarray, yaw: float, step: float, floor: float | None = None
+) -> tuple:
     """The finger at ``yaw`` closed on the ball in closed form, every ``step`` of β: its two
     joints' holds, and where it cannot close (a link in the ball when open). Each link's
-    distance to the ball is a segment's (the capsules) or a point's (the tip ball)."""
+    distance to the ball is a segment's (the capsules) or a point's (the tip ball). With a table
+    at z = ``floor``, a link stops where it first meets the ball or reaches down to the table
+    (its lowest point: a capsule's lower end less its radius, the tip ball's centre less its)."""
     t = np.arange(0.0, 1.2 + step / 2, step)
     frame = rotation @ Rotation.from_euler("z", yaw).as_matrix()
     base = position + frame @ np.array([R0, 0.0, 0.0])
@@ -46,11 +50,20 @@ def _dense_closing(rotation: np.ndarray, position: np.ndarray, yaw: float, step:
         d1 = Rotation.from_rotvec(np.outer(t1, axis)).apply(frame[:, 2])
         d2 = Rotation.from_rotvec(np.outer(t1 + t2, axis)).apply(frame[:, 2])
         j2 = base + L1 * d1
-        return [
+        end, tip = j2 + (L2 - R_TIP - 1) * d2, j2 + L2 * d2
+        gaps = [
             _segment_distance(np.broadcast_to(base, j2.shape), j2, centre) - RC - BALL,
-            _segment_distance(j2, j2 + (L2 - R_TIP - 1) * d2, centre) - RC - BALL,
-            np.linalg.norm(j2 + L2 * d2 - centre, axis=1) - R_TIP - BALL,
+            _segment_distance(j2, end, centre) - RC - BALL,
+            np.linalg.norm(tip - centre, axis=1) - R_TIP - BALL,
         ]
+        if floor is None:
+            return gaps
+        heights = [
+            np.minimum(base[2], j2[:, 2]) - RC - floor,
+            np.minimum(j2[:, 2], end[:, 2]) - RC - floor,
+            tip[:, 2] - R_TIP - floor,
+        ]
+        return [np.minimum(g, h) for g, h in zip(gaps, heights, strict=True)]
 
     def crossing(f: object, grid: np.ndarray, first: int) -> float:  # Brent's method on it
         return float(brentq(lambda x: f(np.array([x]))[0], grid[first - 1], grid[first],
@@ -99,6 +112,39 @@ def test_closing_matches_dense_closed_form(problem: Problem) -> None:
             links_first += int(holds[0] < holds[1] - 1e-3)
             checked += 1
     assert checked > 1000 and links_first > 100
+
+
+def test_links_stop_where_they_reach_the_table_in_closed_form(tmp_path: Path) -> None:
+    """With the ball resting on a table (z = −20) and the hand placed all around it, a link
+    that reaches down to the table before it meets the ball stops there as if it had touched,
+    without a contact, and the joints after it close on: each finger's holds at every
+    placement whose open finger is above the table match the closed form with the table to
+    1e−7, and at some the table decided."""
+    from test_scene import _ball_on_a_table
+
+    problem = build_problem(load_scenario(_ball_on_a_table(tmp_path, "{count: 64, reachable: "
+                                                           "false}", palm=False)))  # fmt: skip
+    assert problem.scene.table is not None and problem.scene.table.height == pytest.approx(-BALL)
+    rotation, position = problem.families[0].hand_poses(problem.hand.palm_offset)
+    step = 1.2 / 4000
+    checked = decided = 0
+    for k, yaw in enumerate((0.0, np.pi)):
+        closed = close_finger(problem.object, problem.hand.fingers[k], touchers(problem.hand, k),
+                              rotation, position, problem.joint_samples,
+                              table=problem.scene.table)  # fmt: skip
+        for p in range(len(position)):
+            free, _ = _dense_closing(rotation[p], position[p], yaw, step)
+            if free is None:  # a link in the ball where it opens: blocked either way
+                assert not closed.formed[p]
+                continue
+            holds, blocked = _dense_closing(rotation[p], position[p], yaw, step, floor=-BALL)
+            if blocked:  # below the table where it opens: the scene's checks rule it out
+                continue
+            assert closed.formed[p], p
+            np.testing.assert_allclose(closed.holds[p], holds, atol=1e-7)
+            checked += 1
+            decided += int(np.abs(holds - free).max() > 1e-3)
+    assert checked > 300 and decided > 10
 
 
 def _ball_problem(tmp_path: Path, touch: str) -> Problem:

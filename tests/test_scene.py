@@ -47,6 +47,11 @@ def test_a_table_under_the_mug_keeps_exactly_the_grasps_above_it(tmp_path: Path)
     text = (SCENARIOS / "gripper.yaml").read_text()
     scene = "\nscene:\n  table: {normal: [0, 0, 1], rests: true}\n"
     table = text.replace("\ntasks:", scene + "\ntasks:", 1)
+    # the same directions as without the table (by default they spread over the reachable)
+    table = table.replace(
+        "near_uniform: {count: 60}", "near_uniform: {count: 60, reachable: false}"
+    )
+    assert "reachable: false" in table
     (tmp_path / "table.yaml").write_text(table)
     for name in ("hands", "meshes"):
         (tmp_path / name).symlink_to(SCENARIOS / name)
@@ -395,3 +400,89 @@ def test_a_pre_shape_comes_in_as_the_scene_says(tmp_path: Path) -> None:
         done = CliRunner().invoke(app, ["plan", str(path), "-o", str(tmp_path / "bad"), "-q"])
         assert done.exit_code == 2 and message in done.output, done.output
         assert not (tmp_path / "bad").exists()
+
+
+def _ball_on_a_table(tmp_path: Path, directions: str, palm: bool = True) -> Path:
+    """tests/links_ball.yaml's two-link hand, its palm a ball of its own that seats (``palm``),
+    placed by the ball's outward normal at ``directions`` (a near_uniform mapping) and at
+    standoffs, with the ball resting on a table and a way in of 40 mm."""
+    from test_links import PALM_BALL
+
+    text = (ROOT / "tests" / "links_ball.yaml").read_text()
+    if palm:
+        text = text.replace("palm: {offset: 0, contact: false}", PALM_BALL)
+    head, _ = text.split("placements:")
+    placements = (
+        "placements:\n"
+        "  - kind: outward_normal\n"
+        f"    near_uniform: {directions}\n"
+        "    rotation: {name: theta, from: 0, to: pi, step: pi/4, endpoint: false}\n"
+        "    standoff: {name: h, from: 0, to: 12, step: 6}\n"
+        "search: {joint_samples: 64}\n"
+        "tasks:\n"
+        "  - {name: push, kind: box, lower: [-1, -1, -1, 0, 0, 0], upper: [1, 1, 1, 0, 0, 0]}\n"
+        "scene:\n  table: {normal: [0, 0, 1], rests: true}\n  approach: 40\n"
+    )
+    path = tmp_path / f"ball{len(list(tmp_path.iterdir()))}.yaml"
+    path.write_text(head + placements)
+    return path
+
+
+def _searched(path: Path) -> tuple[object, set[tuple[float, ...]]]:
+    """The problem of a scenario, and the placements (lat, lon, θ, standoff) of its grasps."""
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.feasible import search
+
+    problem = build_problem(load_scenario(path))
+    grasps, _ = search(problem.object, problem.hand, problem.families, problem.joint_samples,
+                       scene=problem.scene)  # fmt: skip
+    return problem, {tuple(g.placement.values()) for g in grasps}
+
+
+def test_directions_spread_over_what_the_table_leaves_lose_no_grasp(tmp_path: Path) -> None:
+    """Under a table, 24 near-uniform directions are spread over those from which the open hand
+    can clear it: a Fibonacci sphere of m points of which at least 24 are kept. Every grasp of
+    the whole sphere of m points (the same directions, none passed over) comes from a kept
+    direction, and the kept directions give exactly those grasps: the directions passed over
+    would give none. With the 24 spread over the whole sphere the table leaves fewer grasps."""
+    thinned, kept = _searched(_ball_on_a_table(tmp_path, "{count: 24}"))
+    count, sphere = thinned.families[0].thinned  # type: ignore[attr-defined]
+    assert count >= 24 and sphere > count
+    _, whole = _searched(_ball_on_a_table(tmp_path, f"{{count: {sphere}, reachable: false}}"))
+    assert kept == whole and len(kept) > 0
+    _, plain = _searched(_ball_on_a_table(tmp_path, "{count: 24, reachable: false}"))
+    assert len(plain) < len(kept)
+
+
+def test_the_open_hand_clears_the_table_at_the_best_slide() -> None:
+    """:func:`may_clear_table` against a dense slide: a placement may clear the table when, at
+    some of 201 slides within its range along H's z, the open hand is above the table at the
+    grasp pose and 40 mm back along its z (the lowest point of each posed shape is checked
+    against its closed form in test_the_lowest_point_of_posed_shapes_is_their_closed_form)."""
+    import tempfile
+
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.search.scene import lowest, may_clear_table
+
+    with tempfile.TemporaryDirectory() as folder:
+        problem = build_problem(load_scenario(_ball_on_a_table(Path(folder), "{count: 40, "
+                                                               "reachable: false}")))  # fmt: skip
+    hand, scene = problem.hand, problem.scene
+    assert scene.table is not None
+    rot, pos = problem.families[0].hand_poses(hand.palm_offset)
+    slide = np.linspace(0.0, 14.0, len(pos))
+    got = may_clear_table(scene, hand, rot, pos, slide, hand.collision_tolerance)
+    open_beta = np.tile(scene.open_beta(hand), (len(pos), 1))
+    z = rot[:, :, 2]
+    best = np.full(len(pos), -np.inf)
+    for s in np.linspace(-1.0, 1.0, 201):
+        at = pos + (s * slide)[:, None] * z
+        up = scene.table.normal
+        low = np.minimum(lowest(hand, up, open_beta, rot, at),
+                         lowest(hand, up, open_beta, rot, at - 40.0 * z))  # fmt: skip
+        best = np.maximum(best, low)
+    expected = best >= scene.table.height - hand.collision_tolerance
+    np.testing.assert_array_equal(got, expected)
+    assert 0 < got.sum() < len(got)

@@ -89,9 +89,16 @@ class PlanePlacement(_Standoff):
 
 
 class DirectionCount(StrictModel):
-    """``count`` near-uniform directions (a Fibonacci sphere)."""
+    """``count`` near-uniform directions (a Fibonacci sphere); under a scene's table, spread over
+    the directions from which the open hand can clear it (``reachable``)."""
 
     count: int = Field(ge=1)
+    reachable: bool = Field(
+        True,
+        description="with a table in the scene: the count directions are spread over those "
+        "from which the open hand, at the grasp pose and where its way in starts, stays above "
+        "the table (false: over the whole sphere, as without a table)",
+    )
 
 
 class NormalPlacement(_Standoff):

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import itertools
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import BoolArray, FloatArray
 from grasp_cli.errors import InputError
 from grasp_cli.geometry.hull_faces import largest_faces
 from grasp_cli.geometry.mesh import MeshReport, mesh_model
@@ -38,7 +39,12 @@ from grasp_cli.model.object_model import (
     Shape,
     SphereShape,
 )
-from grasp_cli.model.placement_model import Axis, NormalPlacement, SpherePlacement
+from grasp_cli.model.placement_model import (
+    Axis,
+    NormalPlacement,
+    SpherePlacement,
+)
+from grasp_cli.model.placement_model import Placement as PlacementModel
 from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.settings_model import RobustnessModel
 from grasp_cli.model.task_model import BoxTask, MotionTask
@@ -58,8 +64,9 @@ from grasp_cli.search.placement import (
     sphere_latlong,
     with_standoff,
 )
-from grasp_cli.search.scene import Scene, Table, overlap
+from grasp_cli.search.scene import Scene, Table, may_clear_table, overlap
 from grasp_cli.search.settle import TrueObject
+from grasp_cli.search.staged import palm_thickness, palm_touchers
 
 log = logging.getLogger(__name__)
 
@@ -310,21 +317,28 @@ def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
     return (axes[0].name, axes[1].name, axes[2].name)
 
 
-def _placements(scn: Scenario, obj: UnionObject, groups: dict[str, list[int]]) -> list[Placements]:
-    families = _surface_placements(scn, obj, groups)
-    return [
-        f if p.standoff is None else with_standoff(f, axis_values(p.standoff), p.standoff.name)
-        for p, f in zip(scn.placements, families, strict=True)
-    ]
+#: a family's placements -> which of them may give a grasp (:func:`_reach`)
+Reach = Callable[[Placements], BoolArray]
+
+
+def _placements(
+    scn: Scenario, obj: UnionObject, groups: dict[str, list[int]], reach: Reach | None = None
+) -> list[Placements]:
+    families = _surface_placements(scn, obj, groups, reach)
+    return [_standing_off(p, f) for p, f in zip(scn.placements, families, strict=True)]
+
+
+def _standing_off(p: PlacementModel, f: Placements) -> Placements:
+    return f if p.standoff is None else with_standoff(f, axis_values(p.standoff), p.standoff.name)
 
 
 def _surface_placements(
-    scn: Scenario, obj: UnionObject, groups: dict[str, list[int]]
+    scn: Scenario, obj: UnionObject, groups: dict[str, list[int]], reach: Reach | None
 ) -> list[Placements]:
     out = []
     for p in scn.placements:
         if isinstance(p, NormalPlacement):
-            out.append(_normal_placements(p, obj, groups))
+            out.append(_normal_placements(p, obj, groups, reach))
             continue
         if isinstance(p, SpherePlacement):
             part = obj.parts[obj.part_index(p.part)]
@@ -360,30 +374,63 @@ def _surface_placements(
 
 
 def _normal_placements(
-    p: NormalPlacement, obj: UnionObject, groups: dict[str, list[int]]
+    p: NormalPlacement, obj: UnionObject, groups: dict[str, list[int]], reach: Reach | None
 ) -> Placements:
-    if p.near_uniform is not None:
-        lat, lon = near_uniform_directions(p.near_uniform.count)
-    else:
-        assert p.latitude is not None and p.longitude is not None
-        lat, lon = (
-            g.ravel()
-            for g in np.meshgrid(axis_values(p.latitude), axis_values(p.longitude), indexing="ij")
-        )
     indices = groups[p.part] if p.part else None
     names = (p.names[0], p.names[1], p.rotation.name)
-    around = outward_normal(
-        lambda z: obj.support_point(z, indices),
-        lat,
-        lon,
-        axis_values(p.rotation),
-        names=names,
-        part=p.part or "",
-    )
+
+    def around_of(lat: FloatArray, lon: FloatArray) -> Placements:
+        return outward_normal(lambda z: obj.support_point(z, indices), lat, lon,
+                              axis_values(p.rotation), names=names, part=p.part or "")  # fmt: skip
+
+    if p.near_uniform is not None and p.near_uniform.reachable and reach is not None:
+        around = _reachable_directions(p, p.near_uniform.count, around_of, reach)
+    elif p.near_uniform is not None:
+        around = around_of(*near_uniform_directions(p.near_uniform.count))
+    else:
+        assert p.latitude is not None and p.longitude is not None
+        around = around_of(*(
+            g.ravel()
+            for g in np.meshgrid(axis_values(p.latitude), axis_values(p.longitude), indexing="ij")
+        ))  # fmt: skip
     if not p.faces:
         return around
     faces = largest_faces(_hull_points(obj, indices), p.faces)
     return joined(around, face_placements(faces, axis_values(p.rotation), names, p.part or ""))
+
+
+#: the near-uniform directions thinned by a table are drawn from at most this many times as many
+MAX_THINNING = 16
+
+
+def _reachable_directions(
+    p: NormalPlacement,
+    count: int,
+    around_of: Callable[[FloatArray, FloatArray], Placements],
+    reach: Reach,
+) -> Placements:
+    """At least ``count`` near-uniform directions from which some placement may give a grasp
+    (``reach``; with a table: the open hand can clear it), spread over those alone. A Fibonacci
+    sphere of m points, m from ``count`` up, grows by the share it keeps until ``count`` of its
+    directions are kept (at most :data:`MAX_THINNING` times ``count`` points); every placement of
+    a kept direction stays (the search counts what the table rules out among them). The same
+    sphere and the same test on every machine, so the same directions."""
+    m, per = (
+        count,
+        len(axis_values(p.rotation)) * (1 if p.standoff is None else len(axis_values(p.standoff))),
+    )
+    while True:
+        lat, lon = near_uniform_directions(m)
+        ok = reach(_standing_off(p, around_of(lat, lon))).reshape(m, per).any(axis=1)
+        kept = int(ok.sum())
+        if kept >= count or m >= MAX_THINNING * count:
+            break
+        m = min(MAX_THINNING * count, max(m + 1, -(-m * count // max(kept, 1))))
+    log.info(
+        "placements: %d of %d near-uniform directions leave the open hand a way clear of the "
+        "table (%d asked)", kept, m, count,
+    )  # fmt: skip
+    return replace(around_of(lat[ok], lon[ok]), thinned=(kept, m))
 
 
 #: support directions that stand for a curved part in the hull whose faces are placed on
@@ -518,12 +565,14 @@ def build_problem(
                 scn.name,
                 name,
             )
+    scene = _scene(scn, obj, hand)
+    recentre = scn.search.recentre and len(hand.coupling.rhs) > 0
     return Problem(
         name=scn.name,
         fingerprint=scn.fingerprint(),
         object=obj,
         hand=hand,
-        families=_placements(scn, obj, groups),
+        families=_placements(scn, obj, groups, _reach(scene, hand, recentre)),
         friction=hand_friction(scn),
         tasks=task_samples(scn, obj),
         joint_samples=scn.search.joint_samples,
@@ -532,10 +581,27 @@ def build_problem(
         owners=_owners(groups, len(obj.parts)),
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
-        recentre=scn.search.recentre and len(hand.coupling.rhs) > 0,
-        scene=_scene(scn, obj, hand),
+        recentre=recentre,
+        scene=scene,
         units=_units(scn) if scn.scene is not None else None,
     )
+
+
+def _reach(scene: Scene, hand: Hand, recentre: bool) -> Reach | None:
+    """With a table: which placements leave the open hand a way clear of it
+    (:func:`grasp_cli.search.scene.may_clear_table`; a palm that seats slides by up to its
+    thickness where the placement sets its face on the object). None without a table, or where
+    the search re-centres near misses (a re-centred palm may stand elsewhere)."""
+    if scene.table is None or recentre:
+        return None
+    travel = palm_thickness(palm_touchers(hand)) if hand.palm_seats else 0.0
+
+    def reach(family: Placements) -> BoolArray:
+        rotation, position = family.hand_poses(hand.palm_offset)
+        slide = np.where(family.distances == 0.0, travel, 0.0)
+        return may_clear_table(scene, hand, rotation, position, slide, hand.collision_tolerance)
+
+    return reach
 
 
 #: the open hand's way in and the lift, when the scene names no length (m, as the peers take it)

@@ -387,7 +387,7 @@ def close_hand(
     for k in order:
         live = np.flatnonzero(viable)
         c = close_finger(obj, hand.fingers[k], pieces[k], rot[live], pos[live], samples, truth,
-                         near.within(live)).spread(live, n)  # fmt: skip
+                         near.within(live), scene.table).spread(live, n)  # fmt: skip
         np.add.at(tally.not_facing, c.not_facing, 1)
         np.add.at(tally.off_mesh, c.off_mesh, 1)
         found[k] = c

@@ -36,6 +36,8 @@ class Placements:
     family: str = ""
     part: str = ""  # the object part the palm rests on
     standoff: FloatArray | None = None  # (P,) palm plane to the surface along n_p; None: all 0
+    #: where a table thinned near-uniform directions: (kept, of a Fibonacci sphere of so many)
+    thinned: tuple[int, int] | None = None
 
     def __len__(self) -> int:
         return len(self.theta)

@@ -305,6 +305,37 @@ def scene_hits(
     return out
 
 
+def may_clear_table(
+    scene: Scene,
+    hand: Hand,
+    rotation: FloatArray,
+    position: FloatArray,
+    slide: FloatArray,
+    tolerance: float,
+) -> BoolArray:
+    """Which of P palm placements (hand poses rotation (P, 3, 3), position (P, 3)) can still
+    give a grasp that clears the table: the open hand (every finger at its way-in β) is above it
+    at the grasp pose and, with an approach, where the way in starts, for some slide of the hand
+    along its z within ``slide`` (P,) either way (a palm that seats by its own geometry slides so;
+    0 elsewhere). Both are checks :func:`scene_hits` makes of every grasp whatever the fingers do
+    once they close (its closing starts from the open hand at the grasp pose), and a slide moves
+    every point's height by the same amount, so the placements this rules out give no grasp.
+    -> (P,); all True without a table"""
+    p = len(position)
+    table = scene.table
+    if table is None or p == 0:
+        return np.ones(p, dtype=bool)
+    open_beta = np.broadcast_to(scene.open_beta(hand), (p, len(hand.fingers)))
+    z = rotation[:, :, 2]
+    rise = np.abs(z @ table.normal) * slide  # the best slide's gain in height
+    low = _lowest(posed_shapes(hand, open_beta, rotation, position), table.normal)
+    if scene.approach > 0.0:
+        start = posed_shapes(hand, open_beta, rotation, position - scene.approach * z)
+        low = np.minimum(low, _lowest(start, table.normal))
+    out: BoolArray = low + rise >= table.height - tolerance
+    return out
+
+
 def _way_in(
     scene: Scene,
     obj: UnionObject,

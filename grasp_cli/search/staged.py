@@ -24,6 +24,10 @@ is blocked and forms no grasp. A toucher already in the object where the finger 
 it too. On a mesh, each event settles on the true triangles before the next stage starts
 (:mod:`grasp_cli.search.settle`).
 
+Under a scene's table, a toucher that reaches down to the table before it meets the object
+stops there the same way, without a contact (:func:`_table_entries`): a finger closes onto the
+table beside a low object as a hand's would, instead of through it.
+
 The palm's own geometry touches the same way, where ``palm.contact`` allows and a placement
 sets the palm's face on the object (standoff 0): before the fingers close, the hand slides along
 its z, from the palm's thickness behind the placement to as far in front, until the first of
@@ -43,6 +47,7 @@ from grasp_cli.geometry.union import UnionObject
 from grasp_cli.hand.chains import Finger, Hand, Joint, chain_poses
 from grasp_cli.search.borderline import Borderline
 from grasp_cli.search.finger_roots import facing_cosines, model_contacts, model_roots
+from grasp_cli.search.scene import Table
 from grasp_cli.search.settle import TrueObject, settle_roots
 from grasp_cli.tolerances import tol, within_rounding
 
@@ -220,10 +225,13 @@ def close_finger(
     samples: int,
     truth: TrueObject | None = None,
     near: Borderline | None = None,
+    table: Table | None = None,
 ) -> Closed:
     """GraspIt!'s closing of one finger at P hand poses (rotation (P, 3, 3), position (P, 3));
     ``pieces``: its touchers (:func:`touchers`); on a mesh (``truth``) each stage's contacts
-    settle on its true triangles; ``near`` gets the placements of borderline decisions."""
+    settle on its true triangles; ``near`` gets the placements of borderline decisions. Where a
+    ``table`` stands under the object, a toucher that reaches down to it first stops there as
+    one that touches would, without a contact (:func:`_table_entries`)."""
     count, k = len(position), finger.moving
     holds = np.full((count, k), finger.beta_hi)
     drive = np.full(count, finger.beta_hi)
@@ -241,16 +249,21 @@ def close_finger(
         rows = np.flatnonzero(active & (depth == d))
         event = _first_event(obj, finger, pieces, d, frame_rot[rows], frame_pos[rows],
                              start[rows], grid_beta, samples,
-                             None if near is None else near.within(rows))  # fmt: skip
-        beta, which, blocked = event
+                             None if near is None else near.within(rows), table)  # fmt: skip
+        beta, which, blocked, floored = event
         formed[rows[blocked]] = False
         not_facing.append(rows[blocked])
-        hit = np.flatnonzero(~blocked & (which >= 0))
+        hit = np.flatnonzero(~blocked & (which >= 0) & ~floored)
         free = np.flatnonzero(~blocked & (which < 0))
         holds[rows[free], d:] = finger.beta_hi
         drive[rows[free]] = finger.beta_hi
         active[rows[blocked]] = False
         active[rows[free]] = False
+        stopped_at_table = np.flatnonzero(~blocked & floored)
+        for t in np.unique(which[stopped_at_table]):
+            at = stopped_at_table[which[stopped_at_table] == t]
+            _stop(pieces[int(t)], finger, d, rows[at], beta[at], (holds, drive, active, depth,
+                  start, frame_rot, frame_pos))  # fmt: skip
         for t in np.unique(which[hit]):
             at = hit[which[hit] == t]
             piece = pieces[int(t)]
@@ -267,18 +280,34 @@ def close_finger(
             ok = kept & facing
             r, b = r[ok], np.maximum(b[ok], start[r[ok]])
             found.append((r, np.full(len(r), t), b, point[ok], normal[ok], part[ok]))
-            new = len(piece.moving)
-            holds[r, d:new] = b[:, None]
-            done = new >= k
-            drive[r] = b
-            if done:
-                active[r] = False
-                continue
-            rel_rot, rel_pos = piece.held_frame(d, new, b)
-            frame_pos[r] = frame_pos[r] + np.einsum("nij,nj->ni", frame_rot[r], rel_pos)
-            frame_rot[r] = frame_rot[r] @ rel_rot
-            depth[r], start[r] = new, b
+            _stop(piece, finger, d, r, b, (holds, drive, active, depth, start, frame_rot,
+                                           frame_pos))  # fmt: skip
     return _gathered(formed, holds, drive, found, not_facing, off_mesh)
+
+
+def _stop(
+    piece: Toucher,
+    finger: Finger,
+    depth: int,
+    rows: IntArray,
+    beta: FloatArray,
+    state: tuple[FloatArray, FloatArray, BoolArray, IntArray, FloatArray, FloatArray, FloatArray],
+) -> None:
+    """The toucher ``piece`` stopped at ``beta`` (k,) at closing ``rows`` (k,) holding ``depth``
+    joints: the joints that move it hold there, and the finger's drive is that β; the joints
+    after it close on from there, from its held frame (the closing's state, in place: holds,
+    drive, active, depth, start, frame rotation and position)."""
+    holds, drive, active, depths, start, frame_rot, frame_pos = state
+    new = len(piece.moving)
+    holds[rows, depth:new] = beta[:, None]
+    drive[rows] = beta
+    if new >= finger.moving:
+        active[rows] = False
+        return
+    rel_rot, rel_pos = piece.held_frame(depth, new, beta)
+    frame_pos[rows] = frame_pos[rows] + np.einsum("nij,nj->ni", frame_rot[rows], rel_pos)
+    frame_rot[rows] = frame_rot[rows] @ rel_rot
+    depths[rows], start[rows] = new, beta
 
 
 def _gathered(
@@ -319,15 +348,24 @@ def _first_event(
     grid_beta: FloatArray,
     samples: int,
     near: Borderline | None,
-) -> tuple[FloatArray, IntArray, BoolArray]:
-    """The first toucher to meet the object at n placements that hold ``depth`` joints (their
-    held frames: rotation (n, 3, 3), position (n, 3)), closing on from ``start`` (n,): its β
-    (n,), its index (n,; −1: none meets the object before β_hi) and where the finger is blocked
-    (n,: a toucher in the object at the start, or meeting it first without facing it)."""
+    table: Table | None = None,
+) -> tuple[FloatArray, IntArray, BoolArray, BoolArray]:
+    """The first toucher to meet the object (or to reach down to the ``table``) at n placements
+    that hold ``depth`` joints (their held frames: rotation (n, 3, 3), position (n, 3)), closing
+    on from ``start`` (n,): its β (n,), its index (n,; −1: none meets either before β_hi), where
+    the finger is blocked (n,: a toucher in the object at the start, or meeting it first
+    without facing it) and where the event is the table's (n,; the object's on a tie)."""
     n = len(position)
+    floors = [np.full(n, np.inf) for _ in pieces]  # per toucher: where it reaches the table
+    if table is not None:
+        for index, piece in enumerate(pieces):
+            if len(piece.moving) > depth:
+                floors[index] = _table_entries(piece.stage(finger, depth), table, rotation,
+                                               position, start, grid_beta)  # fmt: skip
     firsts = [np.full(n, np.inf) for _ in pieces]  # per toucher: its first facing entry
     blocked_at = np.full(n, np.inf)
-    soonest = np.full(n, np.inf)
+    # an entry after the table stops the finger is not wanted either
+    soonest = np.min(floors, axis=0, initial=np.inf) if pieces else np.full(n, np.inf)
     for index in toucher_order(pieces):
         piece = pieces[index]
         if len(piece.moving) <= depth:
@@ -346,16 +384,73 @@ def _first_event(
         blocked_at[select.inside] = start[select.inside]
         blocked_at[sideways] = np.minimum(blocked_at[sideways], grid_beta[select.entry[sideways]])
     if not firsts:
-        return np.full(n, np.inf), np.full(n, -1, dtype=np.intp), np.zeros(n, dtype=bool)
-    table = np.array(firsts)
-    which = np.where(np.isfinite(table).any(axis=0), np.argmin(table, axis=0), -1)
-    best = table.min(axis=0, initial=np.inf)
+        nothing = np.zeros(n, dtype=bool)
+        return np.full(n, np.inf), np.full(n, -1, dtype=np.intp), nothing, nothing
+    entries = np.array(firsts)
+    floored = np.array(floors) < entries
+    events = np.where(floored, np.array(floors), entries)
+    which = np.where(np.isfinite(events).any(axis=0), np.argmin(events, axis=0), -1)
+    best = events.min(axis=0, initial=np.inf)
     if near is not None and len(pieces) > 1:
-        second = np.partition(table, 1, axis=0)[1]
+        second = np.partition(events, 1, axis=0)[1]
         both = np.flatnonzero(np.isfinite(second))
         tie = within_rounding(second[both] - best[both], 0.0, 2.0 * obj.bounding_radius)
         near.add("first_link", both[tie])
-    return best, which.astype(np.intp), np.isfinite(blocked_at) & (blocked_at <= best)
+    at_table = (which >= 0) & floored[np.maximum(which, 0), np.arange(n)]
+    return (best, which.astype(np.intp), np.isfinite(blocked_at) & (blocked_at <= best),
+            at_table)  # fmt: skip
+
+
+#: bisection steps that refine where a toucher reaches the table (to rounding of any β range)
+TABLE_BISECTIONS = 60
+
+
+def _table_entries(
+    stage: Finger,
+    table: Table,
+    rotation: FloatArray,
+    position: FloatArray,
+    start: FloatArray,
+    grid_beta: FloatArray,
+) -> FloatArray:
+    """Where a toucher (``stage``: its chain after the held joints, its element as the tip)
+    first reaches down to the table's plane as it closes on from ``start`` (n,) at its held
+    frames (rotation (n, 3, 3), position (n, 3) in O): its lowest point along the table's
+    normal is tracked on the joint grid and the first bracket from above to at or below the
+    plane is bisected, the β returned the last above it. inf where it stays above up to β_hi
+    (or is at or below the plane already at the start: the scene's checks rule that out). ->
+    (n,)"""
+    n, g = len(position), len(grid_beta)
+
+    def height(beta: FloatArray, rot: FloatArray, pos: FloatArray) -> FloatArray:
+        link_rot, link_pos = stage.link_poses(beta)
+        world = rot @ link_rot
+        down = -np.einsum("nji,j->ni", world, table.normal)
+        lowest = (pos + np.einsum("nij,nj->ni", rot, link_pos)) @ table.normal
+        return np.asarray(lowest - stage.tip_shape.support(down) - table.height)
+
+    on_grid = height(np.tile(grid_beta, n), np.repeat(rotation, g, axis=0),
+                     np.repeat(position, g, axis=0)).reshape(n, g)  # fmt: skip
+    at_start = height(start, rotation, position)
+    first = np.searchsorted(grid_beta, start, side="right")  # the first sample past the start
+    columns = np.arange(g)[None, :]
+    inner = columns - 1 >= first[:, None]  # the bracket ends at a sample whose left one is on
+    left = np.where(inner, np.roll(on_grid, 1, axis=1), at_start[:, None])
+    left_beta = np.where(inner, np.roll(grid_beta, 1)[None, :], start[:, None])
+    crosses = (columns >= first[:, None]) & (left > 0.0) & (on_grid <= 0.0)
+    rows = np.flatnonzero(crosses.any(axis=1))
+    out = np.full(n, np.inf)
+    if not len(rows):
+        return out
+    column = np.argmax(crosses[rows], axis=1)
+    lo, hi = left_beta[rows, column], grid_beta[column]
+    rot, pos = rotation[rows], position[rows]
+    for _ in range(TABLE_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        above = height(mid, rot, pos) > 0.0
+        lo, hi = np.where(above, mid, lo), np.where(above, hi, mid)
+    out[rows] = lo
+    return out
 
 
 def toucher_order(pieces: list[Toucher]) -> list[int]:
