@@ -17,7 +17,7 @@ from grasp_cli.model.validation import StrictModel
 class Axis(StrictModel):
     """A grid axis ``from, from + step, …`` up to ``to`` (included when ``endpoint``)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
 
     name: str = Field(min_length=1, description="the parameter's name in reports")
     start: Number = Field(alias="from")

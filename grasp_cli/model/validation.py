@@ -16,7 +16,7 @@ from grasp_cli.model.yaml_source import Marks
 class StrictModel(BaseModel):
     """The base of every model of an input file: unknown keys are errors, values are frozen."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
 
 M = TypeVar("M", bound=BaseModel)

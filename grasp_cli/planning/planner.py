@@ -125,8 +125,10 @@ def _score_unit(
 def _score_units(
     problem: Problem, grasps: list[Grasp], workers: int
 ) -> Iterator[tuple[list[list[TaskQuality]], SolverCounts]]:
-    """Score all grasps in order, over ``workers`` processes."""
-    units = spans(len(grasps), sizes.SCORE_UNIT)
+    """Score all grasps in order, over ``workers`` processes: in units of at most
+    ``sizes.SCORE_UNIT`` grasps, and at least one unit per worker (a grasp's values depend on
+    it alone, so the units do not change them)."""
+    units = spans(len(grasps), max(1, min(sizes.SCORE_UNIT, -(-len(grasps) // max(workers, 1)))))
     return ordered_map(_score_unit, (problem, grasps), units, workers)
 
 
