@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -517,6 +518,43 @@ def test_grip_forces_closed_forms() -> None:
     same_side = np.array([[1.0, 0, 0], [1.0, 0.2, 0]])
     normals = -same_side / np.linalg.norm(same_side, axis=1, keepdims=True)
     _, least = internal_forces(same_side, normals, hint[:2], friction(2), 1.0)
+    assert least == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("compliance", [0.0, 1e-4])
+def test_grip_of_pads_offset_sideways(compliance: float) -> None:
+    """Two parallel square pads (half side a) 2d apart along x, their centres offset by s along y
+    so that the centres' line leaves the friction cone (s > 2 d μ): as points they cannot grip
+    (t = 0), as patches whose faces still overlap (s < 2a) they press at the grip's share of
+    their limits with no net wrench, rigid or giving; pads too far apart for any vertex pair to
+    lie within the cone (s − 2a > 2 d μ) cannot grip either way."""
+    from grasp_cli.quality.contacts import ContactSet
+    from grasp_cli.quality.friction import Friction
+    from grasp_cli.quality.grip import grip_forces
+
+    mu, limit, d, a = 0.5, 20.0, 0.02, 0.02
+
+    def pads(s: float) -> ContactSet:
+        centres = np.array([[-d, -s / 2, 0.0], [d, s / 2, 0.0]])
+        normals = np.array([[1.0, 0, 0], [-1.0, 0, 0]])  # inward
+        square = np.array([[0, -a, -a], [0, a, -a], [0, a, a], [0, -a, a]], dtype=float)
+        friction = Friction(np.full(2, mu), np.full(2, limit), (8, 8), ("left", "right"),
+                            compliance=np.full(2, compliance))  # fmt: skip
+        return ContactSet(1, ("left", "right"), centres, normals, np.tile([0.0, 0, 1], (2, 1)),
+                          friction, patches=(centres[0] + square, centres[1] + square))  # fmt: skip
+
+    near = pads(d * mu)  # the centres' line within the cone
+    wide = pads(2.4 * d * mu + 0.5 * a)  # the centres' line outside it, the faces overlapping
+    assert 2.4 * d * mu + 0.5 * a < 2 * a
+    _, point = grip_forces(replace(wide, patches=()), None, 1.0)
+    assert point == pytest.approx(0.0, abs=1e-9)
+    for grasp in (near, wide):
+        forces, least = grip_forces(grasp, None, 0.8)
+        assert least == pytest.approx(0.8, rel=1e-9)
+        np.testing.assert_allclose(forces[:, 0], [0.8 * limit, -0.8 * limit], rtol=1e-9)
+        np.testing.assert_allclose(forces.sum(axis=0), 0.0, atol=1e-9)
+    apart = pads(2 * a + 2.2 * d * mu)
+    _, least = grip_forces(apart, None, 1.0)
     assert least == pytest.approx(0.0, abs=1e-9)
 
 

@@ -93,7 +93,7 @@ def squeeze_joints(
     from grasp_cli.quality.grip import grip_forces
 
     contacts = ContactSet(grasp.id, grasp.bodies, grasp.points, grasp.normals, grasp.tangents,
-                          friction, links=grasp.links)  # fmt: skip
+                          friction, patches=grasp.patches, links=grasp.links)  # fmt: skip
     forces, grip = grip_forces(contacts, units.mu, units.grip)
     T_O_H = hand.hand_in_object(grasp.hand_pose)
     out = dict(grasp.joint_positions)
