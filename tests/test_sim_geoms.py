@@ -135,3 +135,54 @@ def test_lengths_are_scaled_to_metres() -> None:
 def test_a_segment_without_thickness_is_refused() -> None:
     with pytest.raises(InputError, match="segment without thickness"):
         geom_shape(Segment(name="rod", ends=np.array([[0.0, 0, 0], [1, 0, 0]])), "rod", 1.0)
+
+
+def test_the_simulator_collides_its_own_pieces_of_a_mesh(tmp_path) -> None:
+    """``simulation.decomposition``: a ring planned on its hull (one piece) is simulated on
+    CoACD's pieces of it. The pieces hold every vertex of the ring and leave its hole a hole,
+    MuJoCo's object body collides exactly them (the planner's hull no longer), and verify.json
+    says which pieces it collided beside the planner's. Without the setting nothing changes."""
+    import trimesh
+    from mesh_runs import mesh_scenario
+
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+    from grasp_cli.sim.pieces import pieces_entry, simulated_problem
+    from grasp_cli.sim.scene import OBJECT_TYPE, _add_object
+    from grasp_cli.sim.settings import sim_settings
+
+    ring = trimesh.creation.annulus(r_min=6.0, r_max=10.0, height=4.0)
+    ring.export(tmp_path / "ring.stl")
+    plain = mesh_scenario(tmp_path / "ring.stl", "convex: hull", "ring")
+    scn = load_scenario(plain)
+    problem = build_problem(scn)
+    assert simulated_problem(problem, scn) is problem and len(problem.object.parts) == 1
+    settings = ("{threshold: 0.1, max_hulls: 8, resolution: 30, max_vertices: 16, "
+                "iterations: 20, seed: 0}")  # fmt: skip
+    finer = plain.with_name("finer.yaml")
+    finer.write_text(plain.read_text() + f"\nsimulation:\n  decomposition: {settings}\n")
+    scn = load_scenario(finer)
+    assert scn.fingerprint() == load_scenario(plain).fingerprint()  # the plan stays valid
+    problem = build_problem(scn)
+    simulated = simulated_problem(problem, scn)
+    pieces = simulated.object.parts
+    assert len(problem.object.parts) == 1 and len(pieces) >= 3
+    assert simulated.owners == ("mug",) * len(pieces)  # the scenario's part name
+    stored = trimesh.load(tmp_path / "ring.stl", force="mesh")  # single precision, as read
+    sd, _, _ = simulated.object.signed_distance(np.asarray(stored.vertices, dtype=float))
+    assert np.max(sd) <= 1e-9
+    centre, _, _ = simulated.object.signed_distance(np.zeros((1, 3)))
+    assert centre[0] > 3.0  # the hole stays a hole (the hull fills it)
+    assert problem.object.signed_distance(np.zeros((1, 3)))[0][0] < 0.0
+    spec = mujoco.MjSpec()
+    sim, _ = sim_settings(scn)
+    _add_object(spec, simulated, sim, None)
+    model = spec.compile()
+    body = model.body("object").id
+    mine = model.geom_bodyid == body
+    colliding = np.flatnonzero(mine & (model.geom_contype == OBJECT_TYPE))
+    assert len(colliding) == len(pieces)
+    entry = pieces_entry(problem, simulated, scn)["object_pieces"]
+    assert entry["decomposition"]["threshold"] == 0.1
+    assert entry["parts"]["mug"]["pieces"] == len(pieces)
+    assert entry["parts"]["mug"]["planner_pieces"] == 1

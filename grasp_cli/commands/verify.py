@@ -148,6 +148,7 @@ def verify_grasps(
     from grasp_cli.quality.contacts import contact_sets
     from grasp_cli.quality.scoring import score
     from grasp_cli.sim import verify as sim
+    from grasp_cli.sim.pieces import pieces_entry, simulated_problem
     from grasp_cli.sim.settings import sim_settings
 
     settings, units = sim_settings(scn)
@@ -157,6 +158,13 @@ def verify_grasps(
         records = best_records(records, [t.name for t in chosen], top, rank, grasps_path)
     contacts = contact_sets(records, scn, grasps_path)
     cases = sim.grasp_cases(problem, records, contacts, grasps_path)
+    planned, problem = problem, simulated_problem(problem, scn)
+
+    def annotated(document: dict[str, Any]) -> dict[str, Any]:
+        """The document with the simulated object's pieces."""
+        document["settings"] |= pieces_entry(planned, problem, scn)
+        return document
+
     stamp = {"name": scn.name, "fingerprint": scn.fingerprint()}
     folder = output_folder(output, scn.name)
     advance = progress.advance if progress is not None else (lambda n: None)
@@ -164,7 +172,9 @@ def verify_grasps(
         if progress is not None:
             progress.start("pulls", len(cases))
         found = sim.verify_pulls(problem, cases, settings, advance)
-        document = sim.pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
+        document = annotated(
+            sim.pulls_document(cases, found, settings, stamp, Path(grasps_path).name)
+        )
         return ReportRun(document, shown(sim.write_verify(document, folder)), [])
     if protocol == "lift":
         from grasp_cli.sim import lift
@@ -172,7 +182,9 @@ def verify_grasps(
         if progress is not None:
             progress.start("lift", len(cases))
         lifted = lift.verify_lift(problem, cases, settings, advance)
-        document = lift.lift_document(cases, lifted, settings, stamp, Path(grasps_path).name)
+        document = annotated(
+            lift.lift_document(cases, lifted, settings, stamp, Path(grasps_path).name)
+        )
         written = sim.write_verify(document, folder, lift.lift_table(document))
         return ReportRun(document, shown(written), [])
     optimum = {name: str(v.get("optimal")) for name, v in doc.tasks.items()}
@@ -187,7 +199,9 @@ def verify_grasps(
     if progress is not None:
         progress.start("verify", len(pairs))
     results, facts = sim.verify(problem, cases, pairs, settings, qualities, advance)
-    document = sim.verify_document(results, settings, units, facts, stamp, Path(grasps_path).name)
+    document = annotated(
+        sim.verify_document(results, settings, units, facts, stamp, Path(grasps_path).name)
+    )
     paths = sim.write_verify(document, folder)
     if plot:
         from grasp_cli.sim.plot import draw_trial

@@ -10,6 +10,7 @@ import math
 from pydantic import Field, model_validator
 
 from grasp_cli.model.fields import NonNegative, Positive
+from grasp_cli.model.object_model import Decomposition
 from grasp_cli.model.validation import StrictModel
 
 
@@ -133,6 +134,13 @@ class SimulationModel(StrictModel):
     )
     lift: LiftModel = Field(
         default_factory=LiftModel, description="grasp verify --protocol lift (with a scene)"
+    )
+    decomposition: Decomposition | None = Field(
+        None,
+        description="CoACD's settings for the convex pieces the simulator collides each mesh "
+        "part with (every mesh part decomposed so); null: the planner's own pieces. Pieces that "
+        "stand far out of the mesh tilt the simulated contacts: give finer ones here without "
+        "planning on them",
     )
 
     @model_validator(mode="after")

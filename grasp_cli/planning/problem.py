@@ -578,7 +578,7 @@ def build_problem(
         joint_samples=scn.search.joint_samples,
         meshes=meshes,
         surfaces=surfaces,
-        owners=_owners(groups, len(obj.parts)),
+        owners=part_owners(groups, len(obj.parts)),
         robustness=_robustness(scn, obj) if robust or scn.robustness is not None else None,
         patch_rules=patch_rules(scn, hand.collision_tolerance),
         recentre=recentre,
@@ -722,7 +722,7 @@ def _robustness(scn: Scenario, obj: UnionObject) -> Perturbations:
     return Perturbations(float(translation), float(model.rotation), model.samples, model.seed)
 
 
-def _owners(groups: dict[str, list[int]], count: int) -> tuple[str, ...]:
+def part_owners(groups: dict[str, list[int]], count: int) -> tuple[str, ...]:
     """The scenario part each convex part belongs to."""
     out = [""] * count
     for name, indices in groups.items():

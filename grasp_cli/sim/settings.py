@@ -93,7 +93,7 @@ def sim_settings(scn: Scenario) -> tuple[SimSettings, dict[str, str]]:
         force_scale=force,
         density=density,
         mass=obj.mass,
-        **scn.simulation.model_dump(exclude={"pulls", "lift"}),
+        **scn.simulation.model_dump(exclude={"pulls", "lift", "decomposition"}),
         pulls=PullSettings(**scn.simulation.pulls.model_dump()),
         lift=LiftSettings(**scn.simulation.lift.model_dump()),
         pads={name: give * length for name, give in pad_compliance(scn).items() if give > 0.0},
