@@ -12,9 +12,12 @@ height; and the deepest mesh vertex inside any element on the way in (a scan ver
 more than 1 mm inside the open hand: it passed through the object). Then ``grasp verify
 --protocol lift --top N`` lifts each plan's N best grasps of ``--task`` off the table.
 
-    python docs/scene_study.py SCENARIO.yaml ... [--task hold] [--top 10]
+    python docs/scene_study.py SCENARIO.yaml ... [--task hold] [--top 10] [--decomposition YAML]
 
-Prints one markdown row per scenario.
+With ``--decomposition`` (CoACD's settings as a YAML mapping, e.g. ``"{threshold: 0.03,
+max_hulls: 32, max_vertices: 64}"``) the same table plan is lifted again with the simulator
+colliding pieces of its own (``simulation.decomposition``), one more column. Prints one markdown
+row per scenario.
 """
 
 from __future__ import annotations
@@ -141,14 +144,16 @@ def main() -> None:
     parser.add_argument("scenarios", nargs="+", type=Path)
     parser.add_argument("--task", default="hold", help="the task whose best grasps are lifted")
     parser.add_argument("--top", type=int, default=10)
+    parser.add_argument("--decomposition", help="the simulator's own pieces, a YAML mapping")
     args = parser.parse_args()
+    finer = f" | on the simulator's pieces {args.decomposition}" if args.decomposition else ""
     print(
         "| scenario | floating: grasps, below the table (grasp / way in), through the scan | "
         "on the table: grasps | ruled out: table, approach, lift | below the table (grasp / "
-        "way in) | open hand through the scan | lift held (0.1 kg) | at its own mass | "
+        f"way in) | open hand through the scan | lift held (0.1 kg) | at its own mass{finer} | "
         "Q ≤ 1 on the table |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|" + ("---|" if finer else ""))
     for scenario in args.scenarios:
         scenario = scenario.resolve()
         table = scenario.with_name(f"{scenario.stem}-table.yaml")
@@ -168,6 +173,14 @@ def main() -> None:
         heavy = table.with_name(f"{scenario.stem}-table-mass.yaml")  # at the object's own mass
         heavy.write_text(table.read_text() + "\nsimulation:\n  lift: {object_mass: null}\n")
         real, _, _ = lift(on, heavy, args.task, args.top)
+        own = ""
+        if args.decomposition:  # the same plan, the simulator on pieces of its own
+            pieces = table.with_name(f"{scenario.stem}-table-pieces.yaml")
+            setting = yaml.safe_load(args.decomposition)
+            pieces.write_text(table.read_text() + "\nsimulation:\n  decomposition: "
+                              + json.dumps(setting) + "\n")  # fmt: skip
+            finer_held, finer_tried, _ = lift(on, pieces, args.task, args.top)
+            own = f"{finer_held}/{finer_tried} | "
         quality = [g["quality"].get(args.task) for g in doc["grasps"]]
         good = sum(1 for q in quality if q is not None and 0 <= q <= 1)
         print(f"| {scenario.parent.name}/{scenario.name} | {was['grasps']}, "
@@ -177,7 +190,7 @@ def main() -> None:
               f"{seen['below at grasp']} / {seen['below on the way']} (lowest "
               f"{seen['lowest'] * 1000:+.2f} mm) | {seen['through the scan']} (deepest "
               f"{seen['deepest'] * 1000:.2f} mm) | {held}/{tried}{f' ({why})' if why else ''} | "
-              f"{real}/{tried} | {good} |", flush=True)  # fmt: skip
+              f"{real}/{tried} | {own}{good} |", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
