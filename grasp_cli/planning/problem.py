@@ -39,11 +39,7 @@ from grasp_cli.model.object_model import (
     Shape,
     SphereShape,
 )
-from grasp_cli.model.placement_model import (
-    Axis,
-    NormalPlacement,
-    SpherePlacement,
-)
+from grasp_cli.model.placement_model import Axis, NormalPlacement, SpherePlacement
 from grasp_cli.model.placement_model import Placement as PlacementModel
 from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.settings_model import RobustnessModel

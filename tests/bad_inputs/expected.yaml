@@ -336,3 +336,8 @@ scene_object_below_table.yaml:
   message: "scene.table.height: the object reaches 8 below the table (its lowest point along the normal is at -28, the table at -20): lower the table to -28, or say rests: true"
 compliance_palm.yaml:
   message: "compliance_palm.yaml:69:24: friction.contacts.palm.compliance: only a finger's pad gives"
+near_uniform_reachable.yaml:
+  message: "near_uniform_reachable.yaml:71:41: placements[0].near_uniform.reachable: Input should be a valid boolean"
+simulation_decomposition_threshold.yaml:
+  command: verify-scenario
+  message: "simulation_decomposition_threshold.yaml:101:30: simulation.decomposition.threshold: Input should be less than or equal to 1"
