@@ -276,6 +276,10 @@ def march(
     closing = np.zeros(n)  # the sign of the β step that moves the tip into the object
     state = np.zeros(n, dtype=np.int8)  # 0 marching, 1 converged, 2 bracketed, 3 lost
     last_beta, last_f = beta.copy(), np.full(n, np.nan)
+    # the surface's nearest point and normal where each march last asked the query: every
+    # march ends at a β it asked (a step is taken only after a query; a bracket ends at its last
+    # guess), but one that ran out of steps, which is asked again
+    at_point, at_normal = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
     borderline = np.zeros(n, dtype=bool)
     span = finger.beta_hi - finger.beta_lo
     for step in range(MAX_STEPS):
@@ -283,7 +287,8 @@ def march(
         if not len(rows):
             break
         link_rot, link_pos = _link_poses(finger, rotation[rows], position[rows], beta[rows])
-        f, _, normal, tip_point = query(link_rot, link_pos)
+        f, nearest, normal, tip_point = query(link_rot, link_pos)
+        at_point[rows], at_normal[rows] = nearest, normal
         velocity, fastest = _speeds(
             finger, rotation[rows], position[rows], beta[rows], tip_point, query.size
         )
@@ -317,13 +322,17 @@ def march(
         cap = (np.abs(f[go]) + thickness) / np.maximum(fastest[go], 1e-300)
         beta[r] = beta[r] + direction * np.minimum(np.nan_to_num(newton, nan=np.inf), cap)
     borderline |= state == 0  # out of steps: one step more or less could have ended it
-    state[state == 0] = 3
+    stale = np.flatnonzero(state == 0)
+    state[stale] = 3
     idx = np.flatnonzero(state == 2)
     if len(idx):
 
         def f_of(b: FloatArray, rows: IntArray) -> FloatArray:
             at = idx[rows]
-            return query(*_link_poses(finger, rotation[at], position[at], b))[0]
+            f, at_point[at], at_normal[at], _ = query(
+                *_link_poses(finger, rotation[at], position[at], b)
+            )
+            return f
 
         f_now = f_of(beta[idx], np.arange(len(idx)))
         low_is_now = beta[idx] <= last_beta[idx]
@@ -332,8 +341,11 @@ def march(
         f_lo = np.where(low_is_now, f_now, last_f[idx])
         f_hi = np.where(low_is_now, last_f[idx], f_now)
         beta[idx] = refine_roots(f_of, lo, hi, f_lo, f_hi)
-    _, nearest, normal, _ = query(*_link_poses(finger, rotation, position, beta))
-    return Marched(beta, nearest, normal, state != 3, borderline)
+    if len(stale):
+        _, at_point[stale], at_normal[stale], _ = query(
+            *_link_poses(finger, rotation[stale], position[stale], beta[stale])
+        )
+    return Marched(beta, at_point, at_normal, state != 3, borderline)
 
 
 class Marched(NamedTuple):
