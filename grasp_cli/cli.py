@@ -243,6 +243,7 @@ def init(
     mesh: o.ObjectMesh,
     root: o.Root = None,
     force: o.Replace = False,
+    mass: o.ObjectMass = None,
     debug: o.Tracebacks = False,
 ) -> None:
     """Write a complete, commented scenario for a URDF hand and an object mesh, ready to plan.
@@ -257,7 +258,7 @@ def init(
     """
     from grasp_cli.commands import init as command
 
-    command.run(scenario, hand, mesh, root, force, debug)
+    command.run(scenario, hand, mesh, root, force, debug, mass)
 
 
 @app.command("schema")

@@ -328,6 +328,15 @@ ObjectMesh = Annotated[
     ),
 ]
 Replace = Annotated[bool, typer.Option("--force", help="Replace the file if it exists.")]
+ObjectMass = Annotated[
+    float | None,
+    typer.Option(
+        "--mass",
+        help="The object's mass in kg, for the task that holds it against its weight (default: "
+        "its volume at 500 kg/m³, marked GUESS).",
+        show_default=False,
+    ),
+]
 SchemaFolder = Annotated[Path, typer.Option("-o", "--output", help="Folder for the schema files.")]
 #: where grasp schema writes by default
 SCHEMAS = Path("schemas")

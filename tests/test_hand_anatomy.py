@@ -238,6 +238,28 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
     assert forced.exit_code == 0 and out.read_text() == text
 
 
+def test_init_holds_the_mass_given(tmp_path: Path) -> None:
+    """--mass sets the weight the task holds: the object's mass is written as given, and the
+    task's force box is centred on m·g straight down."""
+    out = tmp_path / "mug.yaml"
+    result = CliRunner().invoke(
+        app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG), "--mass", "0.35"]
+    )
+    assert result.exit_code == 0, result.output
+    data = yaml.safe_load(out.read_text())
+    assert data["object"]["mass"] == 0.35 and "density" not in data["object"]
+    (task,) = data["tasks"]
+    centre = 0.5 * (np.array(task["lower"]) + np.array(task["upper"]))
+    np.testing.assert_allclose(centre[:3], [0.0, 0.0, -0.35 * 9.81], rtol=1e-6, atol=1e-12)
+    for bad in ("0", "-1", "nan"):
+        refused = CliRunner().invoke(
+            app, ["init", str(tmp_path / "no.yaml"), "--hand", str(ALLEGRO), "--object",
+                  str(MUG), "--mass", bad],
+        )  # fmt: skip
+        assert refused.exit_code == 2 and "positive number of kg" in refused.output, bad
+        assert not (tmp_path / "no.yaml").exists()
+
+
 def test_init_lets_a_gripper_close_every_finger_on_the_object(tmp_path: Path) -> None:
     out = tmp_path / "gripper_mug.yaml"
     result = CliRunner().invoke(

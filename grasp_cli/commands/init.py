@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -74,6 +74,12 @@ class ObjectGuess:
     centre: FloatArray  # (3,) centre of mass, m, in the object frame
     radius: float  # m, bounding radius about the centre
     closed: bool
+    mass: float | None = None  # kg, when the user gives it (else from the volume at DENSITY)
+
+    @property
+    def weight_mass(self) -> float:
+        """kg: the mass the task holds (the one given, else the volume's at DENSITY)."""
+        return DENSITY * self.volume if self.mass is None else self.mass
 
 
 def run(
@@ -83,6 +89,7 @@ def run(
     root: str | None = None,
     force: bool = False,
     debug: bool = False,
+    mass: float | None = None,
 ) -> None:
     """The whole of ``grasp init``: the scenario written and checked, and what to do next."""
     import typer
@@ -91,7 +98,7 @@ def run(
 
     configure_logging(debug)
     with guard(debug):
-        init_scenario(scenario, hand, mesh, root, force)
+        init_scenario(scenario, hand, mesh, root, force, mass)
         seconds, placements = search_time(scenario)
     typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")
     typer.echo(
@@ -112,10 +119,16 @@ def search_time(scenario: Path) -> tuple[float, int]:
 
 
 def init_scenario(
-    output: Path, hand: Path, mesh: Path, root: str | None = None, force: bool = False
+    output: Path,
+    hand: Path,
+    mesh: Path,
+    root: str | None = None,
+    force: bool = False,
+    mass: float | None = None,
 ) -> HandAnatomy:
-    """Write the scenario ``output`` for the URDF ``hand`` and the object ``mesh``; it is loaded
-    (validated) before it replaces anything. Returns the anatomy it was made from."""
+    """Write the scenario ``output`` for the URDF ``hand`` and the object ``mesh`` (``mass`` in
+    kg when known, else guessed from the volume); it is loaded (validated) before it replaces
+    anything. Returns the anatomy it was made from."""
     from grasp_cli.files import write_atomic
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.problem import build_problem
@@ -124,8 +137,10 @@ def init_scenario(
         raise InputError(f"{output} exists: give --force to replace it, or another file name")
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise InputError(f"{output}: a scenario file ends in .yaml or .yml")
+    if mass is not None and not (math.isfinite(mass) and mass > 0.0):
+        raise InputError(f"--mass {mass:g}: the object's mass is a positive number of kg")
     anatomy = analyse(hand, root)
-    obj = read_object(mesh)
+    obj = replace(read_object(mesh), mass=mass)
     trial = output.with_name(f".{output.name}.init.yaml")
     try:
         # a first draft builds the planning model (the mesh's pieces, cached for the plan), whose
@@ -242,11 +257,17 @@ def scenario_text(
 
 def _object_lines(obj: ObjectGuess, here: Path) -> list[str]:
     x, y, z = (f"{v:.4g}" for v in obj.extent)
-    mass = DENSITY * obj.volume
     how = "its volume" if obj.closed else "its convex hull's volume (the mesh is not closed)"
+    if obj.mass is None:
+        density = (
+            f"  density: {DENSITY:g}    # GUESS: kg/m³, for its weight ({_g(obj.weight_mass)} kg "
+            f"from {how}; --mass gives it)"
+        )
+    else:
+        density = f"  mass: {_g(obj.mass)}    # kg (--mass), spread over the parts by volume"
     return [
         "object:",
-        f"  density: {DENSITY:g}    # GUESS: kg/m³, for its weight ({_g(mass)} kg from {how})",
+        density,
         "  parts:",
         f"    - name: {_yaml_str(obj.path.stem)}",
         "      kind: mesh",
@@ -509,7 +530,7 @@ def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
 def _task_lines(obj: ObjectGuess) -> list[str]:
     """The weight at the centre of mass c, and a push of up to ±SWAY of it along each axis
     through c: forces in a box, moments c × f over that box."""
-    weight = DENSITY * obj.volume * GRAVITY
+    weight = obj.weight_mass * GRAVITY
     force = np.array([0.0, 0.0, -weight])
     cross = np.array([[0.0, -obj.centre[2], obj.centre[1]],
                       [obj.centre[2], 0.0, -obj.centre[0]],
