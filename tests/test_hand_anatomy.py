@@ -260,6 +260,41 @@ def test_init_holds_the_mass_given(tmp_path: Path) -> None:
         assert not (tmp_path / "no.yaml").exists()
 
 
+def test_init_reads_the_mass_of_a_urdf_beside_the_mesh(tmp_path: Path) -> None:
+    """An asset pack's URDF beside the mesh gives the mass (marked GUESS) when it names that
+    mesh; one that names another mesh, or is not XML, is passed over; --mass wins over it."""
+    import shutil
+
+    from grasp_cli.commands.init import init_scenario
+
+    mesh = tmp_path / "mug.stl"
+    shutil.copy(MUG, mesh)
+    shutil.copytree(MUG.parent / ".grasp-cache", tmp_path / ".grasp-cache")  # its pieces
+    link = (
+        '<robot name="r"><link name="base"><inertial><mass value="{m}"/></inertial>'
+        '<visual><geometry><mesh filename="package://pack/{f}" scale="1 1 1"/></geometry>'
+        "</visual></link></robot>"
+    )
+    (tmp_path / "a_broken.urdf").write_text("<robot><link")
+    (tmp_path / "b_other.urdf").write_text(link.format(m=9.0, f="other.stl"))
+    (tmp_path / "c_model.urdf").write_text(link.format(m=0.27, f="mug.stl"))
+
+    def task_mass(mass: float | None = None) -> tuple[str, float]:
+        out = tmp_path / "mug.yaml"
+        init_scenario(out, ALLEGRO, mesh, force=True, mass=mass)
+        text = out.read_text()
+        (task,) = yaml.safe_load(text)["tasks"]
+        line = next(x for x in text.splitlines() if x.startswith("  mass:"))
+        return line, -0.5 * (task["lower"][2] + task["upper"][2]) / 9.81
+
+    line, mass = task_mass()
+    assert "GUESS" in line and "c_model.urdf" in line
+    np.testing.assert_allclose(mass, 0.27, rtol=1e-6)
+    line, mass = task_mass(0.5)
+    assert "GUESS" not in line
+    np.testing.assert_allclose(mass, 0.5, rtol=1e-6)
+
+
 def test_init_lets_a_gripper_close_every_finger_on_the_object(tmp_path: Path) -> None:
     out = tmp_path / "gripper_mug.yaml"
     result = CliRunner().invoke(

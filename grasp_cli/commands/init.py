@@ -74,7 +74,8 @@ class ObjectGuess:
     centre: FloatArray  # (3,) centre of mass, m, in the object frame
     radius: float  # m, bounding radius about the centre
     closed: bool
-    mass: float | None = None  # kg, when the user gives it (else from the volume at DENSITY)
+    mass: float | None = None  # kg, when known (else from the volume at DENSITY)
+    mass_from: str = ""  # where the mass was read ("" when the user gave it)
 
     @property
     def weight_mass(self) -> float:
@@ -140,7 +141,10 @@ def init_scenario(
     if mass is not None and not (math.isfinite(mass) and mass > 0.0):
         raise InputError(f"--mass {mass:g}: the object's mass is a positive number of kg")
     anatomy = analyse(hand, root)
-    obj = replace(read_object(mesh), mass=mass)
+    obj = read_object(mesh)
+    known = (mass, "") if mass is not None else urdf_mass(mesh)
+    if known is not None:
+        obj = replace(obj, mass=known[0], mass_from=known[1])
     trial = output.with_name(f".{output.name}.init.yaml")
     try:
         # a first draft builds the planning model (the mesh's pieces, cached for the plan), whose
@@ -212,6 +216,31 @@ def read_object(path: Path) -> ObjectGuess:
     )  # fmt: skip
 
 
+def urdf_mass(mesh: Path) -> tuple[float, str] | None:
+    """The object's mass from a URDF beside its mesh, as simulation asset packs ship them (YCB's
+    for PyBullet, say): the inertial mass of the link whose visual or collision mesh is this
+    file. -> (kg, the URDF's file name), or None when no URDF there names it with a mass."""
+    import xml.etree.ElementTree as ET
+
+    for urdf in sorted(mesh.parent.glob("*.urdf")):
+        try:
+            robot = ET.parse(urdf).getroot()
+        except (ET.ParseError, OSError):
+            continue
+        for link in robot.iter("link"):
+            files = [m.get("filename", "") for m in link.iterfind("./*/geometry/mesh")]
+            if not any(Path(f.split("://")[-1]).name == mesh.name for f in files):
+                continue
+            element = link.find("./inertial/mass")
+            try:
+                value = float(element.get("value", "")) if element is not None else math.nan
+            except ValueError:
+                continue
+            if math.isfinite(value) and value > 0.0:
+                return value, urdf.name
+    return None
+
+
 def _units(diagonal: float) -> tuple[float, str]:
     """Metres per file unit, read from the bounding box's diagonal: a hand-sized object is a few
     centimetres to half a metre across."""
@@ -263,8 +292,13 @@ def _object_lines(obj: ObjectGuess, here: Path) -> list[str]:
             f"  density: {DENSITY:g}    # GUESS: kg/m³, for its weight ({_g(obj.weight_mass)} kg "
             f"from {how}; --mass gives it)"
         )
-    else:
+    elif not obj.mass_from:
         density = f"  mass: {_g(obj.mass)}    # kg (--mass), spread over the parts by volume"
+    else:
+        density = (
+            f"  mass: {_g(obj.mass)}    # GUESS: kg, the inertial mass of {obj.mass_from} beside "
+            "the mesh (--mass gives it)"
+        )
     return [
         "object:",
         density,
