@@ -4,7 +4,8 @@ For every URDF hand and object mesh given: ``grasp init`` writes the scenario (t
 untouched), the placements are set to ``--directions`` directions (the scenario's comment says
 where), ``grasp plan`` plans it, and every grasp's contacts are checked against MuJoCo's own
 import of the URDF, posed by plan.json's ``hand_pose`` and ``joint_positions`` (nothing of the
-planner's but plan.json): the largest distance of a contact from its finger's tip link geometry.
+planner's but plan.json): the largest distance of a contact from the geometry of the link it
+names (its finger's tip link where it names none).
 
     python docs/hand_study.py --hands HAND.urdf ... --objects MESH ... [--directions 60]
 
@@ -65,8 +66,8 @@ def study(hand: Path, mesh: Path, directions: int, folder: Path) -> str:
             outside.set_joints(g["joint_positions"])
             pose = pose_from_plan(g)
             for c in g["contacts"]:
-                geoms = outside.geometry_in_object(tips[c["body"]], data["hand"]["urdf"]["root"],
-                                                   pose)  # fmt: skip
+                link = c.get("link") or tips[c["body"]]  # links that touch name their link
+                geoms = outside.geometry_in_object(link, data["hand"]["urdf"]["root"], pose)
                 point = np.array([c["point"]])
                 gap = max(gap, min(abs(float(x.distance(point)[0])) for x in geoms))
     finally:
