@@ -277,6 +277,9 @@ def test_init_reads_the_mass_of_a_urdf_beside_the_mesh(tmp_path: Path) -> None:
     )
     (tmp_path / "a_broken.urdf").write_text("<robot><link")
     (tmp_path / "b_other.urdf").write_text(link.format(m=9.0, f="other.stl"))
+    (tmp_path / "b_same_name.urdf").write_text(
+        link.format(m=8.0, f="mug.stl").replace("package://pack/mug.stl", "meshes/mug.stl")
+    )  # another file of the same name, in meshes/
     (tmp_path / "c_model.urdf").write_text(link.format(m=0.27, f="mug.stl"))
 
     def task_mass(mass: float | None = None) -> tuple[str, float]:

@@ -222,6 +222,14 @@ def urdf_mass(mesh: Path) -> tuple[float, str] | None:
     file. -> (kg, the URDF's file name), or None when no URDF there names it with a mass."""
     import xml.etree.ElementTree as ET
 
+    target = mesh.resolve()
+
+    def names_it(filename: str, urdf: Path) -> bool:
+        if "://" in filename:  # package://pkg/rest: the package's root is not known here
+            rest = Path(filename.split("://", 1)[1]).parts[1:]
+            return bool(rest) and target.parts[-len(rest) :] == rest
+        return (urdf.parent / filename).resolve() == target
+
     for urdf in sorted(mesh.parent.glob("*.urdf")):
         try:
             robot = ET.parse(urdf).getroot()
@@ -229,7 +237,7 @@ def urdf_mass(mesh: Path) -> tuple[float, str] | None:
             continue
         for link in robot.iter("link"):
             files = [m.get("filename", "") for m in link.iterfind("./*/geometry/mesh")]
-            if not any(Path(f.split("://")[-1]).name == mesh.name for f in files):
+            if not any(names_it(f, urdf) for f in files if f):
                 continue
             element = link.find("./inertial/mass")
             try:
