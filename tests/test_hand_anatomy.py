@@ -262,7 +262,8 @@ def test_init_holds_the_mass_given(tmp_path: Path) -> None:
 
 def test_init_reads_the_mass_of_a_urdf_beside_the_mesh(tmp_path: Path) -> None:
     """An asset pack's URDF beside the mesh gives the mass (marked GUESS) when it names that
-    mesh; one that names another mesh, or is not XML, is passed over; --mass wins over it."""
+    mesh; one that names another mesh (or another file of the same name), gives no positive
+    mass, or is not XML, is passed over; --mass wins over it."""
     import shutil
 
     from grasp_cli.commands.init import init_scenario
@@ -276,6 +277,7 @@ def test_init_reads_the_mass_of_a_urdf_beside_the_mesh(tmp_path: Path) -> None:
         "</visual></link></robot>"
     )
     (tmp_path / "a_broken.urdf").write_text("<robot><link")
+    (tmp_path / "a_negative.urdf").write_text(link.format(m=-3.0, f="mug.stl"))
     (tmp_path / "b_other.urdf").write_text(link.format(m=9.0, f="other.stl"))
     (tmp_path / "b_same_name.urdf").write_text(
         link.format(m=8.0, f="mug.stl").replace("package://pack/mug.stl", "meshes/mug.stl")
