@@ -227,6 +227,14 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
     # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
     (task,) = data["tasks"]
     assert task["lower"][2] < task["upper"][2] < 0
+    # the table is offered as a comment: uncommented, it is the scene's table under the mug
+    assert "scene" not in data
+    on_table = tmp_path / "on_table.yaml"
+    on_table.write_text(text.replace("# scene:\n#   table:", "scene:\n  table:"))
+    assert yaml.safe_load(on_table.read_text())["scene"] == {
+        "table": {"normal": [0, 0, 1], "rests": True}
+    }
+    assert load_scenario(on_table).scene is not None
     # a second run refuses to replace it; --force does, with the same bytes
     again = CliRunner().invoke(
         app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG)]

@@ -288,6 +288,7 @@ def scenario_text(
     lines += _friction_lines(hand)
     lines += _placement_lines(hand, directions)
     lines += ["search: {joint_samples: 64}", ""]
+    lines += SCENE_LINES
     lines += _task_lines(obj)
     return "\n".join(lines) + "\n"
 
@@ -567,6 +568,18 @@ def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
         f"{reach * 1000:.3g} mm past it{'; at 0 the palm touches' if _wraps(hand) else ''}",
         "",
     ]
+
+
+#: the scene, offered as a comment: the object floats unless the user puts the table back
+SCENE_LINES = [
+    "# The object floats: grasps from below count too. Where it stands on a table (+z up, as the",
+    "# task's weight assumes), uncomment this to plan only grasps a robot can make there: the hand",
+    "# clear of the table, the open hand's way in along its z and the lift (docs/scenario.md,",
+    "# Scene); `stable_pose: 0` sets it down on its most likely face instead.",
+    "# scene:",
+    "#   table: {normal: [0, 0, 1], rests: true}   # under the object's lowest point",
+    "",
+]
 
 
 def _task_lines(obj: ObjectGuess) -> list[str]:
