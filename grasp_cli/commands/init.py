@@ -220,25 +220,23 @@ def read_object(path: Path) -> ObjectGuess:
 def urdf_mass(mesh: Path) -> tuple[float, str] | None:
     """The object's mass from a URDF beside its mesh, as simulation asset packs ship them (YCB's
     for PyBullet, say): the inertial mass of the link whose visual or collision mesh is this
-    file. -> (kg, the URDF's file name), or None when no URDF there names it with a mass."""
+    file (its name resolved as a hand's URDF resolves them: relative, ``file://`` or
+    ``package://``). -> (kg, the URDF's file name), or None when no URDF there names it with a
+    mass."""
     import xml.etree.ElementTree as ET
 
+    from grasp_cli.hand.urdf import mesh_resolver
+
     target = mesh.resolve()
-
-    def names_it(filename: str, urdf: Path) -> bool:
-        if "://" in filename:  # package://pkg/rest: the package's root is not known here
-            rest = Path(filename.split("://", 1)[1]).parts[1:]
-            return bool(rest) and target.parts[-len(rest) :] == rest
-        return (urdf.parent / filename).resolve() == target
-
     for urdf in sorted(mesh.parent.glob("*.urdf")):
         try:
             robot = ET.parse(urdf).getroot()
         except (ET.ParseError, OSError):
             continue
+        resolve = mesh_resolver(urdf, {})  # as a hand's URDF resolves its meshes
         for link in robot.iter("link"):
             files = [m.get("filename", "") for m in link.iterfind("./*/geometry/mesh")]
-            if not any(names_it(f, urdf) for f in files if f):
+            if not any(Path(resolve(f)).resolve() == target for f in files if f):
                 continue
             element = link.find("./inertial/mass")
             try:
@@ -298,20 +296,20 @@ def _object_lines(obj: ObjectGuess, here: Path) -> list[str]:
     x, y, z = (f"{v:.4g}" for v in obj.extent)
     how = "its volume" if obj.closed else "its convex hull's volume (the mesh is not closed)"
     if obj.mass is None:
-        density = (
+        weight = (
             f"  density: {DENSITY:g}    # GUESS: kg/m³, for its weight ({_g(obj.weight_mass)} kg "
             f"from {how}; --mass gives it)"
         )
     elif not obj.mass_from:
-        density = f"  mass: {_g(obj.mass)}    # kg (--mass), spread over the parts by volume"
+        weight = f"  mass: {_g(obj.mass)}    # kg (--mass), spread over the parts by volume"
     else:
-        density = (
+        weight = (
             f"  mass: {_g(obj.mass)}    # GUESS: kg, the inertial mass of {obj.mass_from} beside "
             "the mesh (--mass gives it)"
         )
     return [
         "object:",
-        density,
+        weight,
         "  parts:",
         f"    - name: {_yaml_str(obj.path.stem)}",
         "      kind: mesh",

@@ -63,7 +63,7 @@ class _Source:
     def __init__(self, path: Path, packages: dict[str, Path]) -> None:
         self.path = path
         self.lines = _element_lines(path)
-        self.handler = _handler(path, packages)
+        self.handler = mesh_resolver(path, packages)
         self.robot = _parse(path, self.handler).robot
         self.joints = {j.name: j for j in self.robot.joints}
         self.links = {link.name: link for link in self.robot.links}
@@ -138,7 +138,7 @@ def urdf_hand(
     return UrdfHand(fingers, bodies, reported, T_H_root)
 
 
-def _handler(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:
+def mesh_resolver(path: Path, packages: dict[str, Path]) -> Callable[[str], str]:
     """Where a mesh file name of the URDF is: ``package://NAME/`` in ``packages`` when given,
     else searched beside the URDF and above it (yourdfpy's rule); relative names beside it."""
     import yourdfpy
