@@ -626,8 +626,7 @@ def test_a_rubber_pads_compliance_from_its_hardness() -> None:
 
 def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
     """The shipped gripper's URDF (box pads): grasp init writes the pads' compliance at its own
-    force limit, marked GUESS, and the scenario's fingers make compliant patches."""
-    from grasp_cli.commands.init import FORCE_LIMIT
+    force limit (the URDF's 70 N effort of the jaws), marked GUESS, and the scenario's fingers make compliant patches."""
     from grasp_cli.hand.pad import pad_compliance
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.quality.friction import patch_rules
@@ -639,7 +638,7 @@ def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
     text = path.read_text()
     assert "GUESS: flat pads of 30 Shore A silicone" in text
     rules = patch_rules(load_scenario(path), 1e-4)
-    give = pad_compliance(np.array([0.02, 0.004, 0.02]), FORCE_LIMIT)
+    give = pad_compliance(np.array([0.02, 0.004, 0.02]), 70.0)  # the jaws' effort limit, 70 N
     assert all(r is not None and r.compliance == pytest.approx(give, rel=1e-2) for r in rules)
 
 

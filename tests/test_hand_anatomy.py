@@ -314,8 +314,64 @@ def test_init_lets_a_gripper_close_every_finger_on_the_object(tmp_path: Path) ->
         app, ["init", str(out), "--hand", str(GRIPPER), "--object", str(MUG)]
     )
     assert result.exit_code == 0, result.output
-    hand = yaml.safe_load(out.read_text())["hand"]
+    text = out.read_text()
+    scenario = yaml.safe_load(text)
+    hand = scenario["hand"]
     assert "touch" not in hand and hand["palm"]["contact"] is False
+    # jaws that close together (<mimic>) centre the object, are placed over flat faces too and
+    # turn over half a circle (their pads are each other's half-turn image); the force limit is
+    # the prismatic joints' effort (70 N in the URDF)
+    assert scenario["search"]["recentre"] is True
+    family = scenario["placements"][0]
+    assert family["faces"] == 6
+    assert family["rotation"]["to"] == "pi" and family["rotation"]["step"] == "pi/6"
+    assert scenario["friction"]["default"]["force_limit"] == 70
+    assert "the effort limit of finger_joint1" in text
+
+
+def _tip_vertices(finger: object, beta: float) -> np.ndarray:
+    """A polytope fingertip's hull vertices placed in the hand frame at β. (n, 3)"""
+    rot, pos = finger.link_poses(np.array([beta]))  # type: ignore[attr-defined]
+    tip = finger.tip_shape  # type: ignore[attr-defined]
+    local = tip.position + tip.hull_vertices @ tip.rotation.T
+    return np.asarray(pos[0] + local @ rot[0].T)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.003])
+def test_half_turn_symmetry_against_the_pads_vertices(tmp_path: Path, offset: float) -> None:
+    """grasp init's half-turn test (support functions) against the pads' own box vertices: the
+    shipped gripper's pads are each other's image turned half a turn about an axis along z (the
+    vertex sets, one turned, within 1e-12 of each other); with one pad set 3 mm further out
+    along z they are not, about any axis, and the test says so."""
+    from scipy.spatial.distance import cdist
+
+    from grasp_cli.commands.init import HALF_TURN, half_turn
+    from grasp_cli.model.scenario import load_scenario
+    from grasp_cli.planning.problem import build_problem
+
+    urdf = tmp_path / "gripper.urdf"
+    text = GRIPPER.read_text()
+    if offset:
+        mount = '<child link="right_pad"/>\n    <origin xyz="0 0 0.038"'
+        assert mount in text
+        text = text.replace(mount, mount.replace("0.038", f"{0.038 + offset:g}"))
+    urdf.write_text(text)
+    out = tmp_path / "g.yaml"
+    result = CliRunner().invoke(app, ["init", str(out), "--hand", str(urdf), "--object", str(MUG)])
+    assert result.exit_code == 0, result.output
+    problem = build_problem(load_scenario(out))
+    left, right = problem.hand.fingers
+    worst = 0.0
+    for beta in np.linspace(left.beta_lo, left.beta_hi, 5):
+        a, b = _tip_vertices(left, beta), _tip_vertices(right, beta) @ HALF_TURN
+        b = b - np.r_[b.mean(axis=0)[:2] - a.mean(axis=0)[:2], 0.0]  # the axis anywhere along z
+        worst = max(worst, float(cdist(a, b).min(axis=1).max()))
+    assert half_turn(problem) is (offset == 0.0)
+    assert ("to: pi, step: pi/6" in out.read_text()) is (offset == 0.0)
+    if offset:
+        assert worst > 0.002
+    else:
+        assert worst < 1e-12
 
 
 def test_bad_hands_and_objects_are_refused_and_nothing_is_written(tmp_path: Path) -> None:

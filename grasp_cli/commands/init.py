@@ -26,6 +26,7 @@ from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analys
 from grasp_cli.planning.budget import PROBE_PLACEMENTS
 
 if TYPE_CHECKING:
+    from grasp_cli.hand.chains import Finger
     from grasp_cli.planning.problem import Problem
 
 #: the object's density for its weight (kg/m³): packaged goods and household objects are mostly
@@ -45,6 +46,9 @@ MAX_PIECES = 16
 PAD_SHARE = 0.1
 #: rotations about the normal per direction and standoffs per direction
 ROTATIONS, STANDOFFS = 6, 4
+#: a gripper's placements also go over the middle of this many of the object's largest flat
+#: faces, its jaws lined up with their sides
+FACES = 6
 #: the standoffs span this share of the fingers' reach in front of the palm
 STANDOFF_SHARE = (0.1, 0.55)
 #: the search time the placements are sized to (s, on two cores), and the cost model it uses
@@ -151,9 +155,11 @@ def init_scenario(
         # a first draft builds the planning model (the mesh's pieces, cached for the plan), whose
         # size the number of placements follows
         write_atomic(trial, scenario_text(output, anatomy, obj, DIRECTIONS[0]))
-        cost = placement_cost(build_problem(load_scenario(trial)))
-        count = int(np.clip(BUDGET / (ROTATIONS * STANDOFFS * cost), *DIRECTIONS))
-        text = scenario_text(output, anatomy, obj, count, cost)
+        draft = build_problem(load_scenario(trial))
+        cost = placement_cost(draft)
+        faces = FACES if _gripper(anatomy) else 0
+        count = int(np.clip(BUDGET / (ROTATIONS * STANDOFFS * cost) - faces, *DIRECTIONS))
+        text = scenario_text(output, anatomy, obj, count, cost, half_turn(draft))
         write_atomic(trial, text)
         load_scenario(trial)
     finally:
@@ -259,9 +265,15 @@ def _units(diagonal: float) -> tuple[float, str]:
 
 
 def scenario_text(
-    output: Path, hand: HandAnatomy, obj: ObjectGuess, directions: int, cost: float = 0.0
+    output: Path,
+    hand: HandAnatomy,
+    obj: ObjectGuess,
+    directions: int,
+    cost: float = 0.0,
+    half: bool = False,
 ) -> str:
-    """The scenario file, every guess commented."""
+    """The scenario file, every guess commented (``half``: the hand is its own image turned
+    half a turn about its z, :func:`half_turn`)."""
     from grasp_cli import __version__
 
     here = output.parent
@@ -285,8 +297,8 @@ def scenario_text(
     lines += _object_lines(obj, here)
     lines += _hand_lines(hand, here)
     lines += _friction_lines(hand)
-    lines += _placement_lines(hand, directions)
-    lines += ["search: {joint_samples: 64}", ""]
+    lines += _placement_lines(hand, directions, half)
+    lines += _search_lines(hand)
     lines += SCENE_LINES
     lines += _task_lines(obj)
     return "\n".join(lines) + "\n"
@@ -507,16 +519,32 @@ def _same_stroke(joint: JointRole, lead: JointRole) -> bool:
     )
 
 
+def force_limit(hand: HandAnatomy) -> tuple[float, str]:
+    """The force limit per contact, and where it comes from: where every finger closes by
+    prismatic joints whose URDF gives their effort (N), the least of those (a jaw presses no
+    harder than its joint pushes); else FORCE_LIMIT, a small hand's fingertip force ("")."""
+    closing = [j for f in hand.fingers for j in f.closing]
+    if not closing or any(j.kind != "prismatic" or j.effort is None for j in closing):
+        return FORCE_LIMIT, ""
+    least = min(closing, key=lambda j: j.effort or 0.0)
+    return float(least.effort or FORCE_LIMIT), least.name
+
+
 def _friction_lines(hand: HandAnatomy) -> list[str]:
     """Point contacts; a two-fingered hand's pads are soft (two points alone cannot resist a
-    twist about the line between them)."""
-    lines = [
-        f"friction:   # GUESS: rubber fingertips (μ {MU:g}), {FORCE_LIMIT:g} N at most per contact"
-    ]
+    twist about the line between them). The force limit is :func:`force_limit`'s."""
+    limit, joint = force_limit(hand)
+    why = (
+        f"{limit:g} N at most per contact: the effort limit of {joint}, the weakest closing "
+        "joint (a prismatic jaw presses no harder than its joint pushes)"
+        if joint
+        else f"{limit:g} N at most per contact"
+    )
+    lines = [f"friction:   # GUESS: rubber fingertips (μ {MU:g}), {why}"]
     if len(hand.fingers) != 2:
         return [
             *lines,
-            f"  default: {{mu: {MU:g}, force_limit: {FORCE_LIMIT:g}, edges: {EDGES}}}",
+            f"  default: {{mu: {MU:g}, force_limit: {limit:g}, edges: {EDGES}}}",
             "",
         ]
     torsion = 2.0 / 3.0 * MU * PAD_SHARE * min(f.tip_size for f in hand.fingers)
@@ -525,34 +553,92 @@ def _friction_lines(hand: HandAnatomy) -> list[str]:
     if all(box is not None for box in boxes):  # flat pads: rubber that gives
         from grasp_cli.hand.pad import SHORE_A, pad_compliance
 
-        depth = min(pad_compliance(np.array(box), FORCE_LIMIT) for box in boxes if box)
+        depth = min(pad_compliance(np.array(box), limit) for box in boxes if box)
         lines.append(
             f"  # GUESS: flat pads of {SHORE_A:g} Shore A silicone rubber, bonded: pressed flat "
-            f"by {FORCE_LIMIT:g} N they give {depth * 1e3:.2g} mm (compliance)"
+            f"by {limit:g} N they give {depth * 1e3:.2g} mm (compliance)"
         )
         give = f", compliance: {depth:.2g}"
     return [
         *lines,
         f"  # two fingers: soft pads, resisting a twist up to torsion · f_n (2/3 μ × a patch "
         f"radius of {PAD_SHARE:.0%} of the tip's size)",
-        f"  default: {{mu: {MU:g}, force_limit: {FORCE_LIMIT:g}, edges: {EDGES}, model: soft, "
+        f"  default: {{mu: {MU:g}, force_limit: {limit:g}, edges: {EDGES}, model: soft, "
         f"torsion: {_g(torsion)}{give}}}",
         "",
     ]
 
 
-def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
+def _gripper(hand: HandAnatomy) -> bool:
+    """Whether the hand is a gripper whose fingers close together by a <mimic> (a parallel
+    jaw): it centres what it closes on, and is placed over flat faces too."""
+    return not _wraps(hand) and any(j.leader is not None for f in hand.fingers for j in f.closing)
+
+
+#: a half-turn about the hand frame's z: x and y change sign
+HALF_TURN = np.diag([-1.0, -1.0, 1.0])
+
+
+def half_turn(problem: Problem) -> bool:
+    """Whether a two-fingered hand is its own image turned half a turn about an axis along its
+    z (a parallel jaw's fingers change places): then the turn θ + π makes θ's grasps with the
+    fingers swapped. The axis passes through the middle of the fingertips' centres; each
+    fingertip, placed over its stroke (5 β), is compared with the other's turned by their
+    support functions in 64 directions: within 1 % of the tip's size."""
+    from grasp_cli.geometry.support_distance import fibonacci_directions
+
+    fingers = problem.hand.fingers
+    if len(fingers) != 2 or not (
+        math.isclose(fingers[0].beta_lo, fingers[1].beta_lo)
+        and math.isclose(fingers[0].beta_hi, fingers[1].beta_hi)
+    ):
+        return False
+    d = fibonacci_directions(64)
+    beta = np.linspace(fingers[0].beta_lo, fingers[0].beta_hi, 5)
+    poses = [f.link_poses(beta) for f in fingers]
+    centres = [pos + rot @ f.tip_center for f, (rot, pos) in zip(fingers, poses, strict=True)]
+    shift = (np.eye(3) - HALF_TURN) @ np.mean(centres, axis=(0, 1))  # about the axis there
+
+    def support(finger: Finger, turn: FloatArray, offset: FloatArray) -> FloatArray:
+        """(β, directions) the tip's support function in H, placed turned by ``turn`` and
+        moved by ``offset`` after it"""
+        rot, pos = poses[fingers.index(finger)]
+        return np.stack([
+            d @ (turn @ p + offset) + finger.tip_shape.support(d @ turn @ r)
+            for r, p in zip(rot, pos, strict=True)
+        ])  # fmt: skip
+
+    gap = support(fingers[0], np.eye(3), np.zeros(3)) - support(fingers[1], HALF_TURN, shift)
+    lo, hi = fingers[0].tip_shape.bounding_box()
+    return bool(np.max(np.abs(gap)) <= 0.01 * float(np.linalg.norm(hi - lo)))
+
+
+def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> list[str]:
     reach = float(np.median([f.reach for f in hand.fingers]))
     lo, hi = (_round_length(s * reach) for s in STANDOFF_SHARE)
     step = _round_length((hi - lo) / (STANDOFFS - 1)) if hi > lo else 0.0
     if _wraps(hand):  # the nearest standoff sets the palm on the object
         lo = 0.0
     hi = lo + step * (STANDOFFS - 1)
-    placements = directions * ROTATIONS * STANDOFFS
+    faces = FACES if _gripper(hand) else 0
+    placements = (directions + faces) * ROTATIONS * STANDOFFS
     standoff = (
         f"{{name: depth, from: {_g(lo)}, to: {_g(hi)}, step: {_g(step)}}}"
         if step > 0
         else f"{{name: depth, from: {_g(lo)}, to: {_g(lo)}, step: 1}}"
+    )
+    turns = (
+        [
+            "    # GUESS: the fingers are each other's image turned half a turn about z, so θ + π",
+            "    # makes θ's grasps: the turns span half a circle, twice as fine",
+            "    rotation: {name: theta, from: 0, to: pi, "
+            f"step: pi/{ROTATIONS}, endpoint: false}}",
+        ]
+        if half
+        else [
+            "    rotation: {name: theta, from: 0, to: 2*pi, "
+            f"step: pi/{ROTATIONS // 2}, endpoint: false}}",
+        ]
     )
     return [
         f"placements:   # GUESS: {placements} placements, sized by the cost model of",
@@ -560,11 +646,31 @@ def _placement_lines(hand: HandAnatomy, directions: int) -> list[str]:
         "  # search on this machine and says how long it takes)",
         "  - kind: outward_normal",
         f"    near_uniform: {{count: {directions}}}",
+        *(
+            [
+                f"    faces: {faces}   # also over the middle of its {faces} largest flat faces, "
+                "the jaws lined up"
+            ]
+            if faces
+            else []
+        ),
         "    names: [lat, lon]",
-        "    rotation: {name: theta, from: 0, to: 2*pi, "
-        f"step: pi/{ROTATIONS // 2}, endpoint: false}}",
+        *turns,
         f"    standoff: {standoff}   # m from the palm face: the fingertips reach "
         f"{reach * 1000:.3g} mm past it{'; at 0 the palm touches' if _wraps(hand) else ''}",
+        "",
+    ]
+
+
+def _search_lines(hand: HandAnatomy) -> list[str]:
+    """Joint samples; a gripper whose jaws close together centres the object it closes on."""
+    if not _gripper(hand):
+        return ["search: {joint_samples: 64}", ""]
+    return [
+        "# GUESS: the jaws close together (their <mimic>), so jaws that meet the object off its",
+        "# middle push it there: each such grasp is closed again with the hand shifted along the",
+        "# jaws until both touch (plan.json gives the shift)",
+        "search: {joint_samples: 64, recentre: true}",
         "",
     ]
 

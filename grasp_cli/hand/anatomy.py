@@ -113,6 +113,8 @@ class JointRole:
     leader: str | None = None
     multiplier: float = 1.0
     mimic_offset: float = 0.0
+    #: the URDF's effort limit (N for a prismatic joint, N·m for a revolute one); None: not given
+    effort: float | None = None
 
 
 @dataclass(frozen=True)
@@ -253,6 +255,12 @@ def _tips(src: Any, root: str) -> list[str]:
 def _rest(joint: Any) -> float:
     lower, upper = _limits(joint)
     return float(min(max(0.0, lower), upper))
+
+
+def _effort(joint: Any) -> float | None:
+    """The joint's ``<limit effort>`` where it is a positive number, else None."""
+    effort = getattr(joint.limit, "effort", None) if joint.limit is not None else None
+    return float(effort) if effort is not None and math.isfinite(effort) and effort > 0 else None
 
 
 def _limits(joint: Any) -> tuple[float, float]:
@@ -769,6 +777,7 @@ class _Anatomist:
             multiplier=1.0 if mimic is None or mimic.multiplier is None
             else float(mimic.multiplier),
             mimic_offset=0.0 if mimic is None or mimic.offset is None else float(mimic.offset),
+            effort=_effort(joint),
         )  # fmt: skip
 
     def _tree(self) -> tuple[tuple[str, int, str, str], ...]:
