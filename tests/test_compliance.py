@@ -626,7 +626,8 @@ def test_a_rubber_pads_compliance_from_its_hardness() -> None:
 
 def test_grasp_init_writes_a_compliance_for_flat_pads(tmp_path: Path) -> None:
     """The shipped gripper's URDF (box pads): grasp init writes the pads' compliance at its own
-    force limit (the URDF's 70 N effort of the jaws), marked GUESS, and the scenario's fingers make compliant patches."""
+    force limit (the URDF's 70 N effort of the jaws), marked GUESS, and the scenario's fingers
+    make compliant patches."""
     from grasp_cli.hand.pad import pad_compliance
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.quality.friction import patch_rules

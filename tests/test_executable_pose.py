@@ -443,3 +443,42 @@ def test_patches_lie_on_the_pads_a_robot_puts_there(recentre: bool, tmp_path: Pa
             vertices += len(patch)
     assert vertices >= 16
     assert (shifted > 0) == recentre
+
+
+def test_the_search_time_probe_recentres_on_its_own_placements(tmp_path: Path) -> None:
+    """grasp init's cost probe (planning/budget.py) runs the search and the re-centring on a
+    subset of a family: the re-centred grasps found on every third placement of the shipped
+    gripper's box plan are those the whole family's re-centring finds there (the same hand pose
+    and β, bit for bit), so the probe times the same work the plan does."""
+    from dataclasses import replace
+
+    import trimesh
+
+    from grasp_cli.planning.budget import measured_search_time
+    from grasp_cli.planning.closing import recentre
+    from grasp_cli.search.feasible import search
+
+    data, folder = _copy_scenario("gripper.yaml", tmp_path)
+    trimesh.creation.box(extents=[0.06, 0.05, 0.04]).export(folder / "box.stl")
+    data["object"] = {"parts": [{"name": "box", "kind": "mesh", "file": "box.stl",
+                                 "convex": "hull"}]}  # fmt: skip
+    data["placements"][0]["near_uniform"]["count"] = 8
+    data["search"]["recentre"] = True
+    problem = build_problem(load_scenario(_write_scenario(data, folder, "box.yaml")))
+
+    def recentred(p: Problem) -> list[Any]:
+        _, stats = search(p.object, p.hand, p.families, p.joint_samples, truth=p.truth,
+                          patch_rules=p.patch_rules, recentre=True)  # fmt: skip
+        return recentre(p, stats.misses, stats.collisions)
+
+    family = max(problem.families, key=len)
+    rows = np.arange(0, len(family), 3)
+    whole = recentred(replace(problem, families=[family]))
+    part = recentred(replace(problem, families=[family.take(rows)]))
+    expected = [g for g in whole if g.index % 3 == 0]
+    assert len(part) == len(expected) > 0
+    for a, b in zip(part, expected, strict=True):
+        assert rows[a.index] == b.index
+        np.testing.assert_array_equal(a.beta, b.beta)
+        np.testing.assert_array_equal(a.hand_pose, b.hand_pose)
+    assert 0.0 < measured_search_time(problem) < 60.0  # seconds

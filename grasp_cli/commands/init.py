@@ -630,7 +630,7 @@ def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> 
     turns = (
         [
             "    # GUESS: the fingers are each other's image turned half a turn about z, so θ + π",
-            "    # makes θ's grasps: the turns span half a circle, twice as fine",
+            "    # would close the jaws as θ does: the turns span half a circle, twice as fine",
             "    rotation: {name: theta, from: 0, to: pi, "
             f"step: pi/{ROTATIONS}, endpoint: false}}",
         ]

@@ -4,7 +4,7 @@ starts (unless the user says to go on)."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -89,9 +89,11 @@ POOL_START = 1.0
 
 def measured_search_time(problem: Problem) -> float:
     """How long the problem's search takes on this machine (s): the search timed in this
-    process on PROBE_PLACEMENTS placements spread evenly over the largest family, then scaled
-    as the planner runs it: chunks of SEARCH_CHUNK placements shared by as many workers as it
-    would start (rounds of chunks, plus starting them)."""
+    process on PROBE_PLACEMENTS placements spread evenly over the largest family (with the
+    re-centring of its near misses, where ``search.recentre`` asks for it), then scaled as the
+    planner runs it: chunks of SEARCH_CHUNK placements shared by as many workers as it would
+    start (rounds of chunks, plus starting them)."""
+    from grasp_cli.planning.closing import recentre
     from grasp_cli.search.feasible import search
 
     family = max(problem.families, key=len)
@@ -100,8 +102,12 @@ def measured_search_time(problem: Problem) -> float:
     warm, timed = rows[:PROBE_WARMUP], rows[PROBE_WARMUP:]
 
     def run(take: np.ndarray) -> None:
-        search(problem.object, problem.hand, [family.take(take)], problem.joint_samples,
-               truth=problem.truth, patch_rules=problem.patch_rules)  # fmt: skip
+        probe = replace(problem, families=[family.take(take)])  # the misses index into it
+        _, stats = search(probe.object, probe.hand, probe.families, probe.joint_samples,
+                          truth=probe.truth, patch_rules=probe.patch_rules,
+                          recentre=probe.recentre)  # fmt: skip
+        if stats.misses:
+            recentre(probe, stats.misses, stats.collisions)
 
     run(warm)
     start = time.perf_counter()
