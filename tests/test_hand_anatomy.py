@@ -224,6 +224,12 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
         "links": True,
     }
     assert data["placements"][0]["standoff"]["from"] == 0
+    # over the six largest flat faces too; a full circle of turns (no half-turn symmetry), the
+    # fingertips' 10 N, and no re-centring (the fingers are not coupled)
+    assert data["placements"][0]["faces"] == 6
+    assert data["placements"][0]["rotation"]["to"] == "2*pi"
+    assert data["friction"]["default"]["force_limit"] == 10
+    assert "recentre" not in data["search"]
     # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
     (task,) = data["tasks"]
     assert task["lower"][2] < task["upper"][2] < 0

@@ -46,8 +46,8 @@ MAX_PIECES = 16
 PAD_SHARE = 0.1
 #: rotations about the normal per direction and standoffs per direction
 ROTATIONS, STANDOFFS = 6, 4
-#: a gripper's placements also go over the middle of this many of the object's largest flat
-#: faces, its jaws lined up with their sides
+#: the placements also go over the middle of this many of the object's largest flat faces, the
+#: hand's x (the fingers' direction, a gripper's jaws) lined up with their sides
 FACES = 6
 #: the standoffs span this share of the fingers' reach in front of the palm
 STANDOFF_SHARE = (0.1, 0.55)
@@ -157,8 +157,7 @@ def init_scenario(
         write_atomic(trial, scenario_text(output, anatomy, obj, DIRECTIONS[0]))
         draft = build_problem(load_scenario(trial))
         cost = placement_cost(draft)
-        faces = FACES if _gripper(anatomy) else 0
-        count = int(np.clip(BUDGET / (ROTATIONS * STANDOFFS * cost) - faces, *DIRECTIONS))
+        count = int(np.clip(BUDGET / (ROTATIONS * STANDOFFS * cost) - FACES, *DIRECTIONS))
         text = scenario_text(output, anatomy, obj, count, cost, half_turn(draft))
         write_atomic(trial, text)
         load_scenario(trial)
@@ -571,7 +570,7 @@ def _friction_lines(hand: HandAnatomy) -> list[str]:
 
 def _gripper(hand: HandAnatomy) -> bool:
     """Whether the hand is a gripper whose fingers close together by a <mimic> (a parallel
-    jaw): it centres what it closes on, and is placed over flat faces too."""
+    jaw): it centres what it closes on."""
     return not _wraps(hand) and any(j.leader is not None for f in hand.fingers for j in f.closing)
 
 
@@ -620,8 +619,7 @@ def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> 
     if _wraps(hand):  # the nearest standoff sets the palm on the object
         lo = 0.0
     hi = lo + step * (STANDOFFS - 1)
-    faces = FACES if _gripper(hand) else 0
-    placements = (directions + faces) * ROTATIONS * STANDOFFS
+    placements = (directions + FACES) * ROTATIONS * STANDOFFS
     standoff = (
         f"{{name: depth, from: {_g(lo)}, to: {_g(hi)}, step: {_g(step)}}}"
         if step > 0
@@ -646,14 +644,8 @@ def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> 
         "  # search on this machine and says how long it takes)",
         "  - kind: outward_normal",
         f"    near_uniform: {{count: {directions}}}",
-        *(
-            [
-                f"    faces: {faces}   # also over the middle of its {faces} largest flat faces, "
-                "the jaws lined up"
-            ]
-            if faces
-            else []
-        ),
+        f"    faces: {FACES}   # also over the middle of its {FACES} largest flat faces, the "
+        "hand's x lined up with their sides",
         "    names: [lat, lon]",
         *turns,
         f"    standoff: {standoff}   # m from the palm face: the fingertips reach "
