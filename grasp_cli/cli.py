@@ -249,9 +249,11 @@ def init(
     """Write a complete, commented scenario for a URDF hand and an object mesh, ready to plan.
 
     The hand section is what [cyan]grasp hand[/] prints; the object is the mesh split into convex
-    pieces, its units guessed from its size; placements go by the object's outward normal at
-    standoffs sized to the fingers' reach; one task holds the object against its weight. Every
-    guess is a comment marked GUESS. The file is checked before it is written.
+    pieces, its units guessed from its size; placements go by the object's outward normal and
+    over its largest flat faces, at standoffs sized to the fingers' reach; a gripper whose jaws
+    close together centres the object, and presses with its joints' effort; one task holds the
+    object against its weight. Every guess is a comment marked GUESS. The file is checked before
+    it is written.
 
     Example: [cyan]grasp init can.yaml --hand hands/allegro/allegro_hand_right.urdf --object
     meshes/can.obj[/], then [cyan]grasp plan can.yaml[/]

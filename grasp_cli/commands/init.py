@@ -2,11 +2,13 @@
 
 The hand section is the hand's anatomy (:mod:`grasp_cli.hand.anatomy`) written out; the object is
 the mesh split into convex pieces, its units guessed from its size; the placements go by the
-object's outward normal at standoffs sized to the fingers' reach, as many as plan in about a
-minute on two cores; the one task holds the object against its weight (its mass as given, else
-as a URDF beside the mesh says, else from its volume at a stated density), with a small load in
-every direction; a table is offered as a comment. Every guess is a comment that says how it was
-made, so the user can correct it. The file is checked by loading it before it replaces anything.
+object's outward normal and over its largest flat faces, at standoffs sized to the fingers'
+reach, as many as plan in about a minute on two cores; a gripper whose jaws close together (a
+<mimic>) re-centres the object and presses with its prismatic joints' effort; the one task holds
+the object against its weight (its mass as given, else as a URDF beside the mesh says, else from
+its volume at a stated density), with a small load in every direction; a table is offered as a
+comment. Every guess is a comment that says how it was made, so the user can correct it. The
+file is checked by loading it before it replaces anything.
 """
 
 from __future__ import annotations
