@@ -28,7 +28,6 @@ from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analys
 from grasp_cli.planning.budget import PROBE_PLACEMENTS
 
 if TYPE_CHECKING:
-    from grasp_cli.hand.chains import Finger
     from grasp_cli.planning.problem import Problem
 
 #: the object's density for its weight (kg/m³): packaged goods and household objects are mostly
@@ -600,16 +599,14 @@ def half_turn(problem: Problem) -> bool:
     centres = [pos + rot @ f.tip_center for f, (rot, pos) in zip(fingers, poses, strict=True)]
     shift = (np.eye(3) - HALF_TURN) @ np.mean(centres, axis=(0, 1))  # about the axis there
 
-    def support(finger: Finger, turn: FloatArray, offset: FloatArray) -> FloatArray:
-        """(β, directions) the tip's support function in H, placed turned by ``turn`` and
-        moved by ``offset`` after it"""
-        rot, pos = poses[fingers.index(finger)]
-        return np.stack([
-            d @ (turn @ p + offset) + finger.tip_shape.support(d @ turn @ r)
-            for r, p in zip(rot, pos, strict=True)
-        ])  # fmt: skip
+    def support(k: int, turn: FloatArray, offset: FloatArray) -> FloatArray:
+        """(β, directions) finger k's tip's support function in H, placed turned by ``turn``
+        and moved by ``offset`` after it"""
+        tip, (rot, pos) = fingers[k].tip_shape, poses[k]
+        return np.stack([d @ (turn @ p + offset) + tip.support(d @ turn @ r)
+                         for r, p in zip(rot, pos, strict=True)])  # fmt: skip
 
-    gap = support(fingers[0], np.eye(3), np.zeros(3)) - support(fingers[1], HALF_TURN, shift)
+    gap = support(0, np.eye(3), np.zeros(3)) - support(1, HALF_TURN, shift)
     lo, hi = fingers[0].tip_shape.bounding_box()
     return bool(np.max(np.abs(gap)) <= 0.01 * float(np.linalg.norm(hi - lo)))
 
