@@ -292,7 +292,8 @@ def main() -> None:
     """Console-script entry point."""
     session.install_handlers()
     try:
-        app()
+        with session.collection_after_start():
+            app()
     except KeyboardInterrupt:
         session.err.print(session.INTERRUPTED, style="yellow")
         raise SystemExit(130) from None

@@ -66,3 +66,46 @@ def test_the_lists_name_real_modules(name: str) -> None:
 
     for module in globals()[name]:
         assert importlib.util.find_spec(module) is not None, module
+
+
+def _collector_after(*args: str, cwd: Path) -> dict[str, int]:
+    """The collector's state once ``grasp ARGS`` has run to its end in a fresh interpreter."""
+    code = (
+        "import gc, json, sys\n"
+        f"sys.argv = ['grasp', *{list(args)!r}]\n"
+        "from grasp_cli.cli import main\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass\n"
+        "state = {'enabled': gc.isenabled(), 'frozen': gc.get_freeze_count(),\n"
+        "         'tracked': len(gc.get_objects())}\n"
+        "sys.stderr.write('\\nGC ' + json.dumps(state))\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
+    assert "GC " in done.stderr, done.stderr[-2000:]
+    return dict(json.loads(done.stderr.rsplit("GC ", 1)[1]))
+
+
+def test_the_start_up_heap_is_left_out_of_collections(tmp_path: Path) -> None:
+    """The plan collects again once its inputs are loaded, and its modules and models (tens of
+    thousands of objects) are frozen: neither the work's collections nor the exit's scan them."""
+    state = _collector_after("plan", str(ROOT / "scenarios" / "bulb.yaml"), "-q", "-o",
+                             str(tmp_path / "out"), cwd=tmp_path)  # fmt: skip
+    assert (tmp_path / "out" / "plan.json").is_file()
+    assert state["enabled"] == 1
+    assert state["frozen"] > 20_000
+    assert state["tracked"] == 0  # frozen at the end as well
+
+    help_ = _collector_after("--help", cwd=tmp_path)
+    assert help_["frozen"] > 5_000 and help_["tracked"] == 0
+
+
+def test_a_library_caller_s_collector_is_left_alone() -> None:
+    import gc
+
+    from grasp_cli.commands.session import inputs_loaded
+
+    assert gc.isenabled()
+    before = gc.get_freeze_count()
+    inputs_loaded()
+    assert gc.isenabled() and gc.get_freeze_count() == before

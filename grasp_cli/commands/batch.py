@@ -7,7 +7,14 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
-from grasp_cli.commands.session import configure_logging, err, guard, output_folder, shown
+from grasp_cli.commands.session import (
+    configure_logging,
+    err,
+    guard,
+    inputs_loaded,
+    output_folder,
+    shown,
+)
 
 
 def run(
@@ -33,6 +40,7 @@ def run(
     console = Console()
     with guard(debug):
         loaded = load_batch(batch)
+        inputs_loaded()
         bar = not quiet and console.is_terminal  # else a line per object, unless quiet
         with BatchProgressView(console, enabled=bar) as progress:
             done = run_batch(

@@ -101,10 +101,11 @@ def run(
     """The whole of ``grasp init``: the scenario written and checked, and what to do next."""
     import typer
 
-    from grasp_cli.commands.session import configure_logging, guard
+    from grasp_cli.commands.session import configure_logging, guard, inputs_loaded
 
     configure_logging(debug)
     with guard(debug):
+        inputs_loaded()  # the mesh's decomposition and the probe are long: collect throughout
         init_scenario(scenario, hand, mesh, root, force, mass)
         seconds, placements = search_time(scenario)
     typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")

@@ -16,6 +16,7 @@ from grasp_cli.commands.session import (
     configure_logging,
     err,
     guard,
+    inputs_loaded,
     output_folder,
     shown,
 )
@@ -56,6 +57,7 @@ def run(
     with guard(debug), caught_warnings(quiet) as warnings:
         scn = load_scenario(scenario)
         problem = build_problem(scn, coupling_tolerance, robust=robust)
+        inputs_loaded()
         budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
             result = plan(

@@ -1,9 +1,10 @@
 """What every command shares: logging, the output folder, the inputs of the commands that read
-saved grasps, failures turned into messages and exit codes, and interruptions (Ctrl-C,
-SIGTERM) that leave nothing half-written."""
+saved grasps, failures turned into messages and exit codes, interruptions (Ctrl-C, SIGTERM)
+that leave nothing half-written, and the garbage collector's start-up and exit."""
 
 from __future__ import annotations
 
+import gc
 import logging
 import signal
 import sys
@@ -55,6 +56,7 @@ def load_saved(grasps_path: str, scenario_path: str, force: bool) -> SavedGrasps
     scn = load_scenario(scenario_path)
     doc = load_grasps(grasps_path)
     warnings = check_origin(doc, scn, grasps_path, scenario_path, force)
+    inputs_loaded()
     return SavedGrasps(scn, doc, grasps_path, warnings)
 
 
@@ -179,6 +181,32 @@ def unraisable(info: Any) -> None:
     if isinstance(info.exc_value, KeyboardInterrupt):
         return
     sys.__unraisablehook__(info)
+
+
+@contextmanager
+def collection_after_start() -> Iterator[None]:
+    """The whole command, the collector off until its inputs are loaded (:func:`inputs_loaded`)
+    and its heap frozen at the end.
+
+    A command's imports and its scenario's models make some 40,000 objects that live to the
+    end. Collecting while they are made finds nothing to free, and Python's collections at
+    exit scan them all again: on the bulb's ``grasp plan``, 0.92 s became 0.81 s, and ``grasp
+    --help`` 0.22 s became 0.18 s (docs/performance.md).
+    """
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+
+
+def inputs_loaded() -> None:
+    """The command's modules and inputs are in place: they are left out of every collection
+    from here on, and collection resumes for what the work makes. Only under
+    :func:`collection_after_start` (a library caller's collector is not touched)."""
+    if not gc.isenabled():
+        gc.freeze()
+        gc.enable()
 
 
 def install_handlers() -> None:
