@@ -106,6 +106,42 @@ def test_yaml_syntax_error_has_a_line(tmp_path: Path) -> None:
     assert problem.startswith(str(tmp_path / "s.yaml") + ":")
 
 
+def _yaml_inputs() -> list[Path]:
+    root = Path(__file__).resolve().parent.parent
+    files = [*root.glob("scenarios/**/*.yaml"), *root.glob("tests/**/*.yaml")]
+    return sorted([*files, *root.glob("tests/golden/*.json")])
+
+
+def test_libyaml_reads_every_shipped_file_as_pyyaml_does(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fast parser gives the same values at the same lines and columns as PyYAML's own,
+    on every scenario, batch, test input and golden plan shipped (or both refuse it)."""
+    from grasp_cli.model import yaml_source
+
+    assert yaml_source.FAST_LOADER is yaml.CSafeLoader  # PyYAML's wheels carry libyaml
+    files = _yaml_inputs()
+    assert len(files) > 100
+    for path in files:
+        text = path.read_text(encoding="utf-8")
+        read = []
+        for loader in (yaml.CSafeLoader, yaml.SafeLoader):
+            monkeypatch.setattr(yaml_source, "FAST_LOADER", loader)
+            try:
+                read.append(yaml_source.load_yaml_with_marks(text, path.name))
+            except ScenarioError as exc:
+                read.append(exc.problems)
+        assert read[0] == read[1], path
+
+
+def test_a_syntax_error_keeps_pyyaml_s_message(tmp_path: Path) -> None:
+    """libyaml refuses the tab without naming it; the message is PyYAML's, which does."""
+    text = BULB.replace("  parts:\n", "  parts:\n\t", 1)
+    with pytest.raises(yaml.YAMLError, match="that cannot start any token"):
+        yaml.compose(text, Loader=yaml.CSafeLoader)
+    (problem,) = problems_for(tmp_path, text)
+    assert "found character '\\t' that cannot start any token" in problem
+    assert problem.startswith(str(tmp_path / "s.yaml") + ":")
+
+
 def test_duplicate_keys_are_errors(tmp_path: Path) -> None:
     text = BULB.replace("  R0: 20 ", "  R0: 20\n  R0: 21 ", 1)
     (problem,) = problems_for(tmp_path, text)

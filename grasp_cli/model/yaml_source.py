@@ -19,13 +19,7 @@ def load_yaml_with_marks(
 
     Duplicate keys are an error (PyYAML would silently keep the last one).
     """
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise error(source, [f"{where}: YAML syntax error: {problem}"]) from None
+    node = _compose(text, source, error)
     if node is None:
         raise error(source, [f"{source}: the file is empty"])
     marks: Marks = {}
@@ -35,6 +29,28 @@ def load_yaml_with_marks(
     if problems:
         raise error(source, problems)
     return data, marks
+
+
+#: libyaml's parser where PyYAML was built with it: the same nodes and marks, some 15 times
+#: faster than PyYAML's own (10 ms of the bulb's start-up)
+FAST_LOADER: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _compose(text: str, source: str, error: type[FileError]) -> yaml.Node | None:
+    """The document's node tree. Text that libyaml refuses is parsed again by PyYAML's own
+    parser, whose messages name the character at fault, for the error (or the tree, should
+    the two parsers differ on it)."""
+    try:
+        return yaml.compose(text, Loader=FAST_LOADER)
+    except yaml.YAMLError:
+        pass
+    try:
+        return yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise error(source, [f"{where}: YAML syntax error: {problem}"]) from None
 
 
 def _build(
