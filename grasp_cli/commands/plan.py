@@ -56,8 +56,8 @@ def run(
     started = time.perf_counter()
     with guard(debug), caught_warnings(quiet) as warnings:
         scn = load_scenario(scenario)
+        inputs_loaded()  # before the problem: a new mesh's decomposition may take minutes
         problem = build_problem(scn, coupling_tolerance, robust=robust)
-        inputs_loaded()
         budget.check(problem, yes)
         with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
             result = plan(

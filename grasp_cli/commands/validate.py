@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rich.console import Console
 
-from grasp_cli.commands.session import guard
+from grasp_cli.commands.session import guard, inputs_loaded
 
 
 def run(scenario: Path, debug: bool = False) -> None:
@@ -17,6 +17,7 @@ def run(scenario: Path, debug: bool = False) -> None:
 
     with guard(debug):
         scn = load_scenario(scenario)
+        inputs_loaded()
         problem = build_problem(scn)
     for item in describe(scn, problem):
         Console().print(item)
