@@ -33,7 +33,7 @@ from grasp_cli.model.hand_model import UrdfHandModel
 from grasp_cli.model.object_model import Decomposition, HullVertices
 from grasp_cli.model.scenario import Scenario, parse_scenario
 from grasp_cli.model.validation import StrictModel, location, validated
-from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
+from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks, read_text
 
 #: an object's output folder name is at most this long (a hash of the full name keeps it unique)
 MAX_NAME = 120
@@ -118,12 +118,7 @@ class Batch:
 def load_batch(path: str | Path) -> Batch:
     """Read and check a batch file and its template; find the objects."""
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        problem = f"{source}: cannot read the file: {exc.strerror}"
-        raise BatchFileError(source, [problem]) from None
-    data, marks = load_yaml_with_marks(text, source, BatchFileError)
+    data, marks = load_yaml_with_marks(read_text(path, BatchFileError), source, BatchFileError)
     if not isinstance(data, dict):
         raise BatchFileError(source, [f"{source}: expected a mapping at the top level"])
     model = validated(BatchModel, data, marks, source, BatchFileError)
@@ -214,7 +209,7 @@ def _template(path: Path, batch_source: str, marks: Marks) -> tuple[dict[str, An
     if not path.is_file():
         raise InputError(f"{where}template: the scenario {str(path)!r} does not exist")
     source = str(path)
-    data, template_marks = load_yaml_with_marks(path.read_text(encoding="utf-8"), source)
+    data, template_marks = load_yaml_with_marks(read_text(path), source)
     if not isinstance(data, dict):
         raise ScenarioError(source, [f"{source}: expected a mapping at the top level"])
     problems = []

@@ -37,7 +37,7 @@ from grasp_cli.errors import GraspsFileError, InputError
 from grasp_cli.model.friction_model import Edges
 from grasp_cli.model.scenario import Scenario
 from grasp_cli.model.validation import StrictModel, validated
-from grasp_cli.model.yaml_source import load_yaml_with_marks
+from grasp_cli.model.yaml_source import load_yaml_with_marks, read_text
 
 Vec3 = tuple[float, float, float]
 
@@ -190,10 +190,7 @@ class GraspsDocument(BaseModel):
 def load_grasps(path: str | Path) -> GraspsDocument:
     """Read a grasps file (YAML or JSON) or a plan.json; errors name the file and the field."""
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{source}: cannot read the grasps file: {exc.strerror}") from None
+    text = read_text(path, GraspsFileError)
     if source.endswith(".json"):
         try:
             data, marks = json.loads(text), dict[tuple[str | int, ...], tuple[int, int]]()

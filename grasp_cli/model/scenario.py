@@ -30,7 +30,7 @@ from grasp_cli.model.scene_model import SceneModel
 from grasp_cli.model.settings_model import RobustnessModel, SearchModel, SimulationModel
 from grasp_cli.model.task_model import Task
 from grasp_cli.model.validation import StrictModel, describe_errors, dotted, location
-from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks
+from grasp_cli.model.yaml_source import Marks, load_yaml_with_marks, read_text
 
 
 class Scenario(StrictModel):
@@ -136,11 +136,7 @@ class Scenario(StrictModel):
 def load_scenario(path: str | Path) -> Scenario:
     """Read, parse and validate a scenario file; every problem is reported with its location."""
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ScenarioError(source, [f"{source}: cannot read the file: {exc.strerror}"]) from None
-    data, marks = load_yaml_with_marks(text, source)
+    data, marks = load_yaml_with_marks(read_text(path), source)
     return parse_scenario(data, marks, source, Path(path).resolve().parent)
 
 

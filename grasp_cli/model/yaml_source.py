@@ -1,7 +1,9 @@
-"""Read YAML while remembering where each value came from (line and column), for error messages."""
+"""Read input files' text, and YAML while remembering where each value came from (line and
+column), for error messages."""
 
 from __future__ import annotations
 
+from pathlib import Path as FilePath
 from typing import Any
 
 import yaml
@@ -10,6 +12,26 @@ from grasp_cli.errors import FileError, ScenarioError
 
 Path = tuple[str | int, ...]
 Marks = dict[Path, tuple[int, int]]
+
+
+def read_text(path: str | FilePath, error: type[FileError] = ScenarioError) -> str:
+    """An input file's text (UTF-8); a file that cannot be read, or is not UTF-8 text, is
+    ``error`` naming the file.
+
+    Raises:
+        FileError: (as ``error``) if the file cannot be read or decoded.
+    """
+    source = str(path)
+    try:
+        return FilePath(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise error(source, [f"{source}: cannot read the file: {exc.strerror}"]) from None
+    except UnicodeDecodeError as exc:
+        problem = (
+            f"{source}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at offset "
+            f"{exc.start}): save it as UTF-8 (plain text)"
+        )
+        raise error(source, [problem]) from None
 
 
 def load_yaml_with_marks(

@@ -341,3 +341,11 @@ near_uniform_reachable.yaml:
 simulation_decomposition_threshold.yaml:
   command: verify-scenario
   message: "simulation_decomposition_threshold.yaml:101:30: simulation.decomposition.threshold: Input should be less than or equal to 1"
+scenario_latin1.yaml:
+  message: 'not UTF-8 text (byte 0xb7 at offset 294): save it as UTF-8'
+grasps_latin1.yaml:
+  command: score
+  message: 'not UTF-8 text (byte 0xe9 at offset'
+batch_latin1.yaml:
+  command: batch
+  message: 'not UTF-8 text (byte 0xe9 at offset'

@@ -1,0 +1,2 @@
+# grasps, saved as Latin-1 (café)
+grasps: []
