@@ -190,8 +190,8 @@ def collection_after_start() -> Iterator[None]:
 
     A command's imports and its scenario's models make some 40,000 objects that live to the
     end. Collecting while they are made finds nothing to free, and Python's collections at
-    exit scan them all again: on the bulb's ``grasp plan``, 0.92 s became 0.81 s, and ``grasp
-    --help`` 0.22 s became 0.18 s (docs/performance.md).
+    exit scanned them all again: about a tenth of the bulb's whole ``grasp plan`` and of
+    ``grasp --help`` (docs/performance.md, "Start-up").
     """
     gc.disable()
     try:
