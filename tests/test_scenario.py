@@ -121,7 +121,11 @@ def test_libyaml_reads_every_shipped_file_as_pyyaml_does(monkeypatch: pytest.Mon
     files = _yaml_inputs()
     assert len(files) > 100
     for path in files:
-        text = path.read_text(encoding="utf-8")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            assert path.name.endswith("_latin1.yaml"), path  # the corpus's files not in UTF-8
+            continue
         read = []
         for loader in (yaml.CSafeLoader, yaml.SafeLoader):
             monkeypatch.setattr(yaml_source, "FAST_LOADER", loader)

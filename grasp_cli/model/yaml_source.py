@@ -47,7 +47,13 @@ def load_yaml_with_marks(
     marks: Marks = {}
     problems: list[str] = []
     constructor = yaml.SafeLoader("")
-    data = _build(node, (), marks, problems, source, constructor)
+    try:
+        data = _build(node, (), marks, problems, source, constructor)
+    except yaml.MarkedYAMLError as exc:  # a tag the safe constructor does not know
+        mark = exc.problem_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        problem = f"{where}: {exc.problem}: these files take plain values; remove the tag"
+        raise error(source, [problem]) from None
     if problems:
         raise error(source, problems)
     return data, marks

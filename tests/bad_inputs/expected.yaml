@@ -349,3 +349,5 @@ grasps_latin1.yaml:
 batch_latin1.yaml:
   command: batch
   message: 'not UTF-8 text (byte 0xe9 at offset'
+yaml_tag.yaml:
+  message: "could not determine a constructor for the tag '!radius': these files take plain values; remove the tag"
