@@ -197,6 +197,9 @@ def load_grasps(path: str | Path) -> GraspsDocument:
         except json.JSONDecodeError as exc:
             problem = f"{source}:{exc.lineno}:{exc.colno}: JSON syntax error: {exc.msg}"
             raise GraspsFileError(source, [problem]) from None
+        except RecursionError:
+            problem = f"{source}: values are nested deeper than Python's JSON reader can follow"
+            raise GraspsFileError(source, [problem]) from None
     else:
         data, marks = load_yaml_with_marks(text, source, GraspsFileError)
     return validated(GraspsDocument, data, marks, source, GraspsFileError)

@@ -44,6 +44,7 @@ def load_yaml_with_marks(
     node = _compose(text, source, error)
     if node is None:
         raise error(source, [f"{source}: the file is empty"])
+    _check_shape(node, source, error)
     marks: Marks = {}
     problems: list[str] = []
     constructor = yaml.SafeLoader("")
@@ -59,6 +60,55 @@ def load_yaml_with_marks(
     return data, marks
 
 
+#: values nest no deeper than this in an input file (a scenario nests about ten levels deep)
+MAX_DEPTH = 100
+#: aliases may repeat values, but not add more than this many to the file's own
+MAX_EXPANSION = 1_000_000
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    return list(node.value) if isinstance(node, yaml.SequenceNode) else []
+
+
+def _check_shape(root: yaml.Node, source: str, error: type[FileError]) -> None:
+    """Refuse what building the values would not survive, before it starts: an alias inside
+    the value it names (it would never end), nesting deeper than :data:`MAX_DEPTH`, or aliases
+    that repeat more than :data:`MAX_EXPANSION` values (a "billion laughs" file).
+
+    Raises:
+        FileError: (as ``error``) naming the line of the value at fault.
+    """
+
+    def refuse(node: yaml.Node, why: str) -> None:
+        line, col = node.start_mark.line + 1, node.start_mark.column + 1
+        raise error(source, [f"{source}:{line}:{col}: {why}"])
+
+    size: dict[int, int] = {}  # values each node stands for, aliases expanded
+    open_: set[int] = set()  # the current node and the nodes it lies in
+    stack: list[tuple[yaml.Node, int, bool]] = [(root, 1, False)]
+    while stack:
+        node, depth, closing = stack.pop()
+        if closing:
+            open_.discard(id(node))
+            size[id(node)] = 1 + sum(size[id(c)] for c in _children(node))
+            continue
+        if id(node) in size:
+            continue
+        if depth > MAX_DEPTH:
+            refuse(node, f"values are nested more than {MAX_DEPTH} levels deep")
+        open_.add(id(node))
+        stack.append((node, depth, True))
+        for child in _children(node):
+            if id(child) in open_:
+                refuse(child, "an alias refers to a value it lies inside (it would never end)")
+            stack.append((child, depth + 1, False))
+    if size[id(root)] - len(size) > MAX_EXPANSION:
+        refuse(root, f"its aliases repeat {size[id(root)] - len(size):,} values, more than "
+               f"{MAX_EXPANSION:,}: write the values out, or use fewer aliases")  # fmt: skip
+
+
 #: libyaml's parser where PyYAML was built with it: the same nodes and marks, some 15 times
 #: faster than PyYAML's own (10 ms of the bulb's start-up)
 FAST_LOADER: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -70,15 +120,18 @@ def _compose(text: str, source: str, error: type[FileError]) -> yaml.Node | None
     the two parsers differ on it)."""
     try:
         return yaml.compose(text, Loader=FAST_LOADER)
-    except yaml.YAMLError:
-        pass
+    except yaml.YAMLError as exc:
+        refused = exc
     try:
         return yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise error(source, [f"{where}: YAML syntax error: {problem}"]) from None
+        refused = exc
+    except RecursionError:  # nested past Python's stack, which libyaml refused already
+        pass
+    mark = getattr(refused, "problem_mark", None)
+    where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+    problem = getattr(refused, "problem", None) or str(refused)
+    raise error(source, [f"{where}: YAML syntax error: {problem}"]) from None
 
 
 def _build(

@@ -351,3 +351,12 @@ batch_latin1.yaml:
   message: 'not UTF-8 text (byte 0xe9 at offset'
 yaml_tag.yaml:
   message: "could not determine a constructor for the tag '!radius': these files take plain values; remove the tag"
+yaml_deep.yaml:
+  message: values are nested more than 100 levels deep
+yaml_alias_bomb.yaml:
+  message: 'its aliases repeat 54,480,987 values, more than 1,000,000'
+yaml_alias_loop.yaml:
+  message: an alias refers to a value it lies inside
+grasps_deep.json:
+  command: score
+  message: values are nested deeper than Python's JSON reader can follow

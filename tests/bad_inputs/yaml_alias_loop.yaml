@@ -1,0 +1,3 @@
+# an alias inside the value it names
+name: bulb
+object: &o {parts: [*o]}
