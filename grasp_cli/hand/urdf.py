@@ -67,7 +67,39 @@ class _Source:
         self.robot = _parse(path, self.handler).robot
         self.joints = {j.name: j for j in self.robot.joints}
         self.links = {link.name: link for link in self.robot.links}
-        self.parent_joint = {j.child: j for j in self.robot.joints}
+        self.parent_joint = self._tree()
+
+    def _tree(self) -> dict[str, Any]:
+        """Each link's parent joint, once the joints are known to form a tree (every walk up or
+        down the hand would otherwise never end).
+
+        Raises:
+            InputError: naming the joint, if a joint names a link the URDF does not have, a
+                link has two parent joints, or the joints close a loop.
+        """
+        parent: dict[str, Any] = {}
+        for j in self.robot.joints:
+            for link in (j.parent, j.child):
+                if link not in self.links:
+                    raise self.fail("joint", j.name, f"joint {j.name!r} names the link "
+                                    f"{link!r}, which the URDF does not have")  # fmt: skip
+            if j.child in parent:
+                raise self.fail("joint", j.name, (
+                    f"link {j.child!r} is the child of joints {parent[j.child].name!r} and "
+                    f"{j.name!r}: a URDF is a tree, each link has one parent joint"))  # fmt: skip
+            parent[j.child] = j
+        rooted: set[str] = set()  # links whose parent joints lead to a link without one
+        for start in parent:
+            path, link = [start], parent[start].parent
+            while link in parent and link not in rooted:
+                if link in path:
+                    raise self.fail("joint", parent[link].name, (
+                        f"the joints above link {link!r} close a loop: a URDF is a tree, so "
+                        "following parent joints must reach a link without one"))  # fmt: skip
+                path.append(link)
+                link = parent[link].parent
+            rooted.update(path)
+        return parent
 
     def where(self, tag: str, name: str) -> str:
         """``file:line: `` of the element ``<tag name=...>`` (or just the file)."""

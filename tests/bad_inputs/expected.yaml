@@ -360,3 +360,13 @@ yaml_alias_loop.yaml:
 grasps_deep.json:
   command: score
   message: values are nested deeper than Python's JSON reader can follow
+hand_joint_loop.urdf:
+  command: hand
+  args: [--root, palm]
+  message: 'close a loop: a URDF is a tree'
+hand_two_parents.urdf:
+  command: hand
+  message: 'link ''b'' is the child of joints ''j1'' and ''j2'': a URDF is a tree, each link has one parent joint'
+hand_unknown_link.urdf:
+  command: hand
+  message: 'joint ''j2'' names the link ''tip'', which the URDF does not have'
