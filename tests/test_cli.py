@@ -199,3 +199,21 @@ def test_quiet_prints_nothing_and_plan_json_keeps_the_warnings(tmp_path: Path) -
             assert done.stdout == "" and "do not close" not in done.stderr, done.stderr
         else:
             assert "do not close a solid" in done.stderr + done.stdout
+
+
+@pytest.mark.parametrize("command", ["plan", "score"])
+def test_an_output_folder_that_is_a_file_is_refused_before_the_work(
+    command: str, bulb_out: Path, tmp_path: Path
+) -> None:
+    taken = tmp_path / "notes.txt"
+    taken.write_text("kept\n")
+    args = {
+        "plan": ["plan", str(SCENARIOS / "bulb.yaml"), "-o", str(taken)],
+        "score": ["score", str(bulb_out / "plan.json"), "-s", str(SCENARIOS / "bulb.yaml"),
+                  "-o", str(taken)],
+    }[command]  # fmt: skip
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert f"{taken} is a file, not a folder" in result.output
+    assert "Traceback" not in result.output and "search" not in result.output
+    assert taken.read_text() == "kept\n"

@@ -56,6 +56,7 @@ def run(
     started = time.perf_counter()
     with guard(debug), caught_warnings(quiet) as warnings:
         scn = load_scenario(scenario)
+        folder = output_folder(output, scn.name)
         inputs_loaded()  # before the problem: a new mesh's decomposition may take minutes
         problem = build_problem(scn, coupling_tolerance, robust=robust)
         budget.check(problem, yes)
@@ -68,7 +69,6 @@ def run(
                 torque_length=torque_length,
             )
         result.warnings = list(warnings)
-        folder = output_folder(output, scn.name)
         check_interrupt()
         paths = write_plan(result, folder)
         if plot:

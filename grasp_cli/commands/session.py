@@ -29,8 +29,16 @@ OUTPUT_ROOT = Path("grasp-out")
 
 
 def output_folder(output: str | Path | None, name: str) -> Path:
-    """``output``, else ``grasp-out/NAME``."""
-    return Path(output) if output else OUTPUT_ROOT / name
+    """``output``, else ``grasp-out/NAME``.
+
+    Raises:
+        InputError: if that is a file (before any work is done for it).
+    """
+    from grasp_cli.files import check_folder
+
+    folder = Path(output) if output else OUTPUT_ROOT / name
+    check_folder(folder)
+    return folder
 
 
 @dataclass(frozen=True)
