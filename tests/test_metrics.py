@@ -200,6 +200,19 @@ def test_an_unknown_metric_is_a_clear_error(tmp_path: Path) -> None:
     )
 
 
+@pytest.mark.parametrize("length", ["0", "inf"])
+def test_a_torque_length_that_is_not_a_length_is_a_clear_error(tmp_path: Path, length: str) -> None:
+    """0 would divide the moments by zero, and inf wrote 'Infinity' into plan.json, which is
+    not JSON."""
+    bulb = str(ROOT / "scenarios" / "bulb.yaml")
+    out = tmp_path / "o"
+    args = ["plan", bulb, "-o", str(out), "-m", "volume", "--torque-length", length]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert f"the torque length must be a positive, finite length (found {length})" in result.output
+    assert not out.exists()
+
+
 def _linf_radial(sets: list[np.ndarray], u: np.ndarray) -> float:
     """The radial distance along u in the L∞ wrench space, by linprog: max t with t u = Σ λ p,
     each contact's weights summing to at most 1."""

@@ -25,6 +25,7 @@ Qhull (through scipy) builds the hulls; the tests check every value by a second 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -190,12 +191,12 @@ def grasp_metrics(wrenches: ContactWrenches, names: tuple[str, ...]) -> dict[str
 
 
 def check_request(names: tuple[str, ...], length: float) -> None:
-    """Refuse unknown metric names and a torque length that is not positive."""
+    """Refuse unknown metric names and a torque length that is not a positive, finite length."""
     unknown = [n for n in names if n not in METRICS]
     if unknown:
         raise InputError(f"unknown metric {unknown[0]!r}: choose from {', '.join(METRICS)}")
-    if not length > 0:
-        raise InputError(f"the torque length must be positive (found {length:g})")
+    if not (math.isfinite(length) and length > 0):
+        raise InputError(f"the torque length must be a positive, finite length (found {length:g})")
 
 
 def metrics_of_one(request: tuple[tuple[str, ...], float], contacts: Contacts) -> dict[str, float]:
