@@ -450,9 +450,20 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
     """The scenario's tasks as the wrenches to balance (``obj``: the object's parts, when built
     already; a motion task with a density needs them)."""
     out = []
-    for task in scn.tasks:
+    for i, task in enumerate(scn.tasks):
         if isinstance(task, MotionTask):
-            out.append(_motion_samples(scn, task, obj))
+            with np.errstate(all="ignore"):  # a value that is not finite is reported here
+                motion = _motion_samples(scn, task, obj)
+            bad = np.flatnonzero(~np.isfinite(motion.wrenches).all(axis=1))
+            if len(bad):
+                k = int(bad[0])
+                assert motion.times is not None
+                raise InputError(
+                    f"{scn.where('tasks', i)}the motion's wrench is not finite at t = "
+                    f"{motion.times[k]:g} (sample {k}, one of {len(bad)}): its position and "
+                    "orientation must be finite, with finite derivatives, at every sample"
+                )
+            out.append(motion)
             continue
         gravity = None if task.gravity is None else np.array(task.gravity, dtype=np.float64)
         if isinstance(task, BoxTask):
@@ -462,12 +473,20 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
             out.append(TaskSamples(task.name, "box", np.array(sorted(corners)), None, gravity))
             continue
         times: FloatArray = np.arange(task.samples, dtype=np.float64) * (task.period / task.samples)
-        columns = [
-            np.broadcast_to(
-                expr.parse(e, ("t",), scn.constants).evaluate({"t": times}), times.shape
-            )
-            for e in task.wrench
-        ]
+        columns = []
+        for c, e in enumerate(task.wrench):
+            with np.errstate(all="ignore"):  # a value that is not finite is reported below
+                values = expr.parse(e, ("t",), scn.constants).evaluate({"t": times})
+            column = np.broadcast_to(np.asarray(values, dtype=np.float64), times.shape)
+            bad = np.flatnonzero(~np.isfinite(column))
+            if len(bad):
+                k = int(bad[0])
+                raise InputError(
+                    f"{scn.where('tasks', i, 'wrench', c)}{e!r} is {column[k]} at t = "
+                    f"{times[k]:g} (sample {k}, one of {len(bad)}): every sample of a "
+                    "task's wrench must be a finite number"
+                )
+            columns.append(column)
         out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times, gravity))
     return out
 

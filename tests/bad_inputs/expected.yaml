@@ -370,3 +370,9 @@ hand_two_parents.urdf:
 hand_unknown_link.urdf:
   command: hand
   message: 'joint ''j2'' names the link ''tip'', which the URDF does not have'
+task_wrench_log.yaml:
+  message: "tasks[0].wrench[0]: 'log(t)' is -inf at t = 0 (sample 0, one of 1): every sample of a task's wrench must be a finite number"
+task_wrench_sqrt.yaml:
+  message: "tasks[0].wrench[0]: 'sqrt(t-2)' is nan at t = 0 (sample 0, one of 200)"
+motion_not_finite.yaml:
+  message: "tasks[0]: the motion's wrench is not finite at t = 0 (sample 0, one of 1)"
