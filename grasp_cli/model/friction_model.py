@@ -40,8 +40,12 @@ def _edges_kind(value: Any) -> str:
     return "the word exact" if isinstance(value, str) else "a number of edges"
 
 
+#: the most edges a pyramid may have: at 256 it reaches 0.008 % short of the cone (cos π/256),
+#: and its LPs grow with the edges (beyond, ``exact`` is the true cone)
+MAX_EDGES = 256
+
 Edges = Annotated[
-    Annotated[int, Field(ge=3), Tag("a number of edges")]
+    Annotated[int, Field(ge=3, le=MAX_EDGES), Tag("a number of edges")]
     | Annotated[Literal["exact"], Tag("the word exact")],
     Discriminator(_edges_kind),
 ]

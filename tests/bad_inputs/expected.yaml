@@ -376,3 +376,5 @@ task_wrench_sqrt.yaml:
   message: "tasks[0].wrench[0]: 'sqrt(t-2)' is nan at t = 0 (sample 0, one of 200)"
 motion_not_finite.yaml:
   message: "tasks[0]: the motion's wrench is not finite at t = 0 (sample 0, one of 1)"
+friction_edges_too_many.yaml:
+  message: 'friction.default.edges: Input should be less than or equal to 256 (found 100000000)'
