@@ -317,9 +317,48 @@ def _names(axes: tuple[Axis, Axis, Axis]) -> tuple[str, str, str]:
 Reach = Callable[[Placements], BoolArray]
 
 
+#: the most placements one family may ask for: beyond, the arrays that describe them would not
+#: fit in memory (a plan of so many takes days; ``grasp plan`` says how long below this)
+MAX_PLACEMENTS = 10_000_000
+
+
+def _axis_count(axis: Axis | None) -> int:
+    """How many values an axis has (at most one more than :func:`axis_values` gives), without
+    making them."""
+    return 1 if axis is None else int(np.floor((axis.stop - axis.start) / axis.step + 1e-9)) + 1
+
+
+def _check_counts(scn: Scenario) -> None:
+    """Refuse a placement family too large to build (:data:`MAX_PLACEMENTS`).
+
+    Raises:
+        InputError: naming the family, with its count.
+    """
+    for i, p in enumerate(scn.placements):
+        if isinstance(p, NormalPlacement):
+            if p.near_uniform is not None:  # a table may thin a sphere of up to 16 × count
+                thinned = p.near_uniform.reachable and scn.scene is not None
+                directions = p.near_uniform.count * (MAX_THINNING if thinned else 1)
+            else:
+                directions = _axis_count(p.latitude) * _axis_count(p.longitude)
+            grid = directions * _axis_count(p.rotation)
+        elif isinstance(p, SpherePlacement):
+            grid = _axis_count(p.latitude) * _axis_count(p.longitude) * _axis_count(p.rotation)
+        else:
+            grid = _axis_count(p.radius) * _axis_count(p.angle) * _axis_count(p.rotation)
+        count = grid * _axis_count(p.standoff)
+        if count > MAX_PLACEMENTS:
+            raise InputError(
+                f"{scn.where('placements', i)}this family asks for {count:.3g} placements (its "
+                f"axes' values multiplied), more than the {MAX_PLACEMENTS:,} that can be built: "
+                "make its steps larger or near_uniform.count smaller"
+            )
+
+
 def _placements(
     scn: Scenario, obj: UnionObject, groups: dict[str, list[int]], reach: Reach | None = None
 ) -> list[Placements]:
+    _check_counts(scn)
     families = _surface_placements(scn, obj, groups, reach)
     return [_standing_off(p, f) for p, f in zip(scn.placements, families, strict=True)]
 

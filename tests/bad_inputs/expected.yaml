@@ -378,3 +378,5 @@ motion_not_finite.yaml:
   message: "tasks[0]: the motion's wrench is not finite at t = 0 (sample 0, one of 1)"
 friction_edges_too_many.yaml:
   message: 'friction.default.edges: Input should be less than or equal to 256 (found 100000000)'
+placements_axis_too_fine.yaml:
+  message: "placements[0]: this family asks for 3.77e+16 placements (its axes' values multiplied), more than the 10,000,000 that can be built"
