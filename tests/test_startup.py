@@ -8,6 +8,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -24,20 +25,26 @@ NOT_FOR_THE_BULB = (
 NOT_FOR_HELP = ("numpy", "yaml", "pydantic", "grasp_cli.model", "grasp_cli.planning")
 
 
-def _imported(*args: str, cwd: Path) -> list[str]:
-    """The modules loaded by ``grasp ARGS`` run to its end in a fresh interpreter."""
+def _after(args: tuple[str, ...], cwd: Path, report: str) -> Any:
+    """The value of the expression ``report`` once ``grasp ARGS`` has run to its end in a fresh
+    interpreter (``gc``, ``json`` and ``sys`` are imported for it)."""
     code = (
-        "import json, sys\n"
+        "import gc, json, sys\n"
         f"sys.argv = ['grasp', *{list(args)!r}]\n"
         "from grasp_cli.cli import main\n"
         "try:\n    main()\nexcept SystemExit:\n    pass\n"
-        "sys.stderr.write('\\nMODULES ' + json.dumps(sorted(sys.modules)))\n"
+        f"sys.stderr.write('\\nREPORT ' + json.dumps({report}))\n"
     )
     done = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, cwd=cwd, timeout=300
     )
-    assert "MODULES " in done.stderr, done.stderr[-2000:]
-    return list(json.loads(done.stderr.rsplit("MODULES ", 1)[1]))
+    assert "REPORT " in done.stderr, done.stderr[-2000:]
+    return json.loads(done.stderr.rsplit("REPORT ", 1)[1])
+
+
+def _imported(*args: str, cwd: Path) -> list[str]:
+    """The modules loaded by ``grasp ARGS`` run to its end in a fresh interpreter."""
+    return list(_after(args, cwd, "sorted(sys.modules)"))
 
 
 def _unneeded(modules: list[str], names: tuple[str, ...]) -> list[str]:
@@ -70,20 +77,9 @@ def test_the_lists_name_real_modules(name: str) -> None:
 
 def _collector_after(*args: str, cwd: Path) -> dict[str, int]:
     """The collector's state once ``grasp ARGS`` has run to its end in a fresh interpreter."""
-    code = (
-        "import gc, json, sys\n"
-        f"sys.argv = ['grasp', *{list(args)!r}]\n"
-        "from grasp_cli.cli import main\n"
-        "try:\n    main()\nexcept SystemExit:\n    pass\n"
-        "state = {'enabled': gc.isenabled(), 'frozen': gc.get_freeze_count(),\n"
-        "         'tracked': len(gc.get_objects())}\n"
-        "sys.stderr.write('\\nGC ' + json.dumps(state))\n"
-    )
-    done = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=cwd, timeout=300
-    )
-    assert "GC " in done.stderr, done.stderr[-2000:]
-    return dict(json.loads(done.stderr.rsplit("GC ", 1)[1]))
+    report = ("{'enabled': gc.isenabled(), 'frozen': gc.get_freeze_count(), "
+              "'tracked': len(gc.get_objects())}")  # fmt: skip
+    return dict(_after(args, cwd, report))
 
 
 def test_the_start_up_heap_is_left_out_of_collections(tmp_path: Path) -> None:
