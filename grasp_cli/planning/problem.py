@@ -493,15 +493,10 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
         if isinstance(task, MotionTask):
             with np.errstate(all="ignore"):  # a value that is not finite is reported here
                 motion = _motion_samples(scn, task, obj)
-            bad = np.flatnonzero(~np.isfinite(motion.wrenches).all(axis=1))
-            if len(bad):
-                k = int(bad[0])
-                assert motion.times is not None
-                raise InputError(
-                    f"{scn.where('tasks', i)}the motion's wrench is not finite at t = "
-                    f"{motion.times[k]:g} (sample {k}, one of {len(bad)}): its position and "
-                    "orientation must be finite, with finite derivatives, at every sample"
-                )
+            assert motion.times is not None
+            _all_finite(motion.wrenches, motion.times, scn.where("tasks", i) + "the motion's "
+                        "wrench", "its position and orientation must be finite, with finite "
+                        "derivatives, at every sample")  # fmt: skip
             out.append(motion)
             continue
         gravity = None if task.gravity is None else np.array(task.gravity, dtype=np.float64)
@@ -517,17 +512,27 @@ def task_samples(scn: Scenario, obj: UnionObject | None = None) -> list[TaskSamp
             with np.errstate(all="ignore"):  # a value that is not finite is reported below
                 values = expr.parse(e, ("t",), scn.constants).evaluate({"t": times})
             column = np.broadcast_to(np.asarray(values, dtype=np.float64), times.shape)
-            bad = np.flatnonzero(~np.isfinite(column))
-            if len(bad):
-                k = int(bad[0])
-                raise InputError(
-                    f"{scn.where('tasks', i, 'wrench', c)}{e!r} is {column[k]} at t = "
-                    f"{times[k]:g} (sample {k}, one of {len(bad)}): every sample of a "
-                    "task's wrench must be a finite number"
-                )
+            _all_finite(column, times, f"{scn.where('tasks', i, 'wrench', c)}{e!r}",
+                        "every sample of a task's wrench must be a finite number")  # fmt: skip
             columns.append(column)
         out.append(TaskSamples(task.name, "trajectory", np.stack(columns, axis=1), times, gravity))
     return out
+
+
+def _all_finite(values: FloatArray, times: FloatArray, what: str, rule: str) -> None:
+    """Refuse a task whose samples are not all finite, naming the first. values : (K,) or
+    (K, 6), times : (K,)
+
+    Raises:
+        InputError: ``what`` is … at t = … (sample k, one of n): ``rule``.
+    """
+    rows = values.reshape(len(times), -1)
+    bad = np.flatnonzero(~np.isfinite(rows).all(axis=1))
+    if len(bad):
+        k = int(bad[0])
+        value = f"is {rows[k, 0]}" if rows.shape[1] == 1 else "is not finite"
+        raise InputError(f"{what} {value} at t = {times[k]:g} (sample {k}, one of {len(bad)}): "
+                         f"{rule}")  # fmt: skip
 
 
 def tasks_need_object(scn: Scenario) -> bool:
