@@ -10,8 +10,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from grasp_cli.errors import InputError
-
 
 def number(x: float) -> float:
     """A plain float for JSON (full precision, so a saved grasp re-scores exactly); −0 becomes 0."""
@@ -72,27 +70,12 @@ def _indented(value: Any, depth: int, flat_below: int) -> str:
     return "[\n" + ",\n".join(rows) + "\n" + pad + "]"
 
 
-def check_folder(directory: Path) -> None:
-    """Refuse a reports' folder that is a file (a folder that does not exist yet is made).
-
-    Raises:
-        InputError: if ``directory`` is a file.
-    """
-    if directory.exists() and not directory.is_dir():
-        raise InputError(f"{directory} is a file, not a folder: give the reports' folder (-o) "
-                         "a new name or an existing folder's")  # fmt: skip
-
-
 def write_files(directory: Path, files: Mapping[str, tuple[str, str | bytes]]) -> dict[str, Path]:
     """Write already-rendered files (key -> (file name, text or bytes)) atomically; return
     their paths.
 
     Everything is rendered before the first write, so a failure leaves no file half-updated.
-
-    Raises:
-        InputError: if ``directory`` is a file.
     """
-    check_folder(directory)  # again: it may have become a file while the work ran
     paths = {key: directory / name for key, (name, _) in files.items()}
     for key, (_, text) in files.items():
         write_atomic(paths[key], text)

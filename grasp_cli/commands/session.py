@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 import typer
 from rich.console import Console
 
-from grasp_cli.errors import GraspError
+from grasp_cli.errors import GraspError, InputError
 
 if TYPE_CHECKING:
     from grasp_cli.model.grasps_file import GraspsDocument
@@ -34,10 +34,10 @@ def output_folder(output: str | Path | None, name: str) -> Path:
     Raises:
         InputError: if that is a file (before any work is done for it).
     """
-    from grasp_cli.files import check_folder
-
     folder = Path(output) if output else OUTPUT_ROOT / name
-    check_folder(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"{folder} is a file, not a folder: give the reports' folder (-o) "
+                         "a new name or an existing folder's")  # fmt: skip
     return folder
 
 
