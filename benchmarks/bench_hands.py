@@ -243,3 +243,90 @@ def bench_links() -> None:
             )
     finally:
         shutil.rmtree(folder)
+
+
+def _kinds(grasps: list[dict[str, object]], angle: float) -> int:
+    """How many kinds the grasps are, best first: a grasp is of a kind already counted when its
+    palm direction and turn are both within ``angle`` (rad) of that kind's first grasp, at the
+    same standoff."""
+    kinds: list[tuple[np.ndarray, float, float]] = []
+    for g in grasps:
+        p = g["placement"]
+        assert isinstance(p, dict)
+        lat, lon = p["lat"], p["lon"]
+        u = np.array([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)])
+        theta, depth = p["theta"], p.get("depth", 0.0)
+        if not any(
+            u @ v >= np.cos(angle) - 1e-12
+            and abs(np.angle(np.exp(1j * (theta - t)))) <= angle + 1e-12
+            and abs(depth - d) < 1e-9
+            for v, t, d in kinds
+        ):
+            kinds.append((u, theta, depth))
+    return len(kinds)
+
+
+def _holding_rate(scenario: Path, out: Path) -> tuple[float, int, int, int, int]:
+    """One whole `grasp plan` of ``scenario`` (wall time, s), its grasps with Q ≤ 1 for the pulls,
+    how many of the best twenty hold `grasp verify --protocol pulls`, its placements, and how
+    many kinds the grasps with Q ≤ 1 are at 20° (:func:`_kinds`)."""
+    import json
+    import subprocess
+
+    wall, _ = run_plan(scenario, (), out)
+    doc = json.loads((out / "plan.json").read_text())
+    good = sorted(
+        (g for g in doc["grasps"] if g["quality"]["pulls"] is not None
+         and 0 <= g["quality"]["pulls"] <= 1),
+        key=lambda g: g["quality"]["pulls"],
+    )  # fmt: skip
+    carrying = len(good)
+    verify = [sys.executable, "-m", "grasp_cli", "verify", str(out / "plan.json"), "--scenario",
+              str(scenario), "--protocol", "pulls", "--task", "pulls", "--top", "20", "-q", "-o",
+              str(out / "verify")]  # fmt: skip
+    subprocess.run(verify, check=True, cwd=ROOT)
+    held = json.loads((out / "verify" / "verify.json").read_text())["summary"]["held"]
+    return wall, carrying, held, doc["search"]["placements"], _kinds(good, np.radians(20))
+
+
+def bench_throughput() -> None:
+    """Holding grasps a second for a four-fingered hand: the Allegro hand on the generated can
+    (`grasp init`'s scenario, CoACD threshold 0.02, 64 joint samples, every core, the six 1 N
+    pulls as the task). The grasps with Q ≤ 1 for the pulls, times the share of the best twenty
+    that hold `grasp verify --protocol pulls`, over the whole `grasp plan`'s wall time: 100
+    directions (2,400 placements, today's default path) against 20 directions refined in three
+    rounds (`search.refine: {rounds: 3, tasks: [pulls]}`), in the same run. Refined grasps are
+    neighbours of the grid's, so how many kinds they are (20° apart) is printed too."""
+    import re
+
+    from grasp_cli.commands.init import init_scenario
+
+    sys.path.insert(0, str(ROOT / "docs"))
+    from pulls_study import pulls_task
+
+    folder = Path(tempfile.mkdtemp(prefix="grasp-bench-throughput-"))
+    can = _can_mesh(folder)
+    written = folder / "written.yaml"
+    init_scenario(written, ROOT / "scenarios/hands/allegro/allegro_hand_right.urdf", can)
+    text = written.read_text().replace("{max_hulls: 16}", "{max_hulls: 16, threshold: 0.02}")
+    text = text.replace("\ntasks:\n", "\ntasks:\n" + pulls_task(can), 1)
+    grid, refined = folder / "grid.yaml", folder / "refined.yaml"
+    grid.write_text(re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", text))
+    search = "search: {joint_samples: 64}"
+    assert search in text
+    refined.write_text(
+        re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 20}", text).replace(
+            search, "search: {joint_samples: 64, refine: {rounds: 3, tasks: [pulls]}}"
+        )
+    )
+    rates = []
+    for path in (grid, refined):
+        wall, carrying, held, placements, kinds = _holding_rate(path, folder / path.stem)
+        rates.append(carrying * held / 20 / wall)
+        print(
+            f"  Allegro on the generated can, {path.stem}: {placements:,} placements, "
+            f"{carrying} grasps with Q <= 1 for the pulls ({kinds} kinds 20 deg apart), best 20 "
+            f"hold {held}/20, {wall:.1f} s wall: {rates[-1]:.1f} holding grasps/s"
+        )
+    print(f"holding grasps a second, refined against the grid: {rates[1] / rates[0]:.1f}x")
+    shutil.rmtree(folder, ignore_errors=True)

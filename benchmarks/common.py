@@ -46,9 +46,13 @@ def median_time(fn: Callable[[], object], repeat: int) -> float:
     return statistics.median(times)
 
 
-def run_plan(scenario: Path, extra: tuple[str, ...] = ()) -> tuple[float, float]:
-    """Wall time (s) and peak memory (MiB, the largest process) of a whole `grasp plan`."""
-    with tempfile.TemporaryDirectory() as out:
+def run_plan(
+    scenario: Path, extra: tuple[str, ...] = (), keep: Path | None = None
+) -> tuple[float, float]:
+    """Wall time (s) and peak memory (MiB, the largest process) of a whole `grasp plan` (its
+    output kept in ``keep`` when given)."""
+    with tempfile.TemporaryDirectory() as scratch:
+        out = str(keep) if keep is not None else scratch
         command = [
             sys.executable,
             "-m",

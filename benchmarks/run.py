@@ -16,7 +16,13 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_hands import bench_hands, bench_links, bench_many_fingers, bench_touch  # noqa: E402
+from bench_hands import (  # noqa: E402
+    bench_hands,
+    bench_links,
+    bench_many_fingers,
+    bench_throughput,
+    bench_touch,
+)
 from bench_meshes import bench_meshes  # noqa: E402
 from bench_plans import (  # noqa: E402
     bench_mesh_plans,
@@ -47,6 +53,7 @@ def main() -> None:
     bench_pairs()
     bench_hands()
     bench_many_fingers()
+    bench_throughput()
     bench_touch()
     bench_links()
     bench_scene()

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from grasp_cli.arrays import FloatArray
+from grasp_cli.arrays import FloatArray, IntArray
 from grasp_cli.files import write_atomic
 from grasp_cli.geometry.tessellation import ball_mesh, part_mesh
 from grasp_cli.planning.planner import Plan
@@ -20,6 +20,8 @@ from grasp_cli.planning.problem import Problem
 from grasp_cli.quality.contacts import ContactSet
 from grasp_cli.quality.scoring import PeakDetail
 from grasp_cli.quality.task import TaskSamples
+from grasp_cli.search.placement import Placements
+from grasp_cli.search.refine import placements_at, refinable
 
 #: length of drawn normals, and of a force at its contact's limit, relative to the object's size
 NORMAL_SCALE = 0.25
@@ -48,13 +50,9 @@ def hand_pose(
     """Rebuild the hand pose of a planned grasp from its placement parameters and joints (and
     its shift from the placement, where coupled fingers re-centred the object; ``holds``: each
     finger's moving joints' β where links held them)."""
-    for family in problem.families:
-        if set(family.names) != set(placement) or not joints:
-            continue
-        wanted = np.array([placement[n] for n in family.names])
-        rows = np.flatnonzero(np.all(np.abs(family.values - wanted) < 1e-9, axis=1))
-        if len(rows) == 0:
-            continue
+    found = _placement_of(problem, placement) if joints else None
+    if found is not None:
+        family, rows = found
         rotation, position = family.hand_poses(problem.hand.palm_offset)
         r, p = rotation[rows[0]], position[rows[0]]
         moved = np.zeros(3) if shift is None else np.asarray(shift, dtype=np.float64)
@@ -77,6 +75,25 @@ def hand_pose(
         beta = np.array([joints.get(n, 0.0) for n in problem.hand.finger_names])
         links = link_meshes(problem, r, p, beta, holds)
         return HandPose(palm, family.normal[rows[0]], chains, np.array([p, palm]), tips, links)
+    return None
+
+
+def _placement_of(
+    problem: Problem, placement: dict[str, float]
+) -> tuple[Placements, IntArray] | None:
+    """The family and rows of a planned grasp's placement parameters: one of the scenario's
+    families, or (a placement that search.refine added) one rebuilt from the values alone."""
+    for family in problem.families:
+        if set(family.names) != set(placement):
+            continue
+        wanted = np.array([placement[n] for n in family.names])
+        rows = np.flatnonzero(np.all(np.abs(family.values - wanted) < 1e-9, axis=1))
+        if len(rows):
+            return family, rows
+    for family in problem.families:
+        if set(family.names) == set(placement) and refinable(family):
+            values = np.array([[placement[n] for n in family.names]])
+            return placements_at(problem.object, problem.owners, family, values), np.zeros(1, int)
     return None
 
 

@@ -215,6 +215,23 @@ def _search_entry(plan: Plan) -> dict[str, Any]:
         search["rejected_by_scene"] = {
             check: s.scene.by_body.get(check, 0) for check in SCENE_CHECKS
         }
+    if problem.refine is not None:  # what each round of search.refine added (in placements)
+        r = problem.refine
+        search["refined"] = {
+            "quality": number(r.quality),
+            "tasks": list(r.tasks) or [t.name for t in problem.tasks],
+            "directions": r.directions,
+            "rounds": [
+                {
+                    "angle": number(x.angle),
+                    "around": x.around,
+                    "placements": x.placements,
+                    "feasible_grasps": x.grasps,
+                    "carrying": x.carrying,
+                }
+                for x in plan.refined
+            ],
+        }
     search |= {
         "borderline": {  # decisions within rounding of their thresholds (search/borderline.py)
             "relative_distance": number(tol.borderline),

@@ -8,6 +8,10 @@ from __future__ import annotations
 # the search (search/feasible.py)
 #: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
 SEARCH_CHUNK = 256
+#: a refinement round's placements (search.refine) go in this many chunks, of at least
+#: REFINE_CHUNK_MIN placements (at most SEARCH_CHUNK)
+REFINE_CHUNKS = 8
+REFINE_CHUNK_MIN = 16
 #: below this many grid evaluations (placements × fingers × joint samples × object parts) the
 #: search stays in one process
 PARALLEL_SEARCH = 2_000_000

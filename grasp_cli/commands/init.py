@@ -654,10 +654,18 @@ def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> 
     ]
 
 
+#: search.refine, offered as a comment: it adds rounds whose time the estimate above leaves out
+REFINE_LINES = [
+    "# For more of the grasps that carry the tasks, search again around them at finer angles",
+    "# (docs/scenario.md, search.refine; each round's time comes on top of the estimate above):",
+    "# search: {joint_samples: 64, refine: {rounds: 3}}",
+]
+
+
 def _search_lines(hand: HandAnatomy) -> list[str]:
     """Joint samples; a gripper whose jaws close together centres the object it closes on."""
     if not _gripper(hand):
-        return ["search: {joint_samples: 64}", ""]
+        return [*REFINE_LINES, "search: {joint_samples: 64}", ""]
     return [
         "# GUESS: the jaws close together (their <mimic>), so jaws that meet the object off its",
         "# middle push it there: each such grasp is closed again with the hand shifted along the",

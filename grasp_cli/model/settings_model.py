@@ -14,6 +14,38 @@ from grasp_cli.model.object_model import Decomposition
 from grasp_cli.model.validation import StrictModel
 
 
+class RefineModel(StrictModel):
+    """Placements refined around the grasps that carry a task (``search.refine``): after the
+    grid's grasps are scored, every outward_normal placement with a grasp of quality at most
+    ``quality`` for one of ``tasks`` gets neighbours: the palm's direction turned by ``angle``
+    toward ``directions`` points around it, and the hand turned by ``angle`` either way about
+    the normal (the same standoff). Each round searches and scores its new placements (at most
+    ``placements``, around the best grasps first) and refines again around what they found, at
+    half the angle."""
+
+    rounds: int = Field(2, ge=1, le=6, description="refinements, each at half the angle before")
+    angle: Positive = Field(
+        0.12, le=0.8, description="rad: how far the first round's neighbours are turned"
+    )
+    directions: int = Field(
+        6, ge=3, le=32, description="neighbouring palm directions around each placement"
+    )
+    quality: Positive = Field(
+        1.0,
+        description="refine around grasps of at most this quality (1: the task within the "
+        "force limits)",
+    )
+    tasks: list[str] | None = Field(
+        None, description="the tasks whose grasps count (default: every task planned)"
+    )
+    placements: int = Field(
+        2000,
+        ge=1,
+        le=1_000_000,
+        description="new placements a round at most: around the best grasps first",
+    )
+
+
 class SearchModel(StrictModel):
     joint_samples: int = Field(
         256, ge=8, description="grid points per finger used to bracket the contact roots"
@@ -23,6 +55,11 @@ class SearchModel(StrictModel):
         description="where coupled fingers all touch but their β miss the coupling (and the "
         "palm does not touch), let them push the free object until it holds: the hand shifts "
         "from its placement (plan.json's shift), as a parallel jaw centres a box",
+    )
+    refine: RefineModel | None = Field(
+        None,
+        description="search again around the placements whose grasps carry a task, at finer "
+        "angles (outward_normal placements; null: the grid alone)",
     )
 
 

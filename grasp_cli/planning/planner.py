@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 
 from grasp_cli import sizes
+from grasp_cli.arrays import FloatArray
 from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.planning import budget
 from grasp_cli.planning.postures import Postures, postures
@@ -19,6 +20,7 @@ from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
 from grasp_cli.quality.task import TaskQuality, task_qualities
 from grasp_cli.search.feasible import Grasp, SearchStats, search
+from grasp_cli.search.placement import Placements
 
 if TYPE_CHECKING:  # robustness and re-centring are imported only where a plan asks for them
     from grasp_cli.planning.robustness import RobustSelection
@@ -61,6 +63,8 @@ class Plan:
     postures: list[Postures] = field(default_factory=list)
     #: what the planner warned of while planning (the command collects them), for plan.json
     warnings: list[str] = field(default_factory=list)
+    #: what each round of ``search.refine`` added (none: the grid alone)
+    refined: list[RefineRound] = field(default_factory=list)
 
     @property
     def has_optimum(self) -> bool:
@@ -199,7 +203,6 @@ def _robust(
     selections: dict[str, Selection],
     best_only: bool,
     asked: int | None,
-    workers: int,
     progress: Progress,
     samples: int,
 ) -> dict[str, RobustSelection]:
@@ -208,6 +211,7 @@ def _robust(
     from grasp_cli.planning.robustness import robust_all, robust_pruned
 
     progress.start("robustness", len(grasps))
+    workers = asked or 1
     if asked is None:
         rhs = sum(len(t.wrenches) for t in problem.tasks) * (samples + 1)
         workers = available_cores() if len(grasps) * rhs >= sizes.PARALLEL_THRESHOLD else 1
@@ -241,6 +245,183 @@ def _metrics(
     return found, torque_length
 
 
+def _search(
+    problem: Problem, first: int, workers: int, progress: Progress
+) -> tuple[list[Grasp], SearchStats]:
+    """The feasible grasps of the placement families from ``first`` on (and the near misses
+    re-centred, where the problem asks for it). A refinement's few placements go in chunks of
+    an eighth of them (:data:`sizes.REFINE_CHUNKS`), so they too are spread over the processes;
+    the chunks depend on the count alone, not on the machine."""
+    count = sum(len(f) for f in problem.families[first:])
+    progress.start("search" if first == 0 else "refine", count)
+    chunk = (
+        sizes.SEARCH_CHUNK
+        if first == 0
+        else max(sizes.REFINE_CHUNK_MIN, min(sizes.SEARCH_CHUNK, -(-count // sizes.REFINE_CHUNKS)))
+    )
+    grasps, stats = search(
+        problem.object,
+        problem.hand,
+        problem.families,
+        problem.joint_samples,
+        progress.advance,
+        workers=workers,
+        truth=problem.truth,
+        patch_rules=problem.patch_rules,
+        recentre=problem.recentre,
+        scene=problem.scene,
+        first=first,
+        chunk=chunk,
+    )
+    if stats.misses:
+        grasps = _with_recentred(problem, grasps, stats, workers)
+    return grasps, stats
+
+
+def _score(
+    problem: Problem, grasps: list[Grasp], best_only: bool, workers: int | None, progress: Progress
+) -> tuple[dict[str, Selection], SolverCounts]:
+    """Every task's selection among ``grasps`` (pruned with ``best_only``), over the processes
+    asked for, else over as many as the work is worth."""
+    progress.start("quality", len(grasps) * len(problem.tasks))
+    work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
+    if workers is None:
+        workers = available_cores() if work >= sizes.PARALLEL_THRESHOLD else 1
+    if best_only:
+        return prune_all(problem, grasps, workers, progress)
+    return score_all(problem, grasps, workers, progress)
+
+
+@dataclass(frozen=True)
+class RefineRound:
+    """What one round of ``search.refine`` did."""
+
+    angle: float  # rad
+    around: int  # placements refined around
+    placements: int  # new placements searched
+    grasps: int  # feasible grasps among them
+    carrying: int  # of those, grasps of at most the refine quality for one of its tasks
+
+
+def _carrying(problem: Problem, selections: dict[str, Selection], start: int) -> list[int]:
+    """The indices (from ``start``) of the grasps whose quality is at most the refine quality for
+    one of its tasks (of those evaluated in full), the best first (by their best such quality;
+    on ties, in order)."""
+    assert problem.refine is not None
+    names = [t.name for t in problem.tasks]
+    wanted = [n for n in problem.refine.tasks if n in names] or names
+    best: dict[int, float] = {}
+    for name in wanted:
+        for i, q in selections[name].qualities.items():
+            if i >= start and 0.0 <= q.quality <= problem.refine.quality:
+                best[i] = min(best.get(i, np.inf), q.quality)
+    return sorted(best, key=lambda i: (best[i], i))
+
+
+def _neighbours(
+    problem: Problem,
+    seeds: list[Grasp],
+    angle: float,
+    seen: dict[tuple[str, tuple[str, ...]], set[tuple[float, ...]]],
+) -> tuple[list[Placements], int]:
+    """One round's new placements: the neighbours at ``angle`` of the seeds' placements (the
+    best seed first) not in ``seen``, at most the refine's cap, as one family per source family
+    (in the order of the source families), and how many placements they were refined around."""
+    from grasp_cli.search import refine
+
+    rule = problem.refine
+    assert rule is not None
+    new: dict[int, list[FloatArray]] = {}
+    done: set[tuple[int, int]] = set()
+    added = 0
+    for g in seeds:
+        family = problem.families[g.family]
+        if added >= rule.placements or (g.family, g.index) in done or not refine.refinable(family):
+            continue
+        done.add((g.family, g.index))
+        here = seen[(family.part, family.names)]
+        values = refine.new_neighbours(family.values, np.array([g.index]), angle,
+                                       rule.directions, here, rule.placements - added)  # fmt: skip
+        new.setdefault(g.family, []).append(values)
+        added += len(new[g.family][-1])
+    families = [
+        refine.placements_at(
+            problem.object, problem.owners, problem.families[index], np.concatenate(parts)
+        )
+        for index, parts in sorted(new.items())
+        if sum(len(p) for p in parts)
+    ]
+    return families, len(done)
+
+
+def _take_in(
+    problem: Problem,
+    into: tuple[list[Grasp], SearchStats, dict[str, Selection]],
+    found: list[Grasp],
+    found_stats: SearchStats,
+    found_selections: dict[str, Selection],
+) -> None:
+    """Add a round's grasps (their ids and indices from 1 and 0), counts and selections to the
+    plan's so far, after them."""
+    grasps, stats, selections = into
+    offset = len(grasps)
+    found_stats.borderline_placements = [
+        replace(b, grasps=tuple(offset + k for k in b.grasps))
+        for b in found_stats.borderline_placements
+    ]
+    stats.merge(found_stats)
+    stats.feasible = offset + len(found)
+    for name, sel in found_selections.items():
+        selections[name].qualities.update({offset + i: q for i, q in sel.qualities.items()})
+        selections[name].lower_bounds.update({offset + i: b for i, b in sel.lower_bounds.items()})
+        selections[name].choose()
+    grasps += [replace(g, id=offset + g.id) for g in found]
+
+
+def _refine(
+    problem: Problem,
+    into: tuple[list[Grasp], SearchStats, dict[str, Selection]],
+    counts: SolverCounts,
+    best_only: bool,
+    workers: tuple[int | None, int],
+    progress: Progress,
+) -> tuple[Problem, list[RefineRound], SolverCounts]:
+    """``search.refine``'s rounds: each searches the new neighbours of the placements whose
+    grasps carry a task (search/refine.py) and scores what it finds, and the next refines
+    around those at half the angle. The grasps, stats and selections ``into`` take in what each
+    round adds; the problem returned has the rounds' placements as families of their own, after
+    the scenario's, and the counts returned add the rounds' solver work to ``counts``."""
+    from grasp_cli.search import refine
+
+    rule = problem.refine
+    assert rule is not None
+    grasps, _, selections = into
+    seen: dict[tuple[str, tuple[str, ...]], set[tuple[float, ...]]] = {}
+    for f in problem.families:
+        if refine.refinable(f):
+            seen.setdefault((f.part, f.names), set()).update(refine.keys(f.values))
+    rounds: list[RefineRound] = []
+    start, angle = 0, rule.angle
+    for _ in range(rule.rounds):
+        seeds = [grasps[i] for i in _carrying(problem, selections, start)]
+        added, around = _neighbours(problem, seeds, angle, seen)
+        if not added:
+            break
+        first = len(problem.families)
+        problem = replace(problem, families=[*problem.families, *added])
+        found, found_stats = _search(problem, first, workers[1], progress)
+        found_selections, found_counts = _score(problem, found, best_only, workers[0], progress)
+        start = len(grasps)
+        _take_in(problem, into, found, found_stats, found_selections)
+        counts += found_counts
+        carrying = len(_carrying(problem, selections, start))
+        rounds.append(RefineRound(angle, around, sum(len(f) for f in added), len(found), carrying))
+        log.info("refine at %.3g rad: %d placements around %d, %d grasps, %d carry a task",
+                 angle, rounds[-1].placements, around, len(found), carrying)  # fmt: skip
+        angle /= 2.0
+    return problem, rounds, counts
+
+
 def plan(
     problem: Problem,
     best_only: bool = False,
@@ -260,43 +441,28 @@ def plan(
     asked = workers  # None: choose per phase
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    progress.start("search", sum(len(f) for f in problem.families))
     search_workers = workers if workers is not None else budget.search_workers(problem)
-    grasps, stats = search(
-        problem.object,
-        problem.hand,
-        problem.families,
-        problem.joint_samples,
-        progress.advance,
-        workers=search_workers,
-        truth=problem.truth,
-        patch_rules=problem.patch_rules,
-        recentre=problem.recentre,
-        scene=problem.scene,
-    )
-    if stats.misses:
-        grasps = _with_recentred(problem, grasps, stats, search_workers)
+    grasps, stats = _search(problem, 0, search_workers, progress)
     timings["search"] = time.perf_counter() - t0
     log.info("%d feasible grasps from %d placements", len(grasps), stats.placements)
-    postures = _postures(problem, grasps)
-    if postures:
-        timings["postures"] = time.perf_counter() - t0 - timings["search"]
 
     t1 = time.perf_counter()
-    progress.start("quality", len(grasps) * len(problem.tasks))
-    work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
-    if workers is None:
-        workers = available_cores() if work >= sizes.PARALLEL_THRESHOLD else 1
-    if best_only:
-        selections, counts = prune_all(problem, grasps, workers, progress)
-    else:
-        selections, counts = score_all(problem, grasps, workers, progress)
+    selections, counts = _score(problem, grasps, best_only, workers, progress)
     timings["quality"] = time.perf_counter() - t1
+    rounds: list[RefineRound] = []
+    if problem.refine is not None:
+        t2 = time.perf_counter()
+        problem, rounds, counts = _refine(problem, (grasps, stats, selections), counts, best_only,
+                                          (workers, search_workers), progress)  # fmt: skip
+        timings["refine"] = time.perf_counter() - t2
+    postures = _postures(problem, grasps)
+    if postures:
+        timings["postures"] = time.perf_counter() - t0 - sum(timings.values())
     robust = None
     if problem.robustness is not None:
         t3 = time.perf_counter()
         samples = problem.robustness.samples
-        robust = _robust(problem, grasps, selections, best_only, asked, workers, progress, samples)
+        robust = _robust(problem, grasps, selections, best_only, asked, progress, samples)
         timings["robustness"] = time.perf_counter() - t3
     per_grasp: list[dict[str, float]] = []
     if metrics:
@@ -317,4 +483,5 @@ def plan(
         torque_length=torque_length if metrics else None,
         robust=robust,
         postures=postures,
+        refined=rounds,
     )

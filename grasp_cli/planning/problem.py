@@ -60,6 +60,7 @@ from grasp_cli.search.placement import (
     sphere_latlong,
     with_standoff,
 )
+from grasp_cli.search.refine import Refine
 from grasp_cli.search.scene import Scene, Table, may_clear_table, overlap
 from grasp_cli.search.settle import TrueObject
 from grasp_cli.search.staged import palm_thickness, palm_touchers
@@ -92,6 +93,8 @@ class Problem:
     scene: Scene = field(default_factory=Scene)
     #: what the squeeze posture needs of the scenario (with a scene; planning/postures.py)
     units: Units | None = None
+    #: placements refined around the grasps that carry a task (search.refine; None: the grid)
+    refine: Refine | None = None
 
     @property
     def truth(self) -> TrueObject | None:
@@ -643,7 +646,28 @@ def build_problem(
         recentre=recentre,
         scene=scene,
         units=_units(scn) if scn.scene is not None else None,
+        refine=_refine(scn),
     )
+
+
+def _refine(scn: Scenario) -> Refine | None:
+    """``search.refine`` as the planner takes it, checked against the tasks and placements."""
+    r = scn.search.refine
+    if r is None:
+        return None
+    names = [t.name for t in scn.tasks]
+    for i, name in enumerate(r.tasks or []):
+        if name not in names:
+            raise InputError(
+                f"{scn.where('search', 'refine', 'tasks', i)}no task {name!r}: the tasks are "
+                f"{names}"
+            )
+    if not any(isinstance(p, NormalPlacement) for p in scn.placements):
+        raise InputError(
+            f"{scn.where('search', 'refine')}refines outward_normal placements, and this "
+            "scenario has none: add one (kind: outward_normal), or drop search.refine"
+        )
+    return Refine(r.rounds, r.angle, r.directions, r.quality, tuple(r.tasks or ()), r.placements)
 
 
 def _reach(scene: Scene, hand: Hand, recentre: bool) -> Reach | None:

@@ -142,8 +142,10 @@ def search(
     patch_rules: tuple[PatchTolerance | None, ...] | None = None,
     recentre: bool = False,
     scene: Scene | None = None,
+    first: int = 0,
+    chunk: int = sizes.SEARCH_CHUNK,
 ) -> tuple[list[Grasp], SearchStats]:
-    """Every feasible grasp over all placement families, in placement order.
+    """Every feasible grasp over the placement families from ``first`` on, in placement order.
 
     samples : joint-grid size used to bracket the roots of each finger
     progress : called with the number of placements just finished
@@ -153,11 +155,14 @@ def search(
         (:mod:`grasp_cli.search.patches`), or None where it makes none
     recentre : keep the near misses of coupled fingers in ``stats.misses``
     scene : what else a grasp must clear (a table, on the way in too)
+    first : the first family searched (the others are only there to keep their indices)
+    chunk : placements a chunk at most (a chunk's are searched together, in one process)
     """
     chunks = [
-        (family_index, start, min(start + sizes.SEARCH_CHUNK, len(family)))
+        (family_index, start, min(start + chunk, len(family)))
         for family_index, family in enumerate(families)
-        for start in range(0, len(family), sizes.SEARCH_CHUNK)
+        if family_index >= first
+        for start in range(0, len(family), chunk)
     ]
     grasps: list[Grasp] = []
     stats = SearchStats()

@@ -139,7 +139,22 @@ def outward_normal(
     every θ is used with each.
     """
     pair, theta = _grid(np.arange(len(latitudes), dtype=np.float64), thetas)
-    phi, psi = latitudes[pair.astype(np.intp)], longitudes[pair.astype(np.intp)]
+    rows = pair.astype(np.intp)
+    return outward_normal_at(support_point, latitudes[rows], longitudes[rows], theta, names,
+                             part, rotation)  # fmt: skip
+
+
+def outward_normal_at(
+    support_point: Callable[[FloatArray], FloatArray],
+    phi: FloatArray,
+    psi: FloatArray,
+    theta: FloatArray,
+    names: tuple[str, str, str],
+    part: str = "",
+    rotation: FloatArray | None = None,
+) -> Placements:
+    """The placements of :func:`outward_normal` one per row: at direction (``phi[i]``,
+    ``psi[i]``) and turn ``theta[i]``. phi, psi, theta : (P,)"""
     turn = np.eye(3) if rotation is None else rotation
     radial, north, east = (v @ turn.T for v in _latlong_frames(phi, psi))
     return Placements(
