@@ -37,6 +37,7 @@ if TYPE_CHECKING:  # the planner (and HiGHS) only where a plan is shown, not for
 
 _PHASES = {
     "search": "Searching placements",
+    "refine": "Searching around the grasps that carry a task",
     "quality": "Scoring grasps × tasks",
     "metrics": "Classic metrics",
     "robustness": "Perturbing hand poses",
@@ -182,6 +183,14 @@ def summary(plan: Plan, paths: dict[str, str], elapsed: float) -> list[Table | s
         head += f"; {off} of them with a finger that touches nothing"
     if s.recentred:
         head += f"; {s.recentred} of them with the object re-centred by the coupled fingers"
+    if plan.refined:
+        r = plan.refined
+        head += (
+            f"; {len(r)} round{'s' if len(r) > 1 else ''} of refinement added "
+            f"{sum(x.placements for x in r):,} of the placements and "
+            f"{sum(x.grasps for x in r):,} of the grasps "
+            f"({sum(x.carrying for x in r):,} carry a task)"
+        )
     notes = _mesh_notes(plan.problem) + _patch_notes(plan)
     if notes:
         head += "\n" + "\n".join(notes)

@@ -21,6 +21,7 @@ from grasp_cli.planning.problem import build_problem
 from grasp_cli.report import write_plan
 from grasp_cli.search import refine
 from grasp_cli.search.feasible import search
+from grasp_cli.terminal import summary
 
 HERE = Path(__file__).resolve().parent
 SCENARIOS = HERE.parent / "scenarios"
@@ -195,6 +196,9 @@ def test_report_and_picture_of_a_refined_grasp(
     assert entry["tasks"] == ["lift"] and entry["directions"] == DIRECTIONS
     assert [r["placements"] for r in entry["rounds"]] == [r.placements for r in refined.refined]
     assert doc["search"]["placements"] == sum(len(f) for f in refined.problem.families)
+    head = " ".join(x for x in summary(refined, {}, 1.0) if isinstance(x, str))
+    added = sum(r.placements for r in refined.refined)
+    assert f"2 rounds of refinement added {added:,} of the placements" in head
     # the scenario's own problem knows only the grid: a refined grasp is rebuilt from its values
     problem = build_problem(load_scenario(path))
     g = refined.grasps[-1]

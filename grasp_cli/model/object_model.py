@@ -98,9 +98,13 @@ class CapsuleShape(_Placed):
         return self
 
 
+#: a latitude, from the south pole to the north (a bound on the value an expression gives)
+Latitude = Annotated[Number, Field(ge=-math.pi / 2, le=math.pi / 2)]
+
+
 class LatitudeRange(StrictModel):
-    lo: Number = Field(-math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
-    hi: Number = Field(math.pi / 2, ge=-math.pi / 2, le=math.pi / 2)
+    lo: Latitude = -math.pi / 2
+    hi: Latitude = math.pi / 2
 
     @model_validator(mode="after")
     def _order(self) -> LatitudeRange:

@@ -6,10 +6,11 @@ Part of the scenario file's models (:mod:`grasp_cli.model.scenario`).
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from grasp_cli.model.fields import NonNegative, Positive
+from grasp_cli.model.fields import NonNegative, Number, Positive
 from grasp_cli.model.object_model import Decomposition
 from grasp_cli.model.validation import StrictModel
 
@@ -24,8 +25,8 @@ class RefineModel(StrictModel):
     half the angle."""
 
     rounds: int = Field(2, ge=1, le=6, description="refinements, each at half the angle before")
-    angle: Positive = Field(
-        0.12, le=0.8, description="rad: how far the first round's neighbours are turned"
+    angle: Annotated[Number, Field(gt=0, le=0.8)] = Field(
+        0.12, description="rad: how far the first round's neighbours are turned (at most 0.8)"
     )
     directions: int = Field(
         6, ge=3, le=32, description="neighbouring palm directions around each placement"

@@ -355,14 +355,13 @@ def _neighbours(
 
 
 def _take_in(
-    problem: Problem,
     into: tuple[list[Grasp], SearchStats, dict[str, Selection]],
     found: list[Grasp],
     found_stats: SearchStats,
     found_selections: dict[str, Selection],
 ) -> None:
-    """Add a round's grasps (their ids and indices from 1 and 0), counts and selections to the
-    plan's so far, after them."""
+    """Add a round's grasps (their ids counted from 1 in the round, their selections' indices
+    from 0), counts and selections to the plan's so far, after them."""
     grasps, stats, selections = into
     offset = len(grasps)
     found_stats.borderline_placements = [
@@ -412,7 +411,7 @@ def _refine(
         found, found_stats = _search(problem, first, workers[1], progress)
         found_selections, found_counts = _score(problem, found, best_only, workers[0], progress)
         start = len(grasps)
-        _take_in(problem, into, found, found_stats, found_selections)
+        _take_in(into, found, found_stats, found_selections)
         counts += found_counts
         carrying = len(_carrying(problem, selections, start))
         rounds.append(RefineRound(angle, around, sum(len(f) for f in added), len(found), carrying))

@@ -380,3 +380,11 @@ friction_edges_too_many.yaml:
   message: 'friction.default.edges: Input should be less than or equal to 256 (found 100000000)'
 placements_axis_too_fine.yaml:
   message: "placements[0]: this family asks for 3.77e+16 placements (its axes' values multiplied), more than the 10,000,000 that can be built"
+refine_no_outward_normal.yaml:
+  message: 'search.refine: refines outward_normal placements, and this scenario has none'
+refine_unknown_task.yaml:
+  message: "search.refine.tasks[1]: no task 'c': the tasks are ['a', 'b']"
+refine_angle_too_wide.yaml:
+  message: "search.refine.angle: Input should be less than or equal to 0.8 (found '2*pi')"
+ellipsoid_latitude_past_pole.yaml:
+  message: "object.parts[0].latitude.lo: Input should be greater than or equal to -1.5707963267948966 (found '-pi')"
