@@ -12,6 +12,9 @@ SEARCH_CHUNK = 256
 #: REFINE_CHUNK_MIN placements (at most SEARCH_CHUNK)
 REFINE_CHUNKS = 8
 REFINE_CHUNK_MIN = 16
+#: a refinement round's placement costs about this many of the grid's (the Allegro on a scanned
+#: can: 54 ms against 27 ms on one core), for choosing its processes
+REFINE_COST = 2
 #: below this many grid evaluations (placements × fingers × joint samples × object parts) the
 #: search stays in one process
 PARALLEL_SEARCH = 2_000_000

@@ -13,9 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from grasp_cli import sizes
 from grasp_cli.errors import InputError
 from grasp_cli.model.scenario import load_scenario
 from grasp_cli.picture import hand_pose
+from grasp_cli.planning import budget
 from grasp_cli.planning.planner import Plan, plan
 from grasp_cli.planning.problem import build_problem
 from grasp_cli.report import write_plan
@@ -229,3 +231,21 @@ def test_refine_needs_known_tasks_and_outward_normal_placements(tmp_path: Path) 
         InputError, match="refines outward_normal placements, and this scenario has none"
     ):
         build_problem(load_scenario(bulb))
+
+
+def test_a_round_chooses_its_processes_by_its_own_work(
+    plans: tuple[Plan, Plan, Path], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _, refined, _ = plans
+    p = refined.problem
+    monkeypatch.setattr(budget, "available_cores", lambda: 7)
+    per = len(p.hand.fingers) * p.joint_samples * len(p.object.parts)
+    last = len(p.families) - 1
+    work = len(p.families[last]) * per * sizes.REFINE_COST
+    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", work)
+    assert budget.search_workers(p, last) == 7
+    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", work + 1)
+    assert budget.search_workers(p, last) == 1
+    # the grid's own rule counts every family once
+    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", sum(len(f) for f in p.families) * per)
+    assert budget.search_workers(p) == 7

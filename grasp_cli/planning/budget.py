@@ -122,8 +122,13 @@ def measured_search_time(problem: Problem) -> float:
     return rounds * min(SEARCH_CHUNK, placements) * per_placement + POOL_START
 
 
-def search_workers(problem: Problem) -> int:
-    """The processes the planner's search runs on (one where the grid is small)."""
-    grid = sum(len(f) for f in problem.families) * len(problem.hand.fingers)
+def search_workers(problem: Problem, first: int = 0) -> int:
+    """The processes the planner's search of the placement families from ``first`` on runs on
+    (one where they are few). A refinement round's placements (``first`` > 0) count
+    :data:`sizes.REFINE_COST` times: their fingers touch, so they are settled and their links
+    checked."""
+    grid = sum(len(f) for f in problem.families[first:]) * len(problem.hand.fingers)
     work = grid * problem.joint_samples * len(problem.object.parts)  # a part per distance
+    if first > 0:
+        work *= sizes.REFINE_COST
     return available_cores() if work >= sizes.PARALLEL_SEARCH else 1

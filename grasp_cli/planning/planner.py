@@ -382,14 +382,15 @@ def _refine(
     into: tuple[list[Grasp], SearchStats, dict[str, Selection]],
     counts: SolverCounts,
     best_only: bool,
-    workers: tuple[int | None, int],
+    workers: int | None,
     progress: Progress,
 ) -> tuple[Problem, list[RefineRound], SolverCounts]:
     """``search.refine``'s rounds: each searches the new neighbours of the placements whose
     grasps carry a task (search/refine.py) and scores what it finds, and the next refines
     around those at half the angle. The grasps, stats and selections ``into`` take in what each
     round adds; the problem returned has the rounds' placements as families of their own, after
-    the scenario's, and the counts returned add the rounds' solver work to ``counts``."""
+    the scenario's, and the counts returned add the rounds' solver work to ``counts``. With
+    ``workers`` None each round chooses its processes by its own work."""
     from grasp_cli.search import refine
 
     rule = problem.refine
@@ -408,8 +409,9 @@ def _refine(
             break
         first = len(problem.families)
         problem = replace(problem, families=[*problem.families, *added])
-        found, found_stats = _search(problem, first, workers[1], progress)
-        found_selections, found_counts = _score(problem, found, best_only, workers[0], progress)
+        chosen = workers if workers is not None else budget.search_workers(problem, first)
+        found, found_stats = _search(problem, first, chosen, progress)
+        found_selections, found_counts = _score(problem, found, best_only, workers, progress)
         start = len(grasps)
         _take_in(into, found, found_stats, found_selections)
         counts += found_counts
@@ -452,7 +454,7 @@ def plan(
     if problem.refine is not None:
         t2 = time.perf_counter()
         problem, rounds, counts = _refine(problem, (grasps, stats, selections), counts, best_only,
-                                          (workers, search_workers), progress)  # fmt: skip
+                                          workers, progress)  # fmt: skip
         timings["refine"] = time.perf_counter() - t2
     postures = _postures(problem, grasps)
     if postures:
