@@ -129,6 +129,15 @@ def bench_many_fingers() -> None:
     )
 
 
+def _with_search(text: str, mapping: str) -> str:
+    """A `grasp init` scenario with its search line set to ``mapping``."""
+    import re
+
+    out, count = re.subn(r"(?m)^search: .*$", f"search: {mapping}", text)
+    assert count == 1
+    return out
+
+
 def bench_touch() -> None:
     """A five-fingered hand that may leave fingers off (``hand.touch``, as `grasp init` writes
     it) against the paper's rule (every finger's tip touches) on the same scenario: the shipped
@@ -149,16 +158,19 @@ def bench_touch() -> None:
     shutil.copy(ROOT / "scenarios/meshes/mug.stl", mug)
     scenario = folder / "ability_mug.yaml"
     init_scenario(scenario, ROOT / "scenarios/hands/ability/ability_hand_right.urdf", mug)
-    text = re.sub(
+    written = re.sub(
         r"near_uniform: \{count: \d+\}", "near_uniform: {count: 30}", scenario.read_text()
     )
+    text = _with_search(written, "{joint_samples: 64}")  # the grid alone: the rules compared
     scenario.write_text(text)
+    refined = folder / "ability_mug_refined.yaml"
+    refined.write_text(written)
     every = folder / "ability_mug_every.yaml"
     every.write_text("\n".join(x for x in text.splitlines() if not x.startswith("  touch:")))
     rows = []
     for name, path in (("every finger's tip (paper)", every), ("hand.touch", scenario)):
         problem = build_problem(load_scenario(path))
-        estimate = measured_search_time(problem)
+        estimate = measured_search_time(problem).grid
 
         def run(p: object = problem) -> None:
             search(p.object, p.hand, p.families, p.joint_samples, workers=2, truth=p.truth)  # type: ignore[attr-defined]
@@ -177,6 +189,19 @@ def bench_touch() -> None:
             f"{balanced} balance the weight, best Q {best}; grasp init's estimate "
             f"{estimate:.1f} s ({estimate / seconds:.2f}x the measured search)"
         )
+    # the scenario as init writes it, refinement and all: the estimate against the measured
+    # search and refinement of one plan
+    problem = build_problem(load_scenario(refined))
+    measured = measured_search_time(problem)
+    result = plan(problem, workers=2)
+    seconds = result.timings["search"] + result.timings.get("refine", 0.0)
+    added = sum(r.placements for r in result.refined)
+    print(
+        f"Ability on the mug, 720 placements refined as grasp init writes it ({added} added): "
+        f"search and refinement {seconds:.1f} s; grasp init's estimate {measured.grid:.1f} s "
+        f"and up to {measured.refine:.1f} s refining, {measured.seconds:.1f} s in all "
+        f"({measured.seconds / seconds:.2f}x the measured)"
+    )
 
 
 def bench_links() -> None:
@@ -311,12 +336,16 @@ def bench_throughput() -> None:
     text = written.read_text().replace("{max_hulls: 16}", "{max_hulls: 16, threshold: 0.02}")
     text = text.replace("\ntasks:\n", "\ntasks:\n" + pulls_task(can), 1)
     grid, refined = folder / "grid.yaml", folder / "refined.yaml"
-    grid.write_text(re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", text))
-    search = "search: {joint_samples: 64}"
-    assert search in text
+    grid.write_text(
+        _with_search(
+            re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 100}", text),
+            "{joint_samples: 64}",
+        )
+    )
     refined.write_text(
-        re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 20}", text).replace(
-            search, "search: {joint_samples: 64, refine: {rounds: 3, tasks: [pulls]}}"
+        _with_search(
+            re.sub(r"near_uniform: \{count: \d+\}", "near_uniform: {count: 20}", text),
+            "{joint_samples: 64, refine: {rounds: 3, tasks: [pulls]}}",
         )
     )
     rates = []

@@ -9,12 +9,15 @@ from __future__ import annotations
 #: placements processed together (bounds memory: chunk × joint samples × 3 floats per finger)
 SEARCH_CHUNK = 256
 #: a refinement round's placements (search.refine) go in this many chunks, of at least
-#: REFINE_CHUNK_MIN placements (at most SEARCH_CHUNK)
+#: REFINE_CHUNK_MIN placements (at most SEARCH_CHUNK); a round of two chunks or more runs on
+#: every core (its fingers touch, so a placement costs 2-10 times a grid one: 50-300 ms on one
+#: core, well above a fork)
 REFINE_CHUNKS = 8
 REFINE_CHUNK_MIN = 16
-#: a refinement round's placement costs about this many of the grid's (the Allegro on a scanned
-#: can: 54 ms against 27 ms on one core), for choosing its processes
-REFINE_COST = 2
+#: the up-front estimate of a plan's work (planning/budget.py) counts a refined placement as
+#: this many of the grid's (measured 2-10: the Allegro on a scanned can 54 ms against 27 ms on
+#: one core; the SCHUNK SVH on the YCB drill about 160 ms against 30 ms)
+REFINE_COST = 4
 #: below this many grid evaluations (placements × fingers × joint samples × object parts) the
 #: search stays in one process
 PARALLEL_SEARCH = 2_000_000

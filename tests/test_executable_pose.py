@@ -481,4 +481,4 @@ def test_the_search_time_probe_recentres_on_its_own_placements(tmp_path: Path) -
         assert rows[a.index] == b.index
         np.testing.assert_array_equal(a.beta, b.beta)
         np.testing.assert_array_equal(a.hand_pose, b.hand_pose)
-    assert 0.0 < measured_search_time(problem) < 60.0  # seconds
+    assert 0.0 < measured_search_time(problem).seconds < 60.0

@@ -204,6 +204,9 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
         app, ["init", str(out), "--hand", str(ALLEGRO), "--object", str(MUG)]
     )
     assert result.exit_code == 0, result.output
+    # the grid's time, and the refinement's bound apart (the probe finds grasps on the mug)
+    assert "will take about" in result.output
+    assert "refining around its best grasps adds up to" in result.output
     text = out.read_text()
     scn = load_scenario(out)
     assert "GUESS" in text and "read as mm" in text
@@ -230,6 +233,17 @@ def test_init_writes_a_scenario_that_validates(tmp_path: Path) -> None:
     assert data["placements"][0]["rotation"]["to"] == "2*pi"
     assert data["friction"]["default"]["force_limit"] == 10
     assert "recentre" not in data["search"]
+    # refined around the grid's best grasps for hold, at most an eighth of its placements a
+    # round; the large-plan estimate counts every round at its cap
+    from grasp_cli.planning import budget
+    from grasp_cli.planning.problem import build_problem
+
+    problem = build_problem(scn)
+    grid = sum(len(f) for f in problem.families)
+    cap = max(32, -(-grid // 8))
+    assert data["search"]["refine"] == {"tasks": ["hold"], "quality": 4, "placements": cap}
+    assert problem.refine is not None and problem.refine.rounds == 2
+    assert budget.estimate(problem).refined == 2 * cap
     # the weight of the mug at 500 kg/m³ along -z, and a push in every direction
     (task,) = data["tasks"]
     assert task["lower"][2] < task["upper"][2] < 0
@@ -490,3 +504,14 @@ def test_an_initialised_scenario_plans_and_its_contacts_are_on_the_links_they_na
                 assert gap <= 1e-6 * hand.size, (g["id"], contact["link"], gap)
     finally:
         outside.close()
+
+
+def test_init_says_the_grid_time_and_the_refinement_bound_apart() -> None:
+    from grasp_cli.commands.init import time_message
+    from grasp_cli.planning.budget import SearchTime
+
+    alone = time_message(SearchTime(12.4, 0.0, 256, 0), 864)
+    assert alone.startswith("its search of 864 placements will take about 12 s here (timed on 256")
+    assert "refin" not in alone
+    both = time_message(SearchTime(12.4, 9.6, 256, 16), 864)
+    assert both.startswith(alone) and "adds up to 10 s more (timed on the 16 of them" in both

@@ -239,13 +239,16 @@ def test_a_round_chooses_its_processes_by_its_own_work(
     _, refined, _ = plans
     p = refined.problem
     monkeypatch.setattr(budget, "available_cores", lambda: 7)
-    per = len(p.hand.fingers) * p.joint_samples * len(p.object.parts)
     last = len(p.families) - 1
-    work = len(p.families[last]) * per * sizes.REFINE_COST
-    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", work)
+    count = len(p.families[last])
+    # a round of two chunks goes on every core, whatever the grid chose
+    monkeypatch.setattr(sizes, "REFINE_CHUNK_MIN", count // 2)
     assert budget.search_workers(p, last) == 7
-    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", work + 1)
+    monkeypatch.setattr(sizes, "REFINE_CHUNK_MIN", count // 2 + 1)
     assert budget.search_workers(p, last) == 1
-    # the grid's own rule counts every family once
+    # the grid's own rule counts every family once, by its grid evaluations
+    per = len(p.hand.fingers) * p.joint_samples * len(p.object.parts)
     monkeypatch.setattr(sizes, "PARALLEL_SEARCH", sum(len(f) for f in p.families) * per)
     assert budget.search_workers(p) == 7
+    monkeypatch.setattr(sizes, "PARALLEL_SEARCH", sum(len(f) for f in p.families) * per + 1)
+    assert budget.search_workers(p) == 1

@@ -178,8 +178,12 @@ def test_a_subset_of_placements_searches_as_those_placements_do(tmp_path: Path) 
     """``Placements.take`` keeps each placement whole: the grasps found on every third placement
     are those the whole family finds there (the search's cost probe, planning/budget.py, runs on
     such a subset)."""
+    from dataclasses import replace
+
+    from grasp_cli.planning import budget
     from grasp_cli.planning.budget import measured_search_time
     from grasp_cli.search.feasible import search
+    from grasp_cli.search.refine import Refine
 
     problem = _problem(tmp_path, "  touch: {at_least: 2}")
     family = problem.families[0]
@@ -192,7 +196,18 @@ def test_a_subset_of_placements_searches_as_those_placements_do(tmp_path: Path) 
         assert rows[a.index] == b.index and a.stands == b.stands
         np.testing.assert_array_equal(a.beta, b.beta)
         np.testing.assert_array_equal(a.hand_pose, b.hand_pose)
-    assert 0.0 < measured_search_time(problem) < 60.0  # seconds
+    measured = measured_search_time(problem)
+    assert 0.0 < measured.grid < 60.0 and measured.refine == measured.touching == 0
+    # where it refines, the probe's placements with a grasp (at most PROBE_TOUCHING) are timed
+    # again: those the whole family's search finds grasps at
+    refining = replace(problem, refine=Refine(2, 0.12, 6, 4.0, (), 40))
+    measured = measured_search_time(refining)
+    spread = np.linspace(0, len(family) - 1, budget.PROBE_PLACEMENTS + budget.PROBE_WARMUP)
+    timed = np.unique(spread.round().astype(int))[budget.PROBE_WARMUP :]
+    with_grasp = {g.index for g in whole} & set(timed.tolist())
+    assert measured.probed == len(timed)
+    assert measured.touching == min(budget.PROBE_TOUCHING, len(with_grasp)) > 0
+    assert 0.0 < measured.refine < 60.0 and measured.seconds == measured.grid + measured.refine
 
 
 def test_perturbed_grasps_keep_idle_fingers_idle_while_they_clear_the_ball(

@@ -22,10 +22,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from grasp_cli import sizes
 from grasp_cli.arrays import FloatArray
 from grasp_cli.errors import InputError
 from grasp_cli.hand.anatomy import FingerAnatomy, HandAnatomy, JointRole, analyse
-from grasp_cli.planning.budget import PROBE_PLACEMENTS
+from grasp_cli.planning.budget import SearchTime
 
 if TYPE_CHECKING:
     from grasp_cli.planning.problem import Problem
@@ -107,16 +108,28 @@ def run(
     with guard(debug):
         inputs_loaded()  # the mesh's decomposition and the probe are long: collect throughout
         init_scenario(scenario, hand, mesh, root, force, mass)
-        seconds, placements = search_time(scenario)
+        measured, placements = search_time(scenario)
     typer.echo(f"wrote {scenario}: check the lines marked GUESS, then: grasp plan {scenario}")
-    typer.echo(
-        f"its search of {placements:,} placements will take about {seconds:.0f} s here (timed on "
-        f"{PROBE_PLACEMENTS} of them); near_uniform.count sets how many there are"
+    typer.echo(time_message(measured, placements))
+
+
+def time_message(measured: SearchTime, placements: int) -> str:
+    """What init says of the search's time on this machine."""
+    grid = (
+        f"its search of {placements:,} placements will take about {measured.grid:.0f} s here "
+        f"(timed on {measured.probed} of them); near_uniform.count sets how many there are"
+    )
+    if not measured.refine:
+        return grid
+    return (
+        f"{grid}; refining around its best grasps adds up to {measured.refine:.0f} s more "
+        f"(timed on the {measured.touching} of them with a grasp; none where no grasp comes "
+        "near the task), and search.refine.placements bounds it"
     )
 
 
-def search_time(scenario: Path) -> tuple[float, int]:
-    """How long the search of a scenario takes on this machine (s), timed on a sample of its
+def search_time(scenario: Path) -> tuple[SearchTime, int]:
+    """How long the search of a scenario takes on this machine, timed on a sample of its
     placements (:func:`grasp_cli.planning.budget.measured_search_time`), and its placements."""
     from grasp_cli.model.scenario import load_scenario
     from grasp_cli.planning.budget import measured_search_time
@@ -299,7 +312,7 @@ def scenario_text(
     lines += _hand_lines(hand, here)
     lines += _friction_lines(hand)
     lines += _placement_lines(hand, directions, half)
-    lines += _search_lines(hand)
+    lines += _search_lines(hand, directions)
     lines += SCENE_LINES
     lines += _task_lines(obj)
     return "\n".join(lines) + "\n"
@@ -654,23 +667,40 @@ def _placement_lines(hand: HandAnatomy, directions: int, half: bool = False) -> 
     ]
 
 
-#: search.refine, offered as a comment: it adds rounds whose time the estimate above leaves out
-REFINE_LINES = [
-    "# For more of the grasps that carry the tasks, search again around them at finer angles",
-    "# (docs/scenario.md, search.refine; each round's time comes on top of the estimate above):",
-    "# search: {joint_samples: 64, refine: {rounds: 3}}",
-]
+#: search.refine as init writes it: around grasps within this many times the force limits for
+#: the hold task (the failing pairs' best grasps on the grid were 1.2-2.3 before refinement
+#: brought them under 1), at most a REFINE_SHARE of the grid's placements a round
+REFINE_QUALITY = 4
+REFINE_SHARE = 8
 
 
-def _search_lines(hand: HandAnatomy) -> list[str]:
-    """Joint samples; a gripper whose jaws close together centres the object it closes on."""
+def _refine_text(directions: int) -> tuple[list[str], str]:
+    """The comment and the ``refine`` mapping of search.refine for ``directions`` placement
+    directions (the grid's placements: the directions and the faces, each at every turn and
+    standoff)."""
+    grid = (directions + FACES) * ROTATIONS * STANDOFFS
+    cap = max(2 * sizes.REFINE_CHUNK_MIN, -(-grid // REFINE_SHARE))
+    comment = [
+        "# After the grid, search again around its best grasps for hold (those within "
+        f"{REFINE_QUALITY}x the",
+        "# force limits) at finer angles: two rounds of at most `placements` new ones each",
+        "# (docs/scenario.md, search.refine; without `refine` the grid alone)",
+    ]
+    return comment, f"refine: {{tasks: [hold], quality: {REFINE_QUALITY}, placements: {cap}}}"
+
+
+def _search_lines(hand: HandAnatomy, directions: int) -> list[str]:
+    """Joint samples and the refinement; a gripper whose jaws close together centres the object
+    it closes on."""
+    comment, refine = _refine_text(directions)
     if not _gripper(hand):
-        return [*REFINE_LINES, "search: {joint_samples: 64}", ""]
+        return [*comment, f"search: {{joint_samples: 64, {refine}}}", ""]
     return [
         "# GUESS: the jaws close together (their <mimic>), so jaws that meet the object off its",
         "# middle push it there: each such grasp is closed again with the hand shifted along the",
         "# jaws until both touch (plan.json gives the shift)",
-        "search: {joint_samples: 64, recentre: true}",
+        *comment,
+        f"search: {{joint_samples: 64, recentre: true, {refine}}}",
         "",
     ]
 
