@@ -295,5 +295,5 @@ def main() -> None:
         with session.collection_after_start():
             app()
     except KeyboardInterrupt:
-        session.err.print(session.INTERRUPTED, style="yellow")
+        session.err_console().print(session.INTERRUPTED, style="yellow")
         raise SystemExit(130) from None

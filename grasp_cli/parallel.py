@@ -7,7 +7,6 @@ back in item order, so the outcome is the same with any number of workers.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import signal
 from collections.abc import Callable, Iterator, Sequence
@@ -55,6 +54,8 @@ def ordered_map(
         for item in items:
             yield function(payload, item)
         return
+    import multiprocessing
+
     from threadpoolctl import threadpool_limits
 
     _PAYLOAD, _FUNCTION = payload, function

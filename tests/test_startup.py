@@ -23,6 +23,8 @@ NOT_FOR_THE_BULB = (
     "grasp_cli.hand.urdf", "grasp_cli.hand.anatomy",
 )  # fmt: skip
 NOT_FOR_HELP = ("numpy", "yaml", "pydantic", "grasp_cli.model", "grasp_cli.planning")
+#: and with -q, nothing to show and one process: no terminal output, no worker pool
+NOT_FOR_THE_QUIET_BULB = ("rich", "grasp_cli.terminal", "multiprocessing", "threadpoolctl")
 
 
 def _after(args: tuple[str, ...], cwd: Path, report: str) -> Any:
@@ -58,6 +60,10 @@ def test_planning_the_bulb_imports_only_what_it_uses(tmp_path: Path, quiet: tupl
     assert (tmp_path / "out" / "plan.json").is_file()
     assert "grasp_cli.search.feasible" in modules  # it did plan
     assert _unneeded(modules, NOT_FOR_THE_BULB) == []
+    if quiet:
+        assert _unneeded(modules, NOT_FOR_THE_QUIET_BULB) == []
+    else:
+        assert "rich" in modules  # the summary table
 
 
 def test_help_imports_no_numerical_code(tmp_path: Path) -> None:
@@ -66,7 +72,7 @@ def test_help_imports_no_numerical_code(tmp_path: Path) -> None:
     assert _unneeded(modules, NOT_FOR_HELP) == []
 
 
-@pytest.mark.parametrize("name", ["NOT_FOR_THE_BULB", "NOT_FOR_HELP"])
+@pytest.mark.parametrize("name", ["NOT_FOR_THE_BULB", "NOT_FOR_HELP", "NOT_FOR_THE_QUIET_BULB"])
 def test_the_lists_name_real_modules(name: str) -> None:
     """A name that no longer exists would make its check pass for nothing."""
     import importlib.util

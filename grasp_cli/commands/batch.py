@@ -9,7 +9,7 @@ from rich.console import Console
 
 from grasp_cli.commands.session import (
     configure_logging,
-    err,
+    err_console,
     guard,
     inputs_loaded,
     output_folder,
@@ -58,7 +58,7 @@ def run(
         for item in batch_summary(done.records, done.resumed, done.seconds, paths):
             console.print(item)
     if done.interrupted:
-        err.print(
+        err_console().print(
             "interrupted: finished objects are in place; run the same command again to resume",
             style="yellow",
         )

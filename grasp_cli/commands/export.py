@@ -7,7 +7,7 @@ from pathlib import Path
 
 from grasp_cli.commands.session import (
     configure_logging,
-    err,
+    err_console,
     guard,
     load_saved,
     output_folder,
@@ -41,4 +41,4 @@ def run(
     if not quiet:
         grasps = sum(1 for n in paths if n.endswith(".npy")) if fmt == "dexgraspbench" else None
         what = f"{grasps} grasp files and joints.json" if grasps is not None else "grasps.yaml"
-        err.print(f"wrote {what} into {folder}")
+        err_console().print(f"wrote {what} into {folder}")

@@ -7,17 +7,17 @@ import time
 from pathlib import Path
 
 import typer
-from rich.console import Console
 
 from grasp_cli.commands.session import (
     Checked,
     caught_warnings,
     check_interrupt,
     configure_logging,
-    err,
+    err_console,
     guard,
     inputs_loaded,
     output_folder,
+    progress_view,
     shown,
 )
 
@@ -49,10 +49,8 @@ def run(
     from grasp_cli.planning.planner import plan
     from grasp_cli.planning.problem import build_problem
     from grasp_cli.report import write_plan
-    from grasp_cli.terminal import ProgressView, summary
 
     configure_logging(debug, quiet)
-    console = Console()
     started = time.perf_counter()
     with guard(debug), caught_warnings(quiet) as warnings:
         scn = load_scenario(scenario)
@@ -60,7 +58,7 @@ def run(
         inputs_loaded()  # before the problem: a new mesh's decomposition may take minutes
         problem = build_problem(scn, coupling_tolerance, robust=robust)
         budget.check(problem, yes)
-        with ProgressView(console, enabled=not quiet and console.is_terminal) as progress:
+        with progress_view(quiet) as progress:
             result = plan(
                 problem,
                 best_only=best_only,
@@ -77,6 +75,11 @@ def run(
             for task, png in draw_optima(result, folder).items():
                 paths[f"picture {task}"] = png
     if not quiet:
+        from rich.console import Console
+
+        from grasp_cli.terminal import summary
+
+        console = Console()
         for item in summary(result, shown(paths), time.perf_counter() - started):
             console.print(item)
     if view and result.grasps:
@@ -88,7 +91,7 @@ def run(
 
         verifying.run_plan(result, scn, paths["plan"], folder, plot=plot, quiet=quiet, debug=debug)
     if not result.has_optimum:
-        err.print(
+        err_console().print(
             "[yellow]No feasible grasp balances any task[/] (the report says what was tried)."
         )
         raise typer.Exit(1)

@@ -4,6 +4,7 @@ that leave nothing half-written, and the garbage collector's start-up and exit."
 
 from __future__ import annotations
 
+import functools
 import gc
 import logging
 import signal
@@ -15,15 +16,49 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 import typer
-from rich.console import Console
 
 from grasp_cli.errors import GraspError, InputError
 
 if TYPE_CHECKING:
+    from rich.console import Console
+
     from grasp_cli.model.grasps_file import GraspsDocument
     from grasp_cli.model.scenario import Scenario
 
-err = Console(stderr=True, soft_wrap=True)  # messages name paths: never wrap them
+
+@functools.cache
+def err_console() -> Console:
+    """Where messages go: rich on stderr, never wrapped (messages name paths). Made at its first
+    use, so a quiet command that has nothing to say does not import rich."""
+    from rich.console import Console
+
+    return Console(stderr=True, soft_wrap=True)
+
+
+@contextmanager
+def progress_view(quiet: bool) -> Iterator[Any]:
+    """The planner's progress bars on a terminal (terminal.ProgressView); none when quiet or
+    written to a file, and when quiet rich is not imported."""
+    if quiet:
+        yield _NoProgress()
+        return
+    from rich.console import Console
+
+    from grasp_cli.terminal import ProgressView
+
+    console = Console()
+    with ProgressView(console, enabled=console.is_terminal) as view:
+        yield view
+
+
+class _NoProgress:
+    def start(self, phase: str, total: int) -> None:
+        pass
+
+    def advance(self, amount: int = 1) -> None:
+        pass
+
+
 #: where a command writes when no -o is given: grasp-out/NAME
 OUTPUT_ROOT = Path("grasp-out")
 
@@ -85,7 +120,7 @@ def shown(paths: dict[str, Path]) -> dict[str, str]:
 
 def warn(warnings: list[str]) -> None:
     for warning in warnings:
-        err.print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
+        err_console().print(f"warning: {warning}", style="yellow", highlight=False, markup=False)
 
 
 def configure_logging(debug: bool, quiet: bool = False) -> None:
@@ -137,7 +172,7 @@ def guard(debug: bool) -> Iterator[None]:
     try:
         yield
     except KeyboardInterrupt:
-        err.print(INTERRUPTED, style="yellow")
+        err_console().print(INTERRUPTED, style="yellow")
         raise typer.Exit(130) from None
     except (typer.Exit, typer.Abort):
         raise
@@ -161,7 +196,7 @@ def fail(exc: Exception, debug: bool) -> NoReturn:
             "--debug for the traceback and report it"
         )
         code = 3
-    err.print(f"error: {message}", highlight=False, markup=False, style="red")
+    err_console().print(f"error: {message}", highlight=False, markup=False, style="red")
     raise typer.Exit(code)
 
 

@@ -15,6 +15,7 @@ from grasp_cli.commands.session import (
     guard,
     load_saved,
     output_folder,
+    progress_view,
     shown,
     warn,
 )
@@ -108,16 +109,13 @@ def run_plan(
 
 def _show(work: Any, quiet: bool, debug: bool) -> None:
     """Run ``work`` with a progress bar, then print its warnings and table."""
-    from grasp_cli.terminal import ProgressView, verify_summary
+    from grasp_cli.terminal import verify_summary
 
-    console = Console()
-    with (
-        guard(debug),
-        ProgressView(console, enabled=not quiet and console.is_terminal) as progress,
-    ):
+    with guard(debug), progress_view(quiet) as progress:
         found = work(Checked(progress))
     warn(found.warnings)
     if not quiet:
+        console = Console()
         for item in verify_summary(found.document, found.paths):
             console.print(item)
 

@@ -7,7 +7,14 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
-from grasp_cli.commands.session import Checked, configure_logging, guard, load_saved, warn
+from grasp_cli.commands.session import (
+    Checked,
+    configure_logging,
+    guard,
+    load_saved,
+    progress_view,
+    warn,
+)
 from grasp_cli.errors import InputError
 
 if TYPE_CHECKING:
@@ -34,7 +41,7 @@ def run(
     from grasp_cli.planning.problem import build_problem
 
     configure_logging(debug, quiet)
-    with guard(debug), _bars(quiet) as progress:
+    with guard(debug), progress_view(quiet) as progress:
         page = _target(output, grasps)
         saved = load_saved(grasps, scenario, force)
         problem = build_problem(saved.scenario)
@@ -51,23 +58,13 @@ def run_plan(plan: Any, scn: Scenario, plan_path: Path, quiet: bool, debug: bool
     from grasp_cli.model.grasps_file import GraspsDocument
     from grasp_cli.report import plan_document
 
-    with guard(debug), _bars(quiet) as progress:
+    with guard(debug), progress_view(quiet) as progress:
         document = plan_document(plan)
         doc = GraspsDocument.model_validate(document)
         page = plan_path.with_name("view.html")
         written = write_view(scn, plan.problem, doc, str(plan_path), page, None, None, progress)
     if not quiet:
         typer.echo(f"wrote {written}")
-
-
-def _bars(quiet: bool) -> Any:
-    """A progress bar for the scoring, on a terminal and unless quiet."""
-    from rich.console import Console
-
-    from grasp_cli.terminal import ProgressView
-
-    console = Console()
-    return ProgressView(console, enabled=not quiet and console.is_terminal)
 
 
 def _target(output: str | None, grasps: str) -> Path:

@@ -24,7 +24,6 @@ import hashlib
 import io
 import json
 import logging
-import multiprocessing
 import os
 import signal
 import time
@@ -492,6 +491,8 @@ def _coacd_in_child(
 ) -> list[FloatArray]:
     """CoACD in a child process, watched: a progress line every PROGRESS_EVERY seconds, and the
     child killed if this process is interrupted (CoACD itself cannot be)."""
+    import multiprocessing
+
     progress.info("decomposing %s (%d faces) with CoACD", path.name, count)
     started = time.monotonic()
     if multiprocessing.current_process().daemon:

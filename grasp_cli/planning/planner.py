@@ -282,11 +282,14 @@ def _score(
     problem: Problem, grasps: list[Grasp], best_only: bool, workers: int | None, progress: Progress
 ) -> tuple[dict[str, Selection], SolverCounts]:
     """Every task's selection among ``grasps`` (pruned with ``best_only``), over the processes
-    asked for, else over as many as the work is worth."""
+    asked for, else over as many as the work is worth: LPs pivot together in batches of
+    :data:`sizes.LP_BATCH`, a batch's cost is mostly its steps from sample to sample (not its
+    width), so the work is shared only where there is more than one batch."""
     progress.start("quality", len(grasps) * len(problem.tasks))
     work = len(grasps) * sum(len(t.wrenches) for t in problem.tasks)
     if workers is None:
-        workers = available_cores() if work >= sizes.PARALLEL_THRESHOLD else 1
+        shared = work >= sizes.PARALLEL_THRESHOLD and len(grasps) > sizes.LP_BATCH
+        workers = available_cores() if shared else 1
     if best_only:
         return prune_all(problem, grasps, workers, progress)
     return score_all(problem, grasps, workers, progress)
