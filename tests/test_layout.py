@@ -16,7 +16,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "grasp_cli"
 FLOORS: tuple[frozenset[str], ...] = tuple(
     frozenset(floor.split())
     for floor in (
-        "grasp_cli errors tolerances parallel files sizes",  # no grasp_cli import
+        "grasp_cli errors tolerances parallel files sizes progress",  # no grasp_cli import
         "arrays",  # array types, chunked row blocks
         "roots",  # many scalar roots at once
         "model",  # the files a user writes: scenario, grasps, expressions

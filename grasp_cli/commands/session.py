@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 import typer
 
 from grasp_cli.errors import GraspError, InputError
+from grasp_cli.progress import Silent
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -40,7 +41,7 @@ def progress_view(quiet: bool) -> Iterator[Any]:
     """The planner's progress bars on a terminal (terminal.ProgressView); none when quiet or
     written to a file, and when quiet rich is not imported."""
     if quiet:
-        yield _NoProgress()
+        yield Silent()
         return
     from rich.console import Console
 
@@ -49,14 +50,6 @@ def progress_view(quiet: bool) -> Iterator[Any]:
     console = Console()
     with ProgressView(console, enabled=console.is_terminal) as view:
         yield view
-
-
-class _NoProgress:
-    def start(self, phase: str, total: int) -> None:
-        pass
-
-    def advance(self, amount: int = 1) -> None:
-        pass
 
 
 #: where a command writes when no -o is given: grasp-out/NAME

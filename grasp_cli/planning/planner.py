@@ -6,7 +6,7 @@ import logging
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +16,7 @@ from grasp_cli.parallel import available_cores, ordered_map, spans
 from grasp_cli.planning import budget
 from grasp_cli.planning.postures import Postures, postures
 from grasp_cli.planning.problem import Problem
+from grasp_cli.progress import Progress, Silent
 from grasp_cli.quality.optimal import Selection, select_pruned
 from grasp_cli.quality.programs import Program, SolverCounts, programs_for
 from grasp_cli.quality.task import TaskQuality, task_qualities
@@ -26,22 +27,6 @@ if TYPE_CHECKING:  # robustness and re-centring are imported only where a plan a
     from grasp_cli.planning.robustness import RobustSelection
 
 log = logging.getLogger(__name__)
-
-
-class Progress(Protocol):
-    """What the planner reports while it works (the terminal shows it as progress bars)."""
-
-    def start(self, phase: str, total: int) -> None: ...
-
-    def advance(self, amount: int = 1) -> None: ...
-
-
-class _Silent:
-    def start(self, phase: str, total: int) -> None:
-        pass
-
-    def advance(self, amount: int = 1) -> None:
-        pass
 
 
 @dataclass
@@ -441,7 +426,7 @@ def plan(
     metrics       : classic metrics to compute for every grasp (metrics.METRICS)
     torque_length : their torque scale; None: the largest distance from the origin to the object
     """
-    progress = progress or _Silent()
+    progress = progress or Silent()
     asked = workers  # None: choose per phase
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
