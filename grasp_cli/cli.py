@@ -252,9 +252,8 @@ def init(
     pieces, its units guessed from its size; placements go by the object's outward normal and
     over its largest flat faces, at standoffs sized to the fingers' reach; a gripper whose jaws
     close together centres the object, and presses with its joints' effort; one task holds the
-    object against its weight, and the search refines around its best grasps for it. Every guess
-    is a comment marked GUESS. The file is checked before it is written, and the search timed on
-    this machine (the grid's time, and the refinement's at most).
+    object against its weight, the search refined around its best grasps. Every guess is marked
+    GUESS. The file is checked, then the search timed here (the grid, and refining at most).
 
     Example: [cyan]grasp init can.yaml --hand hands/allegro/allegro_hand_right.urdf --object
     meshes/can.obj[/], then [cyan]grasp plan can.yaml[/]
